@@ -1,0 +1,1 @@
+"""Executable derivation of the paper, one module per section (see README)."""
