@@ -1,0 +1,96 @@
+"""§2.1 Kinematic equations under slip conditions, eqs (1)–(5).
+
+The derivation starts from the geometry of Fig. 1: the tracks touch the ground on
+the body's y_m axis at ±b/2 (left track at +b/2), the body moves with velocity v
+along x_m and yaw rate ω, and the body has no lateral velocity (v_y = 0). The
+longitudinal slip ratio i of both tracks relates the ground speed of a track to its
+wheel speed. Everything else is computed.
+"""
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from derive import printed
+from derive.algebra import simplified
+from derive.symbols import DOMAIN, b, i, omega, omega_L, omega_R, psi, r, v
+from trackslip_gen.claims import Claim
+
+SECTION = "2.1"
+TRACK_OFFSET = {"left": b / 2, "right": -b / 2}  # y_m position of each track (Fig. 1)
+
+
+def rotation(angle: sp.Expr) -> sp.Matrix:
+    """Rotation from the body frame F2 to the fixed frame F1 (planar pose, yaw ``angle``)."""
+    return sp.Matrix([
+        [sp.cos(angle), -sp.sin(angle), 0],
+        [sp.sin(angle), sp.cos(angle), 0],
+        [0, 0, 1],
+    ])
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """The derived kinematic objects of §2.1."""
+
+    track_speed: sp.Matrix  # ground speed of (left, right) track from the slip ratio
+    body_velocity: sp.Matrix  # (v, v_y, ω) in F2 from the wheel speeds, (i) inserted
+    S: sp.Matrix  # (1)
+    T: sp.Matrix  # (2)
+    T_inv: sp.Matrix  # (3)
+    S_a: sp.Matrix  # (4)
+    A: sp.Matrix  # (5)
+
+
+def slip_ratio(wheel_speed: sp.Expr, ground_speed: sp.Expr) -> sp.Expr:
+    """The longitudinal slip ratio of one track as the paper defines it (§2.1)."""
+    return (r * wheel_speed - ground_speed) / (r * wheel_speed)
+
+
+def derive() -> Kinematics:
+    """Derive (1)–(5) from the track geometry and the slip definition."""
+    ground = sp.symbols("g_L g_R", real=True)
+    track_speed = sp.Matrix([
+        sp.solve(sp.Eq(slip_ratio(w, g), i), g)[0] for w, g in zip((omega_L, omega_R), ground, strict=True)
+    ])
+    # A rigid body with v_y = 0: the point (0, y) of F2 moves along x_m at v − ω y.
+    vel = sp.solve(
+        [v - omega * TRACK_OFFSET["left"] - ground[0], v - omega * TRACK_OFFSET["right"] - ground[1]],
+        [v, omega], dict=True)[0]
+    eta_of_ground = sp.Matrix([vel[v], vel[omega]])
+    eta = eta_of_ground.subs(dict(zip(ground, track_speed, strict=True)))
+    body_velocity = sp.Matrix([eta[0], 0, eta[1]])
+    xi = sp.Matrix([omega_L, omega_R])
+    q_dot = rotation(psi) * body_velocity
+    S = q_dot.jacobian(xi)
+    T = eta.jacobian(xi)
+    T_inv = simplified(T.inv())
+    S_a = simplified(S * T_inv)
+    lateral = (rotation(psi).T * sp.Matrix(sp.symbols("Xd Yd psid", real=True)))[1]
+    A = sp.Matrix([lateral]).jacobian(sp.Matrix(sp.symbols("Xd Yd psid", real=True)))
+    return Kinematics(track_speed, body_velocity, S, T, T_inv, S_a, A)
+
+
+def claims(k: Kinematics) -> list[Claim]:
+    """The printed statements of §2.1 against the derivation."""
+    return [
+        Claim("2.1-slip-ratio", "", SECTION,
+              "slip ratio i = (rω_L − v_L)/(rω_L): ground speed of a track v_L = rω_L(1 − i)",
+              sp.Matrix([slip_ratio(omega_L, k.track_speed[0]), slip_ratio(omega_R, k.track_speed[1])]),
+              sp.Matrix([i, i]), definition=True,
+              note="The text calls v_L, v_R the track velocities 'in absence of the slip'; by the "
+                   "definition itself they are the ground speeds with slip, rω(1 − i).",
+              domain=DOMAIN),
+        Claim("2.1-moving-frame", "", SECTION,
+              "body velocity in F2: v = r(1−i)(ω_L+ω_R)/2, v_y = 0, ω = r(1−i)(ω_R−ω_L)/b",
+              printed.MOVING_FRAME, k.body_velocity, domain=DOMAIN),
+        Claim("1", "1", SECTION, "q̇ = S(q)ξ", printed.EQ1_S, k.S, domain=DOMAIN),
+        Claim("2", "2", SECTION, "η = Tξ", printed.EQ2_T, k.T, domain=DOMAIN),
+        Claim("3", "3", SECTION, "ξ = T⁻¹η", printed.EQ3_TINV, k.T_inv, domain=DOMAIN),
+        Claim("4", "4", SECTION, "q̇ = S_a(q)η with S_a = S T⁻¹ free of the slip",
+              printed.EQ4_SA, k.S_a, domain=DOMAIN),
+        Claim("5", "5", SECTION, "A(q)q̇ = 0 is the lateral constraint v_y = 0",
+              printed.EQ5_A, k.A, domain=DOMAIN),
+        Claim("5-AS", "5", SECTION, "A(q)S(q) = 0: every q̇ = Sξ satisfies the constraint",
+              sp.zeros(1, 2), k.A * k.S, domain=DOMAIN),
+    ]

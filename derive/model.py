@@ -1,0 +1,155 @@
+"""The derived model: the one source of truth that code generation translates.
+
+Every expression here is taken from the section derivations; the only thing this
+module adds is the order of evaluation, as a list of named steps, so that the
+generated code computes e_c, η_c, ξ_d, … once each, as the paper does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cache
+
+import sympy as sp
+
+from derive import printed
+from derive.adaptation import eta_c
+from derive.backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
+from derive.paper import Derivation, derive_all
+from derive.symbols import (
+    Iz,
+    a_hat,
+    a_hat_dot,
+    b,
+    domega_r,
+    dv_r,
+    e_dot,
+    gamma,
+    i,
+    i_hat,
+    k1,
+    k2,
+    k3,
+    k4,
+    m,
+    r,
+    tau_L,
+    tau_R,
+)
+
+PARAMETERS = sp.Matrix([b, r, m, Iz])
+GAINS = sp.Matrix([k1, k2, k3, k4, gamma])
+xi_d = sp.Matrix(sp.symbols("xi_Ld xi_Rd", real=True))
+eta_c_dot = sp.Matrix(sp.symbols("v_c_dot omega_c_dot", real=True))
+
+
+@dataclass(frozen=True)
+class SymbolicFunction:
+    """A function of named column-vector inputs, computed by ordered assignments.
+
+    ``steps`` binds intermediate symbols in order; outputs may use any of them.
+    """
+
+    name: str
+    inputs: tuple[tuple[str, sp.Matrix], ...]
+    steps: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    outputs: tuple[tuple[str, sp.Matrix], ...]
+
+    def expanded_outputs(self) -> list[sp.Matrix]:
+        """The outputs as expressions of the inputs alone (steps substituted)."""
+        result = []
+        for _, out in self.outputs:
+            expr = out
+            for symbol, value in reversed(self.steps):
+                expr = expr.subs(symbol, value)
+            result.append(expr)
+        return result
+
+    def evaluate(self, *args: Sequence[float] | float) -> list[list[float]]:
+        """Evaluate numerically with SymPy (a slow reference for tests)."""
+        values: dict[sp.Symbol, sp.Expr] = {}
+        for (name, symbols), arg in zip(self.inputs, args, strict=True):
+            flat = [arg] if not isinstance(arg, Sequence) else list(arg)
+            if len(flat) != len(symbols):
+                raise ValueError(f"{self.name}: input {name} needs {len(symbols)} values, got {len(flat)}")
+            values.update({s: sp.Float(x, 30) for s, x in zip(symbols, flat, strict=True)})
+        for symbol, expr in self.steps:
+            values[symbol] = sp.N(expr.xreplace(values), 30)
+        return [[float(sp.N(x.xreplace(values), 30)) for x in out] for _, out in self.outputs]
+
+
+@dataclass(frozen=True)
+class DerivedModel:
+    """Plant, reference and the two controller variants, plus the matrices they use."""
+
+    plant_ode: SymbolicFunction
+    reference_ode: SymbolicFunction
+    controller: SymbolicFunction  # update law solved for in §3.2
+    controller_paper: SymbolicFunction  # update law (23) as printed
+    S: sp.Matrix
+    M_bar: sp.Matrix
+    B_bar: sp.Matrix
+
+
+def _plant(p: Derivation) -> SymbolicFunction:
+    """(7)–(8): ẋ = (S(q, i)ξ, M̄(i)⁻¹B̄(i)τ), x = (X, Y, ψ, ω_L, ω_R), i piecewise constant."""
+    x = sp.Matrix([*q, *xi])
+    xdot = sp.Matrix([p.kinematics.S * xi, p.dynamics.xi_dot_constant_slip])
+    return SymbolicFunction(
+        "trackslip_plant_ode",
+        (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])), ("p", PARAMETERS)),
+        (), (("xdot", xdot),))
+
+
+def _reference(p: Derivation) -> SymbolicFunction:
+    """(12): q̇_r = S_a(q_r)η_r."""
+    qr_dot = p.kinematics.S_a.subs(q[2], q_r[2]) * eta_r
+    return SymbolicFunction("trackslip_reference_ode", (("qr", q_r), ("eta_r", eta_r)), (),
+                            (("qr_dot", qr_dot),))
+
+
+def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFunction:
+    """(13), (15), ξ_d with â, (17), the update law, ξ̇_d by the chain rule, (18), (9) at î."""
+    s, ad = p.backstepping, p.adaptation
+    e_c_dot = s.e_c_dot  # (14) at the measured body velocity η
+    eta_c_law = printed.EQ15_ETA_C  # (15), adopted as printed
+    eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
+    xi_d_law = ad.T_inv_hat * eta_c
+    xi_d_rate = xi_d_law.jacobian(sp.Matrix([*eta_c, a_hat])) * sp.Matrix([*eta_c_dot, a_hat_dot])
+    u_law = xi_d_dot - k4 * e_d  # (18)
+    torque = s.torque.subs(i_hat, 1 - 1 / a_hat)  # (9) at the estimated slip î = 1 − 1/â
+    steps = [
+        *zip(e_c, tracking_error(q, q_r), strict=True),
+        *zip(eta_c, eta_c_law, strict=True),
+        (a_hat_dot, update_law),
+        *zip(xi_d, xi_d_law, strict=True),
+        *zip(e_d, xi - xi_d, strict=True),
+        *zip(e_dot[:3], e_c_dot, strict=True),
+        *zip(eta_c_dot, eta_c_rate, strict=True),
+        *zip(xi_d_dot, xi_d_rate, strict=True),
+        *zip(u, u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True),
+    ]
+    inputs = (("q", q), ("xi", xi), ("eta", eta), ("qr", q_r), ("eta_r", eta_r),
+              ("deta_r", sp.Matrix([dv_r, domega_r])), ("a_hat", sp.Matrix([a_hat])),
+              ("gains", GAINS), ("p", PARAMETERS))
+    outputs = (("tau", sp.factor(torque)), ("a_hat_dot", sp.Matrix([a_hat_dot])),
+               ("e", sp.Matrix([*e_c, *e_d])))
+    return SymbolicFunction(name, inputs, tuple(steps), outputs)
+
+
+@cache
+def derived_model() -> DerivedModel:
+    """The model the code generator translates (see the module docstring)."""
+    p = derive_all()
+    paper_law = printed.eq23_update(*eta_c)
+    return DerivedModel(
+        plant_ode=_plant(p),
+        reference_ode=_reference(p),
+        controller=_controller(p, "trackslip_controller", p.adaptation.update_law),
+        controller_paper=_controller(p, "trackslip_controller_paper", paper_law),
+        S=p.kinematics.S,
+        M_bar=p.dynamics.M_bar,
+        B_bar=p.dynamics.B_bar,
+    )
+

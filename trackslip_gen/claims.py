@@ -1,0 +1,228 @@
+"""Claim checking: compare a printed statement with its derivation and give a verdict.
+
+A :class:`Claim` holds the paper's statement exactly as printed, the form derived
+independently from the model, and the assumptions the comparison may use. Both
+forms are written as expressions (for an equation ``lhs = rhs``: the side that is
+claimed, e.g. the right-hand side of an ODE). :func:`check` decides:
+
+``holds``
+    printed − derived is zero, using at most the paper's own (stated) assumptions;
+``conditional``
+    zero only once assumptions the paper does not state are added (they are named);
+``erratum``
+    not zero even then; the derived form under all the assumptions is the correction;
+``definition``
+    the paper defines the object; the check only confirms that the printed form is
+    the one the derivation uses (a mismatch is an erratum).
+
+The zero test (:func:`zero_test`) is symbolic first (expand, cancel, trigsimp, exp
+rewrite) and falls back to randomized high-precision evaluation, which is reported
+as numeric evidence, not proof.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import mpmath
+import sympy as sp
+
+NUMERIC_POINTS = 24
+NUMERIC_DIGITS = 30
+_ZERO_TOLERANCE = mpmath.mpf(10) ** -20
+
+Expr = sp.Expr | sp.MatrixBase
+
+
+@dataclass(frozen=True)
+class Assumption:
+    """A substitution a comparison may use, described in words."""
+
+    text: str
+    subs: Mapping[sp.Basic, sp.Basic]
+    stated: bool = False
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the paper: printed as printed, derived from the model."""
+
+    id: str
+    equation: str
+    section: str
+    statement: str
+    printed: Expr
+    derived: Expr
+    assumptions: tuple[Assumption, ...] = ()
+    definition: bool = False
+    note: str = ""
+    domain: Mapping[sp.Symbol, tuple[float, float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ZeroTest:
+    """Outcome of :func:`zero_test`: ``is_zero`` and how it was decided."""
+
+    is_zero: bool
+    evidence: str
+
+
+@dataclass(frozen=True)
+class Result:
+    """The verdict on one claim, with the forms that decided it."""
+
+    claim: Claim
+    verdict: str
+    assumptions: tuple[str, ...]
+    derived: Expr
+    residual: Expr
+    evidence: str
+    seconds: float
+
+    def as_record(self) -> dict[str, object]:
+        """The claim as one entry of ``audit.json``."""
+        c = self.claim
+        return {
+            "id": c.id,
+            "equation": c.equation,
+            "section": c.section,
+            "statement": c.statement,
+            "verdict": self.verdict,
+            "assumptions": list(self.assumptions),
+            "printed": sp.sstr(c.printed),
+            "derived": sp.sstr(self.derived),
+            "residual": sp.sstr(self.residual),
+            "evidence": self.evidence,
+            "note": c.note,
+        }
+
+
+def freeze(expr: Expr) -> Expr:
+    """Replace functions of time and their derivatives by plain symbols.
+
+    ``x(t)`` becomes the symbol ``x`` and ``x(t)'`` the symbol ``x'`` so that the
+    symbolic and numeric zero tests see ordinary variables.
+    """
+    replacements: dict[sp.Basic, sp.Symbol] = {}
+    for d in sorted(expr.atoms(sp.Derivative), key=sp.default_sort_key):
+        replacements[d] = sp.Symbol(sp.sstr(d.expr.func) + "'" * d.derivative_count)
+    expr = expr.xreplace(replacements)
+    functions = [f for f in expr.atoms(sp.Function) if isinstance(f.func, sp.core.function.UndefinedFunction)]
+    return expr.xreplace({f: sp.Symbol(sp.sstr(f.func)) for f in functions})
+
+
+def _symbolic_zero(e: sp.Expr) -> bool:
+    steps: Sequence[Callable[[sp.Expr], sp.Expr]] = (
+        sp.expand,
+        lambda x: sp.cancel(sp.together(x)),
+        lambda x: sp.cancel(sp.expand_trig(sp.trigsimp(x))),
+        lambda x: sp.cancel(sp.expand(x.rewrite(sp.exp))),
+    )
+    for step in steps:
+        e = step(e)
+        if e == 0:
+            return True
+    return False
+
+
+def _sample(symbol: sp.Symbol, domain: Mapping[sp.Symbol, tuple[float, float]],
+            rng: random.Random) -> mpmath.mpf:
+    if symbol in domain:
+        lo, hi = domain[symbol]
+    elif symbol.is_positive:
+        lo, hi = 0.2, 3.0
+    elif symbol.is_nonnegative:
+        lo, hi = 0.0, 3.0
+    else:
+        lo, hi = -3.0, 3.0
+    return mpmath.mpf(lo) + (mpmath.mpf(hi) - mpmath.mpf(lo)) * mpmath.mpf(rng.random())
+
+
+def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[float, float]],
+                   seed: int) -> tuple[mpmath.mpf, str]:
+    """Largest |entry| over random points, and the point where it occurs."""
+    symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
+    functions = [sp.lambdify(symbols, e, modules="mpmath") for e in entries]
+    rng = random.Random(seed)
+    worst, where = mpmath.mpf(0), ""
+    with mpmath.workdps(NUMERIC_DIGITS):
+        for _ in range(NUMERIC_POINTS):
+            point = [_sample(s, domain, rng) for s in symbols]
+            for f in functions:
+                value = abs(f(*point))
+                if mpmath.isfinite(value) and value > worst:
+                    worst = value
+                    where = ", ".join(f"{s}={float(x):.3g}" for s, x in zip(symbols, point, strict=True))
+    return worst, where
+
+
+def zero_test(expr: Expr, domain: Mapping[sp.Symbol, tuple[float, float]] | None = None,
+              seed: int = 0) -> ZeroTest:
+    """Decide whether ``expr`` (scalar or matrix) vanishes identically.
+
+    A clearly non-zero value at one of :data:`NUMERIC_POINTS` random points
+    (:data:`NUMERIC_DIGITS` digits) is a counterexample. Otherwise symbolic
+    simplification proves zero; if it cannot, the numbers are reported as evidence.
+    """
+    domain = domain or {}
+    entries = [freeze(e) for e in (list(expr) if isinstance(expr, sp.MatrixBase) else [expr])]
+    entries = [e for e in entries if e != 0]
+    if not entries:
+        return ZeroTest(True, "symbolic")
+    worst, where = _numeric_worst(entries, domain, seed)
+    if worst > _ZERO_TOLERANCE:
+        return ZeroTest(False, f"numeric counterexample: |residual| = {float(worst):.3g} at {where}")
+    if all(_symbolic_zero(e) for e in entries):
+        return ZeroTest(True, "symbolic")
+    return ZeroTest(True, f"numeric evidence: {NUMERIC_POINTS} points, {NUMERIC_DIGITS} digits, "
+                          f"max |residual| = {float(worst):.1e} (not a proof)")
+
+
+def tidy(expr: Expr) -> Expr:
+    """A deterministic, readable normal form used for the derived forms we report."""
+    if isinstance(expr, sp.MatrixBase):
+        return expr.applyfunc(tidy)
+    base = sp.cancel(sp.expand(expr))
+    candidates = (sp.factor(base), sp.expand(base), base)
+    return min(candidates, key=lambda e: (sp.count_ops(e), len(sp.sstr(e)), sp.sstr(e)))
+
+
+def _apply(expr: Expr, assumptions: Sequence[Assumption]) -> Expr:
+    for a in assumptions:
+        expr = expr.subs(dict(a.subs))
+    return expr
+
+
+def check(claim: Claim) -> Result:
+    """Give ``claim`` its verdict (see the module docstring for the rules)."""
+    start = time.perf_counter()
+    stated = tuple(a for a in claim.assumptions if a.stated)
+    stages = [()]
+    if stated:
+        stages.append(stated)
+    if len(stated) < len(claim.assumptions):
+        stages.append(tuple(claim.assumptions))
+    outcome = None
+    for used in stages:
+        residual = _apply(claim.printed - claim.derived, used)
+        test = zero_test(residual, claim.domain)
+        if test.is_zero:
+            outcome = (used, test)
+            break
+    if outcome is not None:
+        used, test = outcome
+        unstated = any(not a.stated for a in used)
+        verdict = "definition" if claim.definition else ("conditional" if unstated else "holds")
+        derived = tidy(_apply(claim.derived, used))
+        residual = sp.zeros(*claim.printed.shape) if isinstance(claim.printed, sp.MatrixBase) else sp.S.Zero
+    else:
+        used = tuple(claim.assumptions)
+        verdict = "erratum"
+        derived = tidy(_apply(claim.derived, used))
+        residual = tidy(_apply(claim.printed, used) - derived)
+        test = zero_test(residual, claim.domain)
+    return Result(claim, verdict, tuple(a.text for a in used), derived, residual, test.evidence,
+                  time.perf_counter() - start)

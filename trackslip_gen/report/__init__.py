@@ -1,0 +1,1 @@
+"""Human-readable outputs: the derivation report, figures, the browsable page."""

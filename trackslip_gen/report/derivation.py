@@ -1,0 +1,48 @@
+"""``report.md``: the derivation audit for a human reader, LaTeX in Markdown."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import sympy as sp
+from sympy.physics.vector.printing import vlatex
+
+from derive.symbols import LATEX_NAMES
+from trackslip_gen import __version__
+from trackslip_gen.claims import Result
+from trackslip_gen.templating import render
+
+SECTIONS = {
+    "2.1": "§2.1 Kinematic equations under slip conditions",
+    "2.2": "§2.2 Dynamic equations of the mobile robot",
+    "3.1": "§3.1 Backstepping controller design",
+    "3.2": "§3.2 Update law and Lyapunov analysis",
+}
+
+
+def latex(expr: sp.Basic) -> str:
+    """LaTeX for a report block: time derivatives as dots, the report's symbol names."""
+    names = {s: n for s, n in LATEX_NAMES.items() if s in expr.free_symbols}
+    return vlatex(expr, symbol_names=names) if names else vlatex(expr)
+
+
+def render_report(results: Sequence[Result], notes: Sequence[str]) -> str:
+    """The Markdown report for ``results`` and the reading ``notes``."""
+    entries = [
+        {
+            "id": r.claim.id,
+            "equation": r.claim.equation,
+            "section": r.claim.section,
+            "statement": r.claim.statement,
+            "verdict": r.verdict,
+            "assumptions": r.assumptions,
+            "printed": latex(r.claim.printed),
+            "derived": latex(r.derived),
+            "residual": latex(r.residual),
+            "evidence": r.evidence,
+            "note": r.claim.note,
+        }
+        for r in results
+    ]
+    return render("report/derivation.md.j2", version=__version__, entries=entries,
+                  sections=SECTIONS, notes=notes)
