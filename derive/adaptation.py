@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from derive import printed
-from derive.algebra import simplified
+from derive.algebra import simplified, solve_unique
 from derive.backstepping import Backstepping, e_c, e_d
 from derive.kinematics import Kinematics
 from derive.symbols import (
@@ -106,7 +106,7 @@ def derive(k: Kinematics, s: Backstepping) -> Adaptation:
     e_d_dot_paper = -k4 * e_d + sp.Matrix([Delta_4, Delta_5])
     V_dot = sp.expand(V_dot_chain.subs(dict(zip(e_dot, [*e_c_dot_paper, *e_d_dot_paper], strict=True))))
     coefficient = sp.expand(V_dot.diff(a_tilde).subs(CONSTANT_A.subs))
-    law = sp.solve(coefficient, a_hat_dot)[0]
+    (law,) = solve_unique([coefficient], [a_hat_dot], "(23): the â̇ that cancels the ã terms")
     V_ddot = (sp.Matrix([printed.EQ24_V_DOT]).jacobian(sp.Matrix([e_c, e_d])) * e_dot)[0]
     e3_dot = s.e_c_dot[2].subs(omega, printed.EQ15_ETA_C[1])
     e3_ddot = (sp.Matrix([e3_dot]).jacobian(sp.Matrix([*e_c, v_r, omega_r]))

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from derive import printed
-from derive.algebra import simplified
+from derive.algebra import simplified, solve_unique
 from derive.dynamics import Dynamics
 from derive.kinematics import Kinematics, rotation
 from derive.symbols import (
@@ -97,8 +97,9 @@ def derive(k: Kinematics, d: Dynamics) -> Backstepping:
     e_c_dot = to_error_coordinates(e_dot_q)
     tau = sp.Matrix([tau_L, tau_R])
     at_hat = {i: i_hat}
-    solved = sp.solve(list(d.M_bar.subs(at_hat) * u - d.B_bar.subs(at_hat) * tau), list(tau), dict=True)[0]
-    torque = sp.Matrix([sp.factor(solved[x]) for x in tau])
+    solved = solve_unique(list(d.M_bar.subs(at_hat) * u - d.B_bar.subs(at_hat) * tau), list(tau),
+                          "(9): the torque that gives ξ̇ = u")
+    torque = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_closed = simplified(d.xi_dot_constant_slip.subs(dict(zip(tau, torque, strict=True))))
     u_law = xi_d_dot - k4 * e_d  # (18) with ξ_d − ξ = −e_d
     e_d_dot = simplified(xi_dot_closed.subs(dict(zip(u, u_law, strict=True))) - xi_d_dot)

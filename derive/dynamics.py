@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from derive import printed
-from derive.algebra import simplified
+from derive.algebra import simplified, solve_unique
 from derive.kinematics import TRACK_OFFSET, Kinematics, rotation
 from derive.symbols import (
     DOMAIN,
@@ -93,8 +93,8 @@ def derive(k: Kinematics) -> Dynamics:
     S_dot_term = simplified(S.T * M * S.diff(t))
     M_bar = simplified(k.S.T * M * k.S)
     B_bar = simplified(k.S.T * B)
-    solved = sp.solve(list(reduced), list(xi_t.diff(t)), dict=True)[0]
-    xi_dot = sp.Matrix([sp.factor(solved[w]) for w in xi_t.diff(t)])
+    solved = solve_unique(list(reduced), list(xi_t.diff(t)), "(8): ξ̇ from the reduced equations")
+    xi_dot = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_constant = _static(xi_dot.subs(CONSTANT_SLIP.subs))
     return Dynamics(M, B, lhs, lagrange, S_dot_term, reduced, M_bar, B_bar, xi_dot, xi_dot_constant)
 
@@ -129,7 +129,7 @@ def claims(k: Kinematics, d: Dynamics) -> list[Claim]:
                    "M̄ξ̇ = B̄τ + (di/dt)/(1 − i)·M̄ξ; the plant uses (8) between slip changes.",
               domain=DOMAIN),
         Claim("8-Bbar", "8", SECTION, "B̄(q) = Sᵀ(q)B(q) with the printed B(q) is invertible, as (9) needs",
-              k.S.T * printed.EQ6_B, d.B_bar,
+              simplified(k.S.T * printed.EQ6_B), d.B_bar,
               note="With the printed B, SᵀB = [[0, 0], [1 − i, 1 − i]] is singular and the torque "
                    "law (9) does not exist; with the derived B, B̄ = (1 − i)·I.",
               domain=DOMAIN),

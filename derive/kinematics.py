@@ -12,12 +12,13 @@ from dataclasses import dataclass
 import sympy as sp
 
 from derive import printed
-from derive.algebra import simplified
-from derive.symbols import DOMAIN, b, i, omega, omega_L, omega_R, psi, r, v
+from derive.algebra import simplified, solve_unique
+from derive.symbols import DOMAIN, b, i, omega, omega_L, omega_R, psi, v
 from trackslip_gen.claims import Claim
 
 SECTION = "2.1"
 TRACK_OFFSET = {"left": b / 2, "right": -b / 2}  # y_m position of each track (Fig. 1)
+GROUND = sp.symbols("v_L v_R", real=True)  # ground speed of each track
 
 
 def rotation(angle: sp.Expr) -> sp.Matrix:
@@ -33,6 +34,7 @@ def rotation(angle: sp.Expr) -> sp.Matrix:
 class Kinematics:
     """The derived kinematic objects of §2.1."""
 
+    slip_ratios: sp.Matrix  # the slip definition the derivation solves, per track
     track_speed: sp.Matrix  # ground speed of (left, right) track from the slip ratio
     body_velocity: sp.Matrix  # (v, v_y, ω) in F2 from the wheel speeds, (i) inserted
     S: sp.Matrix  # (1)
@@ -42,23 +44,17 @@ class Kinematics:
     A: sp.Matrix  # (5)
 
 
-def slip_ratio(wheel_speed: sp.Expr, ground_speed: sp.Expr) -> sp.Expr:
-    """The longitudinal slip ratio of one track as the paper defines it (§2.1)."""
-    return (r * wheel_speed - ground_speed) / (r * wheel_speed)
-
-
 def derive() -> Kinematics:
     """Derive (1)–(5) from the track geometry and the slip definition."""
-    ground = sp.symbols("g_L g_R", real=True)
-    track_speed = sp.Matrix([
-        sp.solve(sp.Eq(slip_ratio(w, g), i), g)[0] for w, g in zip((omega_L, omega_R), ground, strict=True)
-    ])
+    wheels = (omega_L, omega_R)
+    slip_ratios = sp.Matrix([printed.slip_ratio(w, g) for w, g in zip(wheels, GROUND, strict=True)])
+    track_speed = sp.Matrix(solve_unique(list(slip_ratios - sp.Matrix([i, i])), list(GROUND),
+                                         "slip ratio: ground speed of each track"))
     # A rigid body with v_y = 0: the point (0, y) of F2 moves along x_m at v − ω y.
-    vel = sp.solve(
-        [v - omega * TRACK_OFFSET["left"] - ground[0], v - omega * TRACK_OFFSET["right"] - ground[1]],
-        [v, omega], dict=True)[0]
-    eta_of_ground = sp.Matrix([vel[v], vel[omega]])
-    eta = eta_of_ground.subs(dict(zip(ground, track_speed, strict=True)))
+    eta_of_ground = sp.Matrix(solve_unique(
+        [v - omega * TRACK_OFFSET[side] - g for side, g in zip(("left", "right"), GROUND, strict=True)],
+        [v, omega], "body velocity from the track speeds"))
+    eta = eta_of_ground.subs(dict(zip(GROUND, track_speed, strict=True)))
     body_velocity = sp.Matrix([eta[0], 0, eta[1]])
     xi = sp.Matrix([omega_L, omega_R])
     q_dot = rotation(psi) * body_velocity
@@ -68,19 +64,19 @@ def derive() -> Kinematics:
     S_a = simplified(S * T_inv)
     lateral = (rotation(psi).T * sp.Matrix(sp.symbols("Xd Yd psid", real=True)))[1]
     A = sp.Matrix([lateral]).jacobian(sp.Matrix(sp.symbols("Xd Yd psid", real=True)))
-    return Kinematics(track_speed, body_velocity, S, T, T_inv, S_a, A)
+    return Kinematics(slip_ratios, track_speed, body_velocity, S, T, T_inv, S_a, A)
 
 
 def claims(k: Kinematics) -> list[Claim]:
     """The printed statements of §2.1 against the derivation."""
     return [
         Claim("2.1-slip-ratio", "", SECTION,
-              "slip ratio i = (rω_L − v_L)/(rω_L): ground speed of a track v_L = rω_L(1 − i)",
-              sp.Matrix([slip_ratio(omega_L, k.track_speed[0]), slip_ratio(omega_R, k.track_speed[1])]),
-              sp.Matrix([i, i]), definition=True,
-              note="The text calls v_L, v_R the track velocities 'in absence of the slip'; by the "
-                   "definition itself they are the ground speeds with slip, rω(1 − i).",
-              domain=DOMAIN),
+              "slip ratio i = (rω_L − v_L)/(rω_L) = (rω_R − v_R)/(rω_R), 0 ≤ i < 1",
+              sp.Matrix([printed.slip_ratio(w, g) for w, g in zip((omega_L, omega_R), GROUND, strict=True)]),
+              k.slip_ratios, definition=True,
+              note="Adopted as printed and solved for the ground speed of each track, v = rω(1 − i). "
+                   "The text calls v_L, v_R the velocities 'in absence of the slip'; by this "
+                   "definition they are the ground speeds with slip."),
         Claim("2.1-moving-frame", "", SECTION,
               "body velocity in F2: v = r(1−i)(ω_L+ω_R)/2, v_y = 0, ω = r(1−i)(ω_R−ω_L)/b",
               printed.MOVING_FRAME, k.body_velocity, domain=DOMAIN),

@@ -66,16 +66,24 @@ class SymbolicFunction:
             result.append(expr)
         return result
 
-    def evaluate(self, *args: Sequence[float] | float) -> list[list[float]]:
-        """Evaluate numerically with SymPy (a slow reference for tests)."""
+    def evaluate_steps(self, *args: Sequence[float] | float) -> dict[sp.Symbol, sp.Float]:
+        """Every input and intermediate value, in 30 digits (a slow reference for tests)."""
+        if len(args) != len(self.inputs):
+            raise ValueError(f"{self.name} takes {len(self.inputs)} inputs, got {len(args)}")
         values: dict[sp.Symbol, sp.Expr] = {}
         for (name, symbols), arg in zip(self.inputs, args, strict=True):
             flat = [arg] if not isinstance(arg, Sequence) else list(arg)
             if len(flat) != len(symbols):
-                raise ValueError(f"{self.name}: input {name} needs {len(symbols)} values, got {len(flat)}")
+                raise ValueError(f"{self.name}: input {name} needs {len(symbols)} values, "
+                                 f"got {len(flat)}")
             values.update({s: sp.Float(x, 30) for s, x in zip(symbols, flat, strict=True)})
         for symbol, expr in self.steps:
             values[symbol] = sp.N(expr.xreplace(values), 30)
+        return values
+
+    def evaluate(self, *args: Sequence[float] | float) -> list[list[float]]:
+        """The outputs as lists of floats, evaluated by SymPy in 30 digits."""
+        values = self.evaluate_steps(*args)
         return [[float(sp.N(x.xreplace(values), 30)) for x in out] for _, out in self.outputs]
 
 

@@ -43,6 +43,12 @@ from derive.symbols import (
 
 half = sp.Rational(1, 2)
 
+
+def slip_ratio(wheel_speed: sp.Expr, ground_speed: sp.Expr) -> sp.Expr:
+    """§2.1 the longitudinal slip ratio of a track, i = (rω − v)/(rω)."""
+    return (r * wheel_speed - ground_speed) / (r * wheel_speed)
+
+
 # §2.1 moving-frame model (unnumbered): v, v_y, ω in terms of the wheel speeds.
 MOVING_FRAME = sp.Matrix([
     (r * omega_L * (1 - i) + r * omega_R * (1 - i)) / 2,

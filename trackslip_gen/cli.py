@@ -24,12 +24,17 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _derive(args: argparse.Namespace) -> int:
+    from derive.algebra import DerivationError
     from derive.paper import all_claims, derive_all
     from derive.printed import READING_NOTES
     from trackslip_gen import audit
 
     start = time.perf_counter()
-    derivation = derive_all()
+    try:
+        derivation = derive_all()
+    except DerivationError as error:
+        print(f"error: the derivation failed: {error}", file=sys.stderr)
+        return 1
     derived_at = time.perf_counter()
     result = audit.run(all_claims(derivation))
     checked_at = time.perf_counter()

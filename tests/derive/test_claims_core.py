@@ -1,0 +1,63 @@
+"""The claim-checking core: zero test and verdict rules, on toy claims."""
+
+import sympy as sp
+
+from trackslip_gen.claims import Assumption, Claim, check, zero_test
+
+x, y = sp.symbols("x y", real=True)
+c = sp.Symbol("c", positive=True)
+
+
+def toy(printed, derived, assumptions=(), definition=False):
+    return Claim("toy", "", "0", "toy", printed, derived, tuple(assumptions), definition)
+
+
+def test_zero_test_proves_a_trigonometric_identity_symbolically():
+    result = zero_test(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1 + sp.sin(2 * x) - 2 * sp.sin(x) * sp.cos(x))
+    assert result.is_zero and result.evidence == "symbolic"
+
+
+def test_zero_test_finds_a_counterexample():
+    result = zero_test(sp.Matrix([0, sp.sin(x) - x]))
+    assert not result.is_zero and result.evidence.startswith("numeric counterexample")
+
+
+def test_zero_test_reports_numeric_evidence_when_simplification_cannot_decide():
+    # Γ(x + 1) = xΓ(x) is true, but none of the simplification steps expands gamma.
+    result = zero_test(sp.gamma(c + 1) - c * sp.gamma(c))
+    assert result.is_zero and result.evidence.startswith("numeric evidence")
+    assert "not a proof" in result.evidence
+
+
+def test_a_small_perturbation_is_not_mistaken_for_zero():
+    assert not zero_test(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1 - sp.Rational(1, 10**12) * y).is_zero
+
+
+def test_verdict_holds_without_assumptions():
+    assert check(toy(x + x, 2 * x)).verdict == "holds"
+
+
+def test_verdict_holds_under_a_stated_assumption_and_lists_it():
+    r = check(toy(x, x + y, [Assumption("y vanishes (stated)", {y: 0}, stated=True)]))
+    assert r.verdict == "holds" and r.assumptions == ("y vanishes (stated)",)
+
+
+def test_verdict_conditional_needs_an_unstated_assumption():
+    r = check(toy(x, x + y, [Assumption("needs y = 0", {y: 0})]))
+    assert r.verdict == "conditional" and r.assumptions == ("needs y = 0",)
+
+
+def test_verdict_erratum_reports_the_corrected_form_and_residual():
+    r = check(toy(2 * x, 3 * x + y, [Assumption("needs y = 0", {y: 0})]))
+    assert r.verdict == "erratum"
+    assert r.derived == 3 * x and sp.simplify(r.residual + x) == 0
+
+
+def test_a_definition_that_disagrees_with_its_use_is_an_erratum():
+    assert check(toy(x, x, definition=True)).verdict == "definition"
+    assert check(toy(x, 2 * x, definition=True)).verdict == "erratum"
+
+
+def test_functions_of_time_are_compared_as_variables():
+    q = sp.Function("q")(sp.Symbol("t"))
+    assert check(toy(q.diff() * 2, 2 * sp.Derivative(q, sp.Symbol("t")))).verdict == "holds"
