@@ -1,0 +1,1 @@
+"""Benchmark scripts: each prints a table and writes JSON under build/bench/ (never a test)."""
