@@ -92,6 +92,7 @@ class DerivedModel:
     """Plant, reference and the two controller variants, plus the matrices they use."""
 
     plant_ode: SymbolicFunction
+    body_velocity: SymbolicFunction  # η = T(i)ξ: a velocity sensor, or odometry at î
     reference_ode: SymbolicFunction
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
@@ -108,6 +109,13 @@ def _plant(p: Derivation) -> SymbolicFunction:
         "trackslip_plant_ode",
         (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])), ("p", PARAMETERS)),
         (), (("xdot", xdot),))
+
+
+def _body_velocity(p: Derivation) -> SymbolicFunction:
+    """(2): η = T(i)ξ, the body velocity (v, ω) of wheel speeds ξ at slip i."""
+    return SymbolicFunction("trackslip_body_velocity",
+                            (("xi", xi), ("i", sp.Matrix([i])), ("p", PARAMETERS)), (),
+                            (("eta", p.kinematics.T * xi),))
 
 
 def _reference(p: Derivation) -> SymbolicFunction:
@@ -153,6 +161,7 @@ def derived_model() -> DerivedModel:
     paper_law = printed.eq23_update(*eta_c)
     return DerivedModel(
         plant_ode=_plant(p),
+        body_velocity=_body_velocity(p),
         reference_ode=_reference(p),
         controller=_controller(p, "trackslip_controller", p.adaptation.update_law),
         controller_paper=_controller(p, "trackslip_controller_paper", paper_law),

@@ -1,4 +1,4 @@
-"""The ``trackslip`` command line: ``derive`` (and later stages of the pipeline).
+"""The ``trackslip`` command line: ``derive``, ``generate`` (and later stages of the pipeline).
 
 Errors are one line on stderr and exit status 2, never a traceback.
 """
@@ -56,6 +56,14 @@ def _derive(args: argparse.Namespace) -> int:
     return 0
 
 
+def _generate(args: argparse.Namespace) -> int:
+    from trackslip_gen.generate import generate
+
+    for path in generate(args.out):
+        print(f"wrote {path}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="trackslip", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"trackslip-gen {__version__}")
@@ -66,6 +74,10 @@ def _parser() -> argparse.ArgumentParser:
     derive.add_argument("--update-expected", action="store_true",
                         help="record this run's verdicts and derived forms as the expectations")
     derive.set_defaults(run=_derive)
+    generate = sub.add_parser("generate", help="write the C, float32 C and Python code to generated/")
+    generate.add_argument("--out", type=Path, default=paths.GENERATED,
+                          help="root of the generated tree (default: %(default)s)")
+    generate.set_defaults(run=_generate)
     return parser
 
 

@@ -1,0 +1,78 @@
+"""Emitters that walk the SX algorithm of CasADi Functions: C double, C float32, Python.
+
+Every backend renders the same optimised `Kernel` (see `ir`), so all of them
+evaluate the same operations in the same order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import casadi as ca
+
+from trackslip_gen.emit import c, python
+from trackslip_gen.emit.ir import Kernel, UnsupportedOperation, lower, optimize
+
+__all__ = [
+    "Kernel",
+    "UnsupportedOperation",
+    "kernels",
+    "lower",
+    "optimize",
+    "render_c",
+    "render_python",
+    "write_all",
+]
+
+# Output folders written by `write_all`, relative to its `outdir`.
+C_DOUBLE_DIR = "c"
+C_FLOAT_DIR = "c_f32"
+PYTHON_DIR = "python"
+
+
+def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
+    """Lower and optimise each Function; names must be unique."""
+    names = [f.name() for f in functions]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise ValueError(f"duplicate function names: {', '.join(duplicates)}")
+    return [optimize(lower(f)) for f in functions]
+
+
+def render_c(functions: Sequence[ca.Function], precision: str, basename: str, source: str,
+             null_inputs: bool = True) -> dict[str, str]:
+    """`{basename.c: text, basename.h: text}`; precision is "double" or "float".
+
+    `null_inputs=False` drops the NULL-input test (see `c.render_c`).
+    """
+    return c.render_c(kernels(functions), precision, basename, source, null_inputs)
+
+
+def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, str],
+                  basename: str, source: str) -> dict[str, str]:
+    """`{basename.py: text}`; `python_names` maps CasADi names to public Python names
+    (a function missing from it keeps its CasADi name)."""
+    return python.render_python(kernels(functions), python_names, basename, source)
+
+
+def write_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
+              outdir: Path, source: str, basename: str, null_inputs: bool = True) -> list[Path]:
+    """Write C double (`c/`), C float (`c_f32/`) and Python (`python/`) under `outdir`.
+
+    Returns the written paths in a fixed order.
+    """
+    ks = kernels(functions)
+    rendered = {
+        C_DOUBLE_DIR: c.render_c(ks, "double", basename, source, null_inputs),
+        C_FLOAT_DIR: c.render_c(ks, "float", basename, source, null_inputs),
+        PYTHON_DIR: python.render_python(ks, python_names, basename, source),
+    }
+    written = []
+    for folder, files in rendered.items():
+        (outdir / folder).mkdir(parents=True, exist_ok=True)
+        for filename, text in files.items():
+            path = outdir / folder / filename
+            path.write_text(text, encoding="utf-8", newline="\n")
+            written.append(path)
+    return written

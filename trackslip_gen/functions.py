@@ -1,0 +1,61 @@
+"""The public CasADi Functions, translated from the derived model (derive/model.py).
+
+Names, argument order and meaning are a contract shared by every backend:
+
+- ``trackslip_plant_ode(x[5], tau[2], i, p[4]) -> xdot[5]``: (7)–(8);
+- ``trackslip_controller(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5],
+  p[4]) -> (tau[2], a_hat_dot, e[5])``: update law solved for in §3.2;
+- ``trackslip_controller_paper(...)``: the same with the update law (23) as printed;
+- ``trackslip_reference_ode(qr[3], eta_r[2]) -> qr_dot[3]``: (12);
+- ``trackslip_body_velocity(xi[2], i, p[4]) -> eta[2]``: (2), η = T(i)ξ (a velocity
+  sensor at the true slip, wheel odometry at the estimate î = 1 − 1/â).
+
+x = (X, Y, ψ, ω_L, ω_R), p = (b, r, m, I), gains = (k1, k2, k3, k4, γ).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import casadi as ca
+
+from derive.model import DerivedModel, SymbolicFunction, derived_model
+from trackslip_gen.bridge import to_casadi
+
+# Public Python names of the generated module, by CasADi name.
+PYTHON_NAMES = {
+    "trackslip_plant_ode": "plant_ode",
+    "trackslip_controller": "controller",
+    "trackslip_controller_paper": "controller_paper",
+    "trackslip_reference_ode": "reference_ode",
+    "trackslip_body_velocity": "body_velocity",
+}
+
+
+def to_function(fn: SymbolicFunction) -> ca.Function:
+    """One CasADi SX Function: dense column inputs, the steps evaluated in order."""
+    mapping: dict = {}
+    inputs = []
+    for name, symbols in fn.inputs:
+        sx = ca.SX.sym(name, len(symbols))
+        mapping.update({s: sx[k] for k, s in enumerate(symbols)})
+        inputs.append(sx)
+    for symbol, expr in fn.steps:
+        mapping[symbol] = to_casadi(expr, mapping)
+    outputs = [to_casadi(expr, mapping) for _, expr in fn.outputs]
+    return ca.Function(fn.name, inputs, outputs,
+                       [name for name, _ in fn.inputs], [name for name, _ in fn.outputs])
+
+
+def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]:
+    """The four public Functions by name, in a fixed order."""
+    if model is None:
+        return dict(_default_functions())
+    parts = (model.plant_ode, model.controller, model.controller_paper, model.reference_ode,
+             model.body_velocity)
+    return {fn.name: to_function(fn) for fn in parts}
+
+
+@cache
+def _default_functions() -> tuple[tuple[str, ca.Function], ...]:
+    return tuple(model_functions(derived_model()).items())
