@@ -28,6 +28,7 @@ test: $(STAMP) lint
 
 bench: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.derive_time
+	$(BIN)/python -m trackslip_gen.bench.controller_calls
 
 clean:
 	rm -rf build .pytest_cache .hypothesis

@@ -1,0 +1,188 @@
+"""The committed generated/ code: fresh, clean C, and equal to the derived model.
+
+Differential envelope (the declared domain of the tests below): poses |X|, |Y| ≤ 5 m,
+|ψ| ≤ π, ψ_r within ±π of ψ; wheel speeds |ω| ≤ 5 rad/s; |v|, |ω| ≤ 2; reference velocities
+|v_r|, |ω_r| ≤ 1 and their rates ≤ 1; 1 ≤ â ≤ 3; gains in [0.5, 20]; b ∈ [0.2, 1.5] m,
+r ∈ [0.05, 0.6] m, m ∈ [0.2, 50] kg, I ∈ [0.01, 5] kg·m²; slip 0 ≤ i ≤ 0.9; |τ| ≤ 10 N·m.
+Errors are measured against the scale of the computation: |got − exact| ≤ tol · max(1, |x|)
+over every input, intermediate and output value x of the SymPy evaluation (cancellation cannot be judged
+relative to a result near zero).
+"""
+
+import difflib
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from derive.model import derived_model
+from trackslip_gen import generated, paths
+from trackslip_gen.functions import PYTHON_NAMES, model_functions
+from trackslip_gen.generate import generate
+
+GENERATED_DIRS = ("c", "c_f32", "python")
+
+
+def _floats(lo, hi, n=None):
+    one = st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+    return one if n is None else st.lists(one, min_size=n, max_size=n)
+
+
+PARAMS = st.tuples(_floats(0.2, 1.5), _floats(0.05, 0.6), _floats(0.2, 50), _floats(0.01, 5)).map(list)
+GAINS = _floats(0.5, 20, 5)
+
+
+@st.composite
+def controller_args(draw):
+    q = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi))]
+    qr = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), q[2] + draw(_floats(-np.pi, np.pi))]
+    return (q, draw(_floats(-5, 5, 2)), draw(_floats(-2, 2, 2)), qr, draw(_floats(-1, 1, 2)),
+            draw(_floats(-1, 1, 2)), draw(_floats(1, 3)), draw(GAINS), draw(PARAMS))
+
+
+@st.composite
+def plant_args(draw):
+    x = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi)),
+         *draw(_floats(-5, 5, 2))]
+    return (x, draw(_floats(-10, 10, 2)), draw(_floats(0, 0.9)), draw(PARAMS))
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    root = tmp_path_factory.mktemp("generated")
+    generate(root)
+    return root
+
+
+def test_committed_generated_code_is_fresh(fresh):
+    """A changed derivation or emitter without `make generate` fails here, with the diff."""
+    stale = []
+    for folder in GENERATED_DIRS:
+        for new in sorted((fresh / folder).iterdir()):
+            old = paths.GENERATED / folder / new.name
+            old_text = old.read_text() if old.exists() else ""
+            if old_text != new.read_text():
+                diff = difflib.unified_diff(old_text.splitlines(), new.read_text().splitlines(),
+                                            str(old), "fresh generation", lineterm="")
+                stale.append("\n".join(list(diff)[:60]))
+    assert not stale, "generated/ is stale; run `make generate`:\n" + "\n\n".join(stale)
+
+
+def test_generation_is_deterministic(fresh, tmp_path):
+    generate(tmp_path)
+    for folder in GENERATED_DIRS:
+        for path in (fresh / folder).iterdir():
+            assert (tmp_path / folder / path.name).read_bytes() == path.read_bytes()
+
+
+def test_float_code_has_no_double_anywhere():
+    for name in ("trackslip_model.c", "trackslip_model.h"):
+        text = (paths.GENERATED / "c_f32" / name).read_text()
+        assert "double" not in text, name
+
+
+PY = generated.python_module()
+LIB = {p: generated.c_library(p) for p in ("double", "float")}
+CASADI = model_functions()
+SYMBOLIC = {fn.name: fn for fn in (derived_model().plant_ode, derived_model().controller,
+                                   derived_model().controller_paper)}
+
+
+def _flat(outputs):
+    outputs = outputs if isinstance(outputs, tuple) else (outputs,)
+    return np.concatenate([np.atleast_1d(np.asarray(o, dtype=float)).ravel() for o in outputs])
+
+
+def _exact(name, args):
+    values = SYMBOLIC[name].evaluate_steps(*args)
+    exact = np.concatenate([np.array(o, dtype=float) for o in SYMBOLIC[name].evaluate(*args)])
+    scale = max([1.0, *(abs(float(v)) for v in values.values()), *np.abs(exact)])
+    return exact, scale
+
+
+def _backends(name, args):
+    outputs = CASADI[name](*args)
+    outputs = outputs if isinstance(outputs, tuple) else (outputs,)
+    return {
+        "casadi": _flat(tuple(np.asarray(o).ravel() for o in outputs)),
+        "python": _flat(getattr(PY, PYTHON_NAMES[name])(*args)),
+        "c": _flat(LIB["double"].function(name)(*args)),
+    }
+
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@pytest.mark.parametrize("name", ["trackslip_controller", "trackslip_controller_paper"])
+@SETTINGS
+@given(args=controller_args())
+def test_controller_backends_equal_the_symbolic_model(name, args):
+    exact, scale = _exact(name, args)
+    for backend, got in _backends(name, args).items():
+        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, backend
+    f32 = _flat(LIB["float"].function(name)(*args))
+    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale
+
+
+@SETTINGS
+@given(args=plant_args())
+def test_plant_backends_equal_the_symbolic_model(args):
+    exact, scale = _exact("trackslip_plant_ode", args)
+    for backend, got in _backends("trackslip_plant_ode", args).items():
+        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, backend
+    f32 = _flat(LIB["float"].function("trackslip_plant_ode")(*args))
+    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale
+
+
+def test_python_rejects_wrong_shapes_naming_the_argument():
+    good = ([0, 0, 0], [1, 1], [0.5, 0], [1, 0, 0], [0.5, 0], [0, 0], 1.0, [6, 8, 6, 10, 10],
+            [0.65, 0.35, 0.8, 0.0608])
+    PY.controller(*good)
+    bad = list(good)
+    bad[7] = [6, 8, 6, 10]
+    with pytest.raises(ValueError, match="gains"):
+        PY.controller(*bad)
+    with pytest.raises(ValueError, match="'x'"):
+        PY.plant_ode([0, 0, 0], [0, 0], 0.1, [1, 1, 1, 1])
+    with pytest.raises(ValueError, match="a_hat"):
+        PY.controller(*good[:6], "fast", *good[7:])
+
+
+SANITIZED = """
+import numpy as np
+from trackslip_gen import generated
+py = generated.python_module()
+rng = np.random.default_rng(1)
+flags = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
+for precision in ("double", "float"):
+    lib = generated.c_library(precision, flags)
+    ctrl, plant = lib.function("trackslip_controller"), lib.function("trackslip_plant_ode")
+    for _ in range(300):
+        args = (rng.uniform(-3, 3, 3), rng.uniform(-5, 5, 2), rng.uniform(-2, 2, 2),
+                rng.uniform(-3, 3, 3), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2),
+                float(rng.uniform(1, 3)), rng.uniform(0.5, 20, 5), [0.65, 0.35, 0.8, 0.0608])
+        tau, a_dot, e = ctrl(*args)
+        ref = py.controller(*args)
+        tol = 1e-9 if precision == "double" else 1e-2
+        assert np.allclose(tau, ref[0], rtol=tol, atol=tol), (precision, tau, ref[0])
+        plant(rng.uniform(-3, 3, 5), rng.uniform(-5, 5, 2), float(rng.uniform(0, 0.9)),
+              [0.65, 0.35, 0.8, 0.0608])
+print("clean")
+"""
+
+
+def test_generated_c_runs_clean_under_address_and_undefined_sanitizers():
+    runtimes = [subprocess.run(["gcc", f"-print-file-name={name}"], capture_output=True,
+                               text=True, check=True).stdout.strip()
+                for name in ("libasan.so", "libubsan.so")]
+    if not all(os.path.isabs(path) for path in runtimes):
+        pytest.skip("gcc has no sanitizer runtimes")
+    env = {**os.environ, "LD_PRELOAD": " ".join(runtimes), "ASAN_OPTIONS": "detect_leaks=0"}
+    done = subprocess.run([sys.executable, "-c", SANITIZED],
+                          capture_output=True, text=True, env=env, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "clean" and "runtime error" not in done.stderr

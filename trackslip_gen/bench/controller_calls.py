@@ -1,0 +1,82 @@
+"""ns per call of the controller in each backend, side by side in one run.
+
+Backends: the CasADi Function, the generated Python, the generated C through ctypes, and the
+generated C in a tight C loop. Prints a table (median of repeats) with the operation count
+and writes ``build/bench/controller_calls.json``. Run: ``python -m
+trackslip_gen.bench.controller_calls`` (part of ``make bench``).
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import tempfile
+import timeit
+from pathlib import Path
+
+from trackslip_gen import emit, generated, paths
+from trackslip_gen.functions import PYTHON_NAMES, model_functions
+from trackslip_gen.generate import BASENAME
+from trackslip_gen.templating import render
+
+NAME = "trackslip_controller"
+ARGS = ([0.1, -0.9, 0.3], [1.0, 1.2], [0.4, 0.05], [0.2, 0.0, 0.1], [0.5, 0.3], [0.0, 0.0], 1.1,
+        [6.0, 8.0, 6.0, 10.0, 10.0], [0.65, 0.35, 0.8, 0.0608])
+REPEATS = 7
+
+
+def _time_python_call(call, number: int) -> list[float]:
+    """ns per call, one figure per repeat."""
+    return [1e9 * t / number for t in timeit.repeat(call, number=number, repeat=REPEATS)]
+
+
+def _time_c_loop(calls: int) -> list[float]:
+    inputs = [[float(x)] if isinstance(x, float) else [float(v) for v in x] for x in ARGS]
+    width = max(len(v) for v in inputs)
+    source = render("bench/controller_loop.c.j2", function=NAME, header=f"{BASENAME}.h",
+                    inputs=[v + [0.0] * (width - len(v)) for v in inputs], n_out=3, width=width)
+    folder = paths.GENERATED / "c"
+    with tempfile.TemporaryDirectory() as tmp:
+        main, exe = Path(tmp) / "bench.c", Path(tmp) / "bench"
+        main.write_text(source)
+        subprocess.run(["gcc", "-O2", "-std=c99", "-I", str(folder), str(main),
+                        str(folder / f"{BASENAME}.c"), "-lm", "-o", str(exe)], check=True)
+        out = subprocess.run([str(exe), str(calls), str(REPEATS)], check=True,
+                             capture_output=True, text=True).stdout
+    return [float(line) for line in out.split()]
+
+
+def measure() -> dict[str, object]:
+    """The figures of one run (medians in ns per call)."""
+    casadi_fn = model_functions()[NAME]
+    python_fn = getattr(generated.python_module(), PYTHON_NAMES[NAME])
+    ctypes_fn = generated.c_library("double").function(NAME)
+    samples = {
+        "casadi Function": _time_python_call(lambda: casadi_fn(*ARGS), 2000),
+        "generated Python": _time_python_call(lambda: python_fn(*ARGS), 5000),
+        "generated C via ctypes": _time_python_call(lambda: ctypes_fn(*ARGS), 5000),
+        "generated C, C loop": _time_c_loop(1_000_000),
+    }
+    (kernel,) = emit.kernels([casadi_fn])
+    return {"function": NAME, "operations": kernel.operation_count, "repeats": REPEATS,
+            "ns_per_call_median": {k: statistics.median(v) for k, v in samples.items()},
+            "ns_per_call_samples": samples}
+
+
+def main() -> None:
+    result = measure()
+    medians = result["ns_per_call_median"]
+    fastest = min(medians.values())
+    print(f"{NAME}: {result['operations']} operations after optimisation")
+    print(f"{'backend':<26}{'ns/call (median)':>18}{'× C loop':>10}")
+    for backend, ns in medians.items():
+        print(f"{backend:<26}{ns:>18.1f}{ns / fastest:>10.1f}")
+    out = paths.BUILD / "bench" / "controller_calls.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
