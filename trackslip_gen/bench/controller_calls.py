@@ -1,9 +1,10 @@
 """ns per call of the controller in each backend, side by side in one run.
 
-Backends: the CasADi Function, the generated Python, the generated C through ctypes, and the
-generated C in a tight C loop. Prints a table (median of repeats) with the operation count
-and writes ``build/bench/controller_calls.json``. Run: ``python -m
-trackslip_gen.bench.controller_calls`` (part of ``make bench``).
+Backends: the CasADi Function, the generated Python, the generated C through ctypes, the
+generated C in a tight C loop and, for comparison, CasADi's own generated C in the same
+loop. Prints a table (median of repeats) with the operation count and writes
+``build/bench/controller_calls.json``. Run: ``python -m trackslip_gen.bench.controller_calls``
+(part of ``make bench``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ import subprocess
 import tempfile
 import timeit
 from pathlib import Path
+
+import casadi as ca
 
 from trackslip_gen import emit, generated, paths
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
@@ -31,12 +34,12 @@ def _time_python_call(call, number: int) -> list[float]:
     return [1e9 * t / number for t in timeit.repeat(call, number=number, repeat=REPEATS)]
 
 
-def _time_c_loop(calls: int) -> list[float]:
+def _time_c_loop(folder: Path, calls: int) -> list[float]:
+    """ns per call of NAME from ``folder/BASENAME.{c,h}`` in a tight C loop at -O2."""
     inputs = [[float(x)] if isinstance(x, float) else [float(v) for v in x] for x in ARGS]
     width = max(len(v) for v in inputs)
     source = render("bench/controller_loop.c.j2", function=NAME, header=f"{BASENAME}.h",
                     inputs=[v + [0.0] * (width - len(v)) for v in inputs], n_out=3, width=width)
-    folder = paths.GENERATED / "c"
     with tempfile.TemporaryDirectory() as tmp:
         main, exe = Path(tmp) / "bench.c", Path(tmp) / "bench"
         main.write_text(source)
@@ -45,6 +48,15 @@ def _time_c_loop(calls: int) -> list[float]:
         out = subprocess.run([str(exe), str(calls), str(REPEATS)], check=True,
                              capture_output=True, text=True).stdout
     return [float(line) for line in out.split()]
+
+
+def _time_casadi_c_loop(function: ca.Function, calls: int) -> list[float]:
+    """The same loop on CasADi's own generated C (``Function.generate``, default options)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        generator = ca.CodeGenerator(f"{BASENAME}.c", {"with_header": True})
+        generator.add(function)
+        generator.generate(f"{tmp}/")
+        return _time_c_loop(Path(tmp), calls)
 
 
 def measure() -> dict[str, object]:
@@ -56,7 +68,8 @@ def measure() -> dict[str, object]:
         "casadi Function": _time_python_call(lambda: casadi_fn(*ARGS), 2000),
         "generated Python": _time_python_call(lambda: python_fn(*ARGS), 5000),
         "generated C via ctypes": _time_python_call(lambda: ctypes_fn(*ARGS), 5000),
-        "generated C, C loop": _time_c_loop(1_000_000),
+        "generated C, C loop": _time_c_loop(paths.GENERATED / "c", 1_000_000),
+        "CasADi's own C, C loop": _time_casadi_c_loop(casadi_fn, 1_000_000),
     }
     (kernel,) = emit.kernels([casadi_fn])
     return {"function": NAME, "operations": kernel.operation_count, "repeats": REPEATS,
@@ -67,7 +80,7 @@ def measure() -> dict[str, object]:
 def main() -> None:
     result = measure()
     medians = result["ns_per_call_median"]
-    fastest = min(medians.values())
+    fastest = medians["generated C, C loop"]
     print(f"{NAME}: {result['operations']} operations after optimisation")
     print(f"{'backend':<26}{'ns/call (median)':>18}{'× C loop':>10}")
     for backend, ns in medians.items():
