@@ -74,6 +74,7 @@ class Adaptation:
 
     T_inv_hat: sp.Matrix  # T⁻¹ at the estimated slip: ξ_d = T_inv_hat η_c
     eta_robot: sp.Matrix  # η = T(i)(ξ_d + e_d) in terms of a, ã
+    eta_uncoupled: sp.Matrix  # η − δη = (â/a)η_c: the velocity (20) uses
     e_c_dot: sp.Matrix  # (20) derived
     delta_eta: sp.Matrix  # T(i)e_d, the coupling (20) drops
     delta_d: sp.Matrix  # ė_d + k4e_d = (a/â − 1)u, what (19) drops
@@ -100,10 +101,10 @@ def derive(k: Kinematics, s: Backstepping) -> Adaptation:
     a_tilde_dot = a_hat_dot - a_dot
     V_dot_chain = ((sp.Matrix([V]).jacobian(sp.Matrix([e_c, e_d])) * e_dot)[0]
                    + V.diff(a_tilde) * a_tilde_dot + V.diff(a) * a_dot)
-    # (20) with the named coupling δη, and (19) with the named mismatch δ_d:
-    e_c_dot_paper = s.e_c_dot.subs({v: (a + a_tilde) / a * v_c + Delta_v,
-                                    omega: (a + a_tilde) / a * omega_c + Delta_omega})
-    e_d_dot_paper = -k4 * e_d + sp.Matrix([Delta_4, Delta_5])
+    # (20) with the coupling δη named, and (19) with the mismatch δ_d named:
+    eta_uncoupled = simplified(eta_robot - delta_eta)
+    e_c_dot_paper = s.e_c_dot.subs({v: eta_uncoupled[0] + Delta_v, omega: eta_uncoupled[1] + Delta_omega})
+    e_d_dot_paper = simplified(e_d_dot - delta_d) + sp.Matrix([Delta_4, Delta_5])
     V_dot = sp.expand(V_dot_chain.subs(dict(zip(e_dot, [*e_c_dot_paper, *e_d_dot_paper], strict=True))))
     coefficient = sp.expand(V_dot.diff(a_tilde).subs(CONSTANT_A.subs))
     (law,) = solve_unique([coefficient], [a_hat_dot], "(23): the â̇ that cancels the ã terms")
@@ -111,7 +112,7 @@ def derive(k: Kinematics, s: Backstepping) -> Adaptation:
     e3_dot = s.e_c_dot[2].subs(omega, printed.EQ15_ETA_C[1])
     e3_ddot = (sp.Matrix([e3_dot]).jacobian(sp.Matrix([*e_c, v_r, omega_r]))
                * sp.Matrix([*e_dot[:3], dv_r, domega_r]))[0]
-    return Adaptation(T_inv_hat, eta_robot, e_c_dot, delta_eta, delta_d, e_d_dot, V_dot_chain,
+    return Adaptation(T_inv_hat, eta_robot, eta_uncoupled, e_c_dot, delta_eta, delta_d, e_d_dot, V_dot_chain,
                       V_dot, coefficient, sp.factor(law), V_ddot, e3_ddot)
 
 
@@ -119,7 +120,7 @@ def claims(k: Kinematics, s: Backstepping, ad: Adaptation) -> list[Claim]:
     """The printed statements of §3.2 against the derivation."""
     printed_20 = printed.eq20_ec_dot(v_c, omega_c)
     rows = ("ė1", "ė2", "ė3")
-    e3_dot_closed = s.e_c_dot[2].subs(omega, (a + a_tilde) / a * omega_c + Delta_omega)
+    e3_dot_closed = s.e_c_dot[2].subs(omega, ad.eta_uncoupled[1] + Delta_omega)
     dV_printed_law = ad.V_dot.subs(a_hat_dot, printed.eq23_update(v_c, omega_c))
     dV_derived_law = ad.V_dot.subs(a_hat_dot, ad.update_law)
     unstated_v = (COMMAND_15, CONSTANT_A, NO_COUPLING, TRUE_SLIP_19)

@@ -71,6 +71,7 @@ class Backstepping:
     e_c_of_q: sp.Matrix  # (13) from the rotation
     e_c_dot: sp.Matrix  # (14) in error coordinates, for any body velocity η
     torque: sp.Matrix  # (9) solved: the τ with ξ̇ = u, at the controller's slip î
+    u_law: sp.Matrix  # (18) adopted as printed, written with e_d = ξ − ξ_d
     xi_dot_closed: sp.Matrix  # ξ̇ of the plant (8) under that τ
     e_d_dot: sp.Matrix  # (19) derived: ξ̇ − ξ̇_d with u from (18)
     V0_dot: sp.Expr  # ∇V0 · ė for any η
@@ -101,7 +102,7 @@ def derive(k: Kinematics, d: Dynamics) -> Backstepping:
                           "(9): the torque that gives ξ̇ = u")
     torque = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_closed = simplified(d.xi_dot_constant_slip.subs(dict(zip(tau, torque, strict=True))))
-    u_law = xi_d_dot - k4 * e_d  # (18) with ξ_d − ξ = −e_d
+    u_law = printed.eq18_u(xi_d_dot, xi - e_d, xi)  # ξ_d = ξ − e_d
     e_d_dot = simplified(xi_dot_closed.subs(dict(zip(u, u_law, strict=True))) - xi_d_dot)
     grad_V0 = sp.Matrix([printed.V0]).jacobian(e_c)
     V0_dot = (grad_V0 * e_c_dot)[0]
@@ -110,7 +111,7 @@ def derive(k: Kinematics, d: Dynamics) -> Backstepping:
     grad_V1 = sp.Matrix([printed.V1]).jacobian(sp.Matrix([e_c, e_d]))
     e_dot_all = sp.Matrix([e_c_dot.subs({v: eta_robot[0], omega: eta_robot[1]}), e_d_dot])
     V1_dot = (grad_V1 * e_dot_all)[0]
-    return Backstepping(e, e_c_dot, torque, xi_dot_closed, e_d_dot, V0_dot, V1_dot)
+    return Backstepping(e, e_c_dot, torque, u_law, xi_dot_closed, e_d_dot, V0_dot, V1_dot)
 
 
 
@@ -144,8 +145,8 @@ def claims(k: Kinematics, d: Dynamics, s: Backstepping) -> list[Claim]:
         Claim("16", "16", SECTION, "ξ_d = (1/r)[[1, −b/2], [1, b/2]]η_c is T⁻¹η_c without slip",
               printed.EQ16_MATRIX, k.T_inv, (NEGLECT_SLIP,), domain=DOMAIN),
         Claim("17", "17", SECTION, "e_d = ξ − ξ_d", e_d, e_d, definition=True),
-        Claim("18", "18", SECTION, "u = ξ̇_d + k4(ξ_d − ξ)", xi_d_dot - k4 * e_d,
-              xi_d_dot - k4 * e_d, definition=True, note="Adopted as printed."),
+        Claim("18", "18", SECTION, "u = ξ̇_d + k4(ξ_d − ξ)", printed.eq18_u(xi_d_dot, xi - e_d, xi),
+              s.u_law, definition=True, note="Adopted as printed."),
         Claim("19", "19", SECTION, "ė_d = −k4 e_d from (11), (17), (18)",
               printed.EQ19_ED_DOT, s.e_d_dot, (TRUE_SLIP_IN_9,), domain=DOMAIN),
         Claim("3.1-V1", "", SECTION, "V1 = V0 + (e4² + e5²)/(2k4), as expanded in the print",

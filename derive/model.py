@@ -14,7 +14,7 @@ from functools import cache
 import sympy as sp
 
 from derive import printed
-from derive.adaptation import eta_c
+from derive.adaptation import SLIP_OF_A, eta_c
 from derive.backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
 from derive.paper import Derivation, derive_all
 from derive.symbols import (
@@ -133,8 +133,7 @@ def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFuncti
     eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
     xi_d_law = ad.T_inv_hat * eta_c
     xi_d_rate = xi_d_law.jacobian(sp.Matrix([*eta_c, a_hat])) * sp.Matrix([*eta_c_dot, a_hat_dot])
-    u_law = xi_d_dot - k4 * e_d  # (18)
-    torque = s.torque.subs(i_hat, 1 - 1 / a_hat)  # (9) at the estimated slip î = 1 − 1/â
+    torque = s.torque.subs(i_hat, SLIP_OF_A[i_hat])  # (9) at the estimated slip î = 1 − 1/â
     steps = [
         *zip(e_c, tracking_error(q, q_r), strict=True),
         *zip(eta_c, eta_c_law, strict=True),
@@ -144,7 +143,7 @@ def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFuncti
         *zip(e_dot[:3], e_c_dot, strict=True),
         *zip(eta_c_dot, eta_c_rate, strict=True),
         *zip(xi_d_dot, xi_d_rate, strict=True),
-        *zip(u, u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True),
+        *zip(u, s.u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True),
     ]
     inputs = (("q", q), ("xi", xi), ("eta", eta), ("qr", q_r), ("eta_r", eta_r),
               ("deta_r", sp.Matrix([dv_r, domega_r])), ("a_hat", sp.Matrix([a_hat])),

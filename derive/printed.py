@@ -123,6 +123,11 @@ def v0_dot_chain(e_dot: sp.Matrix) -> sp.Expr:
 # (16) ξ_d = (1/r) [[1, -b/2], [1, b/2]] η_c
 EQ16_MATRIX = (1 / r) * sp.Matrix([[1, -b / 2], [1, b / 2]])
 
+def eq18_u(xi_d_dot: sp.Matrix, xi_d: sp.Matrix, xi: sp.Matrix) -> sp.Matrix:
+    """(18) u = ξ̇_d + k4(ξ_d − ξ)."""
+    return xi_d_dot + sp.diag(k4, k4) * (xi_d - xi)
+
+
 # (19) ė_d
 EQ19_ED_DOT = -sp.diag(k4, k4) * sp.Matrix([e4, e5])
 
