@@ -206,6 +206,8 @@ READING_NOTES = (
     "defined; V0 is meant.",
     "§3.1: 'the entire error e = (e_c, e_d) goes to zero as t → 0'; t → ∞ is meant.",
     "§3.2: the domain is written D = {e ∈ R³ | −π < e3 < π} while e = (e_c, e_d) ∈ R⁵.",
+    "§3.2: (20), (23) and (25) write v, ω without saying which; read as the commanded "
+    "velocities of (15) (the substitution that makes (20) follow from (16) with â).",
     "§3.2: 'the estimates â = a + ã' fixes the sign convention ã = â − a, which (20)–(24) use.",
     "§3.2: (25) writes K_2, K_3 for the gains k_2, k_3.",
     "§3.2: the step 'e3 → 0 ⇒ v_r e2 → 0' uses ω = ω_c, i.e. ã → 0; the update law only "

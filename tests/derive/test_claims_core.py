@@ -1,6 +1,8 @@
 """The claim-checking core: zero test and verdict rules, on toy claims."""
 
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from trackslip_gen.claims import Assumption, Claim, check, zero_test
 
@@ -61,3 +63,15 @@ def test_a_definition_that_disagrees_with_its_use_is_an_erratum():
 def test_functions_of_time_are_compared_as_variables():
     q = sp.Function("q")(sp.Symbol("t"))
     assert check(toy(q.diff() * 2, 2 * sp.Derivative(q, sp.Symbol("t")))).verdict == "holds"
+
+
+TRIG = st.sampled_from([sp.sin(x), sp.cos(x), sp.sin(2 * x), sp.cos(x + y), x, y, c])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(TRIG, TRIG), min_size=1, max_size=3))
+def test_rewritten_forms_are_zero_and_perturbed_forms_are_not(terms):
+    expr = sum(p * q for p, q in terms)
+    rewritten = sp.expand(sp.expand_trig(expr))
+    assert zero_test(expr - rewritten).is_zero
+    assert not zero_test(expr - rewritten + sp.Rational(1, 1000) * sp.sin(y) ** 2).is_zero
