@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate test lint bench clean
+.PHONY: all derive generate sim report test lint bench bench-sim clean
 
 all: derive generate
 
@@ -20,6 +20,13 @@ derive: $(STAMP)
 generate: $(STAMP)
 	$(BIN)/trackslip generate
 
+sim: $(STAMP)
+	$(BIN)/trackslip simulate --scenario paper-linear --out build/sim/paper-linear
+	$(BIN)/trackslip simulate --scenario paper-circular --out build/sim/paper-circular
+
+report: $(STAMP)
+	$(BIN)/trackslip report
+
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
@@ -29,6 +36,9 @@ test: $(STAMP) lint
 bench: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.derive_time
 	$(BIN)/python -m trackslip_gen.bench.controller_calls
+
+bench-sim: $(STAMP)
+	$(BIN)/python -m trackslip_gen.sim.bench
 
 clean:
 	rm -rf build .pytest_cache .hypothesis

@@ -1,0 +1,134 @@
+"""``trackslip simulate`` and ``trackslip report``: outputs, listings, one-line errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import pytest
+
+from trackslip_gen.cli import main
+from trackslip_gen.report.figures import paper_figures
+from trackslip_gen.sim import config
+from trackslip_gen.sim.output import COLUMNS
+from trackslip_gen.sim.progress import ProgressBar
+from trackslip_gen.sim.run import simulate
+
+REQUIRED = ("t,X,Y,psi,omega_L,omega_R,X_r,Y_r,psi_r,e1,e2,e3,e4,e5,a_hat,a_true,i,tau_L,tau_R")
+
+
+def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.t_end=35",
+                 "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == \
+        ["a_hat.png", "errors.png", "path.png", "summary.json", "trajectory.csv"]
+    with (out / "trajectory.csv").open() as handle:
+        rows = list(csv.reader(handle))
+    assert ",".join(rows[0]) == REQUIRED == ",".join(COLUMNS) and len(rows) == 1 + 3501
+    last = dict(zip(rows[0], map(float, rows[-1]), strict=True))
+    assert last["t"] == 35 and last["i"] == 0.25 and last["a_true"] == pytest.approx(4 / 3)
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"final", "peak_abs_e", "segments", "wall_time_s", "backend", "steps"} <= set(summary)
+    assert [s["t_end"] for s in summary["segments"]] == [30, 35]
+    assert "a_hat_end" in summary["segments"][0] and "rms_e" in summary["segments"][0]
+    assert "paper-linear on c (rk4): 35000 steps" in capsys.readouterr().out
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_simulate_replaces_an_older_output_directory(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "stale.txt").write_text("old")
+    assert main(["simulate", "--scenario", "paper-circular", "--set", "sim.t_end=1",
+                 "--backend", "python", "--no-figures", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert json.loads((out / "summary.json").read_text())["backend"] == "python"
+
+
+def test_list_and_show(capsys):
+    assert main(["simulate", "--list"]) == 0
+    listing = capsys.readouterr().out
+    assert all(name in listing for name in config.scenario_names()) and "interpreted" in listing
+    assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.dt=0.002", "--show"]) == 0
+    shown = capsys.readouterr().out
+    assert "[sim]\nt_end = 80.0\ndt = 0.002\n" in shown and 'law = "derived"' in shown
+
+
+@pytest.mark.parametrize("arguments", [
+    ["--scenario", "nope"],
+    ["--scenario", "paper-linear", "--set", "robot.r=0"],
+    ["--scenario", "paper-linear", "--set", "slip.level=1.2"],
+    ["--scenario", "paper-linear", "--set", "sim.dt=-1"],
+    ["--scenario", "paper-linear", "--set", "controller.k=[6,8,6,-10]"],
+    ["--scenario", "paper-linear", "--set", "robot.I=inf"],
+    ["--scenario", "paper-linear", "--set", "robot.mass=1"],
+    ["--scenario", "paper-linear", "--set", "sim.integrator=cvodes"],
+    ["--scenario", "paper-linear", "--backend", "fortran"],
+    [],
+])
+def test_bad_input_exits_2_with_one_line_and_no_output(tmp_path, capsys, arguments):
+    out = tmp_path / "run"
+    assert main(["simulate", *arguments, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_malformed_toml_exits_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = [1,\n")
+    assert main(["simulate", "--scenario", str(bad), "--out", str(tmp_path / "run")]) == 2
+    assert "malformed TOML" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+def test_a_diverging_run_exits_1_naming_the_time_and_leaves_nothing(tmp_path, capsys):
+    assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.dt=0.5",
+                 "--out", str(tmp_path / "run")]) == 1
+    err = capsys.readouterr().err
+    assert "diverged at t = 2 s" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_progress_bar_draws_only_after_its_delay():
+    quiet, shown = io.StringIO(), io.StringIO()
+    ProgressBar("run", quiet, delay=60.0)(5, 10)
+    bar = ProgressBar("run", shown, delay=0.0)
+    bar(5, 10)
+    bar(10, 10)
+    bar.close()
+    assert quiet.getvalue() == ""
+    assert "run [###############...............]  50%" in shown.getvalue()
+    assert shown.getvalue().endswith("100%   0.0 s\n")
+
+
+def test_figures_are_deterministic(tmp_path):
+    result = simulate(config.load("paper-circular", ["sim.t_end=5"]), "c")
+    first, second = tmp_path / "a", tmp_path / "b"
+    first.mkdir()
+    second.mkdir()
+    names = [p.name for p in paper_figures(result, first)]
+    paper_figures(result, second)
+    assert names == ["errors.png", "path.png", "a_hat.png"]
+    for name in names:
+        data = (first / name).read_bytes()
+        assert data == (second / name).read_bytes() and data.startswith(b"\x89PNG")
+        assert b"Software" not in data
+
+
+def test_report_assembles_the_page(tmp_path, capsys):
+    derivation = tmp_path / "report.md"
+    derivation.write_text("# Derivation audit\n\n## Errata\n\ntext\n")
+    out = tmp_path / "page"
+    assert main(["report", "--out", str(out), "--derivation", str(derivation)]) == 0
+    page = (out / "README.md").read_text()
+    assert "## Derivation audit\n\n### Errata" in page
+    for name in ("paper-linear", "paper-circular"):
+        for figure in ("errors", "path", "a_hat"):
+            assert f"(figures/{name}-{figure}.png)" in page
+            assert (out / "figures" / f"{name}-{figure}.png").is_file()
+    assert "| paper-circular-as-printed | wheel odometry" in page and "**not met**" in page
+    assert main(["report", "--out", str(out), "--derivation", str(tmp_path / "none.md")]) == 2
+    assert "run `trackslip derive` first" in capsys.readouterr().err

@@ -1,0 +1,125 @@
+"""Scenario files, --set overrides and validation: one clear ConfigError per mistake."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import pytest
+
+from trackslip_gen.sim import config
+from trackslip_gen.sim.config import ConfigError, Scenario, build, dumps, load, parse_override
+
+
+def test_the_four_paper_scenarios_ship_with_the_section_4_values():
+    assert {"paper-linear", "paper-circular", "paper-linear-as-printed",
+            "paper-circular-as-printed"} <= set(config.scenario_names())
+    for name in config.scenario_names():
+        s = load(name)
+        assert (s.robot.b, s.robot.r, s.robot.m, s.robot.I) == (0.65, 0.35, 0.80, 0.0608)
+        assert s.controller.k == (6, 8, 6, 10) and s.controller.gamma == 10
+        assert s.sim.t_end == 80 and s.sim.dt == 1e-3 and s.initial.a_hat == 1
+        assert s.initial.q_r == (0, 0, 0) and s.initial.xi == (0, 0)
+        assert (s.slip.profile, s.slip.base, s.slip.level, s.slip.t_on, s.slip.t_off) == \
+            ("step", 0, 0.25, 30, 60)
+        assert s.controller.law == "derived" and s.measurement.velocity == "true"
+        assert s.description
+    assert load("paper-linear").initial.q == (0, -1, math.pi / 8)
+    assert load("paper-circular").initial.q == (0, 1, math.pi / 6)
+    references = {n: (load(n).reference.v_r, load(n).reference.omega_r) for n in config.scenario_names()}
+    assert references["paper-linear"] == (0.5, 0.0)
+    assert references["paper-circular"] == (0.5, 0.3)
+    assert references["paper-linear-as-printed"] == (0.5, 0.3)
+    assert references["paper-circular-as-printed"] == (0.3, 0.0)
+
+
+def test_set_overrides_scalars_lists_and_choices():
+    s = load("paper-linear", ["reference.v_r=0.4", "reference.omega_r=0.1", "initial.q=[0,-1,0.3927]",
+                              "sim.t_end=2", "sim.dt=0.002", "controller.law=paper",
+                              "measurement.velocity=wheel-odometry", "measurement.seed=3",
+                              "description=a test"])
+    assert (s.reference.v_r, s.reference.omega_r, s.initial.q) == (0.4, 0.1, (0.0, -1.0, 0.3927))
+    assert (s.sim.t_end, s.sim.dt, s.controller.law) == (2.0, 0.002, "paper")
+    assert s.measurement.velocity == "wheel-odometry" and s.measurement.seed == 3
+    assert s.description == "a test" and isinstance(s.initial.q[0], float)
+
+
+def test_parse_override_reads_toml_values_or_bare_strings():
+    assert parse_override("a.b=1") == ("a.b", 1)
+    assert parse_override(" a = [1, 2.5] ") == ("a", [1, 2.5])
+    assert parse_override('a="x y"') == ("a", "x y")
+    assert parse_override("a=paper") == ("a", "paper")
+    assert parse_override("a=nan")[1] != parse_override("a=nan")[1]  # NaN, rejected later
+
+
+def test_show_prints_toml_that_loads_back_to_the_same_scenario():
+    s = load("paper-circular", ["slip.profile=ramp", "slip.rise=2", "initial.q=[1,2,3]"])
+    assert build(Scenario, tomllib.loads(dumps(s)), "") == s
+
+
+def test_a_scenario_file_path_is_accepted(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(dumps(load("paper-linear", ["sim.t_end=3"])).replace('name = "paper-linear"\n', ""))
+    s = load(str(path))
+    assert s.name == "mine" and s.sim.t_end == 3
+
+
+BAD = [
+    (["robot.r=-1"], "robot.r must be positive, got -1.0"),
+    (["robot.b=0"], "robot.b must be positive, got 0.0"),
+    (["robot.m=-0.8"], "robot.m must be positive"),
+    (["robot.I=0"], "robot.I must be positive"),
+    (["robot.m=nan"], "robot.m must be finite, got nan"),
+    (["sim.t_end=inf"], "sim.t_end must be finite, got inf"),
+    (["initial.q=[0,nan,0]"], r"initial.q\[1\] must be finite"),
+    (["controller.k=[6,8,0,10]"], r"controller.k\[2\] must be positive, got 0.0"),
+    (["controller.k=[6,8,10]"], "controller.k must be a list of 4 numbers"),
+    (["controller.gamma=-10"], "controller.gamma must be positive"),
+    (["sim.dt=0"], "sim.dt must be positive, got 0.0"),
+    (["sim.dt=-0.001"], "sim.dt must be positive"),
+    (["sim.dt=100"], "sim.dt must not exceed sim.t_end"),
+    (["sim.output_dt=0"], "sim.output_dt must be positive"),
+    (["sim.t_end=1e6"], "would record 1e.08 samples"),
+    (["sim.dt=abc"], "sim.dt must be a number, got 'abc'"),
+    (["sim.dt=true"], "sim.dt must be a number, got True"),
+    (["measurement.seed=1.5"], "measurement.seed must be an integer, got 1.5"),
+    (["measurement.noise_v=-1"], "measurement.noise_v must be non-negative"),
+    (["slip.level=1"], r"the slip must stay in \[0, 1\): slip.level = 1.0 gives i = 1"),
+    (["slip.level=-0.1"], "the slip must stay in"),
+    (["slip.base=1.5", "slip.t_on=200", "slip.t_off=300"], "slip.base = 1.5"),
+    (["slip.profile=sinusoid", "slip.level=0.2", "slip.amplitude=0.3"], "i from -0.1 to 0.5"),
+    (["slip.t_off=10"], "slip.t_off must be at least slip.t_on"),
+    (["slip.profile=ramp", "slip.rise=40"], "slip.rise must not exceed"),
+    (["slip.profile=piecewise"], "slip.file must name a CSV file"),
+    (["slip.profile=piecewise", "slip.file=/nonexistent/slip.csv"], "cannot read it"),
+    (["controller.law=foo"], "controller.law must be one of derived, paper, got 'foo'"),
+    (["measurement.velocity=odometry"], "measurement.velocity must be one of true, wheel-odometry"),
+    (["robot.q=1"], r"unknown key 'robot.q'; \[robot\] has b, r, m, I"),
+    (["nonsense=1"], "unknown key 'nonsense'; the top level has"),
+    (["robot.b.x=1"], "unknown key 'robot.b.x'"),
+    (["robot=3"], "robot must be a table, got 3"),
+    (["sim.dt"], "--set expects key=value, got 'sim.dt'"),
+    (["sim.integrator=cvodes", "measurement.noise_v=0.1"], "only simulated with rk4"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "message"), BAD, ids=[" ".join(o) for o, _ in BAD])
+def test_bad_values_give_one_clear_error(overrides, message):
+    with pytest.raises(ConfigError, match=message) as error:
+        load("paper-linear", overrides)
+    assert "\n" not in str(error.value)
+
+
+def test_unknown_scenario_and_malformed_toml(tmp_path):
+    with pytest.raises(ConfigError, match=r"unknown scenario 'nope'; choose one of .*paper-linear"):
+        load("nope")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[robot\nb = 1\n")
+    with pytest.raises(ConfigError, match=r"malformed TOML in .*bad\.toml"):
+        load(str(bad))
+    with pytest.raises(ConfigError, match="not found"):
+        load(str(tmp_path / "missing.toml"))
+    missing = tmp_path / "short.toml"
+    missing.write_text("[robot]\nb = 1\nr = 1\nm = 1\nI = 1\n")
+    with pytest.raises(ConfigError, match="missing key 'controller'"):
+        load(str(missing))

@@ -1,0 +1,1 @@
+"""Closed-loop simulation of Section 4: scenarios, backends, integrators, outputs."""

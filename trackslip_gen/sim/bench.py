@@ -1,0 +1,135 @@
+"""Wall time of the 80 s paper-linear run per backend, side by side in one run.
+
+Each row integrates the same closed loop; the time is the integration itself (median
+over repeats; compilation, integrator construction and output writing excluded). The
+errors are the largest deviations of the tracking errors e and of â from CVODES at
+rtol = atol = 1e-13: at the slip switches and the end (t = 30, 60, 80 s), and over all
+the 10 ms samples (for the cases that record them). Goals (issue 4): c at
+least 2× faster than CVODES at 1e-10 once per constant-slip segment, at least as accurate,
+and at least 100× faster than RK4 calling CasADi once per stage from Python.
+Prints a table and writes build/bench/sim.json. Run: ``make bench-sim``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import subprocess
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from trackslip_gen import paths
+from trackslip_gen.sim import config
+from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.run import E, Result, simulate
+
+SCENARIO = "paper-linear"
+CVODES = ("sim.integrator=cvodes", "sim.rtol=1e-10", "sim.atol=1e-10")
+ENDS = ("sim.output_dt=1000",)  # one sample per segment: its end
+# (label, backend, overrides, slow)
+CASES = (
+    ("c, RK4 1 ms", "c", (), False),
+    ("c_f32, RK4 1 ms", "c_f32", (), False),
+    ("c, RK4 2 ms", "c", ("sim.dt=0.002",), False),
+    ("c, RK4 5 ms", "c", ("sim.dt=0.005",), False),
+    ("c, RK4 10 ms", "c", ("sim.dt=0.01",), False),
+    ("CVODES 1e-10, once per segment", "casadi", (*CVODES, *ENDS), False),
+    ("CVODES 1e-10, samples every 10 ms", "casadi", CVODES, False),
+    ("casadi, RK4 1 ms (one call per stage)", "casadi", (), True),
+    ("python, RK4 1 ms", "python", (), True),
+)
+
+
+def _errors(result: Result, reference: Result) -> dict:
+    """Largest |Δe| and |Δâ| at the segment ends and, when sampled alike, over all samples."""
+    a = ROW.index("a_hat")
+    ends = [r.rows[[s.stop - 1 for s in r.segment_rows]] for r in (result, reference)]
+    errors = {"error_e_ends": float(np.abs(ends[0][:, E] - ends[1][:, E]).max()),
+              "error_a_hat_ends": float(np.abs(ends[0][:, a] - ends[1][:, a]).max()),
+              "error_e_samples": None, "error_a_hat_samples": None}
+    if result.rows.shape == reference.rows.shape:
+        d = np.abs(result.rows - reference.rows)
+        errors.update(error_e_samples=float(d[:, E].max()), error_a_hat_samples=float(d[:, a].max()))
+    return errors
+
+
+def run(repeats: int, slow_repeats: int) -> dict:
+    """Time every case (the C driver is compiled and CVODES built outside the timing)."""
+    reference = simulate(config.load(SCENARIO, ["sim.integrator=cvodes", "sim.rtol=1e-13",
+                                                "sim.atol=1e-13"]), "casadi")
+    cases = []
+    for label, backend, overrides, slow in CASES:
+        scenario = config.load(SCENARIO, overrides)
+        results = [simulate(scenario, backend) for _ in range(slow_repeats if slow else repeats)]
+        cases.append({
+            "case": label, "backend": backend, "overrides": list(overrides),
+            "steps": results[-1].steps,
+            "wall_time_s": statistics.median(r.wall_time_s for r in results),
+            "repeats": len(results),
+            **_errors(results[-1], reference),
+        })
+    by = {c["case"]: c for c in cases}
+    c, cvodes = by["c, RK4 1 ms"], by["CVODES 1e-10, once per segment"]
+    stages = by["casadi, RK4 1 ms (one call per stage)"]
+    goals = {
+        "c_vs_cvodes_speedup": cvodes["wall_time_s"] / c["wall_time_s"],
+        "c_at_least_as_accurate": c["error_e_ends"] <= cvodes["error_e_ends"]
+        and c["error_a_hat_ends"] <= cvodes["error_a_hat_ends"],
+        "c_vs_casadi_stages_speedup": stages["wall_time_s"] / c["wall_time_s"],
+    }
+    return {"scenario": SCENARIO, "cases": cases, "goals": goals, "machine": _machine()}
+
+
+def _machine() -> dict:
+    cpu = next((line.split(":", 1)[1].strip() for line in
+                Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")),
+               platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()
+    return {"cpu": cpu, "python": platform.python_version(), "casadi": ca.__version__,
+            "numpy": np.__version__, "gcc": gcc[0] if gcc else ""}
+
+
+def table(data: dict) -> str:
+    """The results as a fixed-width text table, then the goals."""
+    c = next(x for x in data["cases"] if x["case"] == "c, RK4 1 ms")["wall_time_s"]
+    lines = [f"{'':40} {'':>7} {'':>10} {'':>7} {'at 30, 60, 80 s':^19} {'all samples':^19}",
+             f"{'case':40} {'steps':>7} {'wall [s]':>10} {'÷ c':>7} {'max|Δe|':>9} {'max|Δâ|':>9} "
+             f"{'max|Δe|':>9} {'max|Δâ|':>9}"]
+    for x in data["cases"]:
+        samples = [f"{x[k]:9.2g}" if x[k] is not None else f"{'—':>9}"
+                   for k in ("error_e_samples", "error_a_hat_samples")]
+        lines.append(f"{x['case']:40} {x['steps']:7d} {x['wall_time_s']:10.4g} "
+                     f"{x['wall_time_s'] / c:7.3g} {x['error_e_ends']:9.2g} "
+                     f"{x['error_a_hat_ends']:9.2g} {' '.join(samples)}")
+    g = data["goals"]
+    lines += [
+        "",
+        f"CVODES (1e-10, once per segment) / c: {g['c_vs_cvodes_speedup']:.3g}× (goal ≥ 2: "
+        f"{'met' if g['c_vs_cvodes_speedup'] >= 2 else 'not met'}); c at least as accurate: "
+        f"{'yes' if g['c_at_least_as_accurate'] else 'no'}",
+        f"casadi per stage / c: {g['c_vs_casadi_stages_speedup']:.3g}× (goal ≥ 100: "
+        f"{'met' if g['c_vs_casadi_stages_speedup'] >= 100 else 'not met'})",
+    ]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=11, help="repeats of the fast cases")
+    parser.add_argument("--slow-repeats", type=int, default=3,
+                        help="repeats of the Python-loop cases (about 10 s each)")
+    parser.add_argument("--out", type=Path, default=paths.BUILD / "bench" / "sim.json")
+    args = parser.parse_args()
+    data = run(args.repeats, args.slow_repeats)
+    print(table(data))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,345 @@
+"""Scenario configuration: one dataclass tree, loaded from TOML, overridden by ``--set``.
+
+Everything that can go wrong in a configuration is reported here, as a `ConfigError`
+naming the key and the value given: type errors while the tree is built (`build`),
+physical and numerical ranges in `validate`, the only place that checks them.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.errors import ConfigError
+
+MAX_SAMPLES = 1e7  # recorded rows of 18 doubles: 1.4 GB
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Physical parameters p = (b, r, m, I) of (1)–(8), in m, m, kg, kg·m²."""
+
+    b: float
+    r: float
+    m: float
+    I: float
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Gains k1…k4 of (15), (18), γ of the update law; ``law`` selects the update law.
+
+    ``derived``: the â̇ solved for in §3.2 (``trackslip_controller``); ``paper``: (23) as
+    printed (``trackslip_controller_paper``).
+    """
+
+    k: tuple[float, float, float, float]
+    gamma: float
+    law: Literal["derived", "paper"] = "derived"
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Constant reference velocities η_r = (v_r, ω_r) of (12), in m/s and rad/s."""
+
+    v_r: float
+    omega_r: float
+
+
+@dataclass(frozen=True)
+class Initial:
+    """q(0) = (X, Y, ψ), q_r(0), ξ(0) = (ω_L, ω_R) and â(0)."""
+
+    q: tuple[float, float, float]
+    q_r: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    xi: tuple[float, float] = (0.0, 0.0)
+    a_hat: float = 1.0
+
+
+@dataclass(frozen=True)
+class Slip:
+    """The true slip i(t): ``base`` outside the window t_on ≤ t < t_off, inside it
+
+    - ``step``: ``level``;
+    - ``ramp``: linear from ``base`` to ``level`` over ``rise`` seconds from t_on, and back
+      to ``base`` over ``rise`` seconds from t_off;
+    - ``sinusoid``: ``level + amplitude·sin(2π(t − t_on)/period)``;
+    - ``piecewise``: the CSV ``file`` (header ``t,i``, first t = 0, t increasing) decides
+      alone, held from each time to the next (``interpolation = "hold"``) or linear
+      between them (``"linear"``).
+    """
+
+    profile: Literal["step", "ramp", "sinusoid", "piecewise"] = "step"
+    base: float = 0.0
+    level: float = 0.0
+    t_on: float = 0.0
+    t_off: float = 0.0
+    rise: float = 1.0
+    amplitude: float = 0.0
+    period: float = 10.0
+    file: str = ""
+    interpolation: Literal["hold", "linear"] = "hold"
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the controller's η input is.
+
+    ``true``: the plant's body velocity T(i)ξ at the current slip; ``wheel-odometry``:
+    η̂ = T(î)ξ at the estimate î = 1 − 1/â. Optional Gaussian noise (standard deviations in
+    m/s and rad/s) is drawn once per integration step from ``seed``.
+    """
+
+    velocity: Literal["true", "wheel-odometry"] = "true"
+    noise_v: float = 0.0
+    noise_omega: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Sim:
+    """Horizon, RK4 step, sampling of the outputs, and the integrator.
+
+    ``rk4``: fixed step ``dt`` (steps never straddle a slip switch); ``cvodes``: CasADi's
+    CVODES at ``rtol``/``atol``, restarted at every switch (casadi backend only).
+    """
+
+    t_end: float
+    dt: float = 1e-3
+    output_dt: float = 1e-2
+    integrator: Literal["rk4", "cvodes"] = "rk4"
+    rtol: float = 1e-10
+    atol: float = 1e-10
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete closed-loop run: Section 4 of the paper, or a variant of it."""
+
+    name: str
+    robot: Robot
+    controller: Controller
+    reference: Reference
+    initial: Initial
+    sim: Sim
+    slip: Slip = field(default_factory=Slip)
+    measurement: Measurement = field(default_factory=Measurement)
+    description: str = ""
+
+
+# -- loading ------------------------------------------------------------------------------
+
+def scenario_names() -> list[str]:
+    """The scenarios shipped with the package, sorted."""
+    folder = resources.files("trackslip_gen") / "scenarios"
+    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def read_table(scenario: str) -> dict:
+    """The raw TOML table of a shipped scenario NAME or of a ``.toml`` file path."""
+    if scenario.endswith(".toml"):
+        path = Path(scenario)
+        try:
+            text, where = path.read_text(encoding="utf-8"), str(path)
+        except FileNotFoundError:
+            raise ConfigError(f"scenario file {scenario!r} not found") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise ConfigError(f"cannot read the scenario file {scenario!r}: {error}") from None
+    elif scenario in scenario_names():
+        resource = resources.files("trackslip_gen") / "scenarios" / f"{scenario}.toml"
+        text, where = resource.read_text(encoding="utf-8"), f"{scenario}.toml"
+    else:
+        raise ConfigError(f"unknown scenario {scenario!r}; choose one of "
+                          f"{', '.join(scenario_names())} or give a path ending in .toml")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"malformed TOML in {where}: {error}") from None
+
+
+def parse_override(assignment: str) -> tuple[str, object]:
+    """``key=value`` → (key, value); the value is read as TOML, else taken as a string."""
+    key, sep, text = assignment.partition("=")
+    key, text = key.strip(), text.strip()
+    if not sep or not key:
+        raise ConfigError(f"--set expects key=value, got {assignment!r}")
+    try:
+        return key, tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return key, text
+
+
+def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, object]]) -> dict:
+    """A copy of ``table`` with each dotted key set; the key must name a field of `Scenario`."""
+    result = copy.deepcopy(table)
+    for key, value in overrides:
+        parts = key.split(".")
+        node, cls = result, Scenario
+        for n, part in enumerate(parts):
+            names = [f.name for f in dataclasses.fields(cls)]
+            if part not in names:
+                where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
+                raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
+            if n + 1 == len(parts):
+                node[part] = value
+                continue
+            cls, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
+            if not dataclasses.is_dataclass(cls):
+                raise ConfigError(f"unknown key {key!r}: {section} is not a table")
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"{section} must be a table, got {node!r}")
+    return result
+
+
+def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
+    """Read, override, build and validate a scenario (the one entry point for callers)."""
+    table = apply_overrides(read_table(scenario), [parse_override(s) for s in overrides])
+    table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
+    return validate(build(Scenario, table, ""))
+
+
+def build(cls: type, table: object, prefix: str) -> typing.Any:
+    """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
+    if not isinstance(table, dict):
+        raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        where = f"[{prefix.rstrip('.')}]" if prefix else "the top level"
+        raise ConfigError(f"unknown key {prefix + unknown[0]!r}; {where} has {', '.join(fields)}")
+    values = {}
+    for name, f in fields.items():
+        key = prefix + name
+        if name not in table:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ConfigError(f"missing key {key!r}")
+            continue
+        values[name] = _coerce(hints[name], table[name], key)
+    return cls(**values)
+
+
+def _coerce(hint: object, value: object, key: str) -> object:
+    """``value`` as the field type ``hint`` (float, int, str, Literal, tuple, dataclass)."""
+    if dataclasses.is_dataclass(hint):
+        return build(hint, value, key + ".")
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is Literal:
+        if value not in args:
+            raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {value!r}")
+        return value
+    if origin is tuple:
+        if not isinstance(value, list) or len(value) != len(args):
+            raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
+                              f"[{', '.join('0' for _ in args)}], got {value!r}")
+        return tuple(_coerce(a, v, f"{key}[{n}]") for n, (a, v) in enumerate(zip(args, value, strict=True)))
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{key} must be a number, got {value!r}")
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key} must be an integer, got {value!r}")
+        return value
+    if not isinstance(value, str):
+        raise ConfigError(f"{key} must be a string, got {value!r}")
+    return value
+
+
+# -- validation ---------------------------------------------------------------------------
+
+def validate(s: Scenario) -> Scenario:
+    """Check every physical and numerical range; return ``s`` unchanged."""
+    for key, value in _numbers(s, ""):
+        if not math.isfinite(value):
+            raise ConfigError(f"{key} must be finite, got {value!r}")
+    checks = [
+        *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
+        *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
+        ("controller.gamma", s.controller.gamma, "> 0"),
+        ("initial.a_hat", s.initial.a_hat, "> 0"),
+        ("sim.t_end", s.sim.t_end, "> 0"),
+        ("sim.dt", s.sim.dt, "> 0"),
+        ("sim.output_dt", s.sim.output_dt, "> 0"),
+        ("sim.rtol", s.sim.rtol, "> 0"),
+        ("sim.atol", s.sim.atol, "> 0"),
+        ("measurement.noise_v", s.measurement.noise_v, ">= 0"),
+        ("measurement.noise_omega", s.measurement.noise_omega, ">= 0"),
+        ("measurement.seed", s.measurement.seed, ">= 0"),
+        ("slip.rise", s.slip.rise, "> 0"),
+        ("slip.period", s.slip.period, "> 0"),
+        ("slip.t_on", s.slip.t_on, ">= 0"),
+    ]
+    for key, value, rule in checks:
+        if not (value > 0 if rule == "> 0" else value >= 0):
+            raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
+                              f"got {value!r}")
+    if s.slip.t_off < s.slip.t_on:
+        raise ConfigError(f"slip.t_off must be at least slip.t_on = {s.slip.t_on!r}, "
+                          f"got {s.slip.t_off!r}")
+    samples = s.sim.t_end / max(s.sim.output_dt, s.sim.dt)
+    if samples > MAX_SAMPLES:
+        raise ConfigError(f"sim.output_dt = {s.sim.output_dt!r} would record {samples:.3g} samples "
+                          f"over sim.t_end = {s.sim.t_end!r}, more than {MAX_SAMPLES:.0e}; raise it")
+    if s.sim.dt > s.sim.t_end:
+        raise ConfigError(f"sim.dt must not exceed sim.t_end = {s.sim.t_end!r}, got {s.sim.dt!r}")
+    if s.slip.profile == "piecewise" and not s.slip.file:
+        raise ConfigError("slip.file must name a CSV file (columns t,i) for slip.profile = piecewise")
+    profile.segments(s.slip, s.sim.t_end)  # the slip stays in [0, 1), the file reads
+    if s.sim.integrator == "cvodes" and (s.measurement.noise_v or s.measurement.noise_omega):
+        raise ConfigError("sim.integrator = cvodes needs a deterministic loop: measurement noise "
+                          "is only simulated with rk4")
+    return s
+
+
+def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:
+    for f in dataclasses.fields(node):
+        value, key = getattr(node, f.name), prefix + f.name
+        if dataclasses.is_dataclass(value):
+            yield from _numbers(value, key + ".")
+        elif isinstance(value, tuple):
+            yield from ((f"{key}[{n}]", v) for n, v in enumerate(value))
+        elif isinstance(value, float):
+            yield key, value
+
+
+# -- showing ------------------------------------------------------------------------------
+
+def dumps(s: Scenario) -> str:
+    """The resolved scenario as TOML (what ``trackslip simulate --show`` prints)."""
+    lines = []
+    sections = []
+    for f in dataclasses.fields(s):
+        value = getattr(s, f.name)
+        if dataclasses.is_dataclass(value):
+            sections.append((f.name, value))
+        else:
+            lines.append(f"{f.name} = {_toml_value(value)}")
+    for name, section in sections:
+        lines += ["", f"[{name}]"]
+        lines += [f"{f.name} = {_toml_value(getattr(section, f.name))}"
+                  for f in dataclasses.fields(section)]
+    return "\n".join(lines) + "\n"
+
+
+def as_dict(s: Scenario) -> dict:
+    """The scenario as plain JSON-able data (for summary.json)."""
+    return dataclasses.asdict(s)
+
+
+def _toml_value(value: object) -> str:
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    return repr(value)

@@ -1,0 +1,67 @@
+"""The tolerance-controlled reference: CasADi's CVODES on the same closed loop.
+
+`loop.rhs` applied to CasADi symbols gives ż as one SX expression; CVODES integrates
+it at ``sim.rtol``/``sim.atol``, restarted at every slip switch, and returns the state on
+the same sample times as RK4 (so rows compare one to one).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import casadi as ca
+import numpy as np
+
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.loop import NZ, CasadiKernels, Loop, initial_state, rhs
+from trackslip_gen.sim.profile import Segment
+
+
+def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int], None] | None
+              ) -> tuple[np.ndarray, list[slice], int, float]:
+    """(rows, rows of each segment, CVODES steps, wall time) like RK4 in `run.simulate`."""
+    kernels, loop = CasadiKernels(), Loop.of(s)
+    t, z = ca.SX.sym("t"), ca.SX.sym("z", NZ)
+    state = initial_state(s)
+    blocks, segment_rows, steps, wall, count = [], [], 0, 0.0, 0
+    options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": 100000}
+    for n_seg, seg in enumerate(segments):
+        n, h, every = profile.steps(seg, s.sim.dt, s.sim.output_dt)
+        slip = seg.slip(t, ca.sin)
+        dz, e, tau = rhs(kernels, loop, slip, None, z)
+        outputs = ca.Function("outputs", [t, z], [slip, e, tau])
+        times = [seg.t0 + k * h for k in profile.recorded(n, every)]
+        integrator = ca.integrator("closed_loop", "cvodes", {"t": t, "x": z, "ode": dz},
+                                   seg.t0, times, options)
+        first = count
+        if n_seg == 0:
+            blocks.append(_rows(outputs, [seg.t0], state[:, None]))
+            count = 1
+        start = time.perf_counter()
+        try:
+            xf = np.array(integrator(x0=state)["xf"])
+        except RuntimeError as error:
+            raise DivergenceError(f"CVODES failed between t = {seg.t0:g} s and {seg.t1:g} s: "
+                                  f"{str(error).splitlines()[-1]}") from None
+        wall += time.perf_counter() - start
+        steps += int(integrator.stats()["nsteps"])
+        bad = ~np.isfinite(xf).all(axis=0)
+        if bad.any():
+            raise DivergenceError(f"the closed loop diverged at t = {times[int(bad.argmax())]:.6g} s "
+                                  "(the state is no longer finite)")
+        blocks.append(_rows(outputs, times, xf))
+        count += len(times)
+        segment_rows.append(slice(first, count))
+        state = xf[:, -1]
+        if progress is not None:
+            progress(n_seg + 1, len(segments))
+    return np.vstack(blocks), segment_rows, steps, wall
+
+
+def _rows(outputs: ca.Function, times: list[float], states: np.ndarray) -> np.ndarray:
+    """Rows (t, z, i, e, τ) for states (columns) at times."""
+    slip, e, tau = (np.array(o) for o in outputs.map(len(times))(np.array(times)[None, :], states))
+    return np.vstack([np.array(times)[None, :], states, slip, e, tau]).T

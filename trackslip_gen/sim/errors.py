@@ -1,0 +1,9 @@
+"""The two ways a simulation request fails: bad configuration, or a diverging run."""
+
+
+class ConfigError(ValueError):
+    """A scenario that cannot be run as given (one line, names the key and the value)."""
+
+
+class DivergenceError(RuntimeError):
+    """The closed loop left the finite numbers; the message names the time."""

@@ -1,0 +1,131 @@
+"""The closed loop z = (X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â) and its right-hand side.
+
+`rhs` is the one Python definition of ż, written against a small kernel interface
+(`Kernels`): the generated Python module (evaluated per stage), or the CasADi Functions
+applied to symbols, which gives one closed-loop CasADi Function (the casadi backend) and
+the ODE of the CVODES reference.
+The C driver (templates/sim/driver.c.j2) is its one C counterpart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from types import ModuleType
+from typing import Any, Protocol
+
+import numpy as np
+
+from trackslip_gen import generated
+from trackslip_gen.sim.config import Scenario
+
+NZ = 9  # X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â
+STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat")
+ROW = ("t", *STATE, "i", "e1", "e2", "e3", "e4", "e5", "tau_L", "tau_R")  # a recorded sample
+
+
+@dataclass(frozen=True)
+class Loop:
+    """The closed loop's constant inputs: p = (b, r, m, I), gains = (k1, k2, k3, k4, γ),
+    η_r, η̇_r = 0 (constant references), the update law and the measurement."""
+
+    p: np.ndarray
+    gains: np.ndarray
+    eta_r: np.ndarray
+    deta_r: np.ndarray
+    paper_law: bool
+    odometry: bool
+
+    @classmethod
+    def of(cls, s: Scenario) -> Loop:
+        """The loop of a scenario."""
+        r = s.robot
+        return cls(np.array([r.b, r.r, r.m, r.I]), np.array([*s.controller.k, s.controller.gamma]),
+                   np.array([s.reference.v_r, s.reference.omega_r]), np.zeros(2),
+                   s.controller.law == "paper", s.measurement.velocity == "wheel-odometry")
+
+    def constants(self) -> np.ndarray:
+        """(p, gains, η_r, η̇_r) as one array, the C driver's layout."""
+        return np.concatenate([self.p, self.gains, self.eta_r, self.deta_r])
+
+
+def initial_state(s: Scenario) -> np.ndarray:
+    """z(0) = (q(0), ξ(0), q_r(0), â(0))."""
+    i = s.initial
+    return np.array([*i.q, *i.xi, *i.q_r, i.a_hat], dtype=float)
+
+
+class Kernels(Protocol):
+    """The public functions (trackslip_gen.functions) plus the vector algebra ``rhs`` needs."""
+
+    def plant_ode(self, x: Any, tau: Any, i: Any, p: Any) -> Any: ...
+    def controller(self, *args: Any) -> tuple[Any, Any, Any]: ...
+    def controller_paper(self, *args: Any) -> tuple[Any, Any, Any]: ...
+    def reference_ode(self, qr: Any, eta_r: Any) -> Any: ...
+    def body_velocity(self, xi: Any, i: Any, p: Any) -> Any: ...
+    def concat(self, *parts: Any) -> Any: ...
+
+
+def rhs(k: Kernels, loop: Loop, slip: Any, noise: np.ndarray | None, z: Any) -> tuple[Any, Any, Any]:
+    """(ż, e, τ) at slip i: η = T(·)ξ (2) (+ noise), the controller (9), (13)–(18) with the
+    update law, the plant (7)–(8) under τ, and the reference (12)."""
+    q, xi, qr, a_hat = z[0:3], z[3:5], z[5:8], z[8]
+    eta = k.body_velocity(xi, 1.0 - 1.0 / a_hat if loop.odometry else slip, loop.p)
+    if noise is not None:
+        eta = eta + noise
+    controller = k.controller_paper if loop.paper_law else k.controller
+    tau, a_hat_dot, e = controller(q, xi, eta, qr, loop.eta_r, loop.deta_r, a_hat, loop.gains, loop.p)
+    xdot = k.plant_ode(z[0:5], tau, slip, loop.p)
+    return k.concat(xdot, k.reference_ode(qr, loop.eta_r), a_hat_dot), e, tau
+
+
+class PythonKernels:
+    """The generated module generated/python/trackslip_model.py."""
+
+    def __init__(self, module: ModuleType) -> None:
+        self.plant_ode = module.plant_ode
+        self.controller = module.controller
+        self.controller_paper = module.controller_paper
+        self.reference_ode = module.reference_ode
+        self.body_velocity = module.body_velocity
+
+    @staticmethod
+    def concat(xdot: np.ndarray, qr_dot: np.ndarray, a_hat_dot: float) -> np.ndarray:
+        return np.concatenate((xdot, qr_dot, (a_hat_dot,)))
+
+
+class CasadiKernels:
+    """The CasADi Functions, applied to CasADi symbols (``rhs`` then builds one expression)."""
+
+    def __init__(self) -> None:
+        import casadi as ca
+
+        from trackslip_gen.functions import PYTHON_NAMES, model_functions
+
+        for name, function in model_functions().items():
+            setattr(self, PYTHON_NAMES[name], function)
+        self.concat = ca.vertcat
+
+
+ClosedLoop = Callable[[float, np.ndarray | None, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def python_closed_loop(loop: Loop) -> ClosedLoop:
+    """(i, noise, z) → (ż, e, τ) through the generated Python module."""
+    return partial(rhs, PythonKernels(generated.python_module()), loop)
+
+
+def casadi_closed_loop(loop: Loop, noisy: bool) -> ClosedLoop:
+    """(i, noise, z) → (ż, e, τ) as one CasADi Function built by ``rhs`` from the public
+    Functions, called once per evaluation."""
+    import casadi as ca
+
+    slip, z = ca.SX.sym("i"), ca.SX.sym("z", NZ)
+    noise = [ca.SX.sym("noise", 2)] if noisy else []
+    function = ca.Function("closed_loop", [slip, z, *noise],
+                           list(rhs(CasadiKernels(), loop, slip, noise[0] if noisy else None, z)))
+
+    def call(i: float, nk: np.ndarray | None, state: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(o.full().ravel() for o in function.call([i, state, *([nk] if noisy else [])]))
+    return call

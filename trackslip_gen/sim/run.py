@@ -1,0 +1,141 @@
+"""Run a scenario on a backend: the segment loop, noise, recording, and the summary.
+
+Backends: ``c`` and ``c_f32`` (the whole RK4 loop in C around the generated double or
+float32 kernels), ``python`` (the generated Python module) and ``casadi`` (the CasADi
+Functions, also the only backend of the CVODES reference integrator).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.config import Scenario, as_dict
+from trackslip_gen.sim.errors import ConfigError
+from trackslip_gen.sim.loop import ROW, Loop, initial_state
+from trackslip_gen.sim.profile import Segment
+
+BACKENDS = ("c", "c_f32", "python", "casadi")
+CHUNK = {"c": 20000, "c_f32": 20000, "python": 250, "casadi": 250}  # steps per call
+E = slice(ROW.index("e1"), ROW.index("e5") + 1)
+
+Progress = Callable[[int, int], None]
+
+
+class Stepper(Protocol):
+    """What a backend family provides (rk4.PythonStepper, cdriver.CStepper)."""
+
+    def sample(self, seg: Segment, h: float, k: int, noise: np.ndarray | None,
+               z: np.ndarray) -> np.ndarray: ...
+
+    def chunk(self, seg: Segment, h: float, n: int, every: int, k_begin: int, k_end: int,
+              noise: np.ndarray | None, z: np.ndarray, rows: np.ndarray) -> int: ...
+
+
+@dataclass(frozen=True)
+class Result:
+    """Recorded rows (columns `ROW`), the slip segments and the rows of each."""
+
+    scenario: Scenario
+    backend: str
+    rows: np.ndarray
+    segments: list[Segment]
+    segment_rows: list[slice]  # the first segment's slice includes the t = 0 row
+    steps: int
+    wall_time_s: float
+
+    def column(self, name: str) -> np.ndarray:
+        """One column: a name of `ROW`, or ``a_true`` = 1/(1 − i)."""
+        if name == "a_true":
+            return 1.0 / (1.0 - self.rows[:, ROW.index("i")])
+        return self.rows[:, ROW.index(name)]
+
+
+def stepper(backend: str, loop: Loop, noisy: bool) -> Stepper:
+    """The stepper of a backend (compiles the C driver on first use)."""
+    if backend in ("c", "c_f32"):
+        from trackslip_gen.sim.cdriver import CStepper
+
+        return CStepper(backend, loop)
+    from trackslip_gen.sim.loop import casadi_closed_loop, python_closed_loop
+    from trackslip_gen.sim.rk4 import PythonStepper
+
+    if backend == "python":
+        return PythonStepper(python_closed_loop(loop))
+    return PythonStepper(casadi_closed_loop(loop, noisy))
+
+
+def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) -> Result:
+    """Integrate the scenario's closed loop; raises DivergenceError if it blows up."""
+    if backend not in BACKENDS:
+        raise ConfigError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    segments = profile.segments(s.slip, s.sim.t_end)
+    if s.sim.integrator == "cvodes":
+        if backend != "casadi":
+            raise ConfigError("sim.integrator = cvodes integrates the CasADi functions: "
+                              f"use --backend casadi (got {backend})")
+        from trackslip_gen.sim.cvodes import integrate
+
+        rows, segment_rows, steps, wall = integrate(s, segments, progress)
+        return Result(s, backend, rows, segments, segment_rows, steps, wall)
+    plan = [(seg, *profile.steps(seg, s.sim.dt, s.sim.output_dt)) for seg in segments]
+    total = sum(n for _, n, _, _ in plan)
+    rows = np.empty((1 + sum(len(profile.recorded(n, every)) for _, n, _, every in plan), len(ROW)))
+    sigma = np.array([s.measurement.noise_v, s.measurement.noise_omega])
+    run = stepper(backend, Loop.of(s), bool(sigma.any()))
+    z = initial_state(s)
+    rng = np.random.default_rng(s.measurement.seed) if sigma.any() else None
+    count, done, wall, segment_rows = 0, 0, 0.0, []
+    for seg, n, h, every in plan:
+        first = count
+        for k_begin in range(0, n, CHUNK[backend]):
+            k_end = min(n, k_begin + CHUNK[backend])
+            noise = None if rng is None else rng.standard_normal((k_end - k_begin, 2)) * sigma
+            start = time.perf_counter()
+            if count == 0:
+                rows[0] = run.sample(seg, h, 0, None if noise is None else noise[0], z)
+                count = 1
+            count += run.chunk(seg, h, n, every, k_begin, k_end, noise, z, rows[count:])
+            wall += time.perf_counter() - start
+            done += k_end - k_begin
+            if progress is not None:
+                progress(done, total)
+        segment_rows.append(slice(first, count))
+    return Result(s, backend, rows, segments, segment_rows, total, wall)
+
+
+def summary(result: Result) -> dict:
+    """Final and peak errors, RMS error and â at the end of each slip segment, timing."""
+    e = result.rows[:, E]
+    a_hat, a_true, slip = (result.column(n) for n in ("a_hat", "a_true", "i"))
+    t = result.column("t")
+    segments = []
+    for seg, rows in zip(result.segments, result.segment_rows, strict=True):
+        last = rows.stop - 1
+        segments.append({
+            "t_start": seg.t0, "t_end": seg.t1, "i_start": seg.slip(seg.t0), "i_end": seg.slip(seg.t1),
+            "samples": rows.stop - rows.start,
+            "rms_e": np.sqrt(np.mean(e[rows] ** 2, axis=0)).tolist(),
+            "peak_abs_e": np.abs(e[rows]).max(axis=0).tolist(),
+            "e_end": e[last].tolist(), "a_hat_end": float(a_hat[last]),
+            "a_true_end": float(a_true[last]),
+        })
+    return {
+        "scenario": result.scenario.name,
+        "backend": result.backend,
+        "integrator": result.scenario.sim.integrator,
+        "steps": result.steps,
+        "wall_time_s": result.wall_time_s,
+        "samples": len(t),
+        "final": {"t": float(t[-1]), "e": e[-1].tolist(), "a_hat": float(a_hat[-1]),
+                  "a_true": float(a_true[-1]), "i": float(slip[-1])},
+        "peak_abs_e": np.abs(e).max(axis=0).tolist(),
+        "peak_abs_e_t": t[np.abs(e).argmax(axis=0)].tolist(),
+        "segments": segments,
+        "config": as_dict(result.scenario),
+    }
