@@ -6,7 +6,7 @@ PYTHON  ?= python3
 
 .PHONY: all derive generate sim report test lint bench bench-sim clean
 
-all: derive generate
+all: derive generate sim report
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
