@@ -105,7 +105,8 @@ def _simulate(args: argparse.Namespace) -> int:
         print(f"error: trackslip simulate: {error}", file=sys.stderr)
         return 1
     final = run.summary(result)["final"]
-    print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} steps in "
+    rejected = f" (+{result.rejected_steps} rejected)" if scenario.sim.integrator != "rk4" else ""
+    print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} steps{rejected} in "
           f"{result.wall_time_s:.3g} s; at t = {final['t']:g} s max|e| = {max(map(abs, final['e'])):.3g}, "
           f"a_hat = {final['a_hat']:.6g} (a = {final['a_true']:.6g})")
     print(f"wrote {out}/{{{', '.join(p.name for p in written)}}}")

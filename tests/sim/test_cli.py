@@ -37,6 +37,17 @@ def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
+def test_dopri5_reports_its_accepted_and_rejected_steps(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.integrator=dopri5",
+                 "--no-figures", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["integrator"] == "dopri5" and summary["samples"] == 8001
+    steps, rejected = summary["steps"], summary["rejected_steps"]
+    assert 0 < rejected < steps < 80000
+    assert f"paper-linear on c (dopri5): {steps} steps (+{rejected} rejected) in" in capsys.readouterr().out
+
+
 def test_simulate_replaces_an_older_output_directory(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
@@ -65,6 +76,7 @@ def test_list_and_show(capsys):
     ["--scenario", "paper-linear", "--set", "robot.I=inf"],
     ["--scenario", "paper-linear", "--set", "robot.mass=1"],
     ["--scenario", "paper-linear", "--set", "sim.integrator=cvodes"],
+    ["--scenario", "paper-linear", "--set", "sim.integrator=dopri5", "--backend", "python"],
     ["--scenario", "paper-linear", "--backend", "fortran"],
     [],
 ])

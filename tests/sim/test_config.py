@@ -100,6 +100,11 @@ BAD = [
     (["robot=3"], "robot must be a table, got 3"),
     (["sim.dt"], "--set expects key=value, got 'sim.dt'"),
     (["sim.integrator=cvodes", "measurement.noise_v=0.1"], "only simulated with rk4"),
+    (["sim.integrator=dopri5", "measurement.noise_omega=0.1"],
+     "sim.integrator = dopri5 needs a deterministic loop"),
+    (["sim.integrator=rk45"], "sim.integrator must be one of rk4, dopri5, cvodes, got 'rk45'"),
+    (["sim.rtol=0"], "sim.rtol must be positive, got 0.0"),
+    (["sim.atol=-1e-10"], "sim.atol must be positive"),
 ]
 
 

@@ -35,6 +35,7 @@ def test_a_hat_converges_to_4_3_under_slip_and_back_to_1(paper_runs, name):
 def test_summary_reports_errors_per_segment_and_timing(paper_runs):
     s = summary(paper_runs["paper-linear"])
     assert s["backend"] == "c" and s["integrator"] == "rk4" and s["steps"] == 80000
+    assert s["rejected_steps"] == 0
     assert s["samples"] == 8001 and s["wall_time_s"] > 0
     assert [(g["t_start"], g["t_end"], g["i_start"]) for g in s["segments"]] == \
         [(0, 30, 0), (30, 60, 0.25), (60, 80, 0)]

@@ -1,36 +1,80 @@
-"""The C backends: the whole RK4 loop in C around the generated kernels (c, c_f32).
+"""The C backends: the whole loop in C around the generated kernels (c, c_f32).
 
 templates/sim/driver.c.j2 is rendered with the generated header and source pasted in
-(one translation unit, so the compiled library's cache key covers the kernels too),
-compiled once by trackslip_gen.native and called per chunk of steps through ctypes.
+(one translation unit, so the compiled library's cache key covers the kernels too) and
+the Dormand–Prince tableau (`tableau.DOPRI5`) written out as C, compiled once by
+trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment.
 """
 
 from __future__ import annotations
 
 import ctypes
 import os
+import time
+from collections.abc import Callable
+from fractions import Fraction
 from functools import cache
 
 import numpy as np
 
 from trackslip_gen import native, paths
-from trackslip_gen.sim.loop import ROW, Loop
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.loop import NZ, ROW, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged
+from trackslip_gen.sim.tableau import DOPRI5, Tableau
 from trackslip_gen.templating import render
 
 FOLDERS = {"c": "c", "c_f32": "c_f32"}
 PRECISION = {"c": "double", "c_f32": "float"}
 _D = ctypes.POINTER(ctypes.c_double)
+_L = ctypes.POINTER(ctypes.c_long)
 
 
 def driver_source(backend: str) -> str:
     """The rendered driver for ``backend`` ("c" or "c_f32")."""
     folder = paths.GENERATED / FOLDERS[backend]
-    return render("sim/driver.c.j2", precision=PRECISION[backend],
+    return render("sim/driver.c.j2", precision=PRECISION[backend], rk=rk_context(DOPRI5),
                   kernels=f"generated/{FOLDERS[backend]}/trackslip_model.[ch]",
                   header=(folder / "trackslip_model.h").read_text(encoding="utf-8"),
                   source=(folder / "trackslip_model.c").read_text(encoding="utf-8"))
+
+
+def rk_context(tableau: Tableau) -> dict:
+    """The tableau as the C expressions the driver template pastes in (zero terms left out)."""
+    last = tableau.stages - 1
+    return {
+        "name": tableau.name, "title": tableau.title, "stages": tableau.stages,
+        "error_order": tableau.error_order,
+        "stage_list": [{"index": s, "c": _literal(tableau.c[s]), "sum": _sum(tableau.a[s]),
+                        "target": "st->z1" if s == last else "zs"} for s in range(1, tableau.stages)],
+        "error": _sum(tableau.e),
+        "dense": [{"index": s, "horner": _horner(row)} for s, row in enumerate(tableau.p) if any(row)],
+        "dense_sum": " + ".join(f"w[{s}] * st->k[{s}][j]" for s, row in enumerate(tableau.p) if any(row)),
+    }
+
+
+def _literal(value: Fraction) -> str:
+    """A C double expression for ``value``: the correctly rounded quotient of two integers."""
+    if value.denominator == 1:
+        return f"{value.numerator}.0"
+    return f"({value.numerator}.0 / {value.denominator}.0)"
+
+
+def _sum(coefficients: tuple[Fraction, ...]) -> str:
+    """Σ_s coefficients[s]·k[s][j] in C."""
+    return " + ".join(f"{_literal(c)} * st->k[{s}][j]" for s, c in enumerate(coefficients) if c)
+
+
+def _horner(row: tuple[Fraction, ...]) -> str:
+    """Σ_m row[m]·θ^(m+1) in C, by Horner's rule."""
+    text = ""
+    for c in reversed(row):
+        inner = f"theta * ({text})" if text else ""
+        text = " + ".join(part for part in (_literal(c) if c else "", inner) if part)
+    return f"theta * ({text})"
 
 
 @cache
@@ -51,6 +95,9 @@ def library(backend: str) -> ctypes.CDLL:
     dll.trackslip_sim_chunk.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, ctypes.c_double,
                                         ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_long,
                                         _D, _D, _D, _D]
+    dll.trackslip_sim_dopri5.restype = ctypes.c_long
+    dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, _D, ctypes.c_long,
+                                         _D, _D, _D, _D, _L, _D]
     return dll
 
 
@@ -59,7 +106,7 @@ def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
 
 
 class CStepper:
-    """The `PythonStepper` interface, run by the compiled driver."""
+    """The `PythonStepper` interface run by the compiled driver, and its DOPRI5."""
 
     def __init__(self, backend: str, loop: Loop) -> None:
         self.dll = library(backend)
@@ -88,3 +135,41 @@ class CStepper:
             raise diverged(float(t_fail[0]))
         return count
 
+    def dopri5(self, seg: Segment, times: np.ndarray, rtol: np.ndarray, atol: np.ndarray,
+               z: np.ndarray, rows: np.ndarray) -> tuple[int, int]:
+        """DOPRI5 from seg.t0 to times[-1], a row at each time (z advances in place);
+        returns the (accepted, rejected) steps."""
+        coefficients = np.array(seg.coefficients())
+        steps, t_fail = np.zeros(2, dtype=ctypes.c_long), np.zeros(1)
+        count = self.dll.trackslip_sim_dopri5(
+            _ptr(self.constants), *self.flags, _ptr(coefficients), _ptr(times), len(times),
+            _ptr(rtol), _ptr(atol), _ptr(z), _ptr(rows), steps.ctypes.data_as(_L), _ptr(t_fail))
+        if count < 0:
+            raise DivergenceError(f"the closed loop diverged at t = {t_fail[0]:.6g} s: the DOPRI5 "
+                                  "step size fell below 10 ulp of t (the state is not finite, or "
+                                  "the loop is too stiff for an explicit method)")
+        return int(steps[0]), int(steps[1])
+
+
+def integrate(s: Scenario, backend: str, segments: list[Segment],
+              progress: Callable[[int, int], None] | None
+              ) -> tuple[np.ndarray, list[slice], int, int, float]:
+    """(rows, rows of each segment, accepted and rejected steps, wall time) of DOPRI5 at
+    ``sim.rtol``/``sim.atol``, restarted at every slip switch, sampled like RK4."""
+    stepper = CStepper(backend, Loop.of(s))
+    rtol, atol = np.full(NZ, s.sim.rtol), np.full(NZ, s.sim.atol)
+    times = [profile.sample_times(seg, s.sim.dt, s.sim.output_dt) for seg in segments]
+    rows = np.empty((1 + sum(map(len, times)), len(ROW)))
+    z = initial_state(s)
+    rows[0] = stepper.sample(segments[0], 0.0, 0, None, z)
+    count, accepted, rejected, wall, segment_rows = 1, 0, 0, 0.0, []
+    for n_seg, (seg, seg_times) in enumerate(zip(segments, times, strict=True)):
+        start = time.perf_counter()
+        steps = stepper.dopri5(seg, seg_times, rtol, atol, z, rows[count:])
+        wall += time.perf_counter() - start
+        accepted, rejected = accepted + steps[0], rejected + steps[1]
+        segment_rows.append(slice(0 if n_seg == 0 else count, count + len(seg_times)))
+        count += len(seg_times)
+        if progress is not None:
+            progress(n_seg + 1, len(segments))
+    return rows, segment_rows, accepted, rejected, wall

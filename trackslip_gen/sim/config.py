@@ -109,14 +109,18 @@ class Measurement:
 class Sim:
     """Horizon, RK4 step, sampling of the outputs, and the integrator.
 
-    ``rk4``: fixed step ``dt`` (steps never straddle a slip switch); ``cvodes``: CasADi's
-    CVODES at ``rtol``/``atol``, restarted at every switch (casadi backend only).
+    ``rk4``: fixed step ``dt`` (steps never straddle a slip switch); ``dopri5``: the
+    error-controlled Dormand–Prince 5(4) pair in the C driver (c and c_f32 backends) and
+    ``cvodes``: CasADi's CVODES (casadi backend), both at ``rtol``/``atol``, restarted at
+    every switch and sampled on RK4's grid (every ``output_dt`` on the ``dt`` grid). On
+    c_f32 the float32 kernels' rounding (~1e-7 relative) floors DOPRI5's error estimate:
+    tighter tolerances cost rejected steps, not accuracy.
     """
 
     t_end: float
     dt: float = 1e-3
     output_dt: float = 1e-2
-    integrator: Literal["rk4", "cvodes"] = "rk4"
+    integrator: Literal["rk4", "dopri5", "cvodes"] = "rk4"
     rtol: float = 1e-10
     atol: float = 1e-10
 
@@ -296,9 +300,9 @@ def validate(s: Scenario) -> Scenario:
     if s.slip.profile == "piecewise" and not s.slip.file:
         raise ConfigError("slip.file must name a CSV file (columns t,i) for slip.profile = piecewise")
     profile.segments(s.slip, s.sim.t_end)  # the slip stays in [0, 1), the file reads
-    if s.sim.integrator == "cvodes" and (s.measurement.noise_v or s.measurement.noise_omega):
-        raise ConfigError("sim.integrator = cvodes needs a deterministic loop: measurement noise "
-                          "is only simulated with rk4")
+    if s.sim.integrator != "rk4" and (s.measurement.noise_v or s.measurement.noise_omega):
+        raise ConfigError(f"sim.integrator = {s.sim.integrator} needs a deterministic loop: "
+                          "measurement noise is only simulated with rk4")
     return s
 
 

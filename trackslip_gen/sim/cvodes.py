@@ -21,19 +21,19 @@ from trackslip_gen.sim.profile import Segment
 
 
 def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int], None] | None
-              ) -> tuple[np.ndarray, list[slice], int, float]:
-    """(rows, rows of each segment, CVODES steps, wall time) like RK4 in `run.simulate`."""
+              ) -> tuple[np.ndarray, list[slice], int, int, float]:
+    """(rows, rows of each segment, CVODES steps, its error test failures, wall time) like
+    RK4 in `run.simulate`."""
     kernels, loop = CasadiKernels(), Loop.of(s)
     t, z = ca.SX.sym("t"), ca.SX.sym("z", NZ)
     state = initial_state(s)
-    blocks, segment_rows, steps, wall, count = [], [], 0, 0.0, 0
+    blocks, segment_rows, steps, rejected, wall, count = [], [], 0, 0, 0.0, 0
     options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": 100000}
     for n_seg, seg in enumerate(segments):
-        n, h, every = profile.steps(seg, s.sim.dt, s.sim.output_dt)
         slip = seg.slip(t, ca.sin)
         dz, e, tau = rhs(kernels, loop, slip, None, z)
         outputs = ca.Function("outputs", [t, z], [slip, e, tau])
-        times = [seg.t0 + k * h for k in profile.recorded(n, every)]
+        times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt).tolist()
         integrator = ca.integrator("closed_loop", "cvodes", {"t": t, "x": z, "ode": dz},
                                    seg.t0, times, options)
         first = count
@@ -47,7 +47,8 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
             raise DivergenceError(f"CVODES failed between t = {seg.t0:g} s and {seg.t1:g} s: "
                                   f"{str(error).splitlines()[-1]}") from None
         wall += time.perf_counter() - start
-        steps += int(integrator.stats()["nsteps"])
+        stats = integrator.stats()
+        steps, rejected = steps + int(stats["nsteps"]), rejected + int(stats["netfails"])
         bad = ~np.isfinite(xf).all(axis=0)
         if bad.any():
             raise DivergenceError(f"the closed loop diverged at t = {times[int(bad.argmax())]:.6g} s "
@@ -58,7 +59,7 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
         state = xf[:, -1]
         if progress is not None:
             progress(n_seg + 1, len(segments))
-    return np.vstack(blocks), segment_rows, steps, wall
+    return np.vstack(blocks), segment_rows, steps, rejected, wall
 
 
 def _rows(outputs: ca.Function, times: list[float], states: np.ndarray) -> np.ndarray:

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from trackslip_gen.sim.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -141,3 +143,10 @@ def _file_pieces(path: Path, interpolation: str) -> list[Piece]:
 def recorded(n: int, every: int) -> list[int]:
     """The step counts after which a row is recorded: every ``every``-th, and the last."""
     return [*range(every, n + 1, every), *([n] if n % every else [])]
+
+
+def sample_times(seg: Segment, dt: float, output_dt: float) -> np.ndarray:
+    """The times after seg.t0 at which RK4 records a row (what the adaptive integrators
+    sample too, so rows compare one to one); the last is seg.t1 up to rounding."""
+    n, h, every = steps(seg, dt, output_dt)
+    return seg.t0 + np.array(recorded(n, every), dtype=float) * h

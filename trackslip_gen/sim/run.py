@@ -1,8 +1,8 @@
 """Run a scenario on a backend: the segment loop, noise, recording, and the summary.
 
-Backends: ``c`` and ``c_f32`` (the whole RK4 loop in C around the generated double or
-float32 kernels), ``python`` (the generated Python module) and ``casadi`` (the CasADi
-Functions, also the only backend of the CVODES reference integrator).
+Backends: ``c`` and ``c_f32`` (the whole loop in C around the generated double or
+float32 kernels, by RK4 or DOPRI5), ``python`` (the generated Python module) and
+``casadi`` (the CasADi Functions, also the only backend of the CVODES reference integrator).
 """
 
 from __future__ import annotations
@@ -23,6 +23,9 @@ from trackslip_gen.sim.profile import Segment
 BACKENDS = ("c", "c_f32", "python", "casadi")
 CHUNK = {"c": 20000, "c_f32": 20000, "python": 250, "casadi": 250}  # steps per call
 E = slice(ROW.index("e1"), ROW.index("e5") + 1)
+# the tolerance-controlled integrators: the backends that run them, and how
+ADAPTIVE = {"dopri5": (("c", "c_f32"), "runs in the C driver"),
+            "cvodes": (("casadi",), "integrates the CasADi functions")}
 
 Progress = Callable[[int, int], None]
 
@@ -46,7 +49,8 @@ class Result:
     rows: np.ndarray
     segments: list[Segment]
     segment_rows: list[slice]  # the first segment's slice includes the t = 0 row
-    steps: int
+    steps: int  # accepted steps
+    rejected_steps: int
     wall_time_s: float
 
     def column(self, name: str) -> np.ndarray:
@@ -75,14 +79,30 @@ def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) 
     if backend not in BACKENDS:
         raise ConfigError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     segments = profile.segments(s.slip, s.sim.t_end)
-    if s.sim.integrator == "cvodes":
-        if backend != "casadi":
-            raise ConfigError("sim.integrator = cvodes integrates the CasADi functions: "
-                              f"use --backend casadi (got {backend})")
-        from trackslip_gen.sim.cvodes import integrate
+    if s.sim.integrator == "rk4":
+        return _rk4(s, backend, segments, progress)
+    rows, segment_rows, steps, rejected, wall = _adaptive(s, backend, segments, progress)
+    return Result(s, backend, rows, segments, segment_rows, steps, rejected, wall)
 
-        rows, segment_rows, steps, wall = integrate(s, segments, progress)
-        return Result(s, backend, rows, segments, segment_rows, steps, wall)
+
+def _adaptive(s: Scenario, backend: str, segments: list[Segment], progress: Progress | None
+              ) -> tuple[np.ndarray, list[slice], int, int, float]:
+    """DOPRI5 in the C driver or CVODES on the CasADi functions, on the backend that has it."""
+    backends, what = ADAPTIVE[s.sim.integrator]
+    if backend not in backends:
+        raise ConfigError(f"sim.integrator = {s.sim.integrator} {what}: use --backend "
+                          f"{' or '.join(backends)} (got {backend})")
+    if s.sim.integrator == "dopri5":
+        from trackslip_gen.sim import cdriver
+
+        return cdriver.integrate(s, backend, segments, progress)
+    from trackslip_gen.sim import cvodes
+
+    return cvodes.integrate(s, segments, progress)
+
+
+def _rk4(s: Scenario, backend: str, segments: list[Segment], progress: Progress | None) -> Result:
+    """Fixed-step RK4 on any backend, in chunks of steps (with the measurement noise)."""
     plan = [(seg, *profile.steps(seg, s.sim.dt, s.sim.output_dt)) for seg in segments]
     total = sum(n for _, n, _, _ in plan)
     rows = np.empty((1 + sum(len(profile.recorded(n, every)) for _, n, _, every in plan), len(ROW)))
@@ -106,7 +126,7 @@ def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) 
             if progress is not None:
                 progress(done, total)
         segment_rows.append(slice(first, count))
-    return Result(s, backend, rows, segments, segment_rows, total, wall)
+    return Result(s, backend, rows, segments, segment_rows, total, 0, wall)
 
 
 def summary(result: Result) -> dict:
@@ -130,6 +150,7 @@ def summary(result: Result) -> dict:
         "backend": result.backend,
         "integrator": result.scenario.sim.integrator,
         "steps": result.steps,
+        "rejected_steps": result.rejected_steps,
         "wall_time_s": result.wall_time_s,
         "samples": len(t),
         "final": {"t": float(t[-1]), "e": e[-1].tolist(), "a_hat": float(a_hat[-1]),
