@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim clean
+.PHONY: all derive generate sim report test lint bench bench-sim mcu clean
 
 all: derive generate sim report
 
@@ -39,6 +39,9 @@ bench: $(STAMP)
 
 bench-sim: $(STAMP)
 	$(BIN)/python -m trackslip_gen.sim.bench
+
+mcu: $(STAMP)
+	$(BIN)/python -m trackslip_gen.mcu
 
 clean:
 	rm -rf build .pytest_cache .hypothesis

@@ -20,6 +20,7 @@ extern "C" {
 #endif
 
 #include <math.h>
+#include <stdint.h>
 
 #ifndef casadi_real
 #define casadi_real float
@@ -58,49 +59,139 @@ static const casadi_int trackslip_model_s4[3] = {3, 1, 1};
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
 static const casadi_real trackslip_model_zeros[5] = {0.0F};
 
+/* Sine and cosine of one argument in single precision (trackslip_gen.emit.c).
+ * x = k*pi/2 + r with k the integer nearest to x*2/pi and |r| <= pi/4, then the Cephes
+ * minimax polynomials for sin r and cos r, and the quadrant k mod 4 picks and signs
+ * them.  For |x| <= 4096.0F the reduction is Cody-Waite (pi/2 in three parts,
+ * exact products), inlined; beyond, out of line, Payne-Hanek (x times 2/pi to 96 bits
+ * in integer arithmetic).  Within 3 float ulp of the exact values for every finite
+ * x (tests/emit/test_emit_sincos.py); NaN for NaN and +-Inf; no libm, no errno.
+ * Needs IEEE round-to-nearest arithmetic (no -ffast-math). */
+typedef struct {
+  casadi_real s;
+  casadi_real c;
+} trackslip_model_sincos;
+
+#if defined(__GNUC__)
+#define TRACKSLIP_MODEL_SINCOS_INLINE static inline __attribute__((always_inline))
+#define TRACKSLIP_MODEL_SINCOS_COLD static __attribute__((noinline, cold))
+#else
+#define TRACKSLIP_MODEL_SINCOS_INLINE static inline
+#define TRACKSLIP_MODEL_SINCOS_COLD static
+#endif
+
+/* sin and cos of quadrant*pi/2 + r, |r| <= pi/4. */
+TRACKSLIP_MODEL_SINCOS_INLINE trackslip_model_sincos trackslip_model_sincos_reduced(casadi_real r, int quadrant) {
+  const casadi_real z = r * r;
+  const casadi_real s = r + r * z * ((-0.16666655F) + z * (0.008332161F + z * (-0.00019515296F)));
+  const casadi_real c = (1.0F - 0.5F * z) + z * z * (0.041666646F + z * ((-0.0013887316F) + z * 2.4433157e-05F));
+  const casadi_real s1 = (quadrant & 1) ? c : s;
+  const casadi_real c1 = (quadrant & 1) ? s : c;
+  trackslip_model_sincos out;
+  out.s = (quadrant & 2) ? -s1 : s1;
+  out.c = ((quadrant + 1) & 2) ? -c1 : c1;
+  return out;
+}
+
+/* 2/pi = 0.A2F9836E... (hex) after 16 zero bits: bit t of this table (from the most
+ * significant bit of word 0) is the bit of weight 2^(15 - t) of 2/pi. */
+static const uint32_t trackslip_model_two_over_pi[7] = {0x0000A2F9u, 0x836E4E44u, 0x1529FC27u, 0x57D1F534u, 0xDDC0DB62u, 0x95993C43u, 0x9041FE51u};
+
+/* 32 bits of the table from bit t on. */
+TRACKSLIP_MODEL_SINCOS_INLINE uint32_t trackslip_model_two_over_pi_bits(int t) {
+  const uint64_t pair = ((uint64_t)trackslip_model_two_over_pi[t >> 5] << 32) | trackslip_model_two_over_pi[(t >> 5) + 1];
+  return (uint32_t)(pair >> (32 - (t & 31)));
+}
+
+/* |x| > 4096.0F or not finite: |x| = m 2^e with a 24-bit integer m; the terms of
+ * m 2^e 2/pi that are multiples of 4 are skipped, the next 96 bits of 2/pi give k mod 4
+ * and the fraction r/(pi/2) to 61 bits. */
+TRACKSLIP_MODEL_SINCOS_COLD trackslip_model_sincos trackslip_model_sincosf_large(casadi_real x) {
+  union {
+    casadi_real f;
+    uint32_t u;
+  } bits;
+  trackslip_model_sincos out;
+  bits.f = fabsf(x);
+  if (!(bits.f <= 3.4028235e+38F)) {
+    out.s = x - x;
+    out.c = out.s;
+    return out;
+  }
+  {
+    const uint64_t m = (bits.u & 0x7FFFFFu) | 0x800000u;
+    const int t = (int)(bits.u >> 23) - 136;
+    const uint64_t p2 = m * trackslip_model_two_over_pi_bits(t);
+    const uint64_t p1 = m * trackslip_model_two_over_pi_bits(t + 32);
+    const uint64_t p0 = m * trackslip_model_two_over_pi_bits(t + 64);
+    const uint64_t product = (p2 << 32) + p1 + (p0 >> 32);
+    const uint64_t fraction = product << 2;
+    const int quadrant = (int)(((product >> 62) + (fraction >> 63)) & 3u);
+    /* r/(pi/2) in [-1/2, 1/2) times 2^63, fraction read as a two's complement */
+    const uint64_t half = fraction >> 1;
+    const int64_t turns = (int64_t)(half & 0x3FFFFFFFFFFFFFFFu) - (int64_t)(half & 0x4000000000000000u);
+    const casadi_real hi = (casadi_real)turns;
+    const casadi_real lo = (casadi_real)(turns - (int64_t)hi);
+    const casadi_real r = hi * 1.7030608e-19F + (hi * (-4.7391982e-27F) + lo * 1.7030608e-19F);
+    out = trackslip_model_sincos_reduced(r, quadrant);
+  }
+  if (x < 0.0F) out.s = -out.s;
+  return out;
+}
+
+TRACKSLIP_MODEL_SINCOS_INLINE trackslip_model_sincos trackslip_model_sincosf(casadi_real x) {
+  if (!(fabsf(x) <= 4096.0F)) return trackslip_model_sincosf_large(x);
+  {
+    const casadi_real k = (x * 0.63661975F + 1.2582912e+07F) - 1.2582912e+07F;
+    const casadi_real r = ((x - k * 1.5708008F) - k * (-4.4535846e-06F)) - k * (-8.705516e-10F);
+    return trackslip_model_sincos_reduced(r, (int)k);
+  }
+}
+
 /* trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations */
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
-  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
-  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
   const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
-  const casadi_real x0_2 = a0[2];
-  const casadi_real x0_3 = a0[3];
-  const casadi_real x0_4 = a0[4];
-  const casadi_real x1_0 = a1[0];
-  const casadi_real x1_1 = a1[1];
-  const casadi_real x2_0 = a2[0];
-  const casadi_real x3_0 = a3[0];
   const casadi_real x3_1 = a3[1];
-  const casadi_real x3_2 = a3[2];
-  const casadi_real x3_3 = a3[3];
   const casadi_real t0 = 0.5F * x3_1;
+  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
+  const casadi_real x2_0 = a2[0];
   const casadi_real t1 = 0.5F * x2_0;
   const casadi_real t2 = t1 * x3_1;
   const casadi_real t3 = t0 - t2;
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
-  const casadi_real t5 = cosf(x0_2);
+  const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
+  const casadi_real x0_4 = a0[4];
   const casadi_real t7 = x0_4 * t3;
   const casadi_real t8 = t7 * t5;
   const casadi_real t9 = t6 + t8;
-  const casadi_real t10 = sinf(x0_2);
+  const casadi_real t10 = sc0.s;
   const casadi_real t11 = t4 * t10;
   const casadi_real t12 = t7 * t10;
   const casadi_real t13 = t11 + t12;
   const casadi_real t14 = x2_0 * x3_1;
   const casadi_real t15 = t14 - x3_1;
   const casadi_real t16 = x0_3 * t15;
+  const casadi_real x3_0 = a3[0];
   const casadi_real t17 = t16 / x3_0;
   const casadi_real t18 = x3_1 - t14;
   const casadi_real t19 = x0_4 * t18;
   const casadi_real t20 = t19 / x3_0;
   const casadi_real t21 = t17 + t20;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
   const casadi_real t22 = 4.0F * x1_0;
+  const casadi_real x3_3 = a3[3];
   const casadi_real t23 = t22 * x3_3;
+  const casadi_real x1_1 = a1[1];
   const casadi_real t24 = 4.0F * x1_1;
   const casadi_real t25 = t24 * x3_3;
   const casadi_real t26 = t23 + t25;
+  const casadi_real x3_2 = a3[2];
   const casadi_real t27 = x1_0 * x3_2;
   const casadi_real t28 = x3_0 * x3_0;
   const casadi_real t29 = t27 * t28;
@@ -210,77 +301,70 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_work_bytes(casadi_int *sz_arg, casa
 
 /* trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations */
 CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
-  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
-  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
-  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
-  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
-  const casadi_real* a5 = arg[5] ? arg[5] : trackslip_model_zeros;
-  const casadi_real* a6 = arg[6] ? arg[6] : trackslip_model_zeros;
-  const casadi_real* a7 = arg[7] ? arg[7] : trackslip_model_zeros;
   const casadi_real* a8 = arg[8] ? arg[8] : trackslip_model_zeros;
-  const casadi_real x0_0 = a0[0];
-  const casadi_real x0_1 = a0[1];
-  const casadi_real x0_2 = a0[2];
-  const casadi_real x1_0 = a1[0];
-  const casadi_real x1_1 = a1[1];
-  const casadi_real x2_0 = a2[0];
-  const casadi_real x2_1 = a2[1];
-  const casadi_real x3_0 = a3[0];
-  const casadi_real x3_1 = a3[1];
-  const casadi_real x3_2 = a3[2];
-  const casadi_real x4_0 = a4[0];
-  const casadi_real x4_1 = a4[1];
-  const casadi_real x5_0 = a5[0];
-  const casadi_real x5_1 = a5[1];
-  const casadi_real x6_0 = a6[0];
-  const casadi_real x7_0 = a7[0];
-  const casadi_real x7_1 = a7[1];
-  const casadi_real x7_2 = a7[2];
-  const casadi_real x7_3 = a7[3];
-  const casadi_real x7_4 = a7[4];
-  const casadi_real x8_0 = a8[0];
   const casadi_real x8_1 = a8[1];
-  const casadi_real x8_2 = a8[2];
-  const casadi_real x8_3 = a8[3];
   const casadi_real t0 = x8_1 * x8_1;
   const casadi_real t1 = 0.25F * t0;
+  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
+  const casadi_real x3_2 = a3[2];
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_2 = a0[2];
   const casadi_real t2 = x3_2 - x0_2;
-  const casadi_real t3 = sinf(t2);
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(t2);
+  const casadi_real t3 = sc0.s;
+  const casadi_real* a7 = arg[7] ? arg[7] : trackslip_model_zeros;
+  const casadi_real x7_2 = a7[2];
   const casadi_real t4 = x7_2 * t3;
+  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
+  const casadi_real x4_1 = a4[1];
   const casadi_real t5 = x4_1 + t4;
+  const casadi_real x3_1 = a3[1];
+  const casadi_real x0_1 = a0[1];
   const casadi_real t6 = x3_1 - x0_1;
-  const casadi_real t7 = cosf(x0_2);
+  const trackslip_model_sincos sc1 = trackslip_model_sincosf(x0_2);
+  const casadi_real t7 = sc1.c;
   const casadi_real t8 = t6 * t7;
+  const casadi_real x3_0 = a3[0];
+  const casadi_real x0_0 = a0[0];
   const casadi_real t9 = x3_0 - x0_0;
-  const casadi_real t10 = sinf(x0_2);
+  const casadi_real t10 = sc1.s;
   const casadi_real t11 = t9 * t10;
   const casadi_real t12 = t8 - t11;
+  const casadi_real x4_0 = a4[0];
   const casadi_real t13 = t12 * x4_0;
+  const casadi_real x7_1 = a7[1];
   const casadi_real t14 = t13 * x7_1;
   const casadi_real t15 = t5 + t14;
   const casadi_real t16 = t15 * t3;
   const casadi_real t17 = t9 * t7;
   const casadi_real t18 = t6 * t10;
   const casadi_real t19 = t17 + t18;
+  const casadi_real x7_0 = a7[0];
   const casadi_real t20 = t19 * x7_0;
-  const casadi_real t21 = cosf(t2);
+  const casadi_real t21 = sc0.c;
   const casadi_real t22 = x4_0 * t21;
   const casadi_real t23 = t20 + t22;
   const casadi_real t24 = t19 * t23;
   const casadi_real t25 = t24 * x7_1;
   const casadi_real t26 = t16 + t25;
+  const casadi_real x7_4 = a7[4];
   const casadi_real t27 = x7_4 * t26;
   const casadi_real t28 = t27 / x7_1;
   const casadi_real t29 = t23 / x8_1;
   const casadi_real t30 = 0.5F * t15;
+  const casadi_real x8_0 = a8[0];
   const casadi_real t31 = t30 * x8_0;
   const casadi_real t32 = t31 / x8_1;
   const casadi_real t33 = t29 - t32;
   const casadi_real t34 = t28 * t33;
+  const casadi_real* a5 = arg[5] ? arg[5] : trackslip_model_zeros;
+  const casadi_real x5_0 = a5[0];
   const casadi_real t35 = x5_0 * t21;
+  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
+  const casadi_real x2_1 = a2[1];
   const casadi_real t36 = t12 * x2_1;
   const casadi_real t37 = t36 + t22;
+  const casadi_real x2_0 = a2[0];
   const casadi_real t38 = t37 - x2_0;
   const casadi_real t39 = t38 * x7_0;
   const casadi_real t40 = t35 + t39;
@@ -288,11 +372,14 @@ CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_re
   const casadi_real t42 = t41 * x4_0;
   const casadi_real t43 = t42 * t3;
   const casadi_real t44 = t40 - t43;
+  const casadi_real* a6 = arg[6] ? arg[6] : trackslip_model_zeros;
+  const casadi_real x6_0 = a6[0];
   const casadi_real t45 = t44 * x6_0;
   const casadi_real t46 = t45 / x8_1;
   const casadi_real t47 = t34 + t46;
   const casadi_real t48 = x5_0 * t12;
   const casadi_real t49 = t48 * x7_1;
+  const casadi_real x5_1 = a5[1];
   const casadi_real t50 = x5_1 + t49;
   const casadi_real t51 = x4_0 * t3;
   const casadi_real t52 = t19 * x2_1;
@@ -314,11 +401,16 @@ CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_re
   const casadi_real t68 = t67 * x8_0;
   const casadi_real t69 = t68 / x8_1;
   const casadi_real t70 = t66 - t69;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
   const casadi_real t71 = x1_0 - t70;
+  const casadi_real x7_3 = a7[3];
   const casadi_real t72 = x7_3 * t71;
   const casadi_real t73 = t64 - t72;
   const casadi_real t74 = 4.0F * t73;
+  const casadi_real x8_3 = a8[3];
   const casadi_real t75 = t74 * x8_3;
+  const casadi_real x8_2 = a8[2];
   const casadi_real t76 = t73 * x8_2;
   const casadi_real t77 = x8_0 * x8_0;
   const casadi_real t78 = t76 * t77;
@@ -328,6 +420,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_re
   const casadi_real t82 = t81 + t46;
   const casadi_real t83 = t82 + t63;
   const casadi_real t84 = t66 + t69;
+  const casadi_real x1_1 = a1[1];
   const casadi_real t85 = x1_1 - t84;
   const casadi_real t86 = x7_3 * t85;
   const casadi_real t87 = t83 - t86;
@@ -455,76 +548,69 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_work_bytes(casadi_int *sz_arg, cas
 
 /* trackslip_controller_paper: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 101 operations */
 CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
-  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
-  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
-  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
-  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
-  const casadi_real* a5 = arg[5] ? arg[5] : trackslip_model_zeros;
-  const casadi_real* a6 = arg[6] ? arg[6] : trackslip_model_zeros;
-  const casadi_real* a7 = arg[7] ? arg[7] : trackslip_model_zeros;
   const casadi_real* a8 = arg[8] ? arg[8] : trackslip_model_zeros;
-  const casadi_real x0_0 = a0[0];
-  const casadi_real x0_1 = a0[1];
-  const casadi_real x0_2 = a0[2];
-  const casadi_real x1_0 = a1[0];
-  const casadi_real x1_1 = a1[1];
-  const casadi_real x2_0 = a2[0];
-  const casadi_real x2_1 = a2[1];
-  const casadi_real x3_0 = a3[0];
-  const casadi_real x3_1 = a3[1];
-  const casadi_real x3_2 = a3[2];
-  const casadi_real x4_0 = a4[0];
-  const casadi_real x4_1 = a4[1];
-  const casadi_real x5_0 = a5[0];
-  const casadi_real x5_1 = a5[1];
-  const casadi_real x6_0 = a6[0];
-  const casadi_real x7_0 = a7[0];
-  const casadi_real x7_1 = a7[1];
-  const casadi_real x7_2 = a7[2];
-  const casadi_real x7_3 = a7[3];
-  const casadi_real x7_4 = a7[4];
-  const casadi_real x8_0 = a8[0];
   const casadi_real x8_1 = a8[1];
-  const casadi_real x8_2 = a8[2];
-  const casadi_real x8_3 = a8[3];
   const casadi_real t0 = x8_1 * x8_1;
   const casadi_real t1 = 0.25F * t0;
+  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
+  const casadi_real x3_0 = a3[0];
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_0 = a0[0];
   const casadi_real t2 = x3_0 - x0_0;
-  const casadi_real t3 = cosf(x0_2);
+  const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t3 = sc0.c;
   const casadi_real t4 = t2 * t3;
+  const casadi_real x3_1 = a3[1];
+  const casadi_real x0_1 = a0[1];
   const casadi_real t5 = x3_1 - x0_1;
-  const casadi_real t6 = sinf(x0_2);
+  const casadi_real t6 = sc0.s;
   const casadi_real t7 = t5 * t6;
   const casadi_real t8 = t4 + t7;
+  const casadi_real* a7 = arg[7] ? arg[7] : trackslip_model_zeros;
+  const casadi_real x7_0 = a7[0];
   const casadi_real t9 = t8 * x7_0;
+  const casadi_real x3_2 = a3[2];
   const casadi_real t10 = x3_2 - x0_2;
-  const casadi_real t11 = cosf(t10);
+  const trackslip_model_sincos sc1 = trackslip_model_sincosf(t10);
+  const casadi_real t11 = sc1.c;
+  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
+  const casadi_real x4_0 = a4[0];
   const casadi_real t12 = x4_0 * t11;
   const casadi_real t13 = t9 + t12;
   const casadi_real t14 = t8 * t13;
-  const casadi_real t15 = sinf(t10);
+  const casadi_real t15 = sc1.s;
+  const casadi_real x7_2 = a7[2];
   const casadi_real t16 = x7_2 * t15;
+  const casadi_real x4_1 = a4[1];
   const casadi_real t17 = x4_1 + t16;
   const casadi_real t18 = t5 * t3;
   const casadi_real t19 = t2 * t6;
   const casadi_real t20 = t18 - t19;
   const casadi_real t21 = t20 * x4_0;
+  const casadi_real x7_1 = a7[1];
   const casadi_real t22 = t21 * x7_1;
   const casadi_real t23 = t17 + t22;
   const casadi_real t24 = 0.5F * t23;
+  const casadi_real x8_0 = a8[0];
   const casadi_real t25 = t24 * x8_0;
   const casadi_real t26 = t25 * t15;
   const casadi_real t27 = t26 / x7_1;
   const casadi_real t28 = t14 + t27;
+  const casadi_real x7_4 = a7[4];
   const casadi_real t29 = x7_4 * t28;
   const casadi_real t30 = t13 / x8_1;
   const casadi_real t31 = t25 / x8_1;
   const casadi_real t32 = t30 - t31;
   const casadi_real t33 = t29 * t32;
+  const casadi_real* a5 = arg[5] ? arg[5] : trackslip_model_zeros;
+  const casadi_real x5_0 = a5[0];
   const casadi_real t34 = x5_0 * t11;
+  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
+  const casadi_real x2_1 = a2[1];
   const casadi_real t35 = t20 * x2_1;
   const casadi_real t36 = t35 + t12;
+  const casadi_real x2_0 = a2[0];
   const casadi_real t37 = t36 - x2_0;
   const casadi_real t38 = t37 * x7_0;
   const casadi_real t39 = t34 + t38;
@@ -532,11 +618,14 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, cas
   const casadi_real t41 = t40 * x4_0;
   const casadi_real t42 = t41 * t15;
   const casadi_real t43 = t39 - t42;
+  const casadi_real* a6 = arg[6] ? arg[6] : trackslip_model_zeros;
+  const casadi_real x6_0 = a6[0];
   const casadi_real t44 = t43 * x6_0;
   const casadi_real t45 = t44 / x8_1;
   const casadi_real t46 = t33 + t45;
   const casadi_real t47 = x5_0 * t20;
   const casadi_real t48 = t47 * x7_1;
+  const casadi_real x5_1 = a5[1];
   const casadi_real t49 = x5_1 + t48;
   const casadi_real t50 = x4_0 * t15;
   const casadi_real t51 = t8 * x2_1;
@@ -558,11 +647,16 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, cas
   const casadi_real t67 = t66 * x8_0;
   const casadi_real t68 = t67 / x8_1;
   const casadi_real t69 = t65 - t68;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
   const casadi_real t70 = x1_0 - t69;
+  const casadi_real x7_3 = a7[3];
   const casadi_real t71 = x7_3 * t70;
   const casadi_real t72 = t63 - t71;
   const casadi_real t73 = 4.0F * t72;
+  const casadi_real x8_3 = a8[3];
   const casadi_real t74 = t73 * x8_3;
+  const casadi_real x8_2 = a8[2];
   const casadi_real t75 = t72 * x8_2;
   const casadi_real t76 = x8_0 * x8_0;
   const casadi_real t77 = t75 * t76;
@@ -572,6 +666,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, cas
   const casadi_real t81 = t80 + t45;
   const casadi_real t82 = t81 + t62;
   const casadi_real t83 = t65 + t68;
+  const casadi_real x1_1 = a1[1];
   const casadi_real t84 = x1_1 - t83;
   const casadi_real t85 = x7_3 * t84;
   const casadi_real t86 = t82 - t85;
@@ -700,14 +795,15 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper_work_bytes(casadi_int *sz_ar
 /* trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations */
 CASADI_SYMBOL_EXPORT int trackslip_reference_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
-  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t0 = sc0.c;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
   const casadi_real x1_0 = a1[0];
-  const casadi_real x1_1 = a1[1];
-  const casadi_real t0 = cosf(x0_2);
   const casadi_real t1 = x1_0 * t0;
-  const casadi_real t2 = sinf(x0_2);
+  const casadi_real t2 = sc0.s;
   const casadi_real t3 = x1_0 * t2;
+  const casadi_real x1_1 = a1[1];
   if (res[0] != 0) {
     res[0][0] = t1;
     res[0][1] = t3;
@@ -791,24 +887,24 @@ CASADI_SYMBOL_EXPORT int trackslip_reference_ode_work_bytes(casadi_int *sz_arg, 
 
 /* trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations */
 CASADI_SYMBOL_EXPORT int trackslip_body_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
-  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
   const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
-  const casadi_real x0_0 = a0[0];
-  const casadi_real x0_1 = a0[1];
-  const casadi_real x1_0 = a1[0];
-  const casadi_real x2_0 = a2[0];
   const casadi_real x2_1 = a2[1];
   const casadi_real t0 = 0.5F * x2_1;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
   const casadi_real t1 = 0.5F * x1_0;
   const casadi_real t2 = t1 * x2_1;
   const casadi_real t3 = t0 - t2;
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_0 = a0[0];
   const casadi_real t4 = x0_0 * t3;
+  const casadi_real x0_1 = a0[1];
   const casadi_real t5 = x0_1 * t3;
   const casadi_real t6 = t4 + t5;
   const casadi_real t7 = x1_0 * x2_1;
   const casadi_real t8 = t7 - x2_1;
   const casadi_real t9 = x0_0 * t8;
+  const casadi_real x2_0 = a2[0];
   const casadi_real t10 = t9 / x2_0;
   const casadi_real t11 = x2_1 - t7;
   const casadi_real t12 = x0_1 * t11;

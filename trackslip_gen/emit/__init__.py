@@ -41,12 +41,13 @@ def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
 
 
 def render_c(functions: Sequence[ca.Function], precision: str, basename: str, source: str,
-             null_inputs: bool = True) -> dict[str, str]:
+             null_inputs: bool = True, sincos: bool = False) -> dict[str, str]:
     """`{basename.c: text, basename.h: text}`; precision is "double" or "float".
 
-    `null_inputs=False` drops the NULL-input test (see `c.render_c`).
+    `null_inputs=False` drops the NULL-input test, `sincos=True` (float) pairs the sine
+    and cosine of one argument (see `c.render_c`).
     """
-    return c.render_c(kernels(functions), precision, basename, source, null_inputs)
+    return c.render_c(kernels(functions), precision, basename, source, null_inputs, sincos)
 
 
 def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, str],
@@ -57,15 +58,17 @@ def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, s
 
 
 def write_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
-              outdir: Path, source: str, basename: str, null_inputs: bool = True) -> list[Path]:
+              outdir: Path, source: str, basename: str, null_inputs: bool = True,
+              float_sincos: bool = False) -> list[Path]:
     """Write C double (`c/`), C float (`c_f32/`) and Python (`python/`) under `outdir`.
 
-    Returns the written paths in a fixed order.
+    `float_sincos` is `render_c`'s `sincos` for the float file.  Returns the written
+    paths in a fixed order.
     """
     ks = kernels(functions)
     rendered = {
         C_DOUBLE_DIR: c.render_c(ks, "double", basename, source, null_inputs),
-        C_FLOAT_DIR: c.render_c(ks, "float", basename, source, null_inputs),
+        C_FLOAT_DIR: c.render_c(ks, "float", basename, source, null_inputs, float_sincos),
         PYTHON_DIR: python.render_python(ks, python_names, basename, source),
     }
     written = []

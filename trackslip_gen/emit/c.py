@@ -1,4 +1,13 @@
-"""C backend: CasADi's calling convention, SSA locals, double or true single precision."""
+"""C backend: CasADi's calling convention, SSA locals, double or true single precision.
+
+In single precision, `sincos=True` evaluates the sine and cosine of one argument
+together with a generated routine (`<basename>_sincosf`, templates/c/sincosf.c.j2): one
+reduction by π/2 (inlined Cody–Waite for |x| ≤ `SINCOS_RANGE`, out-of-line Payne–Hanek
+beyond), the Cephes single-precision minimax polynomials on [−π/4, π/4] and a quadrant
+fix-up: within 3 float ulp of the exact values for every finite x (2.47 ulp the largest
+error measured, tests/emit/test_emit_sincos.py), NaN for NaN and ±Inf, no libm call.  A
+sine or cosine without its partner calls libm.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +21,24 @@ from trackslip_gen.emit.ir import Kernel
 from trackslip_gen.emit.render import count_text, environment, operands, provenance, signature
 
 PRECISIONS = ("double", "float")
+
+# `<basename>_sincosf`: |x| <= SINCOS_RANGE is reduced as x − k·(P1 + P2 + P3), k the integer
+# nearest to x·2/π.  P1 and P2 carry 12 significant bits and |k| <= 2608 < 2**12, so k·P1
+# and k·P2 are exact; P1 + P2 + P3 differs from π/2 by 5.7e-18.  Larger |x| = m·2**E (m a
+# 24-bit integer) are reduced with the 224 bits of floor(2/π·2**208), 32 bits a word, in
+# SINCOS_TWO_OVER_PI: the 96 bits used start at bit E + 14, i.e. the biased exponent of x
+# minus SINCOS_BIAS.
+SINCOS_RANGE = 4096.0
+SINCOS_PI_2 = (1.57080078125, -4.45358455181121826e-06, -8.70551575271605303e-10)
+SINCOS_TWO_OVER_PI = (0x0000A2F9, 0x836E4E44, 0x1529FC27, 0x57D1F534, 0xDDC0DB62, 0x95993C43,
+                      0x9041FE51)
+SINCOS_BIAS = 136
+# π/2·2**-63 as a sum of two floats (the large-argument fraction is scaled by 2**63).
+SINCOS_SCALE = (1.7030608374352613e-19, -4.7391982142838694e-27)
+# Cephes sinf.c / cosf.c (S. L. Moshier) minimax coefficients on [−π/4, π/4]:
+# sin r = r + r·z·(S0 + z·(S1 + z·S2)), cos r = 1 − z/2 + z²·(C0 + z·(C1 + z·C2)), z = r².
+SINCOS_SIN = (-1.6666654611e-1, 8.3321608736e-3, -1.9515295891e-4)
+SINCOS_COS = (4.166664568298827e-2, -1.388731625493765e-3, 2.443315711809948e-5)
 
 # One C expression per IR operation; {f} is the math-function suffix, {z}/{one} literals.
 _EXPRESSIONS = {
@@ -56,20 +83,30 @@ class _Dialect:
         return f"({text})" if text.startswith("-") else text
 
 
+def literal(value: float, precision: str) -> str:
+    """A C literal of `value` in `precision` ("double" or "float") that round-trips exactly."""
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+    return _Dialect(precision).literal(value)
+
+
 def render_c(kernels: Sequence[Kernel], precision: str, basename: str, source: str,
-             null_inputs: bool = True) -> dict[str, str]:
+             null_inputs: bool = True, sincos: bool = False) -> dict[str, str]:
     """Render `basename.c` and `basename.h` for optimised kernels; returns {filename: text}.
 
     With `null_inputs` a NULL `arg[i]` reads as zeros (CasADi's semantics, one
     pointer test per input); without it every used input pointer must be valid.
+    `sincos` (float only) pairs the sine and cosine of one argument (module docstring).
     """
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
     if not basename.isidentifier():
         raise ValueError(f"basename must be a C identifier, got {basename!r}")
+    if sincos and precision != "float":
+        raise ValueError(f"sincos needs precision 'float', got {precision!r}")
     dialect = _Dialect(precision)
     sparsities: dict[tuple[int, int], str] = {}
-    functions = [_function(k, dialect, basename, sparsities, null_inputs) for k in kernels]
+    functions = [_function(k, dialect, basename, sparsities, null_inputs, sincos) for k in kernels]
     zeros = max((f["zeros"] for f in functions), default=0)
     what = "C kernels, precision " + ("float (IEEE 754 single)" if precision == "float"
                                       else "double (IEEE 754 binary64)")
@@ -81,6 +118,7 @@ def render_c(kernels: Sequence[Kernel], precision: str, basename: str, source: s
         "functions": functions,
         "sparsities": [(name, shape) for shape, name in sparsities.items()],
         "zeros": zeros,
+        "sincos": _sincos_context(dialect) if any(f["sincos"] for f in functions) else None,
     }
     env = environment("c")
     return {
@@ -89,8 +127,37 @@ def render_c(kernels: Sequence[Kernel], precision: str, basename: str, source: s
     }
 
 
+def _sincos_context(dialect: _Dialect) -> dict[str, object]:
+    """The literals of the `<basename>_sincosf` template."""
+    return {
+        "range": dialect.literal(SINCOS_RANGE),
+        "two_over_pi": dialect.literal(2.0 / math.pi),
+        "round": dialect.literal(1.5 * 2.0**23),  # x + 1.5·2²³ − 1.5·2²³ rounds x to an integer
+        "pi_2": [dialect.literal(c) for c in SINCOS_PI_2],
+        "sin": [dialect.literal(c) for c in SINCOS_SIN],
+        "cos": [dialect.literal(c) for c in SINCOS_COS],
+        "one": dialect.literal(1.0),
+        "half": dialect.literal(0.5),
+        "zero": dialect.literal(0.0),
+        "max": dialect.literal(float(np.finfo(np.float32).max)),
+        "table": [f"0x{w:08X}u" for w in SINCOS_TWO_OVER_PI],
+        "bias": SINCOS_BIAS,
+        "scale": [dialect.literal(c) for c in SINCOS_SCALE],
+    }
+
+
+def _sincos_pairs(kernel: Kernel) -> dict[int, int]:
+    """Node -> pair number for each sin and cos node whose argument has both."""
+    trig: dict[int, dict[str, int]] = {}
+    for k, node in enumerate(kernel.nodes):
+        if node.op in ("sin", "cos"):
+            trig.setdefault(node.args[0], {})[node.op] = k
+    pairs = [ops for ops in trig.values() if len(ops) == 2]
+    return {k: n for n, ops in enumerate(pairs) for k in ops.values()}
+
+
 def _function(kernel: Kernel, dialect: _Dialect, basename: str,
-              sparsities: dict[tuple[int, int], str], null_inputs: bool) -> dict:
+              sparsities: dict[tuple[int, int], str], null_inputs: bool, sincos: bool) -> dict:
     for what, name in [("function", kernel.name), *(
             (f"{kernel.name} input/output", p.name) for p in kernel.inputs + kernel.outputs)]:
         if not name.isidentifier():
@@ -101,18 +168,50 @@ def _function(kernel: Kernel, dialect: _Dialect, basename: str,
 
     names = operands(kernel, dialect.literal, lambda i, j: f"x{i}_{j}", "t{}")
     used = sorted({node.slot[0] for node in kernel.nodes if node.op == "input"})
+
     def pointer(i: int) -> str:
         return f"arg[{i}] ? arg[{i}] : {basename}_zeros" if null_inputs else f"arg[{i}]"
 
-    body = [f"const casadi_real* a{i} = {pointer(i)};" for i in used]
+    # Double loads every input first; float loads each just before its first use, which
+    # keeps fewer values live (fewer spills on a 32-register FPU), with the same results.
+    lazy = dialect.precision == "float"
+    body = [] if lazy else [f"const casadi_real* a{i} = {pointer(i)};" for i in used]
+    declared: set[int] = set() if lazy else set(used)
+    loaded: set[int] = set()
+
+    def load(k: int) -> None:
+        node = kernel.nodes[k]
+        if node.op != "input" or k in loaded:
+            return
+        i, j = node.slot
+        if i not in declared:
+            declared.add(i)
+            body.append(f"const casadi_real* a{i} = {pointer(i)};")
+        loaded.add(k)
+        body.append(f"const casadi_real {names[k]} = a{i}[{j}];")
+
     fmt = {"f": dialect.function_suffix, "z": dialect.literal(0.0), "one": dialect.literal(1.0)}
+    pairs = _sincos_pairs(kernel) if sincos else {}
+    evaluated: set[int] = set()
     for k, node in enumerate(kernel.nodes):
         if node.op == "input":
-            i, j = node.slot
-            body.append(f"const casadi_real {names[k]} = a{i}[{j}];")
+            if not lazy:
+                load(k)
+            continue
+        for a in node.args:
+            load(a)
+        if k in pairs:
+            n = pairs[k]
+            if n not in evaluated:
+                evaluated.add(n)
+                body.append(f"const {basename}_sincos sc{n} = {basename}_sincosf({names[node.args[0]]});")
+            body.append(f"const casadi_real {names[k]} = sc{n}.{node.op[0]};")
         elif node.op != "const":
             expression = _EXPRESSIONS[node.op].format(*(names[a] for a in node.args), **fmt)
             body.append(f"const casadi_real {names[k]} = {expression};")
+    for out in kernel.results:
+        for r in out:
+            load(r)
     return {
         "name": kernel.name,
         "signature": signature(kernel),
@@ -123,4 +222,5 @@ def _function(kernel: Kernel, dialect: _Dialect, basename: str,
         "zeros": max((kernel.inputs[i].size for i in used), default=0) if null_inputs else 0,
         "inputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.inputs],
         "outputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.outputs],
+        "sincos": bool(pairs),
     }

@@ -5,6 +5,9 @@
     code, out = mcu.run_firmware("cortex-m4f", elf)
     counts = mcu.count_instructions("cortex-m4f", elf)   # per begin/end bracket
     report = mcu.worst_stack(elf, "kernel")
+
+``python -m trackslip_gen.mcu`` (``make mcu``, `report`) runs the controller API's closed
+loop (`closed_loop`) on every board and writes build/mcu/report.json.
 """
 
 from .count import CountSummary, count_instructions, summarize

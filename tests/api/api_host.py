@@ -1,0 +1,95 @@
+"""The generated controller API compiled for the host and bound with ctypes (test helper)."""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from trackslip_gen import native, paths
+from trackslip_gen.emit import C_DOUBLE_DIR, C_FLOAT_DIR
+
+FOLDERS = {"double": C_DOUBLE_DIR, "float": C_FLOAT_DIR}
+UNIT_FILES = ("trackslip_model.h", "trackslip_controller.h", "trackslip_model.c",
+              "trackslip_controller.c")
+CODES = {name: -n for n, name in enumerate(
+    ["OK", "E_NULL", "E_NOT_INIT", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3", "E_K4",
+     "E_GAMMA", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q", "E_XI", "E_ETA",
+     "E_REF", "E_OUTPUT"])}
+
+
+def unit_source(folder: Path) -> str:
+    """The API and its kernels as one translation unit (the cache key covers them all)."""
+    return "\n".join((folder / name).read_text() for name in UNIT_FILES)
+
+
+class Api:
+    """trackslip_ctl_init / _step, trackslip_ref_step, the kernel, in one precision."""
+
+    def __init__(self, precision: str, build_dir: Path, folder: Path | None = None) -> None:
+        folder = folder or paths.GENERATED / FOLDERS[precision]
+        unit = build_dir / f"api_{precision}.c"
+        unit.write_text(unit_source(folder))
+        self.library = native.build(unit, (f"-I{folder}",), precision, build_dir)
+        real = ctypes.c_float if precision == "float" else ctypes.c_double
+        self.real, self.dtype = real, np.float32 if precision == "float" else np.float64
+
+        def struct(name: str, fields: Sequence[tuple[str, object]]) -> type:
+            return type(name, (ctypes.Structure,), {"_fields_": list(fields)})
+
+        self.Params = struct("Params", [(n, real) for n in ("b", "r", "m", "I")])
+        self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma")])
+        self.Limits = struct("Limits", [(n, real) for n in ("a_min", "a_max", "tau_max")])
+        self.Reference = struct("Reference", [("qr", real * 3), ("eta_r", real * 2),
+                                              ("deta_r", real * 2), ("qr_carry", real * 3)])
+        self.Ctl = struct("Ctl", [("p", real * 4), ("gains", real * 5), ("a_min", real),
+                                  ("a_max", real), ("tau_max", real), ("a_hat", real),
+                                  ("a_hat_dot", real), ("status", ctypes.c_int32),
+                                  ("magic", ctypes.c_uint32)])
+        dll = ctypes.CDLL(str(self.library.path))
+        ptr = ctypes.POINTER
+        dll.trackslip_ctl_init.argtypes = [ptr(self.Ctl), ptr(self.Params), ptr(self.Gains),
+                                           ptr(self.Limits), real]
+        dll.trackslip_ctl_step.argtypes = [ptr(self.Ctl), ptr(real), ptr(real), ptr(real),
+                                           ptr(self.Reference), real, ptr(real), ptr(real)]
+        dll.trackslip_ref_step.argtypes = [ptr(self.Reference), real]
+        dll.trackslip_strerror.argtypes = [ctypes.c_int]
+        dll.trackslip_strerror.restype = ctypes.c_char_p
+        self.dll = dll
+        self.kernel = self.library.function("trackslip_controller")
+
+    def array(self, values: Sequence[float]) -> ctypes.Array:
+        return (self.real * len(values))(*values)
+
+    def init(self, p: Sequence[float], gains: Sequence[float], limits: Sequence[float],
+             a_hat0: float) -> tuple[int, ctypes.Structure]:
+        ctl = self.Ctl()
+        rc = self.dll.trackslip_ctl_init(ctl, self.Params(*p), self.Gains(*gains),
+                                         self.Limits(*limits), a_hat0)
+        return rc, ctl
+
+    def reference(self, qr: Sequence[float], eta_r: Sequence[float],
+                  deta_r: Sequence[float] = (0.0, 0.0)) -> ctypes.Structure:
+        return self.Reference(self.array(qr), self.array(eta_r), self.array(deta_r),
+                              self.array([0.0, 0.0, 0.0]))
+
+    def step(self, ctl: ctypes.Structure, q: Sequence[float], xi: Sequence[float],
+             eta: Sequence[float], ref: ctypes.Structure, dt: float, want_e: bool = True
+             ) -> tuple[int, np.ndarray, np.ndarray | None]:
+        tau, e = self.array([np.nan, np.nan]), self.array([np.nan] * 5)
+        rc = self.dll.trackslip_ctl_step(ctl, self.array(q), self.array(xi), self.array(eta), ref,
+                                         dt, tau, e if want_e else None)
+        return rc, np.array(tau[:]), np.array(e[:]) if want_e else None
+
+    def ref_step(self, ref: ctypes.Structure, dt: float) -> int:
+        return self.dll.trackslip_ref_step(ref, dt)
+
+    def strerror(self, code: int) -> str:
+        return self.dll.trackslip_strerror(code).decode()
+
+
+def snapshot(struct: ctypes.Structure) -> bytes:
+    """The bytes of a ctypes structure (to check that a call left it untouched)."""
+    return ctypes.string_at(ctypes.addressof(struct), ctypes.sizeof(struct))

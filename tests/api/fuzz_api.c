@@ -1,0 +1,376 @@
+/* Fuzzer of the controller API (generated/c or generated/c_f32), for sanitizer builds.
+ *
+ *   fuzz_api ITERATIONS SEED
+ *
+ * Each iteration calls trackslip_ctl_init, trackslip_ctl_step or trackslip_ref_step (or a
+ * step on a controller that was never initialised) with random and adversarial values:
+ * NaN, +-Inf, the largest finite value, huge, denormal, +-0, NULL pointers, a_hat at its
+ * bounds.  The documented outcome is computed independently (the validation order of the
+ * header; for valid inputs, the kernel called directly), and checked: the return value,
+ * that an error leaves the controller (but its status), tau and e untouched, and that a
+ * success writes what the kernel, Euler and the projection give.  Prints one line
+ *   fuzz iterations=N mismatches=M <code name>=<count> ...
+ * and exits 0 when M is 0. */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "trackslip_controller.h"
+#include "trackslip_model.h"
+
+#define N_CODES 22
+#define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
+#define REAL_TINY (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)1e-40f : (trackslip_real)4e-320)
+
+static unsigned long long rng_state;
+static long mismatches;
+static long counts[N_CODES];
+
+static unsigned rnd(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (unsigned)(rng_state >> 32);
+}
+
+static int chance(unsigned percent) { return rnd() % 100u < percent; }
+
+static trackslip_real uniform(double lo, double hi)
+{
+    return (trackslip_real)(lo + (hi - lo) * (rnd() / 4294967296.0));
+}
+
+/* An adversarial value: NaN, infinities, extremes, denormals, zeros. */
+static trackslip_real special(void)
+{
+    switch (rnd() % 12u) {
+    case 0: return (trackslip_real)NAN;
+    case 1: return -(trackslip_real)NAN;
+    case 2: return (trackslip_real)INFINITY;
+    case 3: return -(trackslip_real)INFINITY;
+    case 4: return REAL_MAX;
+    case 5: return -REAL_MAX;
+    case 6: return (trackslip_real)1e30f;
+    case 7: return REAL_TINY;
+    case 8: return -REAL_TINY;
+    case 9: return (trackslip_real)0;
+    case 10: return -(trackslip_real)0;
+    default: return (trackslip_real)-1;
+    }
+}
+
+static trackslip_real maybe(double lo, double hi, unsigned percent_special)
+{
+    return chance(percent_special) ? special() : uniform(lo, hi);
+}
+
+static int finite_all(const trackslip_real* x, int n)
+{
+    int j;
+    for (j = 0; j < n; ++j) {
+        if (!isfinite(x[j])) return 0;
+    }
+    return 1;
+}
+
+static void mismatch(const char* what, long iteration, int rc, int expected)
+{
+    if (mismatches < 20) {
+        fprintf(stderr, "mismatch at iteration %ld: %s: returned %d, expected %d\n", iteration,
+                what, rc, expected);
+    }
+    ++mismatches;
+}
+
+static void tally(int code)
+{
+    if (code <= 0 && code > -N_CODES) ++counts[-code];
+}
+
+static trackslip_params random_params(unsigned percent_special)
+{
+    trackslip_params p;
+    p.b = maybe(0.2, 1.5, percent_special);
+    p.r = maybe(0.05, 0.6, percent_special);
+    p.m = maybe(0.2, 50, percent_special);
+    p.I = maybe(0.01, 5, percent_special);
+    return p;
+}
+
+static trackslip_gains random_gains(unsigned percent_special)
+{
+    trackslip_gains g;
+    g.k1 = maybe(0.5, 20, percent_special);
+    g.k2 = maybe(0.5, 20, percent_special);
+    g.k3 = maybe(0.5, 20, percent_special);
+    g.k4 = maybe(0.5, 20, percent_special);
+    g.gamma = maybe(0.5, 20, percent_special);
+    return g;
+}
+
+static int positive(trackslip_real x) { return isfinite(x) && x > 0; }
+
+/* The code trackslip_ctl_init must return: the first failing check in the header's order. */
+static int expected_init(const trackslip_params* p, const trackslip_gains* g,
+                         const trackslip_limits* l, trackslip_real a0)
+{
+    if (!p || !g || !l) return TRACKSLIP_E_NULL;
+    if (!positive(p->b)) return TRACKSLIP_E_B;
+    if (!positive(p->r)) return TRACKSLIP_E_R;
+    if (!positive(p->m)) return TRACKSLIP_E_M;
+    if (!positive(p->I)) return TRACKSLIP_E_I;
+    if (!positive(g->k1)) return TRACKSLIP_E_K1;
+    if (!positive(g->k2)) return TRACKSLIP_E_K2;
+    if (!positive(g->k3)) return TRACKSLIP_E_K3;
+    if (!positive(g->k4)) return TRACKSLIP_E_K4;
+    if (!positive(g->gamma)) return TRACKSLIP_E_GAMMA;
+    if (!(isfinite(l->a_min) && l->a_min >= 1)) return TRACKSLIP_E_A_MIN;
+    if (!(isfinite(l->a_max) && l->a_max > l->a_min)) return TRACKSLIP_E_A_MAX;
+    if (!(isfinite(l->tau_max) && l->tau_max >= 0)) return TRACKSLIP_E_TAU_MAX;
+    if (!(isfinite(a0) && a0 >= l->a_min && a0 <= l->a_max)) return TRACKSLIP_E_A_HAT;
+    return TRACKSLIP_OK;
+}
+
+static void fuzz_init(long it)
+{
+    const unsigned bad = chance(50) ? 0u : 8u;
+    trackslip_params p = random_params(bad);
+    trackslip_gains g = random_gains(bad);
+    trackslip_limits l;
+    trackslip_real a0;
+    trackslip_ctl ctl;
+    int rc, expected;
+    switch (rnd() % 4u) {
+    case 0: l.a_min = special(); break;
+    case 1: l.a_min = uniform(0.5, 1.0); break;
+    default: l.a_min = uniform(1.0, 3.0);
+    }
+    switch (rnd() % 4u) {
+    case 0: l.a_max = special(); break;
+    case 1: l.a_max = chance(50) ? l.a_min : l.a_min - (trackslip_real)0.1; break;
+    default: l.a_max = l.a_min + uniform(0.01, 5.0);
+    }
+    l.tau_max = chance(80) ? (chance(50) ? 0 : uniform(0.1, 10)) : special();
+    switch (rnd() % 6u) {
+    case 0: a0 = l.a_min; break;
+    case 1: a0 = l.a_max; break;
+    case 2: a0 = special(); break;
+    case 3: a0 = l.a_max + (trackslip_real)0.5; break;
+    default: a0 = uniform(l.a_min, l.a_max);
+    }
+    memset(&ctl, 0xA5, sizeof ctl);
+    if (chance(2)) {
+        if (trackslip_ctl_init(0, &p, &g, &l, a0) != TRACKSLIP_E_NULL) mismatch("init NULL ctl", it, 0, -1);
+        tally(TRACKSLIP_E_NULL);
+        return;
+    }
+    {
+        const trackslip_params* pp = chance(2) ? 0 : &p;
+        const trackslip_gains* gp = chance(2) ? 0 : &g;
+        const trackslip_limits* lp = chance(2) ? 0 : &l;
+        expected = expected_init(pp, gp, lp, a0);
+        rc = trackslip_ctl_init(&ctl, pp, gp, lp, a0);
+    }
+    tally(expected);
+    if (rc != expected || ctl.status != expected) mismatch("init", it, rc, expected);
+    if (expected == TRACKSLIP_OK) {
+        const trackslip_real want[] = {p.b, p.r, p.m, p.I, g.k1, g.k2, g.k3, g.k4, g.gamma,
+                                       l.a_min, l.a_max, l.tau_max, a0, 0};
+        if (memcmp(want, ctl.p, sizeof want) != 0 || ctl.magic != TRACKSLIP_CTL_MAGIC) {
+            mismatch("init copy", it, rc, expected);
+        }
+    } else {
+        const trackslip_real q[3] = {0, 0, 0}, xi[2] = {0, 0}, eta[2] = {0, 0};
+        trackslip_reference ref;
+        trackslip_real tau[2];
+        memset(&ref, 0, sizeof ref);
+        if (trackslip_ctl_step(&ctl, q, xi, eta, &ref, (trackslip_real)0.001, tau, 0) !=
+            TRACKSLIP_E_NOT_INIT) {
+            mismatch("step after a failed init", it, rc, TRACKSLIP_E_NOT_INIT);
+        }
+    }
+}
+
+/* A valid controller with a_hat anywhere in its bounds, often on them. */
+static void valid_controller(trackslip_ctl* ctl)
+{
+    const trackslip_params p = random_params(0);
+    const trackslip_gains g = random_gains(0);
+    trackslip_limits l;
+    trackslip_real a0;
+    l.a_min = chance(50) ? 1 : uniform(1, 2);
+    l.a_max = l.a_min + uniform(0.01, 5);
+    l.tau_max = chance(50) ? 0 : uniform(0.01, 5);
+    switch (rnd() % 3u) {
+    case 0: a0 = l.a_min; break;
+    case 1: a0 = l.a_max; break;
+    default: a0 = uniform(l.a_min, l.a_max);
+    }
+    if (trackslip_ctl_init(ctl, &p, &g, &l, a0) != TRACKSLIP_OK) {
+        fprintf(stderr, "valid init failed\n");
+        exit(2);
+    }
+}
+
+static void fuzz_step(long it)
+{
+    const double angle = chance(10) ? 1e4 : 30;
+    const unsigned bad = chance(50) ? 0u : 4u;
+    trackslip_ctl ctl, before;
+    trackslip_reference ref;
+    trackslip_real q[3], xi[2], eta[2], dt, tau[2], e[5], tau0[2], e0[5];
+    trackslip_real k_tau[2], k_rate, k_e[5];
+    const trackslip_real* arg[trackslip_controller_SZ_ARG];
+    trackslip_real* res[trackslip_controller_SZ_RES];
+    int j, rc, expected;
+    const trackslip_real *qp, *xip, *etap;
+    const trackslip_reference* refp;
+    trackslip_real *taup, *ep;
+    valid_controller(&ctl);
+    q[0] = maybe(-50, 50, bad); q[1] = maybe(-50, 50, bad); q[2] = maybe(-angle, angle, bad);
+    xi[0] = maybe(-20, 20, bad); xi[1] = maybe(-20, 20, bad);
+    eta[0] = maybe(-3, 3, bad); eta[1] = maybe(-3, 3, bad);
+    ref.qr[0] = maybe(-50, 50, bad); ref.qr[1] = maybe(-50, 50, bad);
+    ref.qr[2] = maybe(-angle, angle, bad);
+    for (j = 0; j < 2; ++j) ref.eta_r[j] = maybe(-2, 2, bad);
+    for (j = 0; j < 2; ++j) ref.deta_r[j] = maybe(-2, 2, bad);
+    for (j = 0; j < 3; ++j) ref.qr_carry[j] = maybe(-1e-6, 1e-6, bad); /* not read by a step */
+    dt = chance(80) ? uniform(1e-4, 1e-2) : special();
+    for (j = 0; j < 2; ++j) tau0[j] = tau[j] = (trackslip_real)12345;
+    for (j = 0; j < 5; ++j) e0[j] = e[j] = (trackslip_real)-777;
+    qp = chance(1) ? 0 : q;
+    xip = chance(1) ? 0 : xi;
+    etap = chance(1) ? 0 : eta;
+    refp = chance(1) ? 0 : &ref;
+    taup = chance(1) ? 0 : tau;
+    ep = chance(50) ? 0 : e;
+    if (!qp || !xip || !etap || !refp || !taup) {
+        expected = TRACKSLIP_E_NULL;
+    } else if (!positive(dt)) {
+        expected = TRACKSLIP_E_DT;
+    } else if (!finite_all(q, 3)) {
+        expected = TRACKSLIP_E_Q;
+    } else if (!finite_all(xi, 2)) {
+        expected = TRACKSLIP_E_XI;
+    } else if (!finite_all(eta, 2)) {
+        expected = TRACKSLIP_E_ETA;
+    } else if (!(finite_all(ref.qr, 3) && finite_all(ref.eta_r, 2) && finite_all(ref.deta_r, 2))) {
+        expected = TRACKSLIP_E_REF;
+    } else {
+        arg[0] = q; arg[1] = xi; arg[2] = eta; arg[3] = ref.qr; arg[4] = ref.eta_r;
+        arg[5] = ref.deta_r; arg[6] = &ctl.a_hat; arg[7] = ctl.gains; arg[8] = ctl.p;
+        res[0] = k_tau; res[1] = &k_rate; res[2] = k_e;
+        trackslip_controller(arg, res, 0, 0, 0);
+        expected = isfinite(k_tau[0]) && isfinite(k_tau[1]) && isfinite(k_rate)
+                       ? TRACKSLIP_OK : TRACKSLIP_E_OUTPUT;
+    }
+    before = ctl;
+    rc = trackslip_ctl_step(&ctl, qp, xip, etap, refp, dt, taup, ep);
+    tally(expected);
+    if (rc != expected) mismatch("step", it, rc, expected);
+    if (expected != TRACKSLIP_OK) {
+        before.status = expected;
+        if (memcmp(&before, &ctl, sizeof ctl) != 0) mismatch("step error changed the state", it, rc, expected);
+        if (memcmp(tau, tau0, sizeof tau) != 0 || memcmp(e, e0, sizeof e) != 0) {
+            mismatch("step error wrote tau or e", it, rc, expected);
+        }
+        return;
+    }
+    {
+        trackslip_real a = before.a_hat + dt * k_rate;
+        a = a < before.a_min ? before.a_min : (a > before.a_max ? before.a_max : a);
+        for (j = 0; j < 2; ++j) {
+            trackslip_real t = k_tau[j];
+            if (before.tau_max > 0) t = t > before.tau_max ? before.tau_max : (t < -before.tau_max ? -before.tau_max : t);
+            if (tau[j] != t) mismatch("step torque", it, rc, expected);
+        }
+        if (ctl.a_hat != a || ctl.a_hat_dot != k_rate || ctl.status != TRACKSLIP_OK ||
+            !(ctl.a_hat >= ctl.a_min && ctl.a_hat <= ctl.a_max)) {
+            mismatch("step a_hat", it, rc, expected);
+        }
+        if (ep && memcmp(e, k_e, sizeof e) != 0) mismatch("step e", it, rc, expected);
+        if (!ep && memcmp(e, e0, sizeof e) != 0) mismatch("step wrote e without being asked", it, rc, expected);
+    }
+}
+
+static void fuzz_ref(long it)
+{
+    const unsigned bad = chance(50) ? 0u : 6u;
+    trackslip_reference ref, before;
+    trackslip_real dt;
+    int j, rc, expected;
+    for (j = 0; j < 3; ++j) ref.qr[j] = maybe(-1e3, 1e3, bad);
+    for (j = 0; j < 2; ++j) ref.eta_r[j] = maybe(-2, 2, bad);
+    for (j = 0; j < 2; ++j) ref.deta_r[j] = maybe(-2, 2, bad);
+    for (j = 0; j < 3; ++j) ref.qr_carry[j] = maybe(-1e-6, 1e-6, bad);
+    dt = chance(80) ? uniform(1e-4, 1e-2) : special();
+    before = ref;
+    if (chance(2)) {
+        if (trackslip_ref_step(0, dt) != TRACKSLIP_E_NULL) mismatch("ref NULL", it, 0, -1);
+        tally(TRACKSLIP_E_NULL);
+        return;
+    }
+    if (!positive(dt)) {
+        expected = TRACKSLIP_E_DT;
+    } else if (!(finite_all(ref.qr, 3) && finite_all(ref.eta_r, 2) && finite_all(ref.deta_r, 2) &&
+                 finite_all(ref.qr_carry, 3))) {
+        expected = TRACKSLIP_E_REF;
+    } else {
+        expected = TRACKSLIP_OK; /* or TRACKSLIP_E_OUTPUT, checked below */
+    }
+    rc = trackslip_ref_step(&ref, dt);
+    if (expected == TRACKSLIP_OK && rc == TRACKSLIP_E_OUTPUT) expected = rc;
+    tally(expected);
+    if (rc != expected) mismatch("ref step", it, rc, expected);
+    if (rc != TRACKSLIP_OK && memcmp(&ref, &before, sizeof ref) != 0) mismatch("ref error changed ref", it, rc, expected);
+    if (rc == TRACKSLIP_OK && !(finite_all(ref.qr, 3) && finite_all(ref.eta_r, 2) && finite_all(ref.qr_carry, 3))) {
+        mismatch("ref step wrote a non-finite value", it, rc, expected);
+    }
+}
+
+static void fuzz_uninitialised(long it)
+{
+    trackslip_ctl ctl, before;
+    const trackslip_real q[3] = {0, 0, 0}, xi[2] = {1, 1}, eta[2] = {0, 0};
+    trackslip_reference ref;
+    trackslip_real tau[2] = {5, 5};
+    int rc;
+    memset(&ref, 0, sizeof ref);
+    memset(&ctl, (int)(rnd() & 0xFFu), sizeof ctl);
+    if (ctl.magic == TRACKSLIP_CTL_MAGIC) ctl.magic = 0;
+    before = ctl;
+    rc = trackslip_ctl_step(&ctl, q, xi, eta, &ref, (trackslip_real)0.001, tau, 0);
+    tally(TRACKSLIP_E_NOT_INIT);
+    if (rc != TRACKSLIP_E_NOT_INIT || memcmp(&ctl, &before, sizeof ctl) != 0 || tau[0] != 5) {
+        mismatch("uninitialised step", it, rc, TRACKSLIP_E_NOT_INIT);
+    }
+    if (trackslip_ctl_step(0, q, xi, eta, &ref, (trackslip_real)0.001, tau, 0) != TRACKSLIP_E_NULL) {
+        mismatch("step NULL ctl", it, rc, TRACKSLIP_E_NULL);
+    }
+}
+
+int main(int argc, char** argv)
+{
+    long n, it;
+    int c;
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s ITERATIONS SEED\n", argv[0]);
+        return 2;
+    }
+    n = atol(argv[1]);
+    rng_state = 0x9E3779B97F4A7C15ull ^ (unsigned long long)atol(argv[2]);
+    for (it = 0; it < n; ++it) {
+        const unsigned kind = rnd() % 100u;
+        if (kind < 20) fuzz_init(it);
+        else if (kind < 80) fuzz_step(it);
+        else if (kind < 97) fuzz_ref(it);
+        else fuzz_uninitialised(it);
+    }
+    printf("fuzz iterations=%ld mismatches=%ld", n, mismatches);
+    for (c = 0; c < N_CODES; ++c) printf(" %d=%ld", -c, counts[c]);
+    printf("\n");
+    return mismatches == 0 ? 0 : 1;
+}

@@ -1,0 +1,130 @@
+"""The rendered API source: strict C, no state, no heap, checked against its kernels; the fuzzer."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import casadi as ca
+import pytest
+from api_host import CODES
+
+from trackslip_gen import api, emit, native, paths
+from trackslip_gen.functions import model_functions
+
+STRICT = (*native.WARNINGS["float"], "-Wvla", "-Wshadow", "-Wcast-qual", "-Wstrict-prototypes",
+          "-Wmissing-prototypes", "-Wredundant-decls", "-Wundef")
+FUZZ_ITERATIONS = 200_000  # per precision
+FUZZER = Path(__file__).with_name("fuzz_api.c")
+
+
+@pytest.fixture(scope="module", params=["c", "c_f32"])
+def folder(request: pytest.FixtureRequest) -> Path:
+    return paths.GENERATED / request.param
+
+
+def test_compiles_under_strict_warnings_both_precisions(folder, tmp_path):
+    for flags in (STRICT, ("-std=c89", "-Wall", "-Wextra", "-Werror", "-Wno-long-long")):
+        command = ["gcc", *flags, "-Os", f"-I{folder}", "-c", str(folder / "trackslip_controller.c"),
+                   "-o", str(tmp_path / "api.o")]
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+        assert done.returncode == 0, done.stderr
+
+
+def test_includes_only_stdint_and_the_kernels(folder):
+    header = (folder / "trackslip_controller.h").read_text()
+    source = (folder / "trackslip_controller.c").read_text()
+    assert re.findall(r"#include.*", header) == ["#include <stdint.h>"]
+    assert re.findall(r"#include.*", source) == ['#include "trackslip_controller.h"',
+                                                 '#include "trackslip_model.h"']
+    assert not re.search(r"\b(malloc|calloc|realloc|free|alloca|printf)\b", source)
+
+
+def test_no_writable_static_data(folder, tmp_path):
+    obj = tmp_path / "api.o"
+    subprocess.run(["gcc", "-Os", "-std=c99", f"-I{folder}", "-c",
+                    str(folder / "trackslip_controller.c"), "-o", str(obj)], check=True)
+    symbols = subprocess.run(["nm", str(obj)], capture_output=True, text=True, check=True).stdout
+    kinds = {line.split()[-2] for line in symbols.splitlines() if len(line.split()) == 3}
+    assert not kinds & set("BbDdCcSsGg"), symbols  # only code (T/t) and read-only data (R/r)
+    undefined = {line.split()[-1] for line in symbols.splitlines() if line.split()[0] == "U"}
+    assert undefined == {"trackslip_controller", "trackslip_reference_ode"}
+
+
+def test_error_codes_are_documented_once_each():
+    values = [e.value for e in api.ERRORS]
+    assert values == list(range(0, -len(values), -1))
+    assert {e.name.removeprefix("TRACKSLIP_") for e in api.ERRORS} == set(CODES)
+    header = (paths.GENERATED / "c_f32" / "trackslip_controller.h").read_text()
+    for e in api.ERRORS:
+        assert f"#define {e.name} ({e.value}) /* {e.meaning} */" in header
+
+
+def test_work_arrays_come_from_the_kernels_sizes(folder):
+    source = (folder / "trackslip_controller.c").read_text()
+    for kernel in ("trackslip_controller", "trackslip_reference_ode"):
+        for what in ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W"):
+            assert f"TRACKSLIP_WORK({kernel}_{what})" in source
+
+
+def test_render_rejects_a_kernel_with_other_inputs():
+    functions = dict(model_functions())
+    x = ca.SX.sym("x", 3)
+    functions["trackslip_reference_ode"] = ca.Function("trackslip_reference_ode", [x], [x],
+                                                       ["qr"], ["qr_dot"])
+    with pytest.raises(ValueError, match=r"trackslip_reference_ode inputs are \(\('qr', 3\),\)"):
+        api.render_api(functions, "float", "trackslip_model")
+    del functions["trackslip_reference_ode"]
+    with pytest.raises(ValueError, match="needs the kernel trackslip_reference_ode"):
+        api.render_api(functions, "float", "trackslip_model")
+
+
+def _kernel(*outputs: ca.SX, x: ca.SX, y: ca.SX) -> emit.Kernel:
+    (kernel,) = emit.kernels([ca.Function("k", [x, y], list(outputs), ["x", "y"],
+                                          [f"o{i}" for i in range(len(outputs))])])
+    return kernel
+
+
+def test_unguarded_inputs_follow_ieee_propagation():
+    x, y = ca.SX.sym("x"), ca.SX.sym("y", 2)
+    guarded = _kernel(ca.sin(x) * y[0] - y[1] / 3, x=x, y=y)
+    assert api.unguarded_inputs(guarded, ["x", "y"], ["o0"]) == []
+    for expression, unguarded in [(1 / x + y[0] * y[1], ["x"]), (ca.atan(x) + y[0] + y[1], ["x"]),
+                                  (x + y[0], ["y"]), (x * 0 + y[0] + y[1], ["x"])]:  # CasADi drops x*0
+        kernel = _kernel(expression, x=x, y=y)
+        assert api.unguarded_inputs(kernel, ["x", "y"], ["o0"]) == unguarded, expression
+    two = _kernel(x + y[0], y[1] * 2, x=x, y=y)
+    assert api.unguarded_inputs(two, ["x", "y"], ["o0"]) == ["y"]
+    assert api.unguarded_inputs(two, ["x", "y"], ["o0", "o1"]) == []
+
+
+def test_the_model_needs_no_input_prechecks():
+    for name in ("c", "c_f32"):
+        source = (paths.GENERATED / name / "trackslip_controller.c").read_text()
+        step = source.split("int trackslip_ctl_step(", 1)[1].split("\n}\n", 1)[0]
+        assert "trackslip_all_finite" not in step and "checks it on the kernel" in step
+
+
+def _sanitizer_runtimes() -> list[str]:
+    return [subprocess.run(["gcc", f"-print-file-name={name}"], capture_output=True, text=True,
+                           check=False).stdout.strip() for name in ("libasan.so", "libubsan.so")]
+
+
+@pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
+                    reason="gcc has no sanitizer runtimes")
+def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
+    program = tmp_path / "fuzz"
+    subprocess.run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined",
+                    "-fno-sanitize-recover=all", f"-I{folder}", str(FUZZER),
+                    str(folder / "trackslip_controller.c"), str(folder / "trackslip_model.c"),
+                    "-lm", "-o", str(program)], check=True)
+    done = subprocess.run([str(program), str(FUZZ_ITERATIONS), "1"], capture_output=True,
+                          text=True, check=False, env={**os.environ, "ASAN_OPTIONS": "detect_leaks=0"})
+    assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
+    fields = dict(item.split("=") for item in done.stdout.split()[1:])
+    assert int(fields.pop("iterations")) == FUZZ_ITERATIONS and fields.pop("mismatches") == "0"
+    counts = {int(code): int(n) for code, n in fields.items()}
+    assert set(counts) == set(CODES.values()) and all(n > 100 for n in counts.values()), counts
+    assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS

@@ -1,0 +1,222 @@
+"""The controller API on the host: validation, the step against its kernel, the reference step."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from api_host import CODES, snapshot
+
+from trackslip_gen.sim.config import load
+from trackslip_gen.sim.run import simulate
+
+P = (0.65, 0.35, 0.8, 0.0608)
+GAINS = (6.0, 8.0, 6.0, 10.0, 10.0)
+LIMITS = (1.0, 10.0, 0.0)
+Q, XI, ETA = (0.1, -0.9, 0.4), (1.2, 1.3), (0.45, 0.1)
+QR, ETA_R = (0.0, 0.05, 0.1), (0.5, 0.3)
+DT = 1e-3
+
+
+def kernel(api, ctl, q=Q, xi=XI, eta=ETA, qr=QR, eta_r=ETA_R, deta_r=(0.0, 0.0)):
+    """The kernel on the inputs the step passes it: (tau, a_hat_dot, e)."""
+    return api.kernel(np.array(q), np.array(xi), np.array(eta), np.array(qr), np.array(eta_r),
+                      np.array(deta_r), ctl.a_hat, np.array(ctl.gains[:]), np.array(ctl.p[:]))
+
+
+def ready(api, limits=LIMITS, a_hat0=1.0):
+    rc, ctl = api.init(P, GAINS, limits, a_hat0)
+    assert rc == CODES["OK"] == ctl.status and ctl.a_hat == a_hat0
+    return ctl
+
+
+def test_init_copies_every_value(api):
+    ctl = ready(api, (1.0, 3.0, 2.5), 2.0)
+    got = [*ctl.p[:], *ctl.gains[:], ctl.a_min, ctl.a_max, ctl.tau_max, ctl.a_hat, ctl.a_hat_dot]
+    expected = np.array([*P, *GAINS, 1.0, 3.0, 2.5, 2.0, 0.0], dtype=api.dtype)
+    np.testing.assert_array_equal(np.array(got, dtype=api.dtype), expected)
+
+
+FIELDS = [("p", k, f"E_{n}") for k, n in enumerate("BRMI")] + [
+    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA"])]
+
+
+@pytest.mark.parametrize("where, index, code", FIELDS)
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
+def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, code, bad):
+    values = {"p": list(P), "gains": list(GAINS)}
+    values[where][index] = bad
+    rc, ctl = api.init(values["p"], values["gains"], LIMITS, 1.0)
+    assert rc == ctl.status == CODES[code]
+    rc, *_ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), DT)
+    assert rc == CODES["E_NOT_INIT"]
+
+
+@pytest.mark.parametrize("limits, a_hat0, code", [
+    ((0.999, 10.0, 0.0), 1.0, "E_A_MIN"),
+    ((math.nan, 10.0, 0.0), 1.0, "E_A_MIN"),
+    ((1.0, 1.0, 0.0), 1.0, "E_A_MAX"),
+    ((2.0, 1.5, 0.0), 1.0, "E_A_MAX"),
+    ((1.0, math.inf, 0.0), 1.0, "E_A_MAX"),
+    ((1.0, 10.0, -0.1), 1.0, "E_TAU_MAX"),
+    ((1.0, 10.0, math.inf), 1.0, "E_TAU_MAX"),
+    ((1.0, 10.0, 0.0), 0.5, "E_A_HAT"),
+    ((1.0, 10.0, 0.0), 10.5, "E_A_HAT"),
+    ((1.0, 10.0, 0.0), math.nan, "E_A_HAT"),
+    ((1.0, 10.0, 0.0), 10.0, "OK"),
+])
+def test_init_checks_the_limits_and_the_initial_estimate(api, limits, a_hat0, code):
+    rc, ctl = api.init(P, GAINS, limits, a_hat0)
+    assert rc == ctl.status == CODES[code]
+    assert (ctl.magic != 0) == (code == "OK")
+
+
+def test_every_code_has_a_message(api):
+    messages = {api.strerror(code) for code in CODES.values()}
+    assert len(messages) == len(CODES) and "unknown error code" not in messages
+    assert api.strerror(-99) == api.strerror(1) == "unknown error code"
+    assert "dt" in api.strerror(CODES["E_DT"]) and "a_min" in api.strerror(CODES["E_A_MIN"])
+
+
+def test_step_is_its_kernel_then_euler(api):
+    ctl = ready(api)
+    ref = api.reference(QR, ETA_R)
+    tau, rate, e = kernel(api, ctl)
+    a_hat = ctl.a_hat
+    rc, got_tau, got_e = api.step(ctl, Q, XI, ETA, ref, DT)
+    assert rc == CODES["OK"] == ctl.status
+    np.testing.assert_array_equal(got_tau, tau)
+    np.testing.assert_array_equal(got_e, e)
+    assert ctl.a_hat == api.dtype(api.dtype(a_hat) + api.dtype(DT) * api.dtype(rate))
+    assert ctl.a_hat_dot == api.dtype(rate) and rate != 0
+
+
+@pytest.mark.parametrize("start, dt", [(1.0, 10.0), (10.0, 10.0)])
+def test_projection_keeps_a_hat_in_its_bounds(api, start, dt):
+    ctl = ready(api, a_hat0=start)
+    _, rate, _ = kernel(api, ctl, xi=(3.0, 3.0) if start == 1.0 else (-3.0, -3.0))
+    rc, *_ = api.step(ctl, Q, (3.0, 3.0) if start == 1.0 else (-3.0, -3.0), ETA,
+                      api.reference(QR, ETA_R), dt)
+    assert rc == CODES["OK"]
+    bound = 10.0 if rate > 0 else 1.0
+    assert ctl.a_hat == bound and abs(rate) * dt > 9
+
+
+def test_torque_saturation(api):
+    free = ready(api)
+    limited = ready(api, (1.0, 10.0, 0.01))
+    ref = api.reference(QR, ETA_R)
+    _, tau, _ = api.step(free, Q, XI, ETA, ref, DT)
+    _, clipped, _ = api.step(limited, Q, XI, ETA, ref, DT)
+    assert np.abs(tau).max() > 0.01
+    np.testing.assert_array_equal(clipped, np.clip(tau, -api.dtype(0.01), api.dtype(0.01)))
+    assert free.a_hat == limited.a_hat
+
+
+def test_e_is_optional(api):
+    ctl, other = ready(api), ready(api)
+    ref = api.reference(QR, ETA_R)
+    rc, tau, e = api.step(ctl, Q, XI, ETA, ref, DT, want_e=False)
+    assert rc == CODES["OK"] and e is None
+    np.testing.assert_array_equal(tau, api.step(other, Q, XI, ETA, ref, DT)[1])
+
+
+BAD_INPUTS = [("q", 2, "E_Q"), ("xi", 0, "E_XI"), ("eta", 1, "E_ETA"), ("qr", 0, "E_REF"),
+              ("eta_r", 1, "E_REF"), ("deta_r", 0, "E_REF")]
+
+
+@pytest.mark.parametrize("name, index, code", BAD_INPUTS)
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, code, bad):
+    ctl = ready(api, a_hat0=2.0)
+    values = {"q": list(Q), "xi": list(XI), "eta": list(ETA), "qr": list(QR),
+              "eta_r": list(ETA_R), "deta_r": [0.0, 0.0]}
+    values[name][index] = bad
+    ref = api.reference(values["qr"], values["eta_r"], values["deta_r"])
+    before = snapshot(ctl)
+    rc, tau, e = api.step(ctl, values["q"], values["xi"], values["eta"], ref, DT)
+    assert rc == ctl.status == CODES[code]
+    ctl.status = 0
+    assert snapshot(ctl) == before
+    assert np.isnan(tau).all() and np.isnan(e).all()  # the NaN the binding pre-filled
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.0, -1e-3, math.nan, math.inf])
+def test_dt_must_be_finite_and_positive(api, dt):
+    ctl = ready(api)
+    before = snapshot(ctl)
+    rc, tau, _ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), dt)
+    assert rc == CODES["E_DT"]
+    ctl.status = 0
+    assert snapshot(ctl) == before and np.isnan(tau).all()
+
+
+def test_a_result_too_large_for_the_precision_is_an_error(api):
+    ctl = ready(api)
+    huge = float(np.finfo(api.dtype).max) / 4  # k4 = 10 times it overflows
+    rc, tau, _ = api.step(ctl, Q, (huge, huge), ETA, api.reference(QR, ETA_R), DT)
+    assert rc == CODES["E_OUTPUT"] and np.isnan(tau).all() and ctl.a_hat == 1.0
+
+
+def test_two_controllers_do_not_share_state(api):
+    one, two, alone = ready(api), ready(api, a_hat0=3.0), ready(api)
+    ref = api.reference(QR, ETA_R)
+    for _ in range(5):
+        api.step(one, Q, XI, ETA, ref, DT)
+        api.step(two, Q, (2.0, 2.0), ETA, ref, DT)
+    for _ in range(5):
+        api.step(alone, Q, XI, ETA, ref, DT)
+    assert snapshot(one) == snapshot(alone) and one.a_hat != two.a_hat
+
+
+def test_torque_depends_on_the_angles_through_sin_and_cos_only(api_double):
+    ctl = ready(api_double)
+    ref, turned = api_double.reference(QR, ETA_R), api_double.reference(
+        (QR[0], QR[1], QR[2] + 4 * math.pi), ETA_R)
+    _, tau, _ = api_double.step(ready(api_double), Q, XI, ETA, ref, DT)
+    _, tau_turned, _ = api_double.step(ctl, (Q[0], Q[1], Q[2] - 2 * math.pi), XI, ETA, turned, DT)
+    np.testing.assert_allclose(tau_turned, tau, rtol=1e-12)
+
+
+def test_reference_step_follows_the_host_simulation(api_double):
+    """Double precision: the RK4 of the host's closed loop, to rounding (its q_r columns)."""
+    s = load("paper-circular", ["sim.t_end=2.0"])
+    rows = simulate(s, "c")
+    ref = api_double.reference(s.initial.q_r, (s.reference.v_r, s.reference.omega_r))
+    for _ in range(round(s.sim.t_end / s.sim.dt)):
+        assert api_double.ref_step(ref, s.sim.dt) == CODES["OK"]
+    expected = [rows.column(n)[-1] for n in ("X_r", "Y_r", "psi_r")]
+    np.testing.assert_allclose(ref.qr[:], expected, rtol=0, atol=1e-13)
+
+
+def test_float_reference_step_does_not_drift(api_float):
+    """80 s of 1 ms increments at 0.5 m/s: plain float sums would be off by millimetres."""
+    ref = api_float.reference((0.0, 0.0, 0.0), (0.5, 0.0))
+    plain = np.float32(0.0)
+    for _ in range(80_000):
+        api_float.ref_step(ref, 1e-3)
+        plain = np.float32(plain + np.float32(np.float32(1e-3) * np.float32(0.5)))
+    assert abs(ref.qr[0] - 40.0) < 1e-5 < 1e-3 < abs(plain - 40.0)
+    assert ref.qr[1] == 0.0 and ref.qr[2] == 0.0
+
+
+def test_reference_step_moves_eta_r_with_its_rate(api):
+    ref = api.reference((0.0, 0.0, 0.0), (0.5, 0.0), (0.2, 0.1))
+    assert api.ref_step(ref, 0.5) == CODES["OK"]
+    np.testing.assert_allclose(ref.eta_r[:], [0.6, 0.05], rtol=1e-6)
+
+
+@pytest.mark.parametrize("dt, code", [(0.0, "E_DT"), (math.inf, "E_DT"), (math.nan, "E_DT")])
+def test_reference_step_rejects_bad_dt(api, dt, code):
+    ref = api.reference(QR, ETA_R)
+    before = snapshot(ref)
+    assert api.ref_step(ref, dt) == CODES[code] and snapshot(ref) == before
+
+
+def test_reference_step_rejects_non_finite_fields(api):
+    for field, index in [("qr", 1), ("eta_r", 0), ("deta_r", 1), ("qr_carry", 2)]:
+        ref = api.reference(QR, ETA_R)
+        getattr(ref, field)[index] = math.nan
+        before = snapshot(ref)
+        assert api.ref_step(ref, DT) == CODES["E_REF"] and snapshot(ref) == before

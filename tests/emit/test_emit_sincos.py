@@ -1,0 +1,91 @@
+"""The float32 sincos of the C emitter: its constants, its accuracy, and the kernels using it."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+from emit_toys import ALL_OPS_ARGS, BASENAME, SOURCE, flat, functions
+from hypothesis import given, settings
+
+from trackslip_gen import emit, native, paths
+from trackslip_gen.emit import c
+
+SWEEP = Path(__file__).with_name("sincos_sweep.c")
+SWEEP_N = 400_000  # arguments of each of the three kinds
+ULP = 3.0  # the largest error seen over 3e7 arguments is 2.47 ulp
+
+
+@pytest.fixture(scope="module")
+def paired(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("sincos")
+    (folder / "toys.c").write_text(emit.render_c(functions(), "float", BASENAME, SOURCE,
+                                                 sincos=True)["toys.c"])
+    return folder / "toys.c"
+
+
+def _bits(value: float) -> int:
+    """Significant bits of a float (from its first to its last set bit)."""
+    mantissa = mpmath.mpf(value).man
+    return int(mantissa).bit_length() - (int(mantissa) & -int(mantissa)).bit_length() + 1
+
+
+def test_constants():
+    mpmath.mp.prec = 300
+    for part in c.SINCOS_PI_2 + c.SINCOS_SCALE:
+        assert float(np.float32(part)) == part
+    assert [_bits(p) for p in c.SINCOS_PI_2[:2]] == [12, 12]
+    assert abs(sum(mpmath.mpf(p) for p in c.SINCOS_PI_2) - mpmath.pi / 2) < 1e-17
+    assert round(c.SINCOS_RANGE * 2 / np.pi) < 2**12  # k·P1 and k·P2 exact
+    words = int(mpmath.floor(2 / mpmath.pi * mpmath.mpf(2) ** 208))
+    assert c.SINCOS_TWO_OVER_PI == tuple((words >> (224 - 32 * (n + 1))) & 0xFFFFFFFF
+                                         for n in range(7))
+    scale = mpmath.pi / 2 * mpmath.mpf(2) ** -63
+    assert abs(sum(mpmath.mpf(p) for p in c.SINCOS_SCALE) - scale) < 1e-14 * scale
+    assert c.SINCOS_BIAS == 150 - 14  # x = m·2**(exponent − 150), window at E + 14
+
+
+def test_only_float_pairs_sin_and_cos(paired):
+    text = paired.read_text()
+    bodies = "\n".join(re.findall(r"casadi_real\*\* res, .*?\n  return 0;", text, re.DOTALL))
+    assert "toys_sincosf(" in bodies and not re.search(r"\b(sinf|cosf)\(", bodies)
+    assert "tanf(" in bodies  # a lone tan still calls libm
+    assert not re.search(r"\b(sinf|cosf)\(", text)  # the routine itself needs no libm
+    assert re.findall(r"#include.*", text) == ["#include <math.h>", "#include <stdint.h>"]
+    with pytest.raises(ValueError, match="sincos needs precision 'float'"):
+        emit.render_c(functions(), "double", BASENAME, SOURCE, sincos=True)
+
+
+def test_generated_float_kernels_use_it():
+    text = (paths.GENERATED / "c_f32" / "trackslip_model.c").read_text()
+    assert text.count("trackslip_model_sincosf(") == 7  # 6 pairs and the definition
+    assert not re.search(r"\b(sinf|cosf)\(", text)
+
+
+def test_compiles_with_werror_and_agrees_with_double(paired, c_double, tmp_path):
+    single = native.build(paired, build_dir=tmp_path).function("toy_all_ops")
+    double = c_double.function("toy_all_ops")
+
+    @settings(max_examples=200, deadline=None)
+    @given(ALL_OPS_ARGS)
+    def agree(args):
+        for f32, f64 in zip(single(*args), double(*args), strict=True):
+            f32, f64 = flat(f32), flat(f64)
+            assert np.all(np.abs(f32 - f64) <= 1e-4 * np.maximum(np.abs(f64), 1.0))
+
+    agree()
+
+
+def test_within_3_ulp_everywhere_and_nan_for_nan_and_inf(paired, tmp_path):
+    program = tmp_path / "sweep"
+    subprocess.run(["gcc", "-std=c99", "-O2", f'-DKERNELS="{paired}"', "-DSINCOS=toys_sincosf",
+                    "-DSINCOS_TYPE=toys_sincos", str(SWEEP), "-lm", "-o", str(program)], check=True)
+    out = subprocess.run([str(program), str(SWEEP_N), "3"], capture_output=True, text=True,
+                         check=True).stdout
+    result = dict(item.split("=") for item in out.split())
+    assert float(result["sin_ulp"]) <= ULP and float(result["cos_ulp"]) <= ULP, result
+    assert result["nonfinite_ok"] == "1" and int(result["n"]) > 2.9 * SWEEP_N

@@ -1,0 +1,216 @@
+"""The MCU-facing controller API (templates/api/), rendered beside the generated kernels.
+
+`render_api` checks that the controller and reference kernels take and return what the
+API passes them (names and sizes, in order) and renders ``trackslip_controller.h`` and
+``trackslip_controller.c`` for one precision; `write_api` writes both precisions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from trackslip_gen import __version__
+from trackslip_gen.emit import C_DOUBLE_DIR, C_FLOAT_DIR, Kernel, kernels
+from trackslip_gen.emit.c import SINCOS_RANGE, literal
+from trackslip_gen.templating import render
+
+API_BASENAME = "trackslip_controller"
+STEP_KERNEL = "trackslip_controller"
+REFERENCE_KERNEL = "trackslip_reference_ode"
+STEP_BUDGET_M4F = 400  # instructions per trackslip_ctl_step on a Cortex-M4F (make mcu checks it)
+MAGIC = 0x7C5C0DE1
+A_MIN_DEFAULT = 1.0
+A_MAX_DEFAULT = 10.0
+
+# What the API passes each kernel input (C expressions in trackslip_ctl_step and
+# trackslip_ref_step), in the kernels' order, with the sizes the API's arrays have.
+STEP_INPUTS = (("q", 3, "q"), ("xi", 2, "xi"), ("eta", 2, "eta"), ("qr", 3, "ref->qr"),
+               ("eta_r", 2, "ref->eta_r"), ("deta_r", 2, "ref->deta_r"),
+               ("a_hat", 1, "&ctl->a_hat"), ("gains", 5, "ctl->gains"), ("p", 4, "ctl->p"))
+STEP_OUTPUTS = (("tau", 2), ("a_hat_dot", 1), ("e", 5))
+# Inputs that change every step (a_hat, gains and p are validated by trackslip_ctl_init),
+# with the error code of a NaN or infinity in them, and the outputs the step tests.
+STEP_RUNTIME = (("q", "TRACKSLIP_E_Q"), ("xi", "TRACKSLIP_E_XI"), ("eta", "TRACKSLIP_E_ETA"),
+                ("qr", "TRACKSLIP_E_REF"), ("eta_r", "TRACKSLIP_E_REF"),
+                ("deta_r", "TRACKSLIP_E_REF"))
+STEP_TESTED = ("tau", "a_hat_dot")
+# IEEE operations whose result is NaN or infinite whenever the operand at these positions is.
+_PROPAGATING = {"add": (0, 1), "sub": (0, 1), "mul": (0, 1), "neg": (0,), "sin": (0,),
+                "cos": (0,), "div": (0,)}
+REFERENCE_INPUTS = (("qr", 3, "qr"), ("eta_r", 2, "eta_r"))
+REFERENCE_OUTPUTS = (("qr_dot", 3),)
+
+
+@dataclass(frozen=True)
+class Field:
+    """A struct field validated by trackslip_ctl_init, with its error code."""
+
+    name: str
+    label: str
+    meaning: str
+    unit: str
+    error: str
+
+
+PARAMS = (
+    Field("b", "track separation", "distance between the track centre lines", "m", "TRACKSLIP_E_B"),
+    Field("r", "sprocket radius", "radius of the driving sprockets (wheels)", "m", "TRACKSLIP_E_R"),
+    Field("m", "mass", "mass of the robot", "kg", "TRACKSLIP_E_M"),
+    Field("I", "yaw inertia", "moment of inertia about the vertical axis", "kg m^2", "TRACKSLIP_E_I"),
+)
+GAINS = (
+    Field("k1", "gain k1", "gain of the along-track error e1", "1/s", "TRACKSLIP_E_K1"),
+    Field("k2", "gain k2", "gain of the lateral error e2", "1/m^2", "TRACKSLIP_E_K2"),
+    Field("k3", "gain k3", "gain of the heading error e3", "1/s", "TRACKSLIP_E_K3"),
+    Field("k4", "gain k4", "gain of the wheel-speed errors e4, e5", "1/s", "TRACKSLIP_E_K4"),
+    Field("gamma", "adaptation gain", "adaptation gain of a_hat", "1/m^2", "TRACKSLIP_E_GAMMA"),
+)
+
+
+@dataclass(frozen=True)
+class Error:
+    """A return value of the API: macro name, value and what it means."""
+
+    name: str
+    value: int
+    meaning: str
+
+
+def _errors() -> tuple[Error, ...]:
+    listed = [
+        ("TRACKSLIP_OK", "success"),
+        ("TRACKSLIP_E_NULL", "a required pointer argument is NULL"),
+        ("TRACKSLIP_E_NOT_INIT", "the controller was not initialised by a successful trackslip_ctl_init"),
+        *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
+        *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0") for f in GAINS),
+        ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
+        ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
+        ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
+        ("TRACKSLIP_E_A_HAT", "the initial a_hat must be finite and in [a_min, a_max]"),
+        ("TRACKSLIP_E_DT", "dt must be finite and > 0"),
+        ("TRACKSLIP_E_Q", "the pose q has a NaN or an infinity"),
+        ("TRACKSLIP_E_XI", "the wheel speeds xi have a NaN or an infinity"),
+        ("TRACKSLIP_E_ETA", "the body velocity eta has a NaN or an infinity"),
+        ("TRACKSLIP_E_REF", "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity"),
+        ("TRACKSLIP_E_OUTPUT", "the result is not finite: inputs too large for the precision"),
+    ]
+    return tuple(Error(name, -n, meaning) for n, (name, meaning) in enumerate(listed))
+
+
+ERRORS = _errors()
+
+
+def _check_ports(function: ca.Function, inputs: tuple[tuple[str, int], ...],
+                 outputs: tuple[tuple[str, int], ...]) -> None:
+    """Raise ValueError unless the kernel's inputs and outputs are exactly these."""
+    got_in = tuple((function.name_in(i), function.numel_in(i)) for i in range(function.n_in()))
+    got_out = tuple((function.name_out(i), function.numel_out(i)) for i in range(function.n_out()))
+    for what, got, expected in (("inputs", got_in, inputs), ("outputs", got_out, outputs)):
+        if got != expected:
+            raise ValueError(f"{function.name()} {what} are {got}; the controller API "
+                             f"(templates/api/) passes {expected}")
+
+
+def unguarded_inputs(kernel: Kernel, inputs: Sequence[str], outputs: Sequence[str]) -> list[str]:
+    """The inputs (among `inputs`) with an entry a NaN or infinity of which may leave every
+    one of `outputs` finite.
+
+    An entry is guarded when some output depends on it through IEEE operations that
+    always turn a NaN or infinite operand into a NaN or infinite result (+, −, ×, negation,
+    sin, cos, the numerator of /); the step then only needs to test those outputs.
+    """
+    ports = [p.name for p in kernel.inputs]
+    reach: list[frozenset[tuple[int, int]]] = []
+    for node in kernel.nodes:
+        if node.op == "input":
+            reach.append(frozenset({node.slot}))
+        else:
+            positions = _PROPAGATING.get(node.op, ())
+            reach.append(frozenset().union(*(reach[node.args[j]] for j in positions)))
+    out = {p.name: r for p, r in zip(kernel.outputs, kernel.results, strict=True)}
+    guarded = frozenset().union(*(reach[k] for name in outputs for k in out[name]))
+    return [name for name in inputs
+            if any((ports.index(name), j) not in guarded
+                   for j in range(kernel.inputs[ports.index(name)].size))]
+
+
+def _kernel(functions: Mapping[str, ca.Function], name: str,
+            inputs: tuple[tuple[str, int, str], ...], outputs: tuple[tuple[str, int], ...]) -> dict:
+    if name not in functions:
+        raise ValueError(f"the controller API needs the kernel {name}; got {sorted(functions)}")
+    _check_ports(functions[name], tuple((n, size) for n, size, _ in inputs), outputs)
+    return {"name": name, "n_in": len(inputs), "n_out": len(outputs),
+            "args": [f"arg[{i}] = {expr};" for i, (_, _, expr) in enumerate(inputs)]}
+
+
+def _resolution(x: float, precision: str) -> float:
+    """The spacing of the floating-point numbers of `precision` at x."""
+    dtype = np.float32 if precision == "float" else np.float64
+    return float(np.spacing(dtype(x)))
+
+
+def render_api(functions: Mapping[str, ca.Function], precision: str, model: str) -> dict[str, str]:
+    """``{trackslip_controller.h: text, trackslip_controller.c: text}`` over ``model``.[ch]."""
+    step = _kernel(functions, STEP_KERNEL, STEP_INPUTS, STEP_OUTPUTS)
+    sizes = {name: size for name, size, _ in STEP_INPUTS}
+    where = {name: expr for name, _, expr in STEP_INPUTS}
+    codes = dict(STEP_RUNTIME)
+    (kernel,) = kernels([functions[STEP_KERNEL]])
+    step["prechecks"] = [(where[name], sizes[name], codes[name]) for name in
+                         unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME], STEP_TESTED)]
+    reference = _kernel(functions, REFERENCE_KERNEL, REFERENCE_INPUTS, REFERENCE_OUTPUTS)
+
+    def lit(value: float) -> str:
+        return literal(value, precision)
+
+    folder = C_FLOAT_DIR if precision == "float" else C_DOUBLE_DIR
+    header = [
+        f"MCU-facing controller API, precision {precision}",
+        f"Generator: trackslip_gen {__version__} (CasADi {ca.__version__})",
+        f"Source: templates/api/ over the kernels of generated/{folder}/{model}.[ch]",
+        "DO NOT EDIT: generated by trackslip_gen.api; change the source and regenerate.",
+    ]
+    context = {
+        "header": header,
+        "model": model,
+        "real": precision,
+        "errors": ERRORS,
+        "params": PARAMS,
+        "gains": GAINS,
+        "n_params": len(PARAMS),
+        "n_gains": len(GAINS),
+        "magic": f"0x{MAGIC:08X}",
+        "a_min_default": lit(A_MIN_DEFAULT),
+        "a_max_default": lit(A_MAX_DEFAULT),
+        "i_max_default": f"{1 - 1 / A_MAX_DEFAULT:g}",
+        "sincos_range": f"{SINCOS_RANGE:g}" if precision == "float" else "",
+        "step_budget": STEP_BUDGET_M4F,
+        "resolution_40": f"{_resolution(40.0, precision):.1e}",
+        "kernels": [step, reference],
+        "step": step,
+        "ref_step": reference,
+        "zero": lit(0.0),
+        "one": lit(1.0),
+        "two": lit(2.0),
+        "six": lit(6.0),
+        "stages": [lit(c) for c in (0.0, 0.5, 0.5, 1.0)],
+    }
+    return {f"{API_BASENAME}.{ext}": render(f"api/{API_BASENAME}.{ext}.j2", **context)
+            for ext in ("h", "c")}
+
+
+def write_api(functions: Mapping[str, ca.Function], outdir: Path, model: str) -> list[Path]:
+    """Write the API into ``outdir``/c_f32 (float) and ``outdir``/c (double)."""
+    written = []
+    for folder, precision in ((C_FLOAT_DIR, "float"), (C_DOUBLE_DIR, "double")):
+        (outdir / folder).mkdir(parents=True, exist_ok=True)
+        for filename, text in render_api(functions, precision, model).items():
+            path = outdir / folder / filename
+            path.write_text(text, encoding="utf-8", newline="\n")
+            written.append(path)
+    return written

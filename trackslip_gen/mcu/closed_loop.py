@@ -1,0 +1,174 @@
+"""The closed-loop firmware (templates/mcu/closed_loop.c): a scenario run on an emulated MCU.
+
+`build` renders the scenario into ``closed_loop_config.h``, writes CasADi's own C for the
+controller (``casadi_real = float``, for comparison) and links both with the controller
+API and the kernels of generated/c_f32/; `run` returns what the firmware printed and
+`count` the instructions of one of its `REGIONS`.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+
+from trackslip_gen import paths
+from trackslip_gen.api import A_MAX_DEFAULT, A_MIN_DEFAULT
+from trackslip_gen.emit.c import literal
+from trackslip_gen.functions import model_functions
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.config import Scenario
+from trackslip_gen.templating import render
+
+from .count import count_instructions
+from .errors import McuError
+from .firmware import build_firmware
+from .paths import BUILD_ROOT, template
+from .run import parse_metrics, run_firmware
+from .targets import Target, get_target
+
+FIRMWARE = "closed_loop.c"
+CONFIG = "closed_loop_config.h"
+CASADI_NAME = "casadi_trackslip_controller"
+GENERATED_F32 = paths.GENERATED / "c_f32"
+API_SOURCES = ("trackslip_controller.c", "trackslip_model.c")
+SAMPLE_TIMES = (29.0, 59.0, 79.0)
+COUNT_EVERY = 100
+# Counted regions: the API step (every step), the kernel alone and CasADi's controller
+# (every COUNT_EVERY-th step, on the step's inputs).
+REGIONS = {
+    "step": ("trackslip_bench_begin", "trackslip_bench_end"),
+    "kernel": ("trackslip_kernel_begin", "trackslip_kernel_end"),
+    "casadi": ("trackslip_casadi_begin", "trackslip_casadi_end"),
+}
+
+
+@dataclass(frozen=True)
+class Sample:
+    """The loop at step k (t = k·dt): â before the step, the tracking error e, the torque."""
+
+    k: int
+    t: float
+    a_hat: float
+    e: tuple[float, ...]
+    tau: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one run printed: the samples, the final plant state and â, one step's stack."""
+
+    samples: tuple[Sample, ...]
+    final_x: tuple[float, ...]
+    final_a_hat: float
+    stack_step: int
+
+
+def casadi_controller(outdir: Path) -> tuple[Path, int, int]:
+    """CasADi's own C for trackslip_controller, renamed CASADI_NAME, with casadi_real float;
+    returns (source, sz_arg, sz_w)."""
+    f = model_functions()["trackslip_controller"]
+    g = ca.Function(CASADI_NAME, f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out())
+    generator = ca.CodeGenerator(f"{CASADI_NAME}.c", {"casadi_real": "float"})
+    generator.add(g)
+    outdir.mkdir(parents=True, exist_ok=True)
+    generator.generate(f"{outdir}/")
+    return outdir / f"{CASADI_NAME}.c", g.sz_arg(), g.sz_w()
+
+
+def _steps(t: float, dt: float, what: str) -> int:
+    k = round(t / dt)
+    if abs(k * dt - t) > 1e-9 * max(1.0, t):
+        raise McuError(f"the closed-loop firmware needs {what} on the step grid: t = {t!r} is "
+                       f"not a multiple of sim.dt = {dt!r}")
+    return k
+
+
+def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
+    """The template context of closed_loop_config.h for scenario s."""
+    if s.sim.integrator != "rk4" or s.measurement.velocity != "true" or (
+            s.measurement.noise_v or s.measurement.noise_omega):
+        raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 with the true "
+                       "body velocity and no noise")
+    if s.controller.law != "derived":
+        raise McuError(f"scenario {s.name}: the controller API implements the derived update "
+                       f"law, not controller.law = {s.controller.law!r}")
+    t_end, dt = s.sim.t_end, s.sim.dt
+    segments = profile.segments(s.slip, t_end)
+    for seg in segments:
+        if seg.c1 or seg.c2:
+            raise McuError(f"scenario {s.name}: the closed-loop firmware holds the slip constant "
+                           f"between switches; {seg.source} varies on t >= {seg.t0:g} s")
+
+    def f32(values: tuple[float, ...] | list[float]) -> list[str]:
+        return [literal(v, "float") for v in values]
+
+    r, i = s.robot, s.initial
+    return {
+        "scenario": s.name,
+        "dt": literal(dt, "float"),
+        "dt_double": literal(dt, "double"),
+        "steps": _steps(t_end, dt, "sim.t_end"),
+        "params": f32([r.b, r.r, r.m, r.I]),
+        "gains": f32([*s.controller.k, s.controller.gamma]),
+        "limits": f32([A_MIN_DEFAULT, A_MAX_DEFAULT, 0.0]),  # no torque saturation
+        "qr": f32(i.q_r),
+        "eta_r": f32([s.reference.v_r, s.reference.omega_r]),
+        "deta_r": f32([0.0, 0.0]),
+        "x0": [literal(v, "double") for v in (*i.q, *i.xi)],
+        "a_hat0": literal(i.a_hat, "float"),
+        "segment_start": [_steps(seg.t0, dt, "slip switches") for seg in segments],
+        "segment_slip": f32([seg.c0 for seg in segments]),
+        "samples": [_steps(t, dt, "sample times") for t in SAMPLE_TIMES if t < t_end],
+        "count_every": COUNT_EVERY,
+        "casadi_sz_arg": casadi_sz_arg,
+        "casadi_sz_w": max(casadi_sz_w, 1),
+    }
+
+
+def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> Path:
+    """The firmware ELF for scenario s on target, under build_root (default build/mcu/)."""
+    root = build_root or BUILD_ROOT
+    src = root / "src" / "closed_loop"
+    casadi, sz_arg, sz_w = casadi_controller(src)
+    context = config_context(s, sz_arg, sz_w)
+    (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
+    sources = [template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES), casadi]
+    return build_firmware(get_target(target), sources, include_dirs=[GENERATED_F32, src],
+                          name="closed_loop", build_root=root)
+
+
+def _float(word: str) -> float:
+    return struct.unpack("<f", int(word, 16).to_bytes(4, "little"))[0]
+
+
+def parse(stdout: str, dt: float) -> Outcome:
+    """The samples, final state and stack metric printed by the firmware."""
+    samples, final = [], None
+    for line in stdout.splitlines():
+        fields = line.split()
+        if fields[:1] == ["@sample"]:
+            k, values = int(fields[1]), [_float(w) for w in fields[2:]]
+            samples.append(Sample(k, k * dt, values[0], tuple(values[1:6]), (values[6], values[7])))
+        elif fields[:1] == ["@final"]:
+            final = [_float(w) for w in fields[2:]]
+    stack = parse_metrics(stdout).get("stack_step")
+    if final is None or stack is None:
+        raise McuError(f"the closed-loop firmware printed no @final line or stack metric:\n{stdout}")
+    return Outcome(tuple(samples), tuple(final[:5]), final[5], stack[0])
+
+
+def run(target: Target | str, elf: Path, dt: float, timeout: float = 120.0) -> Outcome:
+    """Run the firmware; McuError with its output unless it exits 0."""
+    code, stdout = run_firmware(target, elf, timeout)
+    if code != 0:
+        raise McuError(f"{elf} on {get_target(target).board} exited {code}:\n{stdout}")
+    return parse(stdout, dt)
+
+
+def count(target: Target | str, elf: Path, region: str, timeout: float = 300.0) -> list[int]:
+    """Instructions of each execution of one of REGIONS, in order."""
+    begin, end = REGIONS[region]
+    return count_instructions(target, elf, begin, end, timeout)

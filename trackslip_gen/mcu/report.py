@@ -1,0 +1,203 @@
+"""``make mcu``: the controller on every emulated board, measured and checked.
+
+For each target of BOARD_TARGETS the closed-loop firmware (templates/mcu/closed_loop.c)
+runs the paper's linear scenario in float32; its samples are compared with the host's
+double-precision run; the QEMU plugin counts the instructions of every API step and,
+every 100th step, of the kernel alone and of CasADi's own ``casadi_real = float`` code on
+the same inputs; a probe firmware (templates/mcu/size_probe.c) gives what the API costs
+in flash and RAM; -fstack-usage and the call graph give the worst-case stack.  Prints a
+table, writes build/mcu/report.json, and exits 1 when a check fails (2 without toolchain).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from trackslip_gen.api import STEP_BUDGET_M4F
+from trackslip_gen.sim.config import Scenario, load
+
+from . import closed_loop
+from .count import summarize
+from .firmware import build_firmware, firmware_objects
+from .linkmap import HEAP_SYMBOLS, linked_sizes, undefined_symbols
+from .paths import BUILD_ROOT, template
+from .size import object_sizes
+from .stack import worst_stack
+from .symbols import function_symbols
+from .targets import BOARD_TARGETS, get_target
+from .toolchain import find_toolchain, missing_tools
+
+SCENARIO = "paper-linear"
+TOLERANCE = 1e-3  # |â − â_host| and |e1..e3 − host| at closed_loop.SAMPLE_TIMES
+BUDGET_TARGET = "cortex-m4f"
+BUDGETS = {  # on BUDGET_TARGET
+    "kernel instructions per call": 290,
+    "API step instructions per call": STEP_BUDGET_M4F,  # also in the API's header
+    "controller text bytes": 4096,
+    "worst-case stack bytes": 512,
+}
+CONTROLLER_OBJECTS = ("trackslip_controller", "trackslip_model")
+API_ENTRIES = ("trackslip_ctl_init", "trackslip_ctl_step", "trackslip_ref_step")
+REPORT = BUILD_ROOT / "report.json"
+
+
+@dataclass(frozen=True)
+class HostSample:
+    """The host run at time t: â and the tracking error e."""
+
+    t: float
+    a_hat: float
+    e: tuple[float, ...]
+
+
+def host_reference(s: Scenario, times: Sequence[float]) -> list[HostSample]:
+    """â and e at each time from the host double-precision run of trackslip_gen.sim
+    (RK4 at sim.dt, the controller at every stage; C backend, generated/c/)."""
+    from trackslip_gen.sim.run import simulate
+
+    result = simulate(s, "c")
+    t, a_hat = result.column("t"), result.column("a_hat")
+    e = np.column_stack([result.column(f"e{n}") for n in range(1, 6)])
+    samples = []
+    for when in times:
+        row = int(np.argmin(np.abs(t - when)))
+        if abs(t[row] - when) > 1e-9:
+            raise ValueError(f"the host run recorded no sample at t = {when} s")
+        samples.append(HostSample(when, float(a_hat[row]), tuple(float(v) for v in e[row])))
+    return samples
+
+
+def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]) -> dict:
+    """|firmware − host| of â, the posture error (e1, e2, e3) and the wheel-speed error."""
+    rows = []
+    for fw, ref in zip(firmware, host, strict=True):
+        de = np.abs(np.array(fw.e) - np.array(ref.e))
+        rows.append({"t": ref.t, "a_hat": fw.a_hat, "a_hat_host": ref.a_hat,
+                     "d_a_hat": abs(fw.a_hat - ref.a_hat), "d_posture": float(de[:3].max()),
+                     "d_wheel_speed": float(de[3:].max()), "e": list(fw.e), "e_host": list(ref.e),
+                     "tau": list(fw.tau)})
+    return {"samples": rows,
+            "max_d_a_hat": max(r["d_a_hat"] for r in rows),
+            "max_d_posture": max(r["d_posture"] for r in rows)}
+
+
+def controller_size(target: str, build_root: Path) -> dict:
+    """Flash and RAM the API costs an application (the size probe's link map), heap use."""
+    generated = closed_loop.GENERATED_F32
+    sources = [template("size_probe.c"), *(generated / n for n in closed_loop.API_SOURCES)]
+    elf = build_firmware(target, sources, include_dirs=[generated], name="size_probe",
+                         build_root=build_root)
+    objects = [o for o in firmware_objects(elf) if o.stem in CONTROLLER_OBJECTS]
+    linked = linked_sizes(elf.with_suffix(".map"), objects)
+    defined = {name for o in objects for name in function_symbols(o)}
+    undefined = sorted({s for o in objects for s in undefined_symbols(o)} - defined)
+    return {
+        "linked": {o.name: asdict(v) for o, v in linked.items()},
+        "linked_text": sum(v.text for v in linked.values()),
+        "linked_ram": sum(v.ram for v in linked.values()),
+        "objects": {o.name: asdict(v) for o, v in object_sizes(objects).items()},
+        "undefined_symbols": undefined,
+        "heap_bytes": 0 if not HEAP_SYMBOLS & set(undefined) else None,
+    }
+
+
+def measure(target: str, s: Scenario, host: Sequence[HostSample], build_root: Path) -> dict:
+    """Everything report.json records for one target."""
+    elf = closed_loop.build(target, s, build_root=build_root)
+    outcome = closed_loop.run(target, elf, s.sim.dt)
+    counts = {region: asdict(summarize(closed_loop.count(target, elf, region)))
+              for region in closed_loop.REGIONS}
+    stacks = {}
+    for entry in API_ENTRIES:
+        report = worst_stack(elf, entry)
+        stacks[entry] = {"bytes": report.bytes, "path": [list(p) for p in report.path],
+                         "estimated_from_disassembly": list(report.estimated),
+                         "problems": list(report.problems)}
+    return {
+        "board": get_target(target).board,
+        "description": get_target(target).description,
+        "instructions": counts,
+        "size": controller_size(target, build_root),
+        "stack": {"static": stacks, "painted_first_step": outcome.stack_step},
+        "deviation": deviation(outcome.samples, host),
+        "final": {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat},
+    }
+
+
+def checks(results: dict[str, dict]) -> list[dict]:
+    """Every pass/fail line: the deviations on every target, the budgets on one."""
+    lines = []
+    for target, r in results.items():
+        d = r["deviation"]
+        lines.append((target, "max |a_hat - host| at t = 29, 59, 79 s", d["max_d_a_hat"], TOLERANCE))
+        lines.append((target, "max |e1..e3 - host| at t = 29, 59, 79 s", d["max_d_posture"],
+                      TOLERANCE))
+    if BUDGET_TARGET in results:
+        r = results[BUDGET_TARGET]
+        values = {
+            "kernel instructions per call": r["instructions"]["kernel"]["max"],
+            "API step instructions per call": r["instructions"]["step"]["max"],
+            "controller text bytes": r["size"]["linked_text"],
+            "worst-case stack bytes": r["stack"]["static"]["trackslip_ctl_step"]["bytes"],
+        }
+        lines += [(BUDGET_TARGET, name, values[name], limit) for name, limit in BUDGETS.items()]
+        lines.append((BUDGET_TARGET, "heap bytes", r["size"]["heap_bytes"], 0))
+    return [{"target": t, "check": name, "value": value, "limit": limit,
+             "ok": value is not None and value <= limit} for t, name, value, limit in lines]
+
+
+def table(results: dict[str, dict]) -> str:
+    """The human-readable summary."""
+    head = (f"{'target':<11} {'step min/med/max':>17} {'kernel':>7} {'CasADi float min/med/max':>25}"
+            f" {'text':>6} {'ram':>4} {'stack':>6} {'|da|':>8} {'|de|':>8}")
+    lines = [head, "-" * len(head)]
+    for target, r in results.items():
+        n, d = r["instructions"], r["deviation"]
+        step, kern, cas = n["step"], n["kernel"], n["casadi"]
+        lines.append(
+            f"{target:<11} {step['min']:>5}/{step['median']:>5g}/{step['max']:>5} {kern['median']:>7g}"
+            f" {cas['min']:>7}/{cas['median']:>7g}/{cas['max']:>7}"
+            f" {r['size']['linked_text']:>6} {r['size']['linked_ram']:>4}"
+            f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
+            f" {d['max_d_a_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m trackslip_gen.mcu`` (``make mcu``)."""
+    parser = argparse.ArgumentParser(prog="python -m trackslip_gen.mcu",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--targets", nargs="+", default=list(BOARD_TARGETS), choices=BOARD_TARGETS)
+    parser.add_argument("--out", type=Path, default=REPORT, help="default: %(default)s")
+    args = parser.parse_args(argv)
+    if find_toolchain() is None:
+        print("error: MCU toolchain missing: " + "; ".join(missing_tools()), file=sys.stderr)
+        return 2
+    s = load(SCENARIO)
+    host = host_reference(s, closed_loop.SAMPLE_TIMES)
+    results = {}
+    for target in args.targets:
+        print(f"{target}: build, run, count, size, stack ...", flush=True)
+        results[target] = measure(target, s, host, BUILD_ROOT)
+    verdicts = checks(results)
+    report = {"scenario": SCENARIO, "tolerance": TOLERANCE, "sample_times": list(closed_loop.SAMPLE_TIMES),
+              "count_every": closed_loop.COUNT_EVERY, "targets": results, "checks": verdicts,
+              "ok": all(c["ok"] for c in verdicts)}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    print(table(results))
+    print("instructions: QEMU TCG plugin, per call over the closed loop (kernel and CasADi every "
+          f"{closed_loop.COUNT_EVERY}th step); text/ram: the API as linked (size probe); "
+          "stack: static worst case of trackslip_ctl_step")
+    for c in verdicts:
+        print(f"{'ok  ' if c['ok'] else 'FAIL'} {c['target']:<11} {c['check']}: {c['value']} "
+              f"(limit {c['limit']})")
+    print(f"wrote {args.out}")
+    return 0 if report["ok"] else 1
