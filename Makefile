@@ -31,6 +31,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 test: $(STAMP) lint
+	$(BIN)/python -m trackslip_gen.mcu --optional
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -176,9 +177,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      description=__doc__.splitlines()[0])
     parser.add_argument("--targets", nargs="+", default=list(BOARD_TARGETS), choices=BOARD_TARGETS)
     parser.add_argument("--out", type=Path, default=REPORT, help="default: %(default)s")
+    parser.add_argument("--optional", action="store_true",
+                        help="without the toolchain, skip (exit 0) unless TRACKSLIP_REQUIRE_MCU=1")
     args = parser.parse_args(argv)
     if find_toolchain() is None:
-        print("error: MCU toolchain missing: " + "; ".join(missing_tools()), file=sys.stderr)
+        missing = "; ".join(missing_tools())
+        if args.optional and os.environ.get("TRACKSLIP_REQUIRE_MCU") != "1":
+            print(f"skipped the MCU checks: toolchain missing: {missing} "
+                  "(set TRACKSLIP_REQUIRE_MCU=1 to make this an error)")
+            return 0
+        print(f"error: MCU toolchain missing: {missing}", file=sys.stderr)
         return 2
     s = load(SCENARIO)
     host = host_reference(s, closed_loop.SAMPLE_TIMES)
