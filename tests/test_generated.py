@@ -88,8 +88,9 @@ def test_float_code_has_no_double_anywhere():
 PY = generated.python_module()
 LIB = {p: generated.c_library(p) for p in ("double", "float")}
 CASADI = model_functions()
-SYMBOLIC = {fn.name: fn for fn in (derived_model().plant_ode, derived_model().controller,
-                                   derived_model().controller_paper)}
+MODEL = derived_model()
+SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.controller, MODEL.controller_paper,
+                                   MODEL.reference_ode, MODEL.body_velocity)}
 
 
 def _flat(outputs):
@@ -136,6 +137,25 @@ def test_plant_backends_equal_the_symbolic_model(args):
         assert np.max(np.abs(got - exact)) <= 1e-12 * scale, backend
     f32 = _flat(LIB["float"].function("trackslip_plant_ode")(*args))
     assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale
+
+
+@st.composite
+def small_function_args(draw):
+    reference = ([draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi))],
+                 draw(_floats(-1, 1, 2)))
+    velocity = (draw(_floats(-5, 5, 2)), draw(_floats(0, 0.9)), draw(PARAMS))
+    return reference, velocity
+
+
+@SETTINGS
+@given(args=small_function_args())
+def test_reference_and_body_velocity_backends_equal_the_symbolic_model(args):
+    for name, fargs in zip(("trackslip_reference_ode", "trackslip_body_velocity"), args, strict=True):
+        exact, scale = _exact(name, fargs)
+        for backend, got in _backends(name, fargs).items():
+            assert np.max(np.abs(got - exact)) <= 1e-12 * scale, (name, backend)
+        f32 = _flat(LIB["float"].function(name)(*fargs))
+        assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale, name
 
 
 def test_python_rejects_wrong_shapes_naming_the_argument():
