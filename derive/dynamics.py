@@ -19,11 +19,14 @@ from derive.symbols import (
     Iz,
     Xt,
     Yt,
+    di,
     i,
     it,
     lam,
     m,
+    omega_L,
     omega_Lt,
+    omega_R,
     omega_Rt,
     psi,
     psit,
@@ -56,6 +59,7 @@ class Dynamics:
     B_bar: sp.Matrix  # SᵀB
     xi_dot: sp.Matrix  # ξ̇ solved from the reduced equations, i = i(t)
     xi_dot_constant_slip: sp.Matrix  # the same between slip changes, in plain symbols
+    xi_dot_slip_rate: sp.Matrix  # the same for a slip changing at the rate di/dt = di
 
 
 def _timed(expr: sp.Expr) -> sp.Expr:
@@ -65,7 +69,7 @@ def _timed(expr: sp.Expr) -> sp.Expr:
 
 def _static(expr: sp.Expr) -> sp.Expr:
     """Back to plain symbols once time derivatives are taken."""
-    return expr.subs({psit: psi, it: i})
+    return expr.subs({psit: psi, it: i, omega_Lt: omega_L, omega_Rt: omega_R})
 
 
 def input_matrix() -> sp.Matrix:
@@ -96,7 +100,9 @@ def derive(k: Kinematics) -> Dynamics:
     solved = solve_unique(list(reduced), list(xi_t.diff(t)), "(8): ξ̇ from the reduced equations")
     xi_dot = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_constant = _static(xi_dot.subs(CONSTANT_SLIP.subs))
-    return Dynamics(M, B, lhs, lagrange, S_dot_term, reduced, M_bar, B_bar, xi_dot, xi_dot_constant)
+    xi_dot_rate = simplified(_static(xi_dot.subs(sp.Derivative(it, t), di)))
+    return Dynamics(M, B, lhs, lagrange, S_dot_term, reduced, M_bar, B_bar, xi_dot, xi_dot_constant,
+                    xi_dot_rate)
 
 
 def claims(k: Kinematics, d: Dynamics) -> list[Claim]:

@@ -22,6 +22,7 @@ from derive.symbols import (
     a_hat,
     a_hat_dot,
     b,
+    di,
     domega_r,
     dv_r,
     e_dot,
@@ -92,6 +93,7 @@ class DerivedModel:
     """Plant, reference and the two controller variants, plus the matrices they use."""
 
     plant_ode: SymbolicFunction
+    plant_ode_slip_rate: SymbolicFunction  # the plant for a time-varying slip i(t)
     body_velocity: SymbolicFunction  # η = T(i)ξ: a velocity sensor, or odometry at î
     reference_ode: SymbolicFunction
     controller: SymbolicFunction  # update law solved for in §3.2
@@ -108,6 +110,17 @@ def _plant(p: Derivation) -> SymbolicFunction:
     return SymbolicFunction(
         "trackslip_plant_ode",
         (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])), ("p", PARAMETERS)),
+        (), (("xdot", xdot),))
+
+
+def _plant_slip_rate(p: Derivation) -> SymbolicFunction:
+    """(7) and the reduced Lagrange equations with the Ṡ term: M̄ξ̇ = B̄τ + (di/dt)/(1 − i)·M̄ξ."""
+    x = sp.Matrix([*q, *xi])
+    xdot = sp.Matrix([p.kinematics.S * xi, p.dynamics.xi_dot_slip_rate])
+    return SymbolicFunction(
+        "trackslip_plant_ode_slip_rate",
+        (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])),
+         ("di", sp.Matrix([di])), ("p", PARAMETERS)),
         (), (("xdot", xdot),))
 
 
@@ -160,6 +173,7 @@ def derived_model() -> DerivedModel:
     paper_law = printed.eq23_update(*eta_c)
     return DerivedModel(
         plant_ode=_plant(p),
+        plant_ode_slip_rate=_plant_slip_rate(p),
         body_velocity=_body_velocity(p),
         reference_ode=_reference(p),
         controller=_controller(p, "trackslip_controller", p.adaptation.update_law),

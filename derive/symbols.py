@@ -52,6 +52,7 @@ a_dot = sp.Symbol("a_dot", real=True)  # da/dt: zero only between slip changes
 Xt, Yt, psit = dynamicsymbols("X Y psi")
 omega_Lt, omega_Rt = dynamicsymbols("omega_L omega_R")
 it = dynamicsymbols("i")
+di = sp.Symbol("di", real=True)  # di/dt as a value (the plant with a time-varying slip)
 lam = sp.Symbol("lambda", real=True)
 
 # Sampling ranges for numeric evidence: the paper's domain, 0 ≤ i < 1, |e3| < π.

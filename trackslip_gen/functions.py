@@ -3,6 +3,8 @@
 Names, argument order and meaning are a contract shared by every backend:
 
 - ``trackslip_plant_ode(x[5], tau[2], i, p[4]) -> xdot[5]``: (7)–(8);
+- ``trackslip_plant_ode_slip_rate(x[5], tau[2], i, di, p[4]) -> xdot[5]``: the same for a
+  slip changing at the rate di = di/dt, with the Ṡ term of the reduced Lagrange equations;
 - ``trackslip_controller(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5],
   p[4]) -> (tau[2], a_hat_dot, e[5])``: update law solved for in §3.2;
 - ``trackslip_controller_paper(...)``: the same with the update law (23) as printed;
@@ -25,6 +27,7 @@ from trackslip_gen.bridge import to_casadi
 # Public Python names of the generated module, by CasADi name.
 PYTHON_NAMES = {
     "trackslip_plant_ode": "plant_ode",
+    "trackslip_plant_ode_slip_rate": "plant_ode_slip_rate",
     "trackslip_controller": "controller",
     "trackslip_controller_paper": "controller_paper",
     "trackslip_reference_ode": "reference_ode",
@@ -51,8 +54,8 @@ def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]
     """The four public Functions by name, in a fixed order."""
     if model is None:
         return dict(_default_functions())
-    parts = (model.plant_ode, model.controller, model.controller_paper, model.reference_ode,
-             model.body_velocity)
+    parts = (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
+             model.reference_ode, model.body_velocity)
     return {fn.name: to_function(fn) for fn in parts}
 
 

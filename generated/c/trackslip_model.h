@@ -5,6 +5,8 @@
  * Operations per function, after optimisation:
  *   trackslip_plant_ode: 47 operations
  *     add 6, cos 1, div 4, mul 27, neg 2, sin 1, sub 6
+ *   trackslip_plant_ode_slip_rate: 58 operations
+ *     add 8, cos 1, div 4, mul 36, neg 2, sin 1, sub 6
  *   trackslip_controller: 102 operations
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
@@ -52,6 +54,26 @@ int trackslip_plant_ode_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define trackslip_plant_ode_SZ_RES 1
 #define trackslip_plant_ode_SZ_IW 0
 #define trackslip_plant_ode_SZ_W 0
+
+/* trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations */
+int trackslip_plant_ode_slip_rate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int trackslip_plant_ode_slip_rate_checkout(void);
+void trackslip_plant_ode_slip_rate_release(int mem);
+void trackslip_plant_ode_slip_rate_incref(void);
+void trackslip_plant_ode_slip_rate_decref(void);
+casadi_int trackslip_plant_ode_slip_rate_n_in(void);
+casadi_int trackslip_plant_ode_slip_rate_n_out(void);
+casadi_real trackslip_plant_ode_slip_rate_default_in(casadi_int i);
+const char* trackslip_plant_ode_slip_rate_name_in(casadi_int i);
+const char* trackslip_plant_ode_slip_rate_name_out(casadi_int i);
+const casadi_int* trackslip_plant_ode_slip_rate_sparsity_in(casadi_int i);
+const casadi_int* trackslip_plant_ode_slip_rate_sparsity_out(casadi_int i);
+int trackslip_plant_ode_slip_rate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int trackslip_plant_ode_slip_rate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define trackslip_plant_ode_slip_rate_SZ_ARG 5
+#define trackslip_plant_ode_slip_rate_SZ_RES 1
+#define trackslip_plant_ode_slip_rate_SZ_IW 0
+#define trackslip_plant_ode_slip_rate_SZ_W 0
 
 /* trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations */
 int trackslip_controller(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);

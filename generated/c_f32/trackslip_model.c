@@ -5,6 +5,8 @@
  * Operations per function, after optimisation:
  *   trackslip_plant_ode: 47 operations
  *     add 6, cos 1, div 4, mul 27, neg 2, sin 1, sub 6
+ *   trackslip_plant_ode_slip_rate: 58 operations
+ *     add 8, cos 1, div 4, mul 36, neg 2, sin 1, sub 6
  *   trackslip_controller: 102 operations
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
@@ -293,6 +295,172 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_work(casadi_int *sz_arg, casadi_int
 
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = (casadi_int) (4*sizeof(const casadi_real*));
+  if (sz_res) *sz_res = (casadi_int) (1*sizeof(casadi_real*));
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+/* trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations */
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
+  const casadi_real x4_1 = a4[1];
+  const casadi_real t0 = 0.5F * x4_1;
+  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
+  const casadi_real x2_0 = a2[0];
+  const casadi_real t1 = 0.5F * x2_0;
+  const casadi_real t2 = t1 * x4_1;
+  const casadi_real t3 = t0 - t2;
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_3 = a0[3];
+  const casadi_real t4 = x0_3 * t3;
+  const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t5 = sc0.c;
+  const casadi_real t6 = t4 * t5;
+  const casadi_real x0_4 = a0[4];
+  const casadi_real t7 = x0_4 * t3;
+  const casadi_real t8 = t7 * t5;
+  const casadi_real t9 = t6 + t8;
+  const casadi_real t10 = sc0.s;
+  const casadi_real t11 = t4 * t10;
+  const casadi_real t12 = t7 * t10;
+  const casadi_real t13 = t11 + t12;
+  const casadi_real t14 = x2_0 * x4_1;
+  const casadi_real t15 = t14 - x4_1;
+  const casadi_real t16 = x0_3 * t15;
+  const casadi_real x4_0 = a4[0];
+  const casadi_real t17 = t16 / x4_0;
+  const casadi_real t18 = x4_1 - t14;
+  const casadi_real t19 = x0_4 * t18;
+  const casadi_real t20 = t19 / x4_0;
+  const casadi_real t21 = t17 + t20;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
+  const casadi_real t22 = 4.0F * x1_0;
+  const casadi_real x4_3 = a4[3];
+  const casadi_real t23 = t22 * x4_3;
+  const casadi_real x1_1 = a1[1];
+  const casadi_real t24 = 4.0F * x1_1;
+  const casadi_real t25 = t24 * x4_3;
+  const casadi_real t26 = t23 + t25;
+  const casadi_real x4_2 = a4[2];
+  const casadi_real t27 = x1_0 * x4_2;
+  const casadi_real t28 = x4_0 * x4_0;
+  const casadi_real t29 = t27 * t28;
+  const casadi_real t30 = t26 + t29;
+  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
+  const casadi_real x3_0 = a3[0];
+  const casadi_real t31 = 4.0F * x3_0;
+  const casadi_real t32 = t31 * x0_3;
+  const casadi_real t33 = t32 * x4_3;
+  const casadi_real t34 = t33 * x4_2;
+  const casadi_real t35 = x4_1 * x4_1;
+  const casadi_real t36 = t34 * t35;
+  const casadi_real t37 = t30 + t36;
+  const casadi_real t38 = x1_1 * x4_2;
+  const casadi_real t39 = t38 * t28;
+  const casadi_real t40 = t37 - t39;
+  const casadi_real t41 = 0.25F * t40;
+  const casadi_real t42 = x4_3 * x4_2;
+  const casadi_real t43 = t42 * t35;
+  const casadi_real t44 = x2_0 - 1.0F;
+  const casadi_real t45 = t43 * t44;
+  const casadi_real t46 = t41 / t45;
+  const casadi_real t47 = -t46;
+  const casadi_real t48 = t26 + t39;
+  const casadi_real t49 = t31 * x0_4;
+  const casadi_real t50 = t49 * x4_3;
+  const casadi_real t51 = t50 * x4_2;
+  const casadi_real t52 = t51 * t35;
+  const casadi_real t53 = t48 + t52;
+  const casadi_real t54 = t53 - t29;
+  const casadi_real t55 = 0.25F * t54;
+  const casadi_real t56 = t55 / t45;
+  const casadi_real t57 = -t56;
+  if (res[0] != 0) {
+    res[0][0] = t9;
+    res[0][1] = t13;
+    res[0][2] = t21;
+    res[0][3] = t47;
+    res[0][4] = t57;
+  }
+  (void)iw;
+  (void)w;
+  (void)mem;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_slip_rate_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_slip_rate_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_slip_rate_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_plant_ode_slip_rate_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_plant_ode_slip_rate_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real trackslip_plant_ode_slip_rate_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0.0F;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_slip_rate_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "tau";
+    case 2: return "i";
+    case 3: return "di";
+    case 4: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_slip_rate_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_slip_rate_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s0;
+    case 1: return trackslip_model_s1;
+    case 2: return trackslip_model_s2;
+    case 3: return trackslip_model_s2;
+    case 4: return trackslip_model_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_slip_rate_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = (casadi_int) (5*sizeof(const casadi_real*));
   if (sz_res) *sz_res = (casadi_int) (1*sizeof(casadi_real*));
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;

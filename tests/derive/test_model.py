@@ -62,3 +62,23 @@ def test_wrong_input_length_is_reported_with_its_name():
         derived_model().reference_ode.evaluate([0, 0, 0], [1, 0], [1])
     with pytest.raises(ValueError, match="input qr needs 3"):
         derived_model().reference_ode.evaluate([0, 0], [1, 0])
+
+
+def test_a_changing_slip_conserves_momentum_without_torque():
+    """Physics, independently of the derivation: with τ = 0 the track thrusts vanish and
+    only the lateral constraint force acts, so the body velocity (v, ω) must stay constant
+    while the slip changes; the wheels speed up to keep it."""
+    model = derived_model()
+    x, i, di = [0.3, -0.2, 0.4, 1.1, 1.7], 0.2, 0.6
+    (xdot,) = model.plant_ode_slip_rate.evaluate(x, [0.0, 0.0], i, di, PARAMS)
+    h = 1e-6
+
+    def eta(s):
+        xi = [x[3] + s * xdot[3], x[4] + s * xdot[4]]
+        (value,) = model.body_velocity.evaluate(xi, i + s * di, PARAMS)
+        return value
+
+    rate = [(p - m) / (2 * h) for p, m in zip(eta(h), eta(-h), strict=True)]
+    assert rate == pytest.approx([0.0, 0.0], abs=1e-8)
+    (constant,) = model.plant_ode.evaluate(x, [0.0, 0.0], i, PARAMS)
+    assert constant[3:] == [0.0, 0.0] and xdot[3:] != [0.0, 0.0]

@@ -62,7 +62,13 @@ def test_only_float_pairs_sin_and_cos(paired):
 
 def test_generated_float_kernels_use_it():
     text = (paths.GENERATED / "c_f32" / "trackslip_model.c").read_text()
-    assert text.count("trackslip_model_sincosf(") == 7  # 6 pairs and the definition
+    # One sincos call per angle that has both a sine and a cosine (ψ, e3), plus the
+    # definition; no libm sine or cosine anywhere.
+    from trackslip_gen.functions import model_functions
+
+    pairs = sum(len(c._sincos_pairs(k)) // 2 for k in emit.kernels(list(model_functions().values())))
+    assert pairs >= 7
+    assert text.count("trackslip_model_sincosf(") == pairs + 1
     assert not re.search(r"\b(sinf|cosf)\(", text)
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from trackslip_gen.sim import config
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
-from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.loop import ROW, Loop, initial_state, python_closed_loop
 from trackslip_gen.sim.run import E, simulate
 
 SHORT = ["sim.t_end=2"]
@@ -84,3 +84,17 @@ def test_cvodes_runs_on_the_casadi_backend_only():
 def test_a_diverging_run_stops_and_names_the_time(backend):
     with pytest.raises(DivergenceError, match=r"diverged at t = \d"):
         simulate(config.load("paper-linear", ["sim.dt=0.5", "sim.t_end=10"]), backend)
+
+
+def test_the_plant_of_the_loop_sees_the_slip_rate():
+    """A slip rising at di/dt speeds the wheels by di/(1 − i)·ξ at equal torque, so that
+    the body keeps its momentum (the Ṡ term of the reduced Lagrange equations)."""
+    s = config.load("paper-linear")
+    f = python_closed_loop(Loop.of(s))
+    z = initial_state(s)
+    z[3:5] = [1.0, 2.0]
+    steady, _, _ = f(0.2, 0.0, None, z)
+    rising, _, _ = f(0.2, 0.5, None, z)
+    np.testing.assert_allclose(rising[3:5] - steady[3:5], 0.5 / 0.8 * z[3:5], rtol=1e-12)
+    others = [0, 1, 2, 5, 6, 7, 8]
+    np.testing.assert_array_equal(rising[others], steady[others])

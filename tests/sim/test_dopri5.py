@@ -63,8 +63,8 @@ def _scipy(s: config.Scenario) -> tuple[np.ndarray, int, int]:
     z, states, accepted, rejected = initial_state(s), [initial_state(s)], 0, 0
     for seg in profile.segments(s.slip, s.sim.t_end):
         times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt)
-        solver = RK45(lambda t, y, seg=seg: f(seg.slip(t), None, y)[0], seg.t0, z, times[-1],
-                      rtol=s.sim.rtol, atol=s.sim.atol)
+        solver = RK45(lambda t, y, seg=seg: f(seg.slip(t), seg.slip_rate(t), None, y)[0], seg.t0, z,
+                      times[-1], rtol=s.sim.rtol, atol=s.sim.atol)
         n = 0
         while solver.status == "running":
             solver.step()
@@ -83,7 +83,8 @@ def test_steps_and_samples_match_scipy_rk45(variant):
     states, accepted, rejected = _scipy(s)
     result = simulate(s, "c")
     assert (result.steps, result.rejected_steps) == (accepted, rejected)
-    assert rejected > 0
+    if name == "paper-linear":  # its start rejects steps: the rejection path is compared too
+        assert rejected > 0
     assert np.abs(result.rows[:, 1:1 + NZ] - states).max() < 1e-10
 
 

@@ -31,7 +31,7 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
     options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": 100000}
     for n_seg, seg in enumerate(segments):
         slip = seg.slip(t, ca.sin)
-        dz, e, tau = rhs(kernels, loop, slip, None, z)
+        dz, e, tau = rhs(kernels, loop, slip, seg.slip_rate(t, ca.cos), None, z)
         outputs = ca.Function("outputs", [t, z], [slip, e, tau])
         times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt).tolist()
         integrator = ca.integrator("closed_loop", "cvodes", {"t": t, "x": z, "ode": dz},

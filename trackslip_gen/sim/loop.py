@@ -59,7 +59,7 @@ def initial_state(s: Scenario) -> np.ndarray:
 class Kernels(Protocol):
     """The public functions (trackslip_gen.functions) plus the vector algebra ``rhs`` needs."""
 
-    def plant_ode(self, x: Any, tau: Any, i: Any, p: Any) -> Any: ...
+    def plant_ode_slip_rate(self, x: Any, tau: Any, i: Any, di: Any, p: Any) -> Any: ...
     def controller(self, *args: Any) -> tuple[Any, Any, Any]: ...
     def controller_paper(self, *args: Any) -> tuple[Any, Any, Any]: ...
     def reference_ode(self, qr: Any, eta_r: Any) -> Any: ...
@@ -67,16 +67,18 @@ class Kernels(Protocol):
     def concat(self, *parts: Any) -> Any: ...
 
 
-def rhs(k: Kernels, loop: Loop, slip: Any, noise: np.ndarray | None, z: Any) -> tuple[Any, Any, Any]:
-    """(ż, e, τ) at slip i: η = T(·)ξ (2) (+ noise), the controller (9), (13)–(18) with the
-    update law, the plant (7)–(8) under τ, and the reference (12)."""
+def rhs(k: Kernels, loop: Loop, slip: Any, slip_rate: Any, noise: np.ndarray | None,
+        z: Any) -> tuple[Any, Any, Any]:
+    """(ż, e, τ) at slip i changing at di/dt: η = T(·)ξ (2) (+ noise), the controller (9),
+    (13)–(18) with the update law, the plant (7) and the reduced Lagrange equations with
+    their Ṡ term under τ, and the reference (12)."""
     q, xi, qr, a_hat = z[0:3], z[3:5], z[5:8], z[8]
     eta = k.body_velocity(xi, 1.0 - 1.0 / a_hat if loop.odometry else slip, loop.p)
     if noise is not None:
         eta = eta + noise
     controller = k.controller_paper if loop.paper_law else k.controller
     tau, a_hat_dot, e = controller(q, xi, eta, qr, loop.eta_r, loop.deta_r, a_hat, loop.gains, loop.p)
-    xdot = k.plant_ode(z[0:5], tau, slip, loop.p)
+    xdot = k.plant_ode_slip_rate(z[0:5], tau, slip, slip_rate, loop.p)
     return k.concat(xdot, k.reference_ode(qr, loop.eta_r), a_hat_dot), e, tau
 
 
@@ -84,7 +86,7 @@ class PythonKernels:
     """The generated module generated/python/trackslip_model.py."""
 
     def __init__(self, module: ModuleType) -> None:
-        self.plant_ode = module.plant_ode
+        self.plant_ode_slip_rate = module.plant_ode_slip_rate
         self.controller = module.controller
         self.controller_paper = module.controller_paper
         self.reference_ode = module.reference_ode
@@ -108,24 +110,26 @@ class CasadiKernels:
         self.concat = ca.vertcat
 
 
-ClosedLoop = Callable[[float, np.ndarray | None, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+ClosedLoop = Callable[[float, float, np.ndarray | None, np.ndarray],
+                      tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 def python_closed_loop(loop: Loop) -> ClosedLoop:
-    """(i, noise, z) → (ż, e, τ) through the generated Python module."""
+    """(i, di/dt, noise, z) → (ż, e, τ) through the generated Python module."""
     return partial(rhs, PythonKernels(generated.python_module()), loop)
 
 
 def casadi_closed_loop(loop: Loop, noisy: bool) -> ClosedLoop:
-    """(i, noise, z) → (ż, e, τ) as one CasADi Function built by ``rhs`` from the public
-    Functions, called once per evaluation."""
+    """(i, di/dt, noise, z) → (ż, e, τ) as one CasADi Function built by ``rhs`` from the
+    public Functions, called once per evaluation."""
     import casadi as ca
 
-    slip, z = ca.SX.sym("i"), ca.SX.sym("z", NZ)
+    slip, rate, z = ca.SX.sym("i"), ca.SX.sym("di"), ca.SX.sym("z", NZ)
     noise = [ca.SX.sym("noise", 2)] if noisy else []
-    function = ca.Function("closed_loop", [slip, z, *noise],
-                           list(rhs(CasadiKernels(), loop, slip, noise[0] if noisy else None, z)))
+    function = ca.Function("closed_loop", [slip, rate, z, *noise],
+                           list(rhs(CasadiKernels(), loop, slip, rate, noise[0] if noisy else None, z)))
 
-    def call(i: float, nk: np.ndarray | None, state: np.ndarray) -> tuple[np.ndarray, ...]:
-        return tuple(o.full().ravel() for o in function.call([i, state, *([nk] if noisy else [])]))
+    def call(i: float, di: float, nk: np.ndarray | None, state: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(o.full().ravel()
+                     for o in function.call([i, di, state, *([nk] if noisy else [])]))
     return call

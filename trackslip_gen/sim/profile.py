@@ -1,7 +1,8 @@
 """The slip profile i(t) as segments between switches, and the step grid aligned to them.
 
 Each segment carries i(t) = c0 + c1·(t − t0) + c2·sin(c3·(t − t0) + c4), one formula
-that every backend evaluates the same way (`Segment.slip`, the C driver's ``sim_slip``).
+that every backend evaluates the same way (`Segment.slip`, the C driver's ``sim_slip``), with
+its rate di/dt (`Segment.slip_rate`, ``sim_slip_rate``) for the plant's Ṡ term.
 RK4 steps never straddle a segment boundary: each segment gets its own whole number of
 equal steps (`steps`).
 """
@@ -43,6 +44,13 @@ class Segment:
         if self.c2 != 0.0:
             value = value + self.c2 * sin(self.c3 * (t - self.t0) + self.c4)
         return value
+
+    def slip_rate(self, t: float, cos: Callable = math.cos) -> float:
+        """di/dt, for the plant with a time-varying slip (its Ṡ term)."""
+        rate = self.c1
+        if self.c2 != 0.0:
+            rate = rate + self.c2 * self.c3 * cos(self.c3 * (t - self.t0) + self.c4)
+        return rate
 
     def coefficients(self) -> list[float]:
         """(t0, c0, …, c4), the layout the C driver reads after the step size."""

@@ -30,7 +30,7 @@ class PythonStepper:
         """The recorded row (t, z, i, e, τ) at the k-th grid point of the segment."""
         t = seg.t0 + k * h
         slip = seg.slip(t)
-        _, e, tau = self.f(slip, noise, z)
+        _, e, tau = self.f(slip, seg.slip_rate(t), noise, z)
         return np.concatenate(((t,), z, (slip,), e, tau))
 
     def chunk(self, seg: Segment, h: float, n: int, every: int, k_begin: int, k_end: int,
@@ -42,13 +42,13 @@ class PythonStepper:
         for k in range(k_begin, k_end):
             nk = None if noise is None else noise[k - k_begin]
             t = seg.t0 + k * h
-            s0, s1, s2 = seg.slip(t), seg.slip(t + 0.5 * h), seg.slip(t + h)
+            s0, s1, s2 = ((seg.slip(u), seg.slip_rate(u)) for u in (t, t + 0.5 * h, t + h))
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
-                    k1 = f(s0, nk, z)[0]
-                    k2 = f(s1, nk, z + 0.5 * h * k1)[0]
-                    k3 = f(s1, nk, z + 0.5 * h * k2)[0]
-                    k4 = f(s2, nk, z + h * k3)[0]
+                    k1 = f(*s0, nk, z)[0]
+                    k2 = f(*s1, nk, z + 0.5 * h * k1)[0]
+                    k3 = f(*s1, nk, z + 0.5 * h * k2)[0]
+                    k4 = f(*s2, nk, z + h * k3)[0]
                     z[:] = z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             except (ArithmeticError, ValueError) as error:  # Python's math on inf, or x/0
                 if isinstance(error, ValueError) and "math domain error" not in str(error):
