@@ -3,18 +3,19 @@
 from dataclasses import dataclass
 from functools import cache
 
-from derive import adaptation, backstepping, dynamics, kinematics
+from derive import adaptation, backstepping, correction, dynamics, kinematics
 from trackslip_gen.claims import Claim
 
 
 @dataclass(frozen=True)
 class Derivation:
-    """The derived objects of §2.1, §2.2, §3.1 and §3.2."""
+    """The derived objects of §2.1, §2.2, §3.1 and §3.2, and the corrected design."""
 
     kinematics: kinematics.Kinematics
     dynamics: dynamics.Dynamics
     backstepping: backstepping.Backstepping
     adaptation: adaptation.Adaptation
+    correction: correction.Correction
 
 
 @cache
@@ -23,7 +24,8 @@ def derive_all() -> Derivation:
     k = kinematics.derive()
     d = dynamics.derive(k)
     s = backstepping.derive(k, d)
-    return Derivation(k, d, s, adaptation.derive(k, s))
+    ad = adaptation.derive(k, s)
+    return Derivation(k, d, s, ad, correction.derive(k, d, s, ad))
 
 
 def all_claims(p: Derivation) -> list[Claim]:
@@ -34,4 +36,5 @@ def all_claims(p: Derivation) -> list[Claim]:
         *dynamics.claims(k, d),
         *backstepping.claims(k, d, s),
         *adaptation.claims(k, s, ad),
+        *correction.claims(p.correction),
     ]
