@@ -52,6 +52,7 @@ class Correction:
 
     c: sp.Matrix  # −∂V̇0/∂η: how the body velocity enters V̇0
     nu: sp.Matrix  # ν = ξ̇_d − k4e_d + k4T(0)ᵀc
+    torque_gain: sp.Matrix  # B̄(0)⁻¹M̄(0): τ = torque_gain·θ̂ν
     xi_dot: sp.Matrix  # the plant's ξ̇ under τ = B̄(0)⁻¹M̄(0)θ̂ν
     V: sp.Expr  # V_c
     V_dot: sp.Expr  # dV_c/dt with the exact ė (nothing dropped), laws symbolic
@@ -66,7 +67,8 @@ def derive(k: Kinematics, d: Dynamics, s: Backstepping, ad: Adaptation) -> Corre
     c = -sp.Matrix([V0_dot]).jacobian(eta).T
     T0 = k.T.subs(i, 0)
     nu = xi_d_dot - k4 * e_d + k4 * T0.T * c
-    torque = (d.B_bar.inv() * d.M_bar).subs(i, 0) * theta_hat * nu
+    torque_gain = simplified((d.B_bar.inv() * d.M_bar).subs(i, 0))
+    torque = torque_gain * theta_hat * nu
     tau = sp.Matrix([tau_L, tau_R])
     xi_dot = simplified(d.xi_dot_constant_slip.subs(dict(zip(tau, torque, strict=True)))
                         .subs(i, 1 - 1 / a))
@@ -84,7 +86,7 @@ def derive(k: Kinematics, d: Dynamics, s: Backstepping, ad: Adaptation) -> Corre
     (theta_law,) = solve_unique([sp.expand(shifted.diff(theta_tilde))], [theta_hat_dot],
                                 "corrected design: the θ̂̇ that cancels the θ̃ terms")
     closed = V_dot.subs({a_hat_dot: a_law, theta_hat_dot: theta_law}).subs(COMMAND_15.subs)
-    return Correction(c, nu, xi_dot, V, V_dot, sp.factor(a_law), sp.factor(theta_law),
+    return Correction(c, nu, torque_gain, xi_dot, V, V_dot, sp.factor(a_law), sp.factor(theta_law),
                       sp.expand(closed))
 
 

@@ -16,6 +16,7 @@ import sympy as sp
 from derive import printed
 from derive.adaptation import SLIP_OF_A, eta_c
 from derive.backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
+from derive.correction import gamma2, theta_hat, theta_hat_dot
 from derive.paper import Derivation, derive_all
 from derive.symbols import (
     Iz,
@@ -98,6 +99,7 @@ class DerivedModel:
     reference_ode: SymbolicFunction
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
+    controller_corrected: SymbolicFunction  # the corrected design (derive/correction.py)
     S: sp.Matrix
     M_bar: sp.Matrix
     B_bar: sp.Matrix
@@ -138,32 +140,55 @@ def _reference(p: Derivation) -> SymbolicFunction:
                             (("qr_dot", qr_dot),))
 
 
-def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFunction:
-    """(13), (15), ξ_d with â, (17), the update law, ξ̇_d by the chain rule, (18), (9) at î."""
+def _desired_velocity_steps(p: Derivation, update_law: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """(13), (15), the update law, ξ_d with â, (17), and ξ̇_d by the chain rule with ė from
+    (14) at the measured body velocity η: the steps both designs share."""
     s, ad = p.backstepping, p.adaptation
-    e_c_dot = s.e_c_dot  # (14) at the measured body velocity η
     eta_c_law = printed.EQ15_ETA_C  # (15), adopted as printed
     eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
     xi_d_law = ad.T_inv_hat * eta_c
     xi_d_rate = xi_d_law.jacobian(sp.Matrix([*eta_c, a_hat])) * sp.Matrix([*eta_c_dot, a_hat_dot])
-    torque = s.torque.subs(i_hat, SLIP_OF_A[i_hat])  # (9) at the estimated slip î = 1 − 1/â
-    steps = [
+    return [
         *zip(e_c, tracking_error(q, q_r), strict=True),
         *zip(eta_c, eta_c_law, strict=True),
         (a_hat_dot, update_law),
         *zip(xi_d, xi_d_law, strict=True),
         *zip(e_d, xi - xi_d, strict=True),
-        *zip(e_dot[:3], e_c_dot, strict=True),
+        *zip(e_dot[:3], s.e_c_dot, strict=True),
         *zip(eta_c_dot, eta_c_rate, strict=True),
         *zip(xi_d_dot, xi_d_rate, strict=True),
-        *zip(u, s.u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True),
     ]
-    inputs = (("q", q), ("xi", xi), ("eta", eta), ("qr", q_r), ("eta_r", eta_r),
-              ("deta_r", sp.Matrix([dv_r, domega_r])), ("a_hat", sp.Matrix([a_hat])),
-              ("gains", GAINS), ("p", PARAMETERS))
+
+
+MEASUREMENTS = (("q", q), ("xi", xi), ("eta", eta), ("qr", q_r), ("eta_r", eta_r),
+                ("deta_r", sp.Matrix([dv_r, domega_r])), ("a_hat", sp.Matrix([a_hat])))
+
+
+def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFunction:
+    """The paper's design: the shared steps, u (18), τ (9) at the estimated slip î = 1 − 1/â."""
+    s = p.backstepping
+    steps = [*_desired_velocity_steps(p, update_law),
+             *zip(u, s.u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True)]
+    torque = s.torque.subs(i_hat, SLIP_OF_A[i_hat])
+    inputs = (*MEASUREMENTS, ("gains", GAINS), ("p", PARAMETERS))
     outputs = (("tau", sp.factor(torque)), ("a_hat_dot", sp.Matrix([a_hat_dot])),
                ("e", sp.Matrix([*e_c, *e_d])))
     return SymbolicFunction(name, inputs, tuple(steps), outputs)
+
+
+def _controller_corrected(p: Derivation) -> SymbolicFunction:
+    """The corrected design of derive/correction.py: ν with the cross term, θ̂̇, and
+    τ = B̄(0)⁻¹M̄(0)θ̂ν; gains = (k1, k2, k3, k4, γ, γ2)."""
+    cor = p.correction
+    nu = sp.Matrix(sp.symbols("nu_L nu_R", real=True))
+    steps = [*_desired_velocity_steps(p, cor.a_hat_law),
+             *zip(nu, cor.nu.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True),
+             (theta_hat_dot, cor.theta_hat_law.subs(dict(zip(e_d, xi - xi_d, strict=True))))]
+    inputs = (*MEASUREMENTS, ("theta_hat", sp.Matrix([theta_hat])),
+              ("gains", sp.Matrix([*GAINS, gamma2])), ("p", PARAMETERS))
+    outputs = (("tau", cor.torque_gain * theta_hat * nu), ("a_hat_dot", sp.Matrix([a_hat_dot])),
+               ("theta_hat_dot", sp.Matrix([theta_hat_dot])), ("e", sp.Matrix([*e_c, *e_d])))
+    return SymbolicFunction("trackslip_controller_corrected", inputs, tuple(steps), outputs)
 
 
 @cache
@@ -178,6 +203,7 @@ def derived_model() -> DerivedModel:
         reference_ode=_reference(p),
         controller=_controller(p, "trackslip_controller", p.adaptation.update_law),
         controller_paper=_controller(p, "trackslip_controller_paper", paper_law),
+        controller_corrected=_controller_corrected(p),
         S=p.kinematics.S,
         M_bar=p.dynamics.M_bar,
         B_bar=p.dynamics.B_bar,

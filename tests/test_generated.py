@@ -89,7 +89,8 @@ PY = generated.python_module()
 LIB = {p: generated.c_library(p) for p in ("double", "float")}
 CASADI = model_functions()
 MODEL = derived_model()
-SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.controller, MODEL.controller_paper,
+SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
+                                   MODEL.controller_paper, MODEL.controller_corrected,
                                    MODEL.reference_ode, MODEL.body_velocity)}
 
 
@@ -115,6 +116,15 @@ def _backends(name, args):
     }
 
 
+def _assert_backends_match(name, args):
+    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of the scale."""
+    exact, scale = _exact(name, args)
+    for backend, got in _backends(name, args).items():
+        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, (name, backend)
+    f32 = _flat(LIB["float"].function(name)(*args))
+    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale, (name, "float32")
+
+
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -122,21 +132,29 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 @SETTINGS
 @given(args=controller_args())
 def test_controller_backends_equal_the_symbolic_model(name, args):
-    exact, scale = _exact(name, args)
-    for backend, got in _backends(name, args).items():
-        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, backend
-    f32 = _flat(LIB["float"].function(name)(*args))
-    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale
+    _assert_backends_match(name, args)
+
+
+@SETTINGS
+@given(args=controller_args(), theta_hat=_floats(0.1, 3), gamma_2=_floats(0.5, 20))
+def test_corrected_controller_backends_equal_the_symbolic_model(args, theta_hat, gamma_2):
+    name = "trackslip_controller_corrected"
+    args = (*args[:7], theta_hat, [*args[7], gamma_2], args[8])
+    _assert_backends_match(name, args)
+
+
+@SETTINGS
+@given(args=plant_args(), rate=_floats(-2, 2))
+def test_slip_rate_plant_backends_equal_the_symbolic_model(args, rate):
+    name = "trackslip_plant_ode_slip_rate"
+    args = (*args[:3], rate, args[3])
+    _assert_backends_match(name, args)
 
 
 @SETTINGS
 @given(args=plant_args())
 def test_plant_backends_equal_the_symbolic_model(args):
-    exact, scale = _exact("trackslip_plant_ode", args)
-    for backend, got in _backends("trackslip_plant_ode", args).items():
-        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, backend
-    f32 = _flat(LIB["float"].function("trackslip_plant_ode")(*args))
-    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale
+    _assert_backends_match("trackslip_plant_ode", args)
 
 
 @st.composite
@@ -151,11 +169,7 @@ def small_function_args(draw):
 @given(args=small_function_args())
 def test_reference_and_body_velocity_backends_equal_the_symbolic_model(args):
     for name, fargs in zip(("trackslip_reference_ode", "trackslip_body_velocity"), args, strict=True):
-        exact, scale = _exact(name, fargs)
-        for backend, got in _backends(name, fargs).items():
-            assert np.max(np.abs(got - exact)) <= 1e-12 * scale, (name, backend)
-        f32 = _flat(LIB["float"].function(name)(*fargs))
-        assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale, name
+        _assert_backends_match(name, fargs)
 
 
 def test_python_rejects_wrong_shapes_naming_the_argument():

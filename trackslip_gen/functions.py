@@ -8,6 +8,9 @@ Names, argument order and meaning are a contract shared by every backend:
 - ``trackslip_controller(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5],
   p[4]) -> (tau[2], a_hat_dot, e[5])``: update law solved for in §3.2;
 - ``trackslip_controller_paper(...)``: the same with the update law (23) as printed;
+- ``trackslip_controller_corrected(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat,
+  theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5])``: the corrected
+  design of derive/correction.py, gains = (k1, k2, k3, k4, γ, γ2), θ̂ estimating 1 − i;
 - ``trackslip_reference_ode(qr[3], eta_r[2]) -> qr_dot[3]``: (12);
 - ``trackslip_body_velocity(xi[2], i, p[4]) -> eta[2]``: (2), η = T(i)ξ (a velocity
   sensor at the true slip, wheel odometry at the estimate î = 1 − 1/â).
@@ -30,6 +33,7 @@ PYTHON_NAMES = {
     "trackslip_plant_ode_slip_rate": "plant_ode_slip_rate",
     "trackslip_controller": "controller",
     "trackslip_controller_paper": "controller_paper",
+    "trackslip_controller_corrected": "controller_corrected",
     "trackslip_reference_ode": "reference_ode",
     "trackslip_body_velocity": "body_velocity",
 }
@@ -55,7 +59,7 @@ def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]
     if model is None:
         return dict(_default_functions())
     parts = (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-             model.reference_ode, model.body_velocity)
+             model.controller_corrected, model.reference_ode, model.body_velocity)
     return {fn.name: to_function(fn) for fn in parts}
 
 

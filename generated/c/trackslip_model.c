@@ -11,6 +11,8 @@
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
  *     add 19, cos 2, div 9, mul 52, sin 2, sub 17
+ *   trackslip_controller_corrected: 152 operations
+ *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
  *   trackslip_body_velocity: 15 operations
@@ -56,9 +58,10 @@ static const casadi_int trackslip_model_s1[3] = {2, 1, 1};
 static const casadi_int trackslip_model_s2[3] = {1, 1, 1};
 static const casadi_int trackslip_model_s3[3] = {4, 1, 1};
 static const casadi_int trackslip_model_s4[3] = {3, 1, 1};
+static const casadi_int trackslip_model_s5[3] = {6, 1, 1};
 
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
-static const casadi_real trackslip_model_zeros[5] = {0.0};
+static const casadi_real trackslip_model_zeros[6] = {0.0};
 
 /* trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations */
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -859,6 +862,311 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper_work(casadi_int *sz_arg, cas
 CASADI_SYMBOL_EXPORT int trackslip_controller_paper_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = (casadi_int) (9*sizeof(const casadi_real*));
   if (sz_res) *sz_res = (casadi_int) (3*sizeof(casadi_real*));
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+/* trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations */
+CASADI_SYMBOL_EXPORT int trackslip_controller_corrected(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real* a2 = arg[2] ? arg[2] : trackslip_model_zeros;
+  const casadi_real* a3 = arg[3] ? arg[3] : trackslip_model_zeros;
+  const casadi_real* a4 = arg[4] ? arg[4] : trackslip_model_zeros;
+  const casadi_real* a5 = arg[5] ? arg[5] : trackslip_model_zeros;
+  const casadi_real* a6 = arg[6] ? arg[6] : trackslip_model_zeros;
+  const casadi_real* a7 = arg[7] ? arg[7] : trackslip_model_zeros;
+  const casadi_real* a8 = arg[8] ? arg[8] : trackslip_model_zeros;
+  const casadi_real* a9 = arg[9] ? arg[9] : trackslip_model_zeros;
+  const casadi_real x0_0 = a0[0];
+  const casadi_real x0_1 = a0[1];
+  const casadi_real x0_2 = a0[2];
+  const casadi_real x1_0 = a1[0];
+  const casadi_real x1_1 = a1[1];
+  const casadi_real x2_0 = a2[0];
+  const casadi_real x2_1 = a2[1];
+  const casadi_real x3_0 = a3[0];
+  const casadi_real x3_1 = a3[1];
+  const casadi_real x3_2 = a3[2];
+  const casadi_real x4_0 = a4[0];
+  const casadi_real x4_1 = a4[1];
+  const casadi_real x5_0 = a5[0];
+  const casadi_real x5_1 = a5[1];
+  const casadi_real x6_0 = a6[0];
+  const casadi_real x7_0 = a7[0];
+  const casadi_real x8_0 = a8[0];
+  const casadi_real x8_1 = a8[1];
+  const casadi_real x8_2 = a8[2];
+  const casadi_real x8_3 = a8[3];
+  const casadi_real x8_4 = a8[4];
+  const casadi_real x8_5 = a8[5];
+  const casadi_real x9_0 = a9[0];
+  const casadi_real x9_1 = a9[1];
+  const casadi_real x9_2 = a9[2];
+  const casadi_real x9_3 = a9[3];
+  const casadi_real t0 = x3_2 - x0_2;
+  const casadi_real t1 = sin(t0);
+  const casadi_real t2 = x8_2 * t1;
+  const casadi_real t3 = x4_1 + t2;
+  const casadi_real t4 = x3_1 - x0_1;
+  const casadi_real t5 = cos(x0_2);
+  const casadi_real t6 = t4 * t5;
+  const casadi_real t7 = x3_0 - x0_0;
+  const casadi_real t8 = sin(x0_2);
+  const casadi_real t9 = t7 * t8;
+  const casadi_real t10 = t6 - t9;
+  const casadi_real t11 = t10 * x4_0;
+  const casadi_real t12 = t11 * x8_1;
+  const casadi_real t13 = t3 + t12;
+  const casadi_real t14 = t13 * t1;
+  const casadi_real t15 = t7 * t5;
+  const casadi_real t16 = t4 * t8;
+  const casadi_real t17 = t15 + t16;
+  const casadi_real t18 = t17 * x8_0;
+  const casadi_real t19 = cos(t0);
+  const casadi_real t20 = x4_0 * t19;
+  const casadi_real t21 = t18 + t20;
+  const casadi_real t22 = t17 * t21;
+  const casadi_real t23 = t22 * x8_1;
+  const casadi_real t24 = t14 + t23;
+  const casadi_real t25 = x8_4 * t24;
+  const casadi_real t26 = t25 / x8_1;
+  const casadi_real t27 = t21 / x9_1;
+  const casadi_real t28 = 0.5 * t13;
+  const casadi_real t29 = t28 * x9_0;
+  const casadi_real t30 = t29 / x9_1;
+  const casadi_real t31 = t27 - t30;
+  const casadi_real t32 = t26 * t31;
+  const casadi_real t33 = x5_0 * t19;
+  const casadi_real t34 = t10 * x2_1;
+  const casadi_real t35 = t34 + t20;
+  const casadi_real t36 = t35 - x2_0;
+  const casadi_real t37 = t36 * x8_0;
+  const casadi_real t38 = t33 + t37;
+  const casadi_real t39 = x4_1 - x2_1;
+  const casadi_real t40 = t39 * x4_0;
+  const casadi_real t41 = t40 * t1;
+  const casadi_real t42 = t38 - t41;
+  const casadi_real t43 = t42 * x6_0;
+  const casadi_real t44 = t43 / x9_1;
+  const casadi_real t45 = t32 + t44;
+  const casadi_real t46 = x5_0 * t10;
+  const casadi_real t47 = t46 * x8_1;
+  const casadi_real t48 = x5_1 + t47;
+  const casadi_real t49 = x4_0 * t1;
+  const casadi_real t50 = t17 * x2_1;
+  const casadi_real t51 = t49 - t50;
+  const casadi_real t52 = t51 * x4_0;
+  const casadi_real t53 = t52 * x8_1;
+  const casadi_real t54 = t48 + t53;
+  const casadi_real t55 = t39 * x8_2;
+  const casadi_real t56 = t55 * t19;
+  const casadi_real t57 = t54 + t56;
+  const casadi_real t58 = 0.5 * t57;
+  const casadi_real t59 = t58 * x6_0;
+  const casadi_real t60 = t59 * x9_0;
+  const casadi_real t61 = t60 / x9_1;
+  const casadi_real t62 = t45 - t61;
+  const casadi_real t63 = 0.5 * t17;
+  const casadi_real t64 = t63 * x8_3;
+  const casadi_real t65 = t64 * x9_1;
+  const casadi_real t66 = t62 + t65;
+  const casadi_real t67 = t21 * x6_0;
+  const casadi_real t68 = t67 / x9_1;
+  const casadi_real t69 = t28 * x6_0;
+  const casadi_real t70 = t69 * x9_0;
+  const casadi_real t71 = t70 / x9_1;
+  const casadi_real t72 = t68 - t71;
+  const casadi_real t73 = x1_0 - t72;
+  const casadi_real t74 = x8_3 * t73;
+  const casadi_real t75 = t66 - t74;
+  const casadi_real t76 = x8_3 * x9_1;
+  const casadi_real t77 = t76 * t1;
+  const casadi_real t78 = x9_0 * x8_1;
+  const casadi_real t79 = t77 / t78;
+  const casadi_real t80 = t75 - t79;
+  const casadi_real t81 = 0.25 * t80;
+  const casadi_real t82 = t81 * x7_0;
+  const casadi_real t83 = x9_1 * x9_1;
+  const casadi_real t84 = t82 * t83;
+  const casadi_real t85 = 4.0 * x9_3;
+  const casadi_real t86 = x9_0 * x9_0;
+  const casadi_real t87 = x9_2 * t86;
+  const casadi_real t88 = t85 + t87;
+  const casadi_real t89 = t84 * t88;
+  const casadi_real t90 = t89 / t86;
+  const casadi_real t91 = t27 + t30;
+  const casadi_real t92 = t26 * t91;
+  const casadi_real t93 = t92 + t44;
+  const casadi_real t94 = t93 + t61;
+  const casadi_real t95 = t94 + t65;
+  const casadi_real t96 = t95 + t79;
+  const casadi_real t97 = t68 + t71;
+  const casadi_real t98 = x1_1 - t97;
+  const casadi_real t99 = x8_3 * t98;
+  const casadi_real t100 = t96 - t99;
+  const casadi_real t101 = 0.25 * t100;
+  const casadi_real t102 = t101 * x7_0;
+  const casadi_real t103 = t102 * t83;
+  const casadi_real t104 = t87 - t85;
+  const casadi_real t105 = t103 * t104;
+  const casadi_real t106 = t105 / t86;
+  const casadi_real t107 = t90 + t106;
+  const casadi_real t108 = t84 * t104;
+  const casadi_real t109 = t108 / t86;
+  const casadi_real t110 = t103 * t88;
+  const casadi_real t111 = t110 / t86;
+  const casadi_real t112 = t109 + t111;
+  const casadi_real t113 = 0.5 * x8_5;
+  const casadi_real t114 = t62 + t62;
+  const casadi_real t115 = t114 * x9_0;
+  const casadi_real t116 = t115 * x8_1;
+  const casadi_real t117 = t116 * t73;
+  const casadi_real t118 = t94 + t94;
+  const casadi_real t119 = t118 * x9_0;
+  const casadi_real t120 = t119 * x8_1;
+  const casadi_real t121 = t120 * t98;
+  const casadi_real t122 = t117 + t121;
+  const casadi_real t123 = x8_3 + x8_3;
+  const casadi_real t124 = t123 * x9_1;
+  const casadi_real t125 = t124 * t98;
+  const casadi_real t126 = t125 * t1;
+  const casadi_real t127 = t122 + t126;
+  const casadi_real t128 = t17 * x9_0;
+  const casadi_real t129 = t128 * x8_1;
+  const casadi_real t130 = t129 * x8_3;
+  const casadi_real t131 = t130 * x9_1;
+  const casadi_real t132 = t131 * t73;
+  const casadi_real t133 = t127 + t132;
+  const casadi_real t134 = t131 * t98;
+  const casadi_real t135 = t133 + t134;
+  const casadi_real t136 = x9_0 + x9_0;
+  const casadi_real t137 = t136 * x8_1;
+  const casadi_real t138 = t137 * x8_3;
+  const casadi_real t139 = t73 * t73;
+  const casadi_real t140 = t138 * t139;
+  const casadi_real t141 = t135 - t140;
+  const casadi_real t142 = t98 * t98;
+  const casadi_real t143 = t138 * t142;
+  const casadi_real t144 = t141 - t143;
+  const casadi_real t145 = t124 * t73;
+  const casadi_real t146 = t145 * t1;
+  const casadi_real t147 = t144 - t146;
+  const casadi_real t148 = t113 * t147;
+  const casadi_real t149 = t78 * x8_3;
+  const casadi_real t150 = t148 / t149;
+  const casadi_real t151 = -t150;
+  if (res[0] != 0) {
+    res[0][0] = t107;
+    res[0][1] = t112;
+  }
+  if (res[1] != 0) {
+    res[1][0] = t26;
+  }
+  if (res[2] != 0) {
+    res[2][0] = t151;
+  }
+  if (res[3] != 0) {
+    res[3][0] = t17;
+    res[3][1] = t10;
+    res[3][2] = t0;
+    res[3][3] = t73;
+    res[3][4] = t98;
+  }
+  (void)iw;
+  (void)w;
+  (void)mem;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_controller_corrected_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_controller_corrected_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_controller_corrected_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_controller_corrected_n_in(void) { return 10;}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_controller_corrected_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_corrected_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0.0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_controller_corrected_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "xi";
+    case 2: return "eta";
+    case 3: return "qr";
+    case 4: return "eta_r";
+    case 5: return "deta_r";
+    case 6: return "a_hat";
+    case 7: return "theta_hat";
+    case 8: return "gains";
+    case 9: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_controller_corrected_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "a_hat_dot";
+    case 2: return "theta_hat_dot";
+    case 3: return "e";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_corrected_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s4;
+    case 1: return trackslip_model_s1;
+    case 2: return trackslip_model_s1;
+    case 3: return trackslip_model_s4;
+    case 4: return trackslip_model_s1;
+    case 5: return trackslip_model_s1;
+    case 6: return trackslip_model_s2;
+    case 7: return trackslip_model_s2;
+    case 8: return trackslip_model_s5;
+    case 9: return trackslip_model_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_corrected_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s1;
+    case 1: return trackslip_model_s2;
+    case 2: return trackslip_model_s2;
+    case 3: return trackslip_model_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 10;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = (casadi_int) (10*sizeof(const casadi_real*));
+  if (sz_res) *sz_res = (casadi_int) (4*sizeof(casadi_real*));
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
   return 0;

@@ -11,6 +11,8 @@
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
  *     add 19, cos 2, div 9, mul 52, sin 2, sub 17
+ *   trackslip_controller_corrected: 152 operations
+ *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
  *   trackslip_body_velocity: 15 operations
@@ -114,6 +116,26 @@ int trackslip_controller_paper_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define trackslip_controller_paper_SZ_RES 3
 #define trackslip_controller_paper_SZ_IW 0
 #define trackslip_controller_paper_SZ_W 0
+
+/* trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations */
+int trackslip_controller_corrected(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int trackslip_controller_corrected_checkout(void);
+void trackslip_controller_corrected_release(int mem);
+void trackslip_controller_corrected_incref(void);
+void trackslip_controller_corrected_decref(void);
+casadi_int trackslip_controller_corrected_n_in(void);
+casadi_int trackslip_controller_corrected_n_out(void);
+casadi_real trackslip_controller_corrected_default_in(casadi_int i);
+const char* trackslip_controller_corrected_name_in(casadi_int i);
+const char* trackslip_controller_corrected_name_out(casadi_int i);
+const casadi_int* trackslip_controller_corrected_sparsity_in(casadi_int i);
+const casadi_int* trackslip_controller_corrected_sparsity_out(casadi_int i);
+int trackslip_controller_corrected_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define trackslip_controller_corrected_SZ_ARG 10
+#define trackslip_controller_corrected_SZ_RES 4
+#define trackslip_controller_corrected_SZ_IW 0
+#define trackslip_controller_corrected_SZ_W 0
 
 /* trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations */
 int trackslip_reference_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
