@@ -26,7 +26,8 @@ def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
         ["a_hat.png", "errors.png", "path.png", "summary.json", "trajectory.csv"]
     with (out / "trajectory.csv").open() as handle:
         rows = list(csv.reader(handle))
-    assert ",".join(rows[0]) == REQUIRED == ",".join(COLUMNS) and len(rows) == 1 + 3501
+    assert ",".join(rows[0]) == ",".join(COLUMNS) and ",".join(COLUMNS).startswith(REQUIRED + ",")
+    assert len(rows) == 1 + 3501
     last = dict(zip(rows[0], map(float, rows[-1]), strict=True))
     assert last["t"] == 35 and last["i"] == 0.25 and last["a_true"] == pytest.approx(4 / 3)
     summary = json.loads((out / "summary.json").read_text())

@@ -92,7 +92,7 @@ BAD = [
     (["slip.profile=ramp", "slip.rise=40"], "slip.rise must not exceed"),
     (["slip.profile=piecewise"], "slip.file must name a CSV file"),
     (["slip.profile=piecewise", "slip.file=/nonexistent/slip.csv"], "cannot read it"),
-    (["controller.law=foo"], "controller.law must be one of derived, paper, got 'foo'"),
+    (["controller.law=foo"], "controller.law must be one of derived, paper, corrected, got 'foo'"),
     (["measurement.velocity=odometry"], "measurement.velocity must be one of true, wheel-odometry"),
     (["robot.q=1"], r"unknown key 'robot.q'; \[robot\] has b, r, m, I"),
     (["nonsense=1"], "unknown key 'nonsense'; the top level has"),

@@ -1,43 +1,29 @@
-"""The corrected design (derive/correction.py), closed on the paper's linear scenario.
-
-The generated Python functions are composed with scipy's RK45 per constant-slip segment
-(the harness's loop has no θ̂ state): z = (q, ξ, q_r, â, θ̂), γ2 = 10, θ̂(0) = 1.
-"""
+"""The corrected design (derive/correction.py) in the harness: `controller.law=corrected`."""
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from trackslip_gen import generated
-from trackslip_gen.sim import config, profile
-
-GAMMA_2 = 10.0
+from trackslip_gen.report.page import outcome
+from trackslip_gen.sim import config
+from trackslip_gen.sim.run import simulate
 
 
-def test_corrected_design_meets_the_section_4_claims():
-    m = generated.python_module()
-    s = config.load("paper-linear")
-    p = [s.robot.b, s.robot.r, s.robot.m, s.robot.I]
-    gains = [*s.controller.k, s.controller.gamma, GAMMA_2]
-    eta_r = [s.reference.v_r, s.reference.omega_r]
+@pytest.mark.parametrize("name", ["paper-linear", "paper-circular"])
+def test_corrected_design_meets_the_section_4_claims(name):
+    result = simulate(config.load(name, ["controller.law=corrected"]), "c")
+    assert outcome(result)["ok"]
+    theta_hat = result.column("theta_hat")
+    # With the default γ2 = 0.1 the estimate of 1 − i adapts but keeps its sign (with
+    # γ2 = 10 it turns negative on the circle early on: the proof allows it, the torque peaks).
+    assert theta_hat[0] == 1.0 and np.ptp(theta_hat) > 0.1 and np.all(theta_hat > 0)
 
-    def outputs(z, i):
-        eta = m.body_velocity(z[3:5], i, p)
-        return m.controller_corrected(z[0:3], z[3:5], eta, z[5:8], eta_r, [0.0, 0.0], z[8], z[9],
-                                      gains, p)
 
-    def f(_t, z, i):
-        tau, a_hat_dot, theta_hat_dot, _ = outputs(z, i)
-        return np.concatenate([m.plant_ode(z[0:5], tau, i, p), m.reference_ode(z[5:8], eta_r),
-                               [a_hat_dot, theta_hat_dot]])
+def test_corrected_design_agrees_across_backends():
+    s = config.load("paper-circular", ["controller.law=corrected", "sim.t_end=1"])
+    c, python, casadi = (simulate(s, b).rows for b in ("c", "python", "casadi"))
+    assert np.abs(c - python).max() <= 1e-9 and np.abs(c - casadi).max() <= 1e-9
 
-    z = np.array([*s.initial.q, *s.initial.xi, *s.initial.q_r, s.initial.a_hat, 1.0])
-    ends = {}
-    for seg in profile.segments(s.slip, s.sim.t_end):
-        i = seg.slip(seg.t0)
-        assert seg.slip_rate(seg.t0) == 0.0  # a step profile: constant slip per segment
-        z = solve_ivp(f, (seg.t0, seg.t1), z, args=(i,), rtol=1e-9, atol=1e-9).y[:, -1]
-        ends[seg.t1] = (np.max(np.abs(outputs(z, i)[3])), z[8])
-    assert ends[30.0][0] < 1e-3
-    assert ends[60.0][1] == pytest.approx(4 / 3, rel=5e-3)
-    assert ends[80.0][1] == pytest.approx(1.0, rel=5e-3)
+
+def test_the_paper_design_keeps_theta_hat_constant():
+    result = simulate(config.load("paper-linear", ["sim.t_end=1"]), "c")
+    assert np.all(result.column("theta_hat") == 1.0)

@@ -27,6 +27,7 @@ VARIANTS = (
     ("default (derived law, true velocity)", ()),
     ("update law (23) as printed", ("controller.law=paper",)),
     ("wheel odometry η̂ = T(î)ξ", ("measurement.velocity=wheel-odometry",)),
+    ("corrected design (derive/correction.py)", ("controller.law=corrected",)),
 )
 # Section 4 as this project checks it (tests/sim/test_paper.py): tracking error at the
 # first switch, â just before the second and at the end.

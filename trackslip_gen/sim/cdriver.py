@@ -111,7 +111,7 @@ class CStepper:
     def __init__(self, backend: str, loop: Loop) -> None:
         self.dll = library(backend)
         self.constants = np.ascontiguousarray(loop.constants())
-        self.flags = (int(loop.paper_law), int(loop.odometry))
+        self.flags = (loop.law, int(loop.odometry))
 
     def sample(self, seg: Segment, h: float, k: int, noise: np.ndarray | None,
                z: np.ndarray) -> np.ndarray:

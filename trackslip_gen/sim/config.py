@@ -21,7 +21,7 @@ from typing import Literal
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.errors import ConfigError
 
-MAX_SAMPLES = 1e7  # recorded rows of 18 doubles: 1.4 GB
+MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
 
 
 @dataclass(frozen=True)
@@ -36,15 +36,18 @@ class Robot:
 
 @dataclass(frozen=True)
 class Controller:
-    """Gains k1…k4 of (15), (18), γ of the update law; ``law`` selects the update law.
+    """Gains k1…k4 of (15), (18), γ of the update law; ``law`` selects the design.
 
     ``derived``: the â̇ solved for in §3.2 (``trackslip_controller``); ``paper``: (23) as
-    printed (``trackslip_controller_paper``).
+    printed (``trackslip_controller_paper``); ``corrected``: the design proved in
+    derive/correction.py (``trackslip_controller_corrected``), whose second estimate θ̂ of
+    1 − i adapts with the gain ``gamma2``.
     """
 
     k: tuple[float, float, float, float]
     gamma: float
-    law: Literal["derived", "paper"] = "derived"
+    law: Literal["derived", "paper", "corrected"] = "derived"
+    gamma2: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -57,12 +60,13 @@ class Reference:
 
 @dataclass(frozen=True)
 class Initial:
-    """q(0) = (X, Y, ψ), q_r(0), ξ(0) = (ω_L, ω_R) and â(0)."""
+    """q(0) = (X, Y, ψ), q_r(0), ξ(0) = (ω_L, ω_R), â(0) and θ̂(0) (corrected design)."""
 
     q: tuple[float, float, float]
     q_r: tuple[float, float, float] = (0.0, 0.0, 0.0)
     xi: tuple[float, float] = (0.0, 0.0)
     a_hat: float = 1.0
+    theta_hat: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -271,7 +275,9 @@ def validate(s: Scenario) -> Scenario:
         *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
         ("controller.gamma", s.controller.gamma, "> 0"),
+        ("controller.gamma2", s.controller.gamma2, "> 0"),
         ("initial.a_hat", s.initial.a_hat, "> 0"),
+        ("initial.theta_hat", s.initial.theta_hat, "> 0"),
         ("sim.t_end", s.sim.t_end, "> 0"),
         ("sim.dt", s.sim.dt, "> 0"),
         ("sim.output_dt", s.sim.output_dt, "> 0"),

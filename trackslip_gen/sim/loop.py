@@ -20,30 +20,33 @@ import numpy as np
 from trackslip_gen import generated
 from trackslip_gen.sim.config import Scenario
 
-NZ = 9  # X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â
-STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat")
+NZ = 10  # X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂ (θ̂ adapts in the corrected design only)
+STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat", "theta_hat")
+LAWS = ("derived", "paper", "corrected")  # controller.law, by its code in Loop.law
 ROW = ("t", *STATE, "i", "e1", "e2", "e3", "e4", "e5", "tau_L", "tau_R")  # a recorded sample
 
 
 @dataclass(frozen=True)
 class Loop:
-    """The closed loop's constant inputs: p = (b, r, m, I), gains = (k1, k2, k3, k4, γ),
-    η_r, η̇_r = 0 (constant references), the update law and the measurement."""
+    """The closed loop's constant inputs: p = (b, r, m, I), gains = (k1, k2, k3, k4, γ, γ2),
+    η_r, η̇_r = 0 (constant references), the design (an index of `LAWS`) and the
+    measurement."""
 
     p: np.ndarray
     gains: np.ndarray
     eta_r: np.ndarray
     deta_r: np.ndarray
-    paper_law: bool
+    law: int
     odometry: bool
 
     @classmethod
     def of(cls, s: Scenario) -> Loop:
         """The loop of a scenario."""
         r = s.robot
-        return cls(np.array([r.b, r.r, r.m, r.I]), np.array([*s.controller.k, s.controller.gamma]),
+        c = s.controller
+        return cls(np.array([r.b, r.r, r.m, r.I]), np.array([*c.k, c.gamma, c.gamma2]),
                    np.array([s.reference.v_r, s.reference.omega_r]), np.zeros(2),
-                   s.controller.law == "paper", s.measurement.velocity == "wheel-odometry")
+                   LAWS.index(c.law), s.measurement.velocity == "wheel-odometry")
 
     def constants(self) -> np.ndarray:
         """(p, gains, η_r, η̇_r) as one array, the C driver's layout."""
@@ -51,9 +54,9 @@ class Loop:
 
 
 def initial_state(s: Scenario) -> np.ndarray:
-    """z(0) = (q(0), ξ(0), q_r(0), â(0))."""
+    """z(0) = (q(0), ξ(0), q_r(0), â(0), θ̂(0))."""
     i = s.initial
-    return np.array([*i.q, *i.xi, *i.q_r, i.a_hat], dtype=float)
+    return np.array([*i.q, *i.xi, *i.q_r, i.a_hat, i.theta_hat], dtype=float)
 
 
 class Kernels(Protocol):
@@ -62,6 +65,7 @@ class Kernels(Protocol):
     def plant_ode_slip_rate(self, x: Any, tau: Any, i: Any, di: Any, p: Any) -> Any: ...
     def controller(self, *args: Any) -> tuple[Any, Any, Any]: ...
     def controller_paper(self, *args: Any) -> tuple[Any, Any, Any]: ...
+    def controller_corrected(self, *args: Any) -> tuple[Any, Any, Any, Any]: ...
     def reference_ode(self, qr: Any, eta_r: Any) -> Any: ...
     def body_velocity(self, xi: Any, i: Any, p: Any) -> Any: ...
     def concat(self, *parts: Any) -> Any: ...
@@ -69,17 +73,24 @@ class Kernels(Protocol):
 
 def rhs(k: Kernels, loop: Loop, slip: Any, slip_rate: Any, noise: np.ndarray | None,
         z: Any) -> tuple[Any, Any, Any]:
-    """(ż, e, τ) at slip i changing at di/dt: η = T(·)ξ (2) (+ noise), the controller (9),
-    (13)–(18) with the update law, the plant (7) and the reduced Lagrange equations with
-    their Ṡ term under τ, and the reference (12)."""
-    q, xi, qr, a_hat = z[0:3], z[3:5], z[5:8], z[8]
+    """(ż, e, τ) at slip i changing at di/dt: η = T(·)ξ (2) (+ noise), the controller (the
+    paper's design (9), (13)–(18) with either update law, or the corrected design with its
+    θ̂), the plant (7) and the reduced Lagrange equations with their Ṡ term under τ, and
+    the reference (12). θ̂ stays constant under the paper's design."""
+    q, xi, qr, a_hat, theta_hat = z[0:3], z[3:5], z[5:8], z[8], z[9]
     eta = k.body_velocity(xi, 1.0 - 1.0 / a_hat if loop.odometry else slip, loop.p)
     if noise is not None:
         eta = eta + noise
-    controller = k.controller_paper if loop.paper_law else k.controller
-    tau, a_hat_dot, e = controller(q, xi, eta, qr, loop.eta_r, loop.deta_r, a_hat, loop.gains, loop.p)
+    measured = (q, xi, eta, qr, loop.eta_r, loop.deta_r, a_hat)
+    if LAWS[loop.law] == "corrected":
+        tau, a_hat_dot, theta_hat_dot, e = k.controller_corrected(
+            *measured, theta_hat, loop.gains, loop.p)
+    else:
+        controller = k.controller_paper if LAWS[loop.law] == "paper" else k.controller
+        tau, a_hat_dot, e = controller(*measured, loop.gains[:5], loop.p)
+        theta_hat_dot = 0.0
     xdot = k.plant_ode_slip_rate(z[0:5], tau, slip, slip_rate, loop.p)
-    return k.concat(xdot, k.reference_ode(qr, loop.eta_r), a_hat_dot), e, tau
+    return k.concat(xdot, k.reference_ode(qr, loop.eta_r), a_hat_dot, theta_hat_dot), e, tau
 
 
 class PythonKernels:
@@ -89,12 +100,14 @@ class PythonKernels:
         self.plant_ode_slip_rate = module.plant_ode_slip_rate
         self.controller = module.controller
         self.controller_paper = module.controller_paper
+        self.controller_corrected = module.controller_corrected
         self.reference_ode = module.reference_ode
         self.body_velocity = module.body_velocity
 
     @staticmethod
-    def concat(xdot: np.ndarray, qr_dot: np.ndarray, a_hat_dot: float) -> np.ndarray:
-        return np.concatenate((xdot, qr_dot, (a_hat_dot,)))
+    def concat(xdot: np.ndarray, qr_dot: np.ndarray, a_hat_dot: float,
+               theta_hat_dot: float) -> np.ndarray:
+        return np.concatenate((xdot, qr_dot, (a_hat_dot, theta_hat_dot)))
 
 
 class CasadiKernels:

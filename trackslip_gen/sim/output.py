@@ -14,7 +14,7 @@ import numpy as np
 from trackslip_gen.sim.run import Result, summary
 
 COLUMNS = ("t", "X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r",
-           "e1", "e2", "e3", "e4", "e5", "a_hat", "a_true", "i", "tau_L", "tau_R")
+           "e1", "e2", "e3", "e4", "e5", "a_hat", "a_true", "i", "tau_L", "tau_R", "theta_hat")
 
 
 def write_trajectory(result: Result, path: Path) -> Path:
