@@ -15,6 +15,7 @@ import sympy as sp
 
 from derive import printed
 from derive.adaptation import SLIP_OF_A, eta_c
+from derive.algebra import simplified
 from derive.backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
 from derive.correction import gamma2, theta_hat, theta_hat_dot
 from derive.paper import Derivation, derive_all
@@ -95,7 +96,8 @@ class DerivedModel:
 
     plant_ode: SymbolicFunction
     plant_ode_slip_rate: SymbolicFunction  # the plant for a time-varying slip i(t)
-    body_velocity: SymbolicFunction  # η = T(i)ξ: a velocity sensor, or odometry at î
+    body_velocity: SymbolicFunction  # η = T(i)ξ: a body-velocity sensor
+    wheel_odometry: SymbolicFunction  # η̂ = T(î)ξ at the estimate î = 1 − 1/â
     reference_ode: SymbolicFunction
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
@@ -131,6 +133,14 @@ def _body_velocity(p: Derivation) -> SymbolicFunction:
     return SymbolicFunction("trackslip_body_velocity",
                             (("xi", xi), ("i", sp.Matrix([i])), ("p", PARAMETERS)), (),
                             (("eta", p.kinematics.T * xi),))
+
+
+def _wheel_odometry(p: Derivation) -> SymbolicFunction:
+    """η̂ = T(î)ξ at the estimated slip î = 1 − 1/â: what wheel encoders alone tell."""
+    eta_hat = (p.kinematics.T * xi).subs(i, SLIP_OF_A[i_hat])
+    return SymbolicFunction("trackslip_wheel_odometry",
+                            (("xi", xi), ("a_hat", sp.Matrix([a_hat])), ("p", PARAMETERS)), (),
+                            (("eta", simplified(eta_hat)),))
 
 
 def _reference(p: Derivation) -> SymbolicFunction:
@@ -200,6 +210,7 @@ def derived_model() -> DerivedModel:
         plant_ode=_plant(p),
         plant_ode_slip_rate=_plant_slip_rate(p),
         body_velocity=_body_velocity(p),
+        wheel_odometry=_wheel_odometry(p),
         reference_ode=_reference(p),
         controller=_controller(p, "trackslip_controller", p.adaptation.update_law),
         controller_paper=_controller(p, "trackslip_controller_paper", paper_law),

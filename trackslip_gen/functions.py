@@ -13,7 +13,9 @@ Names, argument order and meaning are a contract shared by every backend:
   design of derive/correction.py, gains = (k1, k2, k3, k4, γ, γ2), θ̂ estimating 1 − i;
 - ``trackslip_reference_ode(qr[3], eta_r[2]) -> qr_dot[3]``: (12);
 - ``trackslip_body_velocity(xi[2], i, p[4]) -> eta[2]``: (2), η = T(i)ξ (a velocity
-  sensor at the true slip, wheel odometry at the estimate î = 1 − 1/â).
+  sensor at the true slip);
+- ``trackslip_wheel_odometry(xi[2], a_hat, p[4]) -> eta[2]``: η̂ = T(î)ξ at the estimate
+  î = 1 − 1/â, what wheel encoders alone measure.
 
 x = (X, Y, ψ, ω_L, ω_R), p = (b, r, m, I), gains = (k1, k2, k3, k4, γ).
 """
@@ -36,6 +38,7 @@ PYTHON_NAMES = {
     "trackslip_controller_corrected": "controller_corrected",
     "trackslip_reference_ode": "reference_ode",
     "trackslip_body_velocity": "body_velocity",
+    "trackslip_wheel_odometry": "wheel_odometry",
 }
 
 
@@ -59,7 +62,8 @@ def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]
     if model is None:
         return dict(_default_functions())
     parts = (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-             model.controller_corrected, model.reference_ode, model.body_velocity)
+             model.controller_corrected, model.reference_ode, model.body_velocity,
+             model.wheel_odometry)
     return {fn.name: to_function(fn) for fn in parts}
 
 

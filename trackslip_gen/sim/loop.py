@@ -68,6 +68,7 @@ class Kernels(Protocol):
     def controller_corrected(self, *args: Any) -> tuple[Any, Any, Any, Any]: ...
     def reference_ode(self, qr: Any, eta_r: Any) -> Any: ...
     def body_velocity(self, xi: Any, i: Any, p: Any) -> Any: ...
+    def wheel_odometry(self, xi: Any, a_hat: Any, p: Any) -> Any: ...
     def concat(self, *parts: Any) -> Any: ...
 
 
@@ -78,7 +79,7 @@ def rhs(k: Kernels, loop: Loop, slip: Any, slip_rate: Any, noise: np.ndarray | N
     θ̂), the plant (7) and the reduced Lagrange equations with their Ṡ term under τ, and
     the reference (12). θ̂ stays constant under the paper's design."""
     q, xi, qr, a_hat, theta_hat = z[0:3], z[3:5], z[5:8], z[8], z[9]
-    eta = k.body_velocity(xi, 1.0 - 1.0 / a_hat if loop.odometry else slip, loop.p)
+    eta = k.wheel_odometry(xi, a_hat, loop.p) if loop.odometry else k.body_velocity(xi, slip, loop.p)
     if noise is not None:
         eta = eta + noise
     measured = (q, xi, eta, qr, loop.eta_r, loop.deta_r, a_hat)
@@ -103,6 +104,7 @@ class PythonKernels:
         self.controller_corrected = module.controller_corrected
         self.reference_ode = module.reference_ode
         self.body_velocity = module.body_velocity
+        self.wheel_odometry = module.wheel_odometry
 
     @staticmethod
     def concat(xdot: np.ndarray, qr_dot: np.ndarray, a_hat_dot: float,
