@@ -10,11 +10,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import printed
-from derive.algebra import simplified, solve_unique
-from derive.backstepping import Backstepping, e_c, e_d
-from derive.kinematics import Kinematics
-from derive.symbols import (
+from trackslip_gen.claims import Assumption, Claim
+
+from . import printed
+from .algebra import simplified, solve_unique
+from .backstepping import Backstepping, e_c, e_d
+from .kinematics import Kinematics
+from .symbols import (
     DOMAIN,
     Delta_4,
     Delta_5,
@@ -42,7 +44,6 @@ from derive.symbols import (
     v_c,
     v_r,
 )
-from trackslip_gen.claims import Assumption, Claim
 
 SECTION = "3.2"
 eta_c = sp.Matrix([v_c, omega_c])

@@ -10,11 +10,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import printed
-from derive.algebra import simplified, solve_unique
-from derive.dynamics import Dynamics
-from derive.kinematics import Kinematics, rotation
-from derive.symbols import (
+from trackslip_gen.claims import Assumption, Claim
+
+from . import printed
+from .algebra import simplified, solve_unique
+from .dynamics import Dynamics
+from .kinematics import Kinematics, rotation
+from .symbols import (
     DOMAIN,
     X,
     X_r,
@@ -43,7 +45,6 @@ from derive.symbols import (
     xi_d_dot_L,
     xi_d_dot_R,
 )
-from trackslip_gen.claims import Assumption, Claim
 
 SECTION = "3.1"
 q = sp.Matrix([X, Y, psi])

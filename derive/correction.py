@@ -16,13 +16,15 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import printed
-from derive.adaptation import COMMAND_15, Adaptation
-from derive.algebra import simplified, solve_unique
-from derive.backstepping import Backstepping, e_c, e_d, eta, xi_d_dot
-from derive.dynamics import Dynamics
-from derive.kinematics import Kinematics
-from derive.symbols import (
+from trackslip_gen.claims import Assumption, Claim
+
+from . import printed
+from .adaptation import COMMAND_15, Adaptation
+from .algebra import simplified, solve_unique
+from .backstepping import Backstepping, e_c, e_d, eta, xi_d_dot
+from .dynamics import Dynamics
+from .kinematics import Kinematics
+from .symbols import (
     DOMAIN,
     a,
     a_hat_dot,
@@ -37,7 +39,6 @@ from derive.symbols import (
     tau_R,
     v,
 )
-from trackslip_gen.claims import Assumption, Claim
 
 SECTION = "3.2"
 theta_hat, theta_hat_dot, theta_tilde = sp.symbols("theta_hat theta_hat_dot theta_tilde", real=True)

@@ -11,10 +11,12 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import printed
-from derive.algebra import simplified, solve_unique
-from derive.kinematics import TRACK_OFFSET, Kinematics, rotation
-from derive.symbols import (
+from trackslip_gen.claims import Assumption, Claim
+
+from . import printed
+from .algebra import simplified, solve_unique
+from .kinematics import TRACK_OFFSET, Kinematics, rotation
+from .symbols import (
     DOMAIN,
     Iz,
     Xt,
@@ -35,7 +37,6 @@ from derive.symbols import (
     tau_L,
     tau_R,
 )
-from trackslip_gen.claims import Assumption, Claim
 
 SECTION = "2.2"
 q_t = sp.Matrix([Xt, Yt, psit])

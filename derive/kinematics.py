@@ -11,10 +11,11 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import printed
-from derive.algebra import simplified, solve_unique
-from derive.symbols import DOMAIN, b, i, omega, omega_L, omega_R, psi, v
 from trackslip_gen.claims import Claim
+
+from . import printed
+from .algebra import simplified, solve_unique
+from .symbols import DOMAIN, b, i, omega, omega_L, omega_R, psi, v
 
 SECTION = "2.1"
 TRACK_OFFSET = {"left": b / 2, "right": -b / 2}  # y_m position of each track (Fig. 1)

@@ -13,13 +13,13 @@ from functools import cache
 
 import sympy as sp
 
-from derive import printed
-from derive.adaptation import SLIP_OF_A, eta_c
-from derive.algebra import simplified
-from derive.backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
-from derive.correction import gamma2, theta_hat, theta_hat_dot
-from derive.paper import Derivation, derive_all
-from derive.symbols import (
+from . import printed
+from .adaptation import SLIP_OF_A, eta_c
+from .algebra import simplified
+from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
+from .correction import gamma2, theta_hat, theta_hat_dot
+from .paper import Derivation, derive_all
+from .symbols import (
     Iz,
     a_hat,
     a_hat_dot,

@@ -3,8 +3,9 @@
 from dataclasses import dataclass
 from functools import cache
 
-from derive import adaptation, backstepping, correction, dynamics, kinematics
 from trackslip_gen.claims import Claim
+
+from . import adaptation, backstepping, correction, dynamics, kinematics
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ velocity they mean.
 
 import sympy as sp
 
-from derive.symbols import (
+from .symbols import (
     Iz,
     X,
     X_r,

@@ -1,8 +1,7 @@
 """Shared fixtures: the derivation is computed once per test session."""
 
 import pytest
-
-from derive.paper import Derivation, derive_all
+from trackslip_gen.derive.paper import Derivation, derive_all
 
 
 @pytest.fixture(scope="session")

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from trackslip_gen.derive.model import derived_model
 
-from derive.model import derived_model
-from trackslip_gen import generated, paths
+from trackslip_gen import committed, paths
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
 from trackslip_gen.generate import generate
 
@@ -85,8 +85,8 @@ def test_float_code_has_no_double_anywhere():
         assert "double" not in text, name
 
 
-PY = generated.python_module()
-LIB = {p: generated.c_library(p) for p in ("double", "float")}
+PY = committed.python_module()
+LIB = {p: committed.c_library(p) for p in ("double", "float")}
 CASADI = model_functions()
 MODEL = derived_model()
 SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
@@ -188,12 +188,12 @@ def test_python_rejects_wrong_shapes_naming_the_argument():
 
 SANITIZED = """
 import numpy as np
-from trackslip_gen import generated
-py = generated.python_module()
+from trackslip_gen import committed
+py = committed.python_module()
 rng = np.random.default_rng(1)
 flags = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
 for precision in ("double", "float"):
-    lib = generated.c_library(precision, flags)
+    lib = committed.c_library(precision, flags)
     ctrl, plant = lib.function("trackslip_controller"), lib.function("trackslip_plant_ode")
     for _ in range(300):
         args = (rng.uniform(-3, 3, 3), rng.uniform(-5, 5, 2), rng.uniform(-2, 2, 2),

@@ -2,14 +2,13 @@
 
 `render_api` checks that the controller and reference kernels take and return what the
 API passes them (names and sizes, in order) and renders ``trackslip_controller.h`` and
-``trackslip_controller.c`` for one precision; `write_api` writes both precisions.
+``trackslip_controller.c`` for one precision; `render_api_tree` renders both precisions.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -204,13 +203,7 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
             for ext in ("h", "c")}
 
 
-def write_api(functions: Mapping[str, ca.Function], outdir: Path, model: str) -> list[Path]:
-    """Write the API into ``outdir``/c_f32 (float) and ``outdir``/c (double)."""
-    written = []
-    for folder, precision in ((C_FLOAT_DIR, "float"), (C_DOUBLE_DIR, "double")):
-        (outdir / folder).mkdir(parents=True, exist_ok=True)
-        for filename, text in render_api(functions, precision, model).items():
-            path = outdir / folder / filename
-            path.write_text(text, encoding="utf-8", newline="\n")
-            written.append(path)
-    return written
+def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[str, dict[str, str]]:
+    """The API for ``c_f32/`` (float) and ``c/`` (double): folder → file → text."""
+    return {folder: render_api(functions, precision, model)
+            for folder, precision in ((C_FLOAT_DIR, "float"), (C_DOUBLE_DIR, "double"))}

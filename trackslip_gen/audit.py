@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from trackslip_gen import outputs
 from trackslip_gen.claims import Claim, Result, check
 from trackslip_gen.report.derivation import render_report
 
@@ -58,12 +59,21 @@ def dumps(data: object) -> str:
 
 
 def write_outputs(audit: Audit, outdir: Path, notes: Sequence[str]) -> list[Path]:
-    """Write ``audit.json`` and ``report.md``; return their paths."""
-    outdir.mkdir(parents=True, exist_ok=True)
+    """Write ``audit.json`` and ``report.md`` as the directory ``outdir`` (replaced whole,
+    `outputs.staged_directory`); return their paths."""
     files = {"audit.json": dumps(audit.records()), "report.md": render_report(audit.results, notes)}
-    for name, text in files.items():
-        (outdir / name).write_text(text, encoding="utf-8")
-    return [outdir / name for name in files]
+    return outputs.write_tree(outdir.parent, {outdir.name: files})
+
+
+def is_expectations(path: Path) -> bool:
+    """True when ``path`` is missing or holds recorded expectations (safe to replace)."""
+    if not path.exists():
+        return True
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and all(isinstance(v, dict) and "verdict" in v for v in data.values())
 
 
 def expectation_diff(audit: Audit, expected_path: Path) -> str:

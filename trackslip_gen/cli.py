@@ -1,17 +1,27 @@
 """The ``trackslip`` command line: ``derive``, ``generate``, ``simulate``, ``report``.
 
-Errors are one line on stderr and exit status 2, never a traceback.
+Every failure is one line on stderr, never a traceback: exit status 2 for bad input (a
+wrong option, scenario value or output folder), 1 for a run that diverged or a tool that
+failed, 130 after Ctrl-C and 143 after SIGTERM (the partial output removed, an earlier one
+intact). ``TRACKSLIP_DEBUG=1`` shows the traceback of an unexpected error.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+import sysconfig
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
-from trackslip_gen import __version__, paths
+from trackslip_gen import __version__, outputs, paths
+from trackslip_gen.sim.errors import ConfigError
+
+FIGURES_HINT = "figures skipped: matplotlib is not installed (pip install 'trackslip-gen[sim]')"
 
 
 class UsageError(Exception):
@@ -24,11 +34,18 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _derive(args: argparse.Namespace) -> int:
-    from derive.algebra import DerivationError
-    from derive.paper import all_claims, derive_all
-    from derive.printed import READING_NOTES
     from trackslip_gen import audit
+    from trackslip_gen.derive.algebra import DerivationError
+    from trackslip_gen.derive.paper import all_claims, derive_all
+    from trackslip_gen.derive.printed import READING_NOTES
 
+    if args.update_expected and _installed(args.expected):
+        raise UsageError(f"trackslip derive: --update-expected would write into the installed "
+                         f"package ({args.expected}); run it in a source checkout or pass --expected")
+    if args.update_expected and not audit.is_expectations(args.expected):
+        raise UsageError(f"trackslip derive: --expected {args.expected} is not a file of "
+                         "recorded expectations; it was left alone")
+    outputs.target_directory(args.out)  # refuse a bad --out before the work
     start = time.perf_counter()
     try:
         derivation = derive_all()
@@ -43,22 +60,31 @@ def _derive(args: argparse.Namespace) -> int:
     print(f"derivation {derived_at - start:.2f}s, claims {checked_at - derived_at:.2f}s, "
           f"total {time.perf_counter() - start:.2f}s; wrote {', '.join(str(p) for p in written)}")
     if args.update_expected:
-        paths.EXPECTED.write_text(audit.dumps(result.expectations()), encoding="utf-8")
-        print(f"recorded the expectations in {paths.EXPECTED}")
+        outputs.replace_file(args.expected, audit.dumps(result.expectations()))
+        print(f"recorded the expectations in {args.expected}")
         return 0
-    diff = audit.expectation_diff(result, paths.EXPECTED)
+    diff = audit.expectation_diff(result, args.expected)
     if diff:
-        print("the derivation differs from derive/expected.json:\n" + diff, file=sys.stderr)
+        print(f"the derivation differs from {args.expected}:\n" + diff, file=sys.stderr)
         print("if the change is intended, review it and run `trackslip derive --update-expected`",
               file=sys.stderr)
         return 1
-    print("all verdicts and derived forms match derive/expected.json")
+    print(f"all verdicts and derived forms match {args.expected}")
     return 0
+
+
+def _installed(path: Path) -> bool:
+    """True when ``path`` lies inside an installed package (site-packages)."""
+    roots = {Path(sysconfig.get_paths()[key]).resolve() for key in ("purelib", "platlib")}
+    real = path.resolve()
+    return any(real.is_relative_to(root) for root in roots)
 
 
 def _generate(args: argparse.Namespace) -> int:
     from trackslip_gen.generate import generate
 
+    for folder in ("c", "c_f32", "python"):  # refuse a bad --out before the work
+        outputs.target_directory(args.out / folder)
     for path in generate(args.out):
         print(f"wrote {path}")
     return 0
@@ -66,7 +92,6 @@ def _generate(args: argparse.Namespace) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     from trackslip_gen.sim import config
-    from trackslip_gen.sim.errors import ConfigError
 
     if args.list:
         for name in config.scenario_names():
@@ -74,36 +99,32 @@ def _simulate(args: argparse.Namespace) -> int:
         return 0
     if args.scenario is None:
         raise UsageError("trackslip simulate: --scenario NAME is required (see --list)")
-    try:
-        scenario = config.load(args.scenario, args.set)
-    except ConfigError as error:
-        raise UsageError(f"trackslip simulate: {error}") from None
+    scenario = config.load(args.scenario, args.set)
     if args.show:
         print(config.dumps(scenario), end="")
         return 0
 
-    from trackslip_gen.native import CompileError
     from trackslip_gen.report.figures import paper_figures
     from trackslip_gen.sim import output, run
-    from trackslip_gen.sim.errors import DivergenceError
     from trackslip_gen.sim.progress import ProgressBar
 
     out = args.out if args.out is not None else paths.BUILD / "sim" / scenario.name
-    bar = ProgressBar(f"{scenario.name} on {args.backend}")
+    outputs.target_directory(out)  # refuse a bad --out before the run
+    bar = ProgressBar(f"{scenario.name} on {args.backend}", quiet=args.quiet)
     try:
-        with output.staged_directory(out) as staging:
-            result = run.simulate(scenario, args.backend, bar)
-            bar.close()
-            written = [output.write_trajectory(result, staging / "trajectory.csv"),
-                       output.write_summary(result, staging / "summary.json")]
-            if not args.no_figures:
-                written += paper_figures(result, staging)
-    except (ConfigError, FileExistsError) as error:
-        raise UsageError(f"trackslip simulate: {error}") from None
-    except (DivergenceError, CompileError, OSError) as error:
+        result = run.simulate(scenario, args.backend, bar)
+    finally:
         bar.close()
-        print(f"error: trackslip simulate: {error}", file=sys.stderr)
-        return 1
+    with outputs.staged_directory(out) as staging:
+        written = [output.write_trajectory(result, staging / "trajectory.csv"),
+                   output.write_summary(result, staging / "summary.json")]
+        if not args.no_figures:
+            try:
+                written += paper_figures(result, staging)
+            except ModuleNotFoundError as error:
+                if error.name != "matplotlib":
+                    raise
+                print(FIGURES_HINT, file=sys.stderr)
     final = run.summary(result)["final"]
     rejected = f" (+{result.rejected_steps} rejected)" if scenario.sim.integrator != "rk4" else ""
     print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} steps{rejected} in "
@@ -118,6 +139,7 @@ def _report(args: argparse.Namespace) -> int:
 
     if not args.derivation.is_file():
         raise UsageError(f"trackslip report: {args.derivation} not found; run `trackslip derive` first")
+    outputs.target_directory(args.out)  # refuse a bad --out before the work
     for path in write_page(args.out, args.derivation):
         print(f"wrote {path}")
     return 0
@@ -130,47 +152,97 @@ def _parser() -> argparse.ArgumentParser:
     derive = sub.add_parser("derive", help="rederive the paper and check every printed claim")
     derive.add_argument("--out", type=Path, default=paths.DERIVATION_OUT,
                         help="directory for audit.json and report.md (default: %(default)s)")
+    derive.add_argument("--expected", type=Path, default=paths.EXPECTED,
+                        help="the recorded verdicts and derived forms to compare with "
+                             "(default: derive/expected.json of the package)")
     derive.add_argument("--update-expected", action="store_true",
                         help="record this run's verdicts and derived forms as the expectations")
     derive.set_defaults(run=_derive)
-    generate = sub.add_parser("generate", help="write the C, float32 C and Python code to generated/")
-    generate.add_argument("--out", type=Path, default=paths.GENERATED,
-                          help="root of the generated tree (default: %(default)s)")
+    generate = sub.add_parser("generate", help="write the C, float32 C and Python code")
+    generate.add_argument("--out", type=Path, default=paths.GENERATED_OUT,
+                          help="root of the generated tree: c/, c_f32/, python/ "
+                               "(default: %(default)s)")
     generate.set_defaults(run=_generate)
     simulate = sub.add_parser("simulate", help="run a closed-loop scenario (Section 4) on a backend")
     simulate.add_argument("--scenario", metavar="NAME",
                           help="a shipped scenario (see --list) or a path ending in .toml")
     simulate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                          help="override one field, e.g. --set sim.dt=0.002 or "
-                               "--set initial.q=[0,-1,0.3927] (repeatable)")
+                          help="override one field, read as its type: --set sim.dt=.002, "
+                               "--set initial.q=[0,-1,0.3927], --set name=42 (repeatable)")
     simulate.add_argument("--backend", choices=("c", "c_f32", "python", "casadi"), default="c",
                           help="generated double C, float32 C, generated Python or the CasADi "
                                "Functions (default: %(default)s)")
     simulate.add_argument("--out", type=Path, metavar="DIR",
-                          help="output directory (default: build/sim/NAME)")
+                          help="output directory: new, empty or an earlier run's "
+                               "(default: build/sim/NAME under the current directory)")
     simulate.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    simulate.add_argument("--quiet", action="store_true", help="no progress bar")
     simulate.add_argument("--list", action="store_true", help="list the shipped scenarios")
     simulate.add_argument("--show", action="store_true",
                           help="print the resolved configuration as TOML and exit")
     simulate.set_defaults(run=_simulate)
     report = sub.add_parser("report", help="assemble the derivation report and the Section 4 "
                                            "figures into one Markdown page")
-    report.add_argument("--out", type=Path, default=paths.GENERATED / "report",
+    report.add_argument("--out", type=Path, default=paths.REPORT_OUT,
                         help="directory of the page and its figures (default: %(default)s)")
-    report.add_argument("--derivation", type=Path, default=paths.DERIVATION_OUT / "report.md",
-                        help="the derivation report to include (default: %(default)s)")
+    report.add_argument("--derivation", type=Path, default=paths.DERIVATION_REPORT,
+                        help="the derivation report to include (default: the package's "
+                             "generated/derivation/report.md)")
     report.set_defaults(run=_report)
     return parser
 
 
+@contextmanager
+def _signals_raise() -> Iterator[None]:
+    """SIGINT/SIGTERM raise `outputs.Interrupted` while a command runs (clean-ups run)."""
+    saved = {signum: signal.getsignal(signum) for signum in (signal.SIGINT, signal.SIGTERM)}
+    outputs.raise_on_signals()
+    try:
+        yield
+    finally:
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``trackslip`` console script."""
+    from trackslip_gen.native import CompileError
+    from trackslip_gen.sim.errors import DivergenceError
+
     try:
-        args = _parser().parse_args(argv)
-        return args.run(args)
-    except UsageError as error:
-        print(f"error: {error}", file=sys.stderr)
+        with _signals_raise():
+            args = _parser().parse_args(argv)
+            return args.run(args)
+    except (UsageError, ConfigError, outputs.OutputError) as error:
+        prefix = "" if isinstance(error, UsageError) else f"trackslip {_command(argv)}: "
+        print(f"error: {prefix}{_one_line(error)}", file=sys.stderr)
         return 2
+    except (DivergenceError, CompileError, OSError) as error:
+        print(f"error: trackslip {_command(argv)}: {_one_line(error)}", file=sys.stderr)
+        return 1
+    except (outputs.Interrupted, KeyboardInterrupt) as error:
+        signum = getattr(error, "signum", signal.SIGINT)
+        print(f"error: interrupted by {signal.Signals(signum).name}; no partial output was kept",
+              file=sys.stderr)
+        return 128 + signum
+    except Exception as error:
+        if os.environ.get("TRACKSLIP_DEBUG"):
+            raise
+        print(f"error: trackslip {_command(argv)}: unexpected {type(error).__name__}: "
+              f"{_one_line(error)} (TRACKSLIP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
+
+
+def _command(argv: Sequence[str] | None) -> str:
+    words = list(sys.argv[1:] if argv is None else argv)
+    return next((w for w in words if not w.startswith("-")), "")
+
+
+def _one_line(error: BaseException) -> str:
+    """The message on one line: a compiler's diagnostics are shortened to their first line."""
+    text = str(error).strip() or type(error).__name__
+    lines = text.splitlines()
+    return lines[0] + (f" (+{len(lines) - 1} more lines)" if len(lines) > 1 else "")
 
 
 if __name__ == "__main__":

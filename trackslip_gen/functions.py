@@ -26,8 +26,8 @@ from functools import cache
 
 import casadi as ca
 
-from derive.model import DerivedModel, SymbolicFunction, derived_model
 from trackslip_gen.bridge import to_casadi
+from trackslip_gen.derive.model import DerivedModel, SymbolicFunction, derived_model
 
 # Public Python names of the generated module, by CasADi name.
 PYTHON_NAMES = {

@@ -4,17 +4,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from trackslip_gen import api, emit
+from trackslip_gen import api, emit, outputs
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
+from trackslip_gen.paths import MODEL_BASENAME
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
-BASENAME = "trackslip_model"
+
+
+def render_tree() -> dict[str, dict[str, str]]:
+    """Every generated file: ``c/``, ``c_f32/`` (kernels and the controller API) and
+    ``python/``, folder → file → text."""
+    functions = model_functions()
+    tree = emit.render_all(list(functions.values()), PYTHON_NAMES, SOURCE, MODEL_BASENAME,
+                           float_sincos=True)
+    for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():
+        tree[folder] = {**tree[folder], **files}
+    return tree
 
 
 def generate(root: Path) -> list[Path]:
-    """Write ``c/``, ``c_f32/`` (kernels and the controller API) and ``python/`` under
-    ``root``; return the files written."""
-    functions = model_functions()
-    written = emit.write_all(list(functions.values()), PYTHON_NAMES, root, SOURCE, BASENAME,
-                             float_sincos=True)
-    return written + api.write_api(functions, root, BASENAME)
+    """Write `render_tree` under ``root`` (each folder replaced whole); return the files."""
+    return outputs.write_tree(root, render_tree())

@@ -1,7 +1,8 @@
 """Compile generated C into a shared library and call its kernels through ctypes.
 
-`build` compiles with the system gcc and the warning flags the emitters promise
-to satisfy (cached under `build/native/`, keyed by source, flags and compiler);
+`build` compiles with ``$CC`` (else ``cc`` or ``gcc``) and the warning flags the emitters
+promise to satisfy (cached under the user's cache directory, `paths.cache_dir`, keyed by
+source, flags and compiler);
 `Library.function` wraps one kernel in CasADi's calling convention
 `int f(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem)`.
 """
@@ -21,9 +22,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["BUILD_DIR", "WARNINGS", "CompileError", "Library", "NativeFunction", "build"]
+from trackslip_gen import paths
 
-BUILD_DIR = Path(__file__).resolve().parents[1] / "build" / "native"
+__all__ = ["WARNINGS", "CompileError", "Library", "NativeFunction", "build", "compiler"]
 
 _STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
 WARNINGS = {
@@ -36,11 +37,22 @@ _INT = ctypes.c_longlong  # casadi_int defaults to long long int
 
 
 class CompileError(RuntimeError):
-    """gcc rejected a generated file; the message carries its diagnostics."""
+    """The C compiler is missing or rejected a generated file (the message says which)."""
+
+
+def compiler() -> str:
+    """The C compiler: ``$CC`` when set (a command name or path), else ``cc`` or ``gcc``."""
+    wanted = os.environ.get("CC", "").strip()
+    for name in ([wanted] if wanted else ["cc", "gcc"]):
+        found = shutil.which(name)
+        if found is not None:
+            return found
+    what = f"$CC = {wanted!r}" if wanted else "neither cc nor gcc"
+    raise CompileError(f"no C compiler: {what} found on PATH (install gcc or set CC)")
 
 
 def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None = None,
-          build_dir: Path = BUILD_DIR) -> Library:
+          build_dir: Path | None = None) -> Library:
     """Compile `source` into a shared library (or reuse the cached one) and load it.
 
     `precision` ("double" or "float") is read from the file's
@@ -54,17 +66,16 @@ def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None =
         precision = found.group(1).decode()
     if precision not in WARNINGS:
         raise ValueError(f"precision must be one of {sorted(WARNINGS)}, got {precision!r}")
-    compiler = shutil.which("gcc")
-    if compiler is None:
-        raise CompileError("gcc not found on PATH")
+    cc = compiler()
+    build_dir = build_dir if build_dir is not None else paths.cache_dir() / "native"
     flags = [*WARNINGS[precision], "-O2", "-fPIC", "-shared", *extra_flags]
-    version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
     key = hashlib.sha256(b"\0".join([text, " ".join(flags).encode(), version.encode()]))
     target = build_dir / f"{source.stem}-{key.hexdigest()[:16]}.so"
     if not target.exists():
         build_dir.mkdir(parents=True, exist_ok=True)
         partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
-        command = [compiler, *flags, "-o", str(partial), str(source), "-lm"]
+        command = [cc, *flags, "-o", str(partial), str(source), "-lm"]
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise CompileError(f"{' '.join(command)}\n{done.stderr}")

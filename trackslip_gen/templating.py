@@ -8,10 +8,11 @@ from trackslip_gen.paths import TEMPLATES
 
 
 @cache
-def environment() -> jinja2.Environment:
-    """Templates from ``templates/``; an undefined variable is an error, not ''."""
+def environment(folder: str = "") -> jinja2.Environment:
+    """Templates from ``templates/`` (or its sub-folder ``folder``); an undefined
+    variable is an error, not ''."""
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES),
+        loader=jinja2.FileSystemLoader(TEMPLATES / folder),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

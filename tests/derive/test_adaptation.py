@@ -1,10 +1,9 @@
 """§3.2: the update law solved for, and what the printed one leaves behind."""
 
 import sympy as sp
-
-from derive import printed
-from derive.adaptation import COMMAND_15, CONSTANT_A, NO_COUPLING, TRUE_SLIP_19
-from derive.symbols import a_hat_dot, a_tilde, b, omega_c, v_c
+from trackslip_gen.derive import printed
+from trackslip_gen.derive.adaptation import COMMAND_15, CONSTANT_A, NO_COUPLING, TRUE_SLIP_19
+from trackslip_gen.derive.symbols import a_hat_dot, a_tilde, b, omega_c, v_c
 
 
 def _paper_path(expr):

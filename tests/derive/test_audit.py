@@ -6,10 +6,10 @@ import sys
 
 import pytest
 import sympy as sp
+from trackslip_gen.derive import dynamics, printed
+from trackslip_gen.derive.model import derived_model
+from trackslip_gen.derive.paper import all_claims, derive_all
 
-from derive import dynamics, printed
-from derive.model import derived_model
-from derive.paper import all_claims, derive_all
 from trackslip_gen import audit, paths
 from trackslip_gen.claims import check
 from trackslip_gen.cli import main
@@ -71,13 +71,13 @@ def fresh_derivation():
 
 def test_a_broken_derivation_fails_make_derive_with_a_diff(tmp_path, monkeypatch, capsys,
                                                            fresh_derivation):
-    from derive.kinematics import TRACK_OFFSET
+    from trackslip_gen.derive.kinematics import TRACK_OFFSET
 
     monkeypatch.setitem(TRACK_OFFSET, "left", TRACK_OFFSET["right"])  # tracks swapped
     monkeypatch.setitem(TRACK_OFFSET, "right", -TRACK_OFFSET["right"])
     assert main(["derive", "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err
-    assert "differs from derive/expected.json" in err
+    assert "differs from " in err and "derive/expected.json:\n" in err
     assert '"1": {' in err and '-    "verdict": "holds"' in err and '+    "verdict": "erratum"' in err
 
 

@@ -2,8 +2,8 @@
 
 import math
 
-from derive.backstepping import e_c, tracking_error
-from derive.symbols import X, X_r, Y, Y_r, e1, e2, e3, omega, omega_r, psi, psi_r, v, v_r
+from trackslip_gen.derive.backstepping import e_c, tracking_error
+from trackslip_gen.derive.symbols import X, X_r, Y, Y_r, e1, e2, e3, omega, omega_r, psi, psi_r, v, v_r
 
 STATE = {X: 0.3, Y: -0.7, psi: 0.4, X_r: 1.1, Y_r: 0.2, psi_r: -0.3}
 VELOCITY = {v: 0.8, omega: -0.4, v_r: 0.5, omega_r: 0.3}
@@ -22,7 +22,7 @@ def _pose_step(values, h):
 
 
 def test_error_dynamics_14_match_a_central_difference(derivation):
-    from derive.backstepping import q, q_r
+    from trackslip_gen.derive.backstepping import q, q_r
 
     e = tracking_error(q, q_r)
     h = 1e-6
@@ -38,7 +38,7 @@ def test_e_c_dot_is_free_of_the_absolute_heading(derivation):
 
 
 def test_V0_dot_is_negative_semidefinite_under_15(derivation):
-    from derive.backstepping import VELOCITY_IS_COMMAND
+    from trackslip_gen.derive.backstepping import VELOCITY_IS_COMMAND
 
     V0_dot = derivation.backstepping.V0_dot.subs(VELOCITY_IS_COMMAND.subs)
     for point in [(0.3, -2.0, 1.0), (-1.0, 0.5, -2.5), (0.0, 3.0, 0.1)]:
@@ -47,7 +47,7 @@ def test_V0_dot_is_negative_semidefinite_under_15(derivation):
 
 
 def test_V1_dot_has_cross_terms_of_either_sign(derivation):
-    from derive.backstepping import NEGLECT_SLIP, TRUE_SLIP_IN_9
+    from trackslip_gen.derive.backstepping import NEGLECT_SLIP, TRUE_SLIP_IN_9
 
     V1_dot = derivation.backstepping.V1_dot.subs(TRUE_SLIP_IN_9.subs).subs(NEGLECT_SLIP.subs)
     sym = {s.name: s for s in V1_dot.free_symbols}

@@ -2,7 +2,8 @@
 
 import random
 
-from derive.correction import claims
+from trackslip_gen.derive.correction import claims
+
 from trackslip_gen.claims import check
 
 

@@ -2,10 +2,9 @@
 
 import sympy as sp
 from sympy.physics.mechanics import LagrangesMethod
-
-from derive import printed
-from derive.dynamics import q_t
-from derive.symbols import Iz, b, i, lam, m, psi, r, t
+from trackslip_gen.derive import printed
+from trackslip_gen.derive.dynamics import q_t
+from trackslip_gen.derive.symbols import Iz, b, i, lam, m, psi, r, t
 
 
 def test_equal_torques_give_no_yaw_moment_and_opposite_ones_a_pure_moment(derivation):

@@ -1,9 +1,8 @@
 """§2.1: the kinematics derived from the track geometry."""
 
 import sympy as sp
-
-from derive import printed
-from derive.symbols import b, i, omega_L, omega_R, psi, r
+from trackslip_gen.derive import printed
+from trackslip_gen.derive.symbols import b, i, omega_L, omega_R, psi, r
 
 
 def test_equal_wheel_speeds_drive_straight_and_opposite_ones_turn_on_the_spot(derivation):

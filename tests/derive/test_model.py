@@ -4,9 +4,8 @@ import math
 
 import pytest
 import sympy as sp
-
-from derive.model import derived_model, xi_d
-from derive.symbols import a_hat_dot, xi_d_dot_L, xi_d_dot_R
+from trackslip_gen.derive.model import derived_model, xi_d
+from trackslip_gen.derive.symbols import a_hat_dot, xi_d_dot_L, xi_d_dot_R
 
 PARAMS = [0.65, 0.35, 0.8, 0.0608]
 GAINS = [6.0, 8.0, 6.0, 10.0, 10.0]

@@ -25,7 +25,7 @@ from emit_toys import (
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trackslip_gen import __version__, emit, native
+from trackslip_gen import __version__, emit, native, outputs
 
 ALL_OPS = all_ops_function()
 TESTS = Path(__file__).parent
@@ -79,7 +79,8 @@ def test_no_math_call_is_repeated_on_the_same_argument(generated):
 
 def test_every_file_starts_with_provenance(generated):
     kernels = emit.kernels(functions())
-    for path in sorted(p for folder in generated.values() for p in folder.iterdir()):
+    for path in sorted(p for folder in generated.values() for p in folder.iterdir()
+                       if p.name != outputs.MARKER):
         head = "\n".join(path.read_text().splitlines()[:12])
         assert path.read_text().startswith("/*\n" if path.suffix in (".c", ".h") else "# ")
         assert f"trackslip_gen {__version__} (CasADi {ca.__version__})" in head

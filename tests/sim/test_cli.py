@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 
 import pytest
 
@@ -23,7 +24,7 @@ def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
     assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.t_end=35",
                  "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == \
-        ["a_hat.png", "errors.png", "path.png", "summary.json", "trajectory.csv"]
+        [".trackslip-output", "a_hat.png", "errors.png", "path.png", "summary.json", "trajectory.csv"]
     with (out / "trajectory.csv").open() as handle:
         rows = list(csv.reader(handle))
     assert ",".join(rows[0]) == ",".join(COLUMNS) and ",".join(COLUMNS).startswith(REQUIRED + ",")
@@ -35,7 +36,7 @@ def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
     assert [s["t_end"] for s in summary["segments"]] == [30, 35]
     assert "a_hat_end" in summary["segments"][0] and "rms_e" in summary["segments"][0]
     assert "paper-linear on c (rk4): 35000 steps" in capsys.readouterr().out
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
 def test_dopri5_reports_its_accepted_and_rejected_steps(tmp_path, capsys):
@@ -51,11 +52,11 @@ def test_dopri5_reports_its_accepted_and_rejected_steps(tmp_path, capsys):
 
 def test_simulate_replaces_an_older_output_directory(tmp_path):
     out = tmp_path / "run"
-    out.mkdir()
-    (out / "stale.txt").write_text("old")
+    assert main(["simulate", "--scenario", "paper-circular", "--set", "sim.t_end=1",
+                 "--out", str(out)]) == 0
     assert main(["simulate", "--scenario", "paper-circular", "--set", "sim.t_end=1",
                  "--backend", "python", "--no-figures", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert sorted(p.name for p in out.iterdir()) == [".trackslip-output", "summary.json", "trajectory.csv"]
     assert json.loads((out / "summary.json").read_text())["backend"] == "python"
 
 
@@ -101,12 +102,17 @@ def test_a_diverging_run_exits_1_naming_the_time_and_leaves_nothing(tmp_path, ca
     assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.dt=0.5",
                  "--out", str(tmp_path / "run")]) == 1
     err = capsys.readouterr().err
-    assert "diverged at t = 2 s" in err and err.count("\n") == 1
+    assert re.search(r"diverged at t = \d s", err) and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
 
 
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
 def test_progress_bar_draws_only_after_its_delay():
-    quiet, shown = io.StringIO(), io.StringIO()
+    quiet, shown = _Terminal(), _Terminal()
     ProgressBar("run", quiet, delay=60.0)(5, 10)
     bar = ProgressBar("run", shown, delay=0.0)
     bar(5, 10)

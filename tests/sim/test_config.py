@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 
 import pytest
@@ -44,12 +45,40 @@ def test_set_overrides_scalars_lists_and_choices():
     assert s.description == "a test" and isinstance(s.initial.q[0], float)
 
 
-def test_parse_override_reads_toml_values_or_bare_strings():
-    assert parse_override("a.b=1") == ("a.b", 1)
-    assert parse_override(" a = [1, 2.5] ") == ("a", [1, 2.5])
-    assert parse_override('a="x y"') == ("a", "x y")
-    assert parse_override("a=paper") == ("a", "paper")
-    assert parse_override("a=nan")[1] != parse_override("a=nan")[1]  # NaN, rejected later
+def test_parse_override_keeps_the_text_for_the_schema():
+    assert parse_override(" a.b = [1, 2.5] ") == ("a.b", "[1, 2.5]")
+    assert parse_override("a=x=y") == ("a", "x=y")
+
+
+def test_set_values_are_read_by_the_schema_not_guessed():
+    """Issue 8: TOML read `true` as a boolean and `42` as an integer, and refused `.5`."""
+    s = load("paper-linear", ["measurement.velocity=true", "name=42", "sim.t_end=.5",
+                              "sim.dt=5e-4", "reference.v_r=5.", "slip.file=1.5",
+                              "description=true", "initial.q=[ .1, -1 , 2. ]", "measurement.seed=7"])
+    assert s.measurement.velocity == "true" and s.name == "42" and s.description == "true"
+    assert (s.sim.t_end, s.sim.dt, s.reference.v_r) == (0.5, 5e-4, 5.0)
+    assert s.slip.file == "1.5" and s.initial.q == (0.1, -1.0, 2.0) and s.measurement.seed == 7
+
+
+@pytest.mark.parametrize(("assignment", "message"), [
+    ("sim.t_end=abc", "sim.t_end must be a number, got 'abc'"),
+    ("measurement.seed=1.5", "measurement.seed must be an integer, got '1.5'"),
+    ("controller.law=Paper", "controller.law must be one of derived, paper, corrected, got 'Paper'"),
+    ("initial.q=[1,2]", "initial.q must be a list of 3 numbers like [0, 0, 0], got '[1,2]'"),
+    ("initial.q=1,2,3", "initial.q must be a list of 3 numbers"),
+    ("initial.q=[1,x,3]", "initial.q[1] must be a number, got 'x'"),
+    ("sim=1", "sim is a table; set one of its keys"),
+    ("sim.t_end.x=1", "sim.t_end is not a table"),
+])
+def test_a_set_value_that_does_not_fit_names_key_type_and_text(assignment, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load("paper-linear", [assignment])
+
+
+@pytest.mark.parametrize("name", ["", ".", "..", "../../tests", "a/b", "a\\b"])
+def test_a_name_must_be_a_plain_file_name(name):
+    with pytest.raises(ConfigError, match="name must be a plain file name"):
+        load("paper-linear", [f"name={name}"])
 
 
 def test_show_prints_toml_that_loads_back_to_the_same_scenario():
@@ -81,8 +110,7 @@ BAD = [
     (["sim.output_dt=0"], "sim.output_dt must be positive"),
     (["sim.t_end=1e6"], "would record 1e.08 samples"),
     (["sim.dt=abc"], "sim.dt must be a number, got 'abc'"),
-    (["sim.dt=true"], "sim.dt must be a number, got True"),
-    (["measurement.seed=1.5"], "measurement.seed must be an integer, got 1.5"),
+    (["sim.dt=true"], "sim.dt must be a number, got 'true'"),
     (["measurement.noise_v=-1"], "measurement.noise_v must be non-negative"),
     (["slip.level=1"], r"the slip must stay in \[0, 1\): slip.level = 1.0 gives i = 1"),
     (["slip.level=-0.1"], "the slip must stay in"),
@@ -97,7 +125,7 @@ BAD = [
     (["robot.q=1"], r"unknown key 'robot.q'; \[robot\] has b, r, m, I"),
     (["nonsense=1"], "unknown key 'nonsense'; the top level has"),
     (["robot.b.x=1"], "unknown key 'robot.b.x'"),
-    (["robot=3"], "robot must be a table, got 3"),
+    (["robot=3"], "robot is a table; set one of its keys"),
     (["sim.dt"], "--set expects key=value, got 'sim.dt'"),
     (["sim.integrator=cvodes", "measurement.noise_v=0.1"], "only simulated with rk4"),
     (["sim.integrator=dopri5", "measurement.noise_omega=0.1"],

@@ -3,6 +3,7 @@ CVODES, sampled on RK4's grid, restarted at every slip switch."""
 
 from __future__ import annotations
 
+import dataclasses
 from fractions import Fraction
 
 import numpy as np
@@ -126,11 +127,11 @@ def test_dopri5_runs_in_the_c_driver_only():
 
 
 def test_a_non_finite_loop_stops_naming_the_time():
-    loop = Loop.of(config.load("paper-linear"))
-    broken = Loop(np.array([0.65, 0.0, 0.8, 0.0608]), loop.gains, loop.eta_r, loop.deta_r,
-                  False, False)  # r = 0: T(i) and its inverse are not finite
+    s = config.load("paper-linear")
+    broken = dataclasses.replace(s, robot=dataclasses.replace(s.robot, r=0.0))
+    # r = 0: T(i) and its inverse are not finite
     seg = profile.Segment(2.0, 3.0, 0.0)
     z, rows = np.ones(NZ), np.empty((1, len(ROW)))
-    with pytest.raises(DivergenceError, match=r"diverged at t = 2 s: the DOPRI5 step size fell"):
+    with pytest.raises(DivergenceError, match=r"stopped at t = 2 s: the DOPRI5 step size fell"):
         CStepper("c", broken).dopri5(seg, np.array([3.0]), np.full(NZ, 1e-10), np.full(NZ, 1e-10),
                                      z, rows)

@@ -2,12 +2,12 @@
 
 import difflib
 
-from trackslip_gen import paths
+from trackslip_gen import outputs, paths
 from trackslip_gen.report.page import write_page
 
 
 def test_committed_report_page_is_fresh(tmp_path):
-    written = write_page(tmp_path / "report", paths.DERIVATION_OUT / "report.md")
+    written = write_page(tmp_path / "report", paths.DERIVATION_REPORT)
     committed = paths.GENERATED / "report"
     fresh_text = (tmp_path / "report" / "README.md").read_text()
     old_text = (committed / "README.md").read_text()
@@ -15,4 +15,5 @@ def test_committed_report_page_is_fresh(tmp_path):
                                                "generated/report/README.md", "fresh", lineterm=""))[:60])
     assert fresh_text == old_text, "generated/report is stale; run `make report`:\n" + diff
     names = {p.relative_to(tmp_path / "report") for p in written}
-    assert names == {p.relative_to(committed) for p in committed.rglob("*") if p.is_file()}
+    assert names == {p.relative_to(committed) for p in committed.rglob("*")
+                     if p.is_file() and p.name != outputs.MARKER}

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from trackslip_gen import emit, generated, paths
+from trackslip_gen import committed, emit, paths
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
-from trackslip_gen.generate import BASENAME
+from trackslip_gen.paths import MODEL_BASENAME as BASENAME
 from trackslip_gen.templating import render
 
 NAME = "trackslip_controller"
@@ -62,8 +62,8 @@ def _time_casadi_c_loop(function: ca.Function, calls: int) -> list[float]:
 def measure() -> dict[str, object]:
     """The figures of one run (medians in ns per call)."""
     casadi_fn = model_functions()[NAME]
-    python_fn = getattr(generated.python_module(), PYTHON_NAMES[NAME])
-    ctypes_fn = generated.c_library("double").function(NAME)
+    python_fn = getattr(committed.python_module(), PYTHON_NAMES[NAME])
+    ctypes_fn = committed.c_library("double").function(NAME)
     samples = {
         "casadi Function": _time_python_call(lambda: casadi_fn(*ARGS), 2000),
         "generated Python": _time_python_call(lambda: python_fn(*ARGS), 5000),

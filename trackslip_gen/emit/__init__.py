@@ -11,6 +11,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from trackslip_gen import outputs
 from trackslip_gen.emit import c, python
 from trackslip_gen.emit.ir import Kernel, UnsupportedOperation, lower, optimize
 
@@ -20,12 +21,13 @@ __all__ = [
     "kernels",
     "lower",
     "optimize",
+    "render_all",
     "render_c",
     "render_python",
     "write_all",
 ]
 
-# Output folders written by `write_all`, relative to its `outdir`.
+# Output folders of `render_all`, relative to the root they are written under.
 C_DOUBLE_DIR = "c"
 C_FLOAT_DIR = "c_f32"
 PYTHON_DIR = "python"
@@ -57,25 +59,25 @@ def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, s
     return python.render_python(kernels(functions), python_names, basename, source)
 
 
-def write_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
-              outdir: Path, source: str, basename: str, null_inputs: bool = True,
-              float_sincos: bool = False) -> list[Path]:
-    """Write C double (`c/`), C float (`c_f32/`) and Python (`python/`) under `outdir`.
+def render_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
+               source: str, basename: str, null_inputs: bool = True,
+               float_sincos: bool = False) -> dict[str, dict[str, str]]:
+    """C double (`c/`), C float (`c_f32/`) and Python (`python/`): folder → file → text.
 
-    `float_sincos` is `render_c`'s `sincos` for the float file.  Returns the written
-    paths in a fixed order.
+    `float_sincos` is `render_c`'s `sincos` for the float file.
     """
     ks = kernels(functions)
-    rendered = {
+    return {
         C_DOUBLE_DIR: c.render_c(ks, "double", basename, source, null_inputs),
         C_FLOAT_DIR: c.render_c(ks, "float", basename, source, null_inputs, float_sincos),
         PYTHON_DIR: python.render_python(ks, python_names, basename, source),
     }
-    written = []
-    for folder, files in rendered.items():
-        (outdir / folder).mkdir(parents=True, exist_ok=True)
-        for filename, text in files.items():
-            path = outdir / folder / filename
-            path.write_text(text, encoding="utf-8", newline="\n")
-            written.append(path)
-    return written
+
+
+def write_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
+              outdir: Path, source: str, basename: str, null_inputs: bool = True,
+              float_sincos: bool = False) -> list[Path]:
+    """`render_all` written under `outdir` (each folder replaced whole, see
+    `outputs.write_tree`); returns the written paths in a fixed order."""
+    return outputs.write_tree(outdir, render_all(functions, python_names, source, basename,
+                                                 null_inputs, float_sincos))

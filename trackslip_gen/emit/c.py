@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from trackslip_gen.emit.ir import Kernel
-from trackslip_gen.emit.render import count_text, environment, operands, provenance, signature
+from trackslip_gen.emit.render import count_text, operands, provenance, signature
+from trackslip_gen.templating import environment
 
 PRECISIONS = ("double", "float")
 

@@ -7,7 +7,8 @@ import math
 from collections.abc import Mapping, Sequence
 
 from trackslip_gen.emit.ir import Kernel, Port
-from trackslip_gen.emit.render import count_text, environment, operands, provenance, signature
+from trackslip_gen.emit.render import count_text, operands, provenance, signature
+from trackslip_gen.templating import environment
 
 _EXPRESSIONS = {
     "add": "{0} + {1}",

@@ -1,30 +1,14 @@
-"""What every backend shares: the jinja environment, the provenance header, operand names."""
+"""What every backend shares: the provenance header, signatures, operand names."""
 
 from __future__ import annotations
 
 import textwrap
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
 import casadi as ca
-import jinja2
 
 from trackslip_gen import __version__
 from trackslip_gen.emit.ir import Kernel, Port
-
-TEMPLATES = Path(__file__).resolve().parents[2] / "templates"
-
-
-def environment(backend: str) -> jinja2.Environment:
-    """The jinja environment for `templates/<backend>/` (strict, block-trimming)."""
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES / backend),
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
 
 
 def provenance(kernels: Sequence[Kernel], source: str, what: str,

@@ -7,9 +7,9 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.physics.vector.printing import vlatex
 
-from derive.symbols import LATEX_NAMES
 from trackslip_gen import __version__
 from trackslip_gen.claims import Result
+from trackslip_gen.derive.symbols import LATEX_NAMES
 from trackslip_gen.templating import render
 
 SECTIONS = {

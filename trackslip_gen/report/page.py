@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from trackslip_gen import __version__
+from trackslip_gen import __version__, outputs
 from trackslip_gen.report.figures import FIGURES, paper_figures
-from trackslip_gen.sim import config, output
+from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import E, Result, simulate, summary
 from trackslip_gen.templating import render
@@ -61,7 +61,7 @@ def write_page(out: Path, derivation: Path) -> list[Path]:
         "e_tol": E_TOL, "a_tol_percent": 100 * A_TOL,
         "derivation": _demote(derivation.read_text(encoding="utf-8")),
     }
-    with output.staged_directory(out) as staging:
+    with outputs.staged_directory(out) as staging:
         (staging / "figures").mkdir()
         for name, result in paper.items():
             paper_figures(result, staging / "figures", prefix=f"{name}-")

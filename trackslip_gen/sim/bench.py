@@ -23,7 +23,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import paths
+from trackslip_gen import native, paths
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import E, Result, simulate
@@ -108,7 +108,7 @@ def _machine() -> dict:
     cpu = next((line.split(":", 1)[1].strip() for line in
                 Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")),
                platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
-    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()
+    gcc = subprocess.run([native.compiler(), "--version"], capture_output=True, text=True).stdout.splitlines()
     return {"cpu": cpu, "python": platform.python_version(), "casadi": ca.__version__,
             "numpy": np.__version__, "gcc": gcc[0] if gcc else ""}
 

@@ -9,6 +9,7 @@ trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 p
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import os
 import time
 from collections.abc import Callable
@@ -27,7 +28,6 @@ from trackslip_gen.sim.rk4 import diverged
 from trackslip_gen.sim.tableau import DOPRI5, Tableau
 from trackslip_gen.templating import render
 
-FOLDERS = {"c": "c", "c_f32": "c_f32"}
 PRECISION = {"c": "double", "c_f32": "float"}
 _D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
@@ -35,9 +35,9 @@ _L = ctypes.POINTER(ctypes.c_long)
 
 def driver_source(backend: str) -> str:
     """The rendered driver for ``backend`` ("c" or "c_f32")."""
-    folder = paths.GENERATED / FOLDERS[backend]
+    folder = paths.GENERATED / backend
     return render("sim/driver.c.j2", precision=PRECISION[backend], rk=rk_context(DOPRI5),
-                  kernels=f"generated/{FOLDERS[backend]}/trackslip_model.[ch]",
+                  kernels=f"generated/{backend}/trackslip_model.[ch]",
                   header=(folder / "trackslip_model.h").read_text(encoding="utf-8"),
                   source=(folder / "trackslip_model.c").read_text(encoding="utf-8"))
 
@@ -79,9 +79,9 @@ def _horner(row: tuple[Fraction, ...]) -> str:
 
 @cache
 def library(backend: str) -> ctypes.CDLL:
-    """The compiled driver (built on first use, then taken from build/native/)."""
+    """The compiled driver (built on first use, then taken from the cache directory)."""
     source = driver_source(backend)
-    path = paths.BUILD / "sim" / f"trackslip_sim_{backend}.c"
+    path = paths.cache_dir() / "sim" / f"trackslip_sim_{backend}.c"
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists() or path.read_text(encoding="utf-8") != source:
         partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
@@ -94,10 +94,10 @@ def library(backend: str) -> ctypes.CDLL:
     dll.trackslip_sim_chunk.restype = ctypes.c_long
     dll.trackslip_sim_chunk.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, ctypes.c_double,
                                         ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_long,
-                                        _D, _D, _D, _D]
+                                        _D, ctypes.c_double, _D, _D, _D]
     dll.trackslip_sim_dopri5.restype = ctypes.c_long
     dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, _D, ctypes.c_long,
-                                         _D, _D, _D, _D, _L, _D]
+                                         _D, _D, _D, _D, _D, _L, _D]
     return dll
 
 
@@ -105,13 +105,28 @@ def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
     return None if array is None else array.ctypes.data_as(_D)
 
 
+# trackslip_sim_dopri5's failures (SIM_E_* in the driver) and what each means
+ADAPTIVE_FAILURES = {
+    -1: "the DOPRI5 step size fell below sim.min_step = {min_step:g} s (or 10 ulp of t): the "
+        "closed loop diverged, is too stiff for an explicit method, or sim.rtol = {rtol:g}, "
+        "sim.atol = {atol:g} cannot be met",
+    -2: "DOPRI5 took sim.max_steps = {max_steps} steps in one slip segment: loosen sim.rtol/"
+        "sim.atol or raise sim.max_steps",
+    -3: "the closed loop diverged (a state component is not finite or exceeds "
+        "sim.state_bound = {state_bound:g})",
+}
+
+
 class CStepper:
     """The `PythonStepper` interface run by the compiled driver, and its DOPRI5."""
 
-    def __init__(self, backend: str, loop: Loop) -> None:
+    def __init__(self, backend: str, s: Scenario) -> None:
+        loop = Loop.of(s)
         self.dll = library(backend)
         self.constants = np.ascontiguousarray(loop.constants())
         self.flags = (loop.law, int(loop.odometry))
+        self.sim = s.sim
+        self.limits = np.array([s.sim.min_step, float(s.sim.max_steps), s.sim.state_bound])
 
     def sample(self, seg: Segment, h: float, k: int, noise: np.ndarray | None,
                z: np.ndarray) -> np.ndarray:
@@ -129,10 +144,10 @@ class CStepper:
         t_fail = np.zeros(1)
         count = self.dll.trackslip_sim_chunk(
             _ptr(self.constants), *self.flags, _ptr(coefficients), h, n, every, k_begin, k_end,
-            _ptr(None if noise is None else np.ascontiguousarray(noise)), _ptr(z), _ptr(rows),
-            _ptr(t_fail))
+            _ptr(None if noise is None else np.ascontiguousarray(noise)), self.sim.state_bound,
+            _ptr(z), _ptr(rows), _ptr(t_fail))
         if count < 0:
-            raise diverged(float(t_fail[0]))
+            raise diverged(float(t_fail[0]), self.sim.state_bound)
         return count
 
     def dopri5(self, seg: Segment, times: np.ndarray, rtol: np.ndarray, atol: np.ndarray,
@@ -143,11 +158,11 @@ class CStepper:
         steps, t_fail = np.zeros(2, dtype=ctypes.c_long), np.zeros(1)
         count = self.dll.trackslip_sim_dopri5(
             _ptr(self.constants), *self.flags, _ptr(coefficients), _ptr(times), len(times),
-            _ptr(rtol), _ptr(atol), _ptr(z), _ptr(rows), steps.ctypes.data_as(_L), _ptr(t_fail))
+            _ptr(rtol), _ptr(atol), _ptr(self.limits), _ptr(z), _ptr(rows),
+            steps.ctypes.data_as(_L), _ptr(t_fail))
         if count < 0:
-            raise DivergenceError(f"the closed loop diverged at t = {t_fail[0]:.6g} s: the DOPRI5 "
-                                  "step size fell below 10 ulp of t (the state is not finite, or "
-                                  "the loop is too stiff for an explicit method)")
+            reason = ADAPTIVE_FAILURES[count].format(**dataclasses.asdict(self.sim))
+            raise DivergenceError(f"the run stopped at t = {t_fail[0]:.6g} s: {reason}")
         return int(steps[0]), int(steps[1])
 
 
@@ -156,7 +171,7 @@ def integrate(s: Scenario, backend: str, segments: list[Segment],
               ) -> tuple[np.ndarray, list[slice], int, int, float]:
     """(rows, rows of each segment, accepted and rejected steps, wall time) of DOPRI5 at
     ``sim.rtol``/``sim.atol``, restarted at every slip switch, sampled like RK4."""
-    stepper = CStepper(backend, Loop.of(s))
+    stepper = CStepper(backend, s)
     rtol, atol = np.full(NZ, s.sim.rtol), np.full(NZ, s.sim.atol)
     times = [profile.sample_times(seg, s.sim.dt, s.sim.output_dt) for seg in segments]
     rows = np.empty((1 + sum(map(len, times)), len(ROW)))

@@ -119,6 +119,12 @@ class Sim:
     every switch and sampled on RK4's grid (every ``output_dt`` on the ``dt`` grid). On
     c_f32 the float32 kernels' rounding (~1e-7 relative) floors DOPRI5's error estimate:
     tighter tolerances cost rejected steps, not accuracy.
+
+    The adaptive integrators are bounded: a step below ``min_step`` seconds, or more than
+    ``max_steps`` steps (accepted and rejected) in one slip segment, ends the run. Every
+    integrator stops the run as diverged when a state component is not finite or exceeds
+    ``state_bound`` in magnitude (positions in m, angles in rad, wheel speeds in rad/s,
+    estimates).
     """
 
     t_end: float
@@ -127,6 +133,9 @@ class Sim:
     integrator: Literal["rk4", "dopri5", "cvodes"] = "rk4"
     rtol: float = 1e-10
     atol: float = 1e-10
+    min_step: float = 1e-12
+    max_steps: int = 1_000_000
+    state_bound: float = 1e9
 
 
 @dataclass(frozen=True)
@@ -174,22 +183,20 @@ def read_table(scenario: str) -> dict:
         raise ConfigError(f"malformed TOML in {where}: {error}") from None
 
 
-def parse_override(assignment: str) -> tuple[str, object]:
-    """``key=value`` → (key, value); the value is read as TOML, else taken as a string."""
+def parse_override(assignment: str) -> tuple[str, str]:
+    """``key=value`` → (key, value text); the text is read by the schema in `apply_overrides`."""
     key, sep, text = assignment.partition("=")
     key, text = key.strip(), text.strip()
     if not sep or not key:
         raise ConfigError(f"--set expects key=value, got {assignment!r}")
-    try:
-        return key, tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return key, text
+    return key, text
 
 
-def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, object]]) -> dict:
-    """A copy of ``table`` with each dotted key set; the key must name a field of `Scenario`."""
+def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, str]]) -> dict:
+    """A copy of ``table`` with each dotted key set to its text read as the field's type
+    (`parse_text`); the key must name a field of `Scenario`."""
     result = copy.deepcopy(table)
-    for key, value in overrides:
+    for key, text in overrides:
         parts = key.split(".")
         node, cls = result, Scenario
         for n, part in enumerate(parts):
@@ -197,16 +204,49 @@ def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, object]])
             if part not in names:
                 where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
                 raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
+            hint, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
             if n + 1 == len(parts):
-                node[part] = value
+                if dataclasses.is_dataclass(hint):
+                    raise ConfigError(f"{key} is a table; set one of its keys, e.g. "
+                                      f"{key}.{dataclasses.fields(hint)[0].name}=...")
+                node[part] = parse_text(hint, text, key)
                 continue
-            cls, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
-            if not dataclasses.is_dataclass(cls):
+            if not dataclasses.is_dataclass(hint):
                 raise ConfigError(f"unknown key {key!r}: {section} is not a table")
-            node = node.setdefault(part, {})
+            cls, node = hint, node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise ConfigError(f"{section} must be a table, got {node!r}")
     return result
+
+
+def parse_text(hint: object, text: str, key: str) -> object:
+    """The ``--set`` text of ``key`` as its field type: a string as given, a number in any
+    Python decimal form (``.5``, ``5.``, ``1e-3``), an integer, ``true``/``false``, a choice,
+    or a list ``[a, b, c]`` of such; anything else names the key, the type and the text."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is Literal:
+        if text not in args:
+            raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {text!r}")
+        return text
+    if origin is tuple:
+        inner = text[1:-1].strip() if text.startswith("[") and text.endswith("]") else None
+        items = [] if not inner else [item.strip() for item in inner.split(",")]
+        if inner is None or len(items) != len(args):
+            raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
+                              f"[{', '.join('0' for _ in args)}], got {text!r}")
+        pairs = zip(args, items, strict=True)
+        return [parse_text(a, item, f"{key}[{n}]") for n, (a, item) in enumerate(pairs)]
+    if hint is bool:
+        if text not in ("true", "false"):
+            raise ConfigError(f"{key} must be true or false, got {text!r}")
+        return text == "true"
+    if hint in (float, int):
+        try:
+            return float(text) if hint is float else int(text)
+        except ValueError:
+            kind = "a number" if hint is float else "an integer"
+            raise ConfigError(f"{key} must be {kind}, got {text!r}") from None
+    return text
 
 
 def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
@@ -267,7 +307,8 @@ def _coerce(hint: object, value: object, key: str) -> object:
 # -- validation ---------------------------------------------------------------------------
 
 def validate(s: Scenario) -> Scenario:
-    """Check every physical and numerical range; return ``s`` unchanged."""
+    """Check every physical and numerical range, and the name; return ``s`` unchanged."""
+    check_name(s.name)
     for key, value in _numbers(s, ""):
         if not math.isfinite(value):
             raise ConfigError(f"{key} must be finite, got {value!r}")
@@ -283,6 +324,9 @@ def validate(s: Scenario) -> Scenario:
         ("sim.output_dt", s.sim.output_dt, "> 0"),
         ("sim.rtol", s.sim.rtol, "> 0"),
         ("sim.atol", s.sim.atol, "> 0"),
+        ("sim.min_step", s.sim.min_step, "> 0"),
+        ("sim.max_steps", s.sim.max_steps, "> 0"),
+        ("sim.state_bound", s.sim.state_bound, "> 0"),
         ("measurement.noise_v", s.measurement.noise_v, ">= 0"),
         ("measurement.noise_omega", s.measurement.noise_omega, ">= 0"),
         ("measurement.seed", s.measurement.seed, ">= 0"),
@@ -310,6 +354,14 @@ def validate(s: Scenario) -> Scenario:
         raise ConfigError(f"sim.integrator = {s.sim.integrator} needs a deterministic loop: "
                           "measurement noise is only simulated with rk4")
     return s
+
+
+def check_name(name: str) -> str:
+    """A scenario name names its output folder: a plain file name, nothing else."""
+    if name in ("", ".", "..") or any(c in name for c in "/\\\0") or name != name.strip():
+        raise ConfigError(f"name must be a plain file name (no path separators, not '.' or "
+                          f"'..', not empty, no surrounding spaces), got {name!r}")
+    return name
 
 
 def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:

@@ -18,6 +18,7 @@ from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import NZ, CasadiKernels, Loop, initial_state, rhs
 from trackslip_gen.sim.profile import Segment
+from trackslip_gen.sim.rk4 import diverged, has_diverged
 
 
 def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int], None] | None
@@ -28,7 +29,9 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
     t, z = ca.SX.sym("t"), ca.SX.sym("z", NZ)
     state = initial_state(s)
     blocks, segment_rows, steps, rejected, wall, count = [], [], 0, 0, 0.0, 0
-    options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": 100000}
+    # CVODES counts max_num_steps between two outputs, not per segment (a looser bound), and
+    # keeps its own least step (sim.min_step is DOPRI5's)
+    options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": s.sim.max_steps}
     for n_seg, seg in enumerate(segments):
         slip = seg.slip(t, ca.sin)
         dz, e, tau = rhs(kernels, loop, slip, seg.slip_rate(t, ca.cos), None, z)
@@ -49,10 +52,9 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
         wall += time.perf_counter() - start
         stats = integrator.stats()
         steps, rejected = steps + int(stats["nsteps"]), rejected + int(stats["netfails"])
-        bad = ~np.isfinite(xf).all(axis=0)
-        if bad.any():
-            raise DivergenceError(f"the closed loop diverged at t = {times[int(bad.argmax())]:.6g} s "
-                                  "(the state is no longer finite)")
+        bad = [has_diverged(column, s.sim.state_bound) for column in xf.T]
+        if any(bad):
+            raise diverged(times[bad.index(True)], s.sim.state_bound)
         blocks.append(_rows(outputs, times, xf))
         count += len(times)
         segment_rows.append(slice(first, count))

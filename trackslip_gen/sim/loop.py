@@ -17,7 +17,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from trackslip_gen import generated
+from trackslip_gen import committed
 from trackslip_gen.sim.config import Scenario
 
 NZ = 10  # X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂ (θ̂ adapts in the corrected design only)
@@ -131,7 +131,7 @@ ClosedLoop = Callable[[float, float, np.ndarray | None, np.ndarray],
 
 def python_closed_loop(loop: Loop) -> ClosedLoop:
     """(i, di/dt, noise, z) → (ż, e, τ) through the generated Python module."""
-    return partial(rhs, PythonKernels(generated.python_module()), loop)
+    return partial(rhs, PythonKernels(committed.python_module()), loop)
 
 
 def casadi_closed_loop(loop: Loop, noisy: bool) -> ClosedLoop:

@@ -1,12 +1,8 @@
-"""A run's files: trajectory.csv, summary.json, written into a directory atomically."""
+"""A run's files: trajectory.csv and summary.json (written into a staged directory)."""
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -28,27 +24,3 @@ def write_summary(result: Result, path: Path) -> Path:
     """summary.json: `run.summary` of the result."""
     path.write_text(json.dumps(summary(result), indent=2) + "\n", encoding="utf-8")
     return path
-
-
-@contextmanager
-def staged_directory(out: Path) -> Iterator[Path]:
-    """A fresh sibling of ``out`` to write into, renamed to ``out`` when the block succeeds
-    (replacing an older ``out``) and removed when it fails: no partial output is left."""
-    if out.exists() and not out.is_dir():
-        raise FileExistsError(f"--out {out} exists and is not a directory")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = out.with_name(f".{out.name}.partial-{os.getpid()}")
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir()
-    try:
-        yield staging
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        os.replace(out, old)
-        os.replace(staging, out)
-        shutil.rmtree(old)
-    else:
-        os.replace(staging, out)

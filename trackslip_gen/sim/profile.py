@@ -123,6 +123,9 @@ def _file_pieces(path: Path, interpolation: str) -> list[Piece]:
             rows = list(csv.reader(handle))
     except OSError as error:
         raise ConfigError(f"{where}: cannot read it ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{where}: not UTF-8 text (byte {error.object[error.start]:#04x} "
+                          f"at offset {error.start})") from None
     if not rows or [c.strip() for c in rows[0]] != ["t", "i"]:
         raise ConfigError(f"{where}: the first line must be the header t,i")
     points = []

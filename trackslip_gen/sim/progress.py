@@ -8,18 +8,20 @@ from typing import TextIO
 
 
 class ProgressBar:
-    """Call with (done, total); draws on ``stream`` only once ``delay`` seconds have passed."""
+    """Call with (done, total); draws on ``stream`` only once ``delay`` seconds have passed,
+    and only when ``stream`` is a terminal (never into a log) unless ``quiet``."""
 
     def __init__(self, label: str, stream: TextIO = sys.stderr, delay: float = 1.0,
-                 width: int = 30) -> None:
+                 width: int = 30, quiet: bool = False) -> None:
         self.label, self.stream, self.delay, self.width = label, stream, delay, width
+        self.enabled = not quiet and _is_terminal(stream)
         self.start = time.perf_counter()
         self.last = -1.0
         self.drawn = False
 
     def __call__(self, done: int, total: int) -> None:
         now = time.perf_counter() - self.start
-        if now < self.delay or (now - self.last < 0.1 and done < total):
+        if not self.enabled or now < self.delay or (now - self.last < 0.1 and done < total):
             return
         self.last = now
         filled = self.width * done // max(total, 1)
@@ -33,3 +35,8 @@ class ProgressBar:
         if self.drawn:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def _is_terminal(stream: TextIO) -> bool:
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty is not None and isatty())

@@ -13,17 +13,24 @@ from trackslip_gen.sim.loop import ClosedLoop
 from trackslip_gen.sim.profile import Segment
 
 
-def diverged(t: float) -> DivergenceError:
-    """The error for a state that stopped being finite at time t."""
-    return DivergenceError(f"the closed loop diverged at t = {t:.6g} s (the state is no longer "
-                           "finite); try a smaller sim.dt or milder gains")
+def has_diverged(z: np.ndarray, bound: float) -> bool:
+    """The divergence test of every integrator (the C driver's ``sim_diverged``): a state
+    component is not finite or exceeds ``bound`` (``sim.state_bound``) in magnitude."""
+    return not bool((np.abs(z) <= bound).all())
+
+
+def diverged(t: float, bound: float) -> DivergenceError:
+    """The error for a state that diverged at time t."""
+    return DivergenceError(f"the closed loop diverged at t = {t:.6g} s (a state component is not "
+                           f"finite or exceeds sim.state_bound = {bound:g}); try a smaller "
+                           "sim.dt or milder gains")
 
 
 class PythonStepper:
     """RK4 with the closed loop f(i, noise, z) → (ż, e, τ) evaluated at every stage."""
 
-    def __init__(self, f: ClosedLoop) -> None:
-        self.f = f
+    def __init__(self, f: ClosedLoop, bound: float) -> None:
+        self.f, self.bound = f, bound
 
     def sample(self, seg: Segment, h: float, k: int, noise: np.ndarray | None,
                z: np.ndarray) -> np.ndarray:
@@ -53,9 +60,9 @@ class PythonStepper:
             except (ArithmeticError, ValueError) as error:  # Python's math on inf, or x/0
                 if isinstance(error, ValueError) and "math domain error" not in str(error):
                     raise
-                raise diverged(seg.t0 + (k + 1) * h) from None
-            if not np.isfinite(z).all():
-                raise diverged(seg.t0 + (k + 1) * h)
+                raise diverged(seg.t0 + (k + 1) * h, self.bound) from None
+            if has_diverged(z, self.bound):
+                raise diverged(seg.t0 + (k + 1) * h, self.bound)
             if (k + 1) % every == 0 or k + 1 == n:
                 rows[n_rows] = self.sample(seg, h, k + 1, nk, z)
                 n_rows += 1

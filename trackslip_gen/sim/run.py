@@ -60,18 +60,18 @@ class Result:
         return self.rows[:, ROW.index(name)]
 
 
-def stepper(backend: str, loop: Loop, noisy: bool) -> Stepper:
+def stepper(backend: str, s: Scenario, noisy: bool) -> Stepper:
     """The stepper of a backend (compiles the C driver on first use)."""
     if backend in ("c", "c_f32"):
         from trackslip_gen.sim.cdriver import CStepper
 
-        return CStepper(backend, loop)
+        return CStepper(backend, s)
     from trackslip_gen.sim.loop import casadi_closed_loop, python_closed_loop
     from trackslip_gen.sim.rk4 import PythonStepper
 
     if backend == "python":
-        return PythonStepper(python_closed_loop(loop))
-    return PythonStepper(casadi_closed_loop(loop, noisy))
+        return PythonStepper(python_closed_loop(Loop.of(s)), s.sim.state_bound)
+    return PythonStepper(casadi_closed_loop(Loop.of(s), noisy), s.sim.state_bound)
 
 
 def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) -> Result:
@@ -107,7 +107,7 @@ def _rk4(s: Scenario, backend: str, segments: list[Segment], progress: Progress 
     total = sum(n for _, n, _, _ in plan)
     rows = np.empty((1 + sum(len(profile.recorded(n, every)) for _, n, _, every in plan), len(ROW)))
     sigma = np.array([s.measurement.noise_v, s.measurement.noise_omega])
-    run = stepper(backend, Loop.of(s), bool(sigma.any()))
+    run = stepper(backend, s, bool(sigma.any()))
     z = initial_state(s)
     rng = np.random.default_rng(s.measurement.seed) if sigma.any() else None
     count, done, wall, segment_rows = 0, 0, 0.0, []
