@@ -82,15 +82,21 @@ def staged_directory(out: Path) -> Iterator[Path]:
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def write_json(path: Path, data: dict) -> Path:
-    """Write ``data`` as JSON to ``path`` atomically, signed ``"written_by":
-    "trackslip-gen"``; an existing file is replaced only if it carries that signature.
-    Returns the real path written."""
+def json_target(path: Path) -> Path:
+    """The real path a `write_json` to ``path`` writes, checked (nothing is written)."""
     if path.name in ("", ".", ".."):
         raise OutputError(f"{path} is not a file name")
     target = Path(os.path.abspath(path)).resolve()
     if target.exists() and not _signed(target):
         raise OutputError(f"{path} exists and trackslip-gen did not write it; choose another path")
+    return target
+
+
+def write_json(path: Path, data: dict) -> Path:
+    """Write ``data`` as JSON to ``path`` atomically, signed ``"written_by":
+    "trackslip-gen"``; an existing file is replaced only if it carries that signature.
+    Returns the real path written."""
+    target = json_target(path)
     _make_parents(target, path)
     return replace_file(target, json.dumps({"written_by": SIGNATURE, **data}, indent=2) + "\n")
 

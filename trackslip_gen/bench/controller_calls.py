@@ -9,7 +9,6 @@ loop. Prints a table (median of repeats) with the operation count and writes
 
 from __future__ import annotations
 
-import json
 import statistics
 import subprocess
 import tempfile
@@ -18,7 +17,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from trackslip_gen import committed, emit, paths
+from trackslip_gen import committed, emit, outputs, paths
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
 from trackslip_gen.paths import MODEL_BASENAME as BASENAME
 from trackslip_gen.templating import render
@@ -85,10 +84,7 @@ def main() -> None:
     print(f"{'backend':<26}{'ns/call (median)':>18}{'× C loop':>10}")
     for backend, ns in medians.items():
         print(f"{backend:<26}{ns:>18.1f}{ns / fastest:>10.1f}")
-    out = paths.BUILD / "bench" / "controller_calls.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
-    print(f"wrote {out}")
+    print(f"wrote {outputs.write_json(paths.BUILD / 'bench' / 'controller_calls.json', result)}")
 
 
 if __name__ == "__main__":

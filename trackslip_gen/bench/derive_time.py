@@ -7,13 +7,13 @@ prints the median and range and writes ``build/bench/derive.json``.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
+from trackslip_gen import outputs
 from trackslip_gen.paths import BUILD
 
 
@@ -39,10 +39,7 @@ def main() -> None:
               "times_s": times}
     print(f"trackslip derive: median {result['median_s']:.2f} s over {args.repeats} runs "
           f"(min {result['min_s']:.2f} s, max {result['max_s']:.2f} s); goal: under 10 s")
-    out = BUILD / "bench" / "derive.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
-    print(f"wrote {out}")
+    print(f"wrote {outputs.write_json(BUILD / 'bench' / 'derive.json', result)}")
 
 
 if __name__ == "__main__":

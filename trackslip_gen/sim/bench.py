@@ -14,7 +14,6 @@ Prints a table and writes build/bench/sim.json. Run: ``make bench-sim``.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import subprocess
@@ -23,7 +22,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import native, paths
+from trackslip_gen import native, outputs, paths
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import E, Result, simulate
@@ -153,11 +152,13 @@ def main() -> None:
                         help="repeats of the Python-loop cases (about 10 s each)")
     parser.add_argument("--out", type=Path, default=paths.BUILD / "bench" / "sim.json")
     args = parser.parse_args()
+    try:
+        outputs.json_target(args.out)  # refuse a bad --out before minutes of work
+    except outputs.OutputError as error:
+        parser.exit(2, f"error: {error}\n")
     data = run(args.repeats, args.slow_repeats)
     print(table(data))
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    print(f"wrote {args.out}")
+    print(f"wrote {outputs.write_json(args.out, data)}")
 
 
 if __name__ == "__main__":
