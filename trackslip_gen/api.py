@@ -20,30 +20,73 @@ from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.templating import render
 
 API_BASENAME = "trackslip_controller"
-STEP_KERNEL = "trackslip_controller"
+KERNEL_CALLS = "trackslip_kernel_calls.h"  # test rigs only (fuzzer, MCU firmware); not shipped
 REFERENCE_KERNEL = "trackslip_reference_ode"
-STEP_BUDGET_M4F = 400  # instructions per trackslip_ctl_step on a Cortex-M4F (make mcu checks it)
+STEP_BUDGET_M4F = 400  # instructions per trackslip_ctl_step, derived law, Cortex-M4F (make mcu)
+STEP_BUDGET_M4F_CORRECTED = 480  # the same, corrected law
 MAGIC = 0x7C5C0DE1
 A_MIN_DEFAULT = 1.0
 A_MAX_DEFAULT = 10.0
 
-# What the API passes each kernel input (C expressions in trackslip_ctl_step and
-# trackslip_ref_step), in the kernels' order, with the sizes the API's arrays have.
+# What the API passes each kernel input (C expressions in trackslip_ctl_step, and in the test
+# rigs' kernel calls of KERNEL_CALLS), in the kernels' order, with the sizes the kernels read.
 STEP_INPUTS = (("q", 3, "q"), ("xi", 2, "xi"), ("eta", 2, "eta"), ("qr", 3, "ref->qr"),
                ("eta_r", 2, "ref->eta_r"), ("deta_r", 2, "ref->deta_r"),
                ("a_hat", 1, "&ctl->a_hat"), ("gains", 5, "ctl->gains"), ("p", 4, "ctl->p"))
 STEP_OUTPUTS = (("tau", 2), ("a_hat_dot", 1), ("e", 5))
-# Inputs that change every step (a_hat, gains and p are validated by trackslip_ctl_init),
-# with the error code of a NaN or infinity in them, and the outputs the step tests.
+CORRECTED_INPUTS = (*STEP_INPUTS[:7], ("theta_hat", 1, "&ctl->theta_hat"),
+                    ("gains", 6, "ctl->gains"), ("p", 4, "ctl->p"))
+CORRECTED_OUTPUTS = (("tau", 2), ("a_hat_dot", 1), ("theta_hat_dot", 1), ("e", 5))
+# Where each kernel output goes (the step's locals and the kernel calls' parameters).
+RESULTS = {"tau": "torque", "a_hat_dot": "&rate[0]", "theta_hat_dot": "&rate[1]", "e": "error"}
+# The adapted estimates, in the order of `rate`, with the bounds they are projected onto.
+ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max")}
+# Inputs that change every step (a_hat, theta_hat, gains and p are validated by
+# trackslip_ctl_init), with the error code of a NaN or infinity in them.
 STEP_RUNTIME = (("q", "TRACKSLIP_E_Q"), ("xi", "TRACKSLIP_E_XI"), ("eta", "TRACKSLIP_E_ETA"),
                 ("qr", "TRACKSLIP_E_REF"), ("eta_r", "TRACKSLIP_E_REF"),
                 ("deta_r", "TRACKSLIP_E_REF"))
-STEP_TESTED = ("tau", "a_hat_dot")
 # IEEE operations whose result is NaN or infinite whenever the operand at these positions is.
 _PROPAGATING = {"add": (0, 1), "sub": (0, 1), "mul": (0, 1), "neg": (0,), "sin": (0,),
                 "cos": (0,), "div": (0,)}
 REFERENCE_INPUTS = (("qr", 3, "qr"), ("eta_r", 2, "eta_r"))
 REFERENCE_OUTPUTS = (("qr_dot", 3),)
+
+
+@dataclass(frozen=True)
+class Law:
+    """A control law the API offers: its `controller.law` name in the harness, the value of
+    its TRACKSLIP_LAW_ macro, its kernel, what the API passes it and what it returns."""
+
+    name: str
+    value: int
+    kernel: str
+    inputs: tuple[tuple[str, int, str], ...]
+    outputs: tuple[tuple[str, int], ...]
+    summary: str
+
+    @property
+    def macro(self) -> str:
+        return f"TRACKSLIP_LAW_{self.name.upper()}"
+
+    @property
+    def estimates(self) -> tuple[str, ...]:
+        """The estimates the law adapts (each output ``<estimate>_dot``)."""
+        return tuple(e for e in ESTIMATES if (f"{e}_dot", 1) in self.outputs)
+
+    @property
+    def tested(self) -> tuple[str, ...]:
+        """The outputs the step tests for NaN and infinity: the torque and the rates."""
+        return ("tau", *(f"{e}_dot" for e in self.estimates))
+
+
+LAWS = (
+    Law("derived", 0, "trackslip_controller", STEP_INPUTS, STEP_OUTPUTS,
+        "the paper's design (9) with the update law solved for in its section 3.2"),
+    Law("corrected", 1, "trackslip_controller_corrected", CORRECTED_INPUTS, CORRECTED_OUTPUTS,
+        "the corrected design of derive/correction.py, proved (recommended)"),
+)
+STEP_KERNEL = LAWS[0].kernel
 
 
 @dataclass(frozen=True)
@@ -55,6 +98,7 @@ class Field:
     meaning: str
     unit: str
     error: str
+    law: str = ""  # validated (and used) only by this law; "" for every law
 
 
 PARAMS = (
@@ -69,6 +113,8 @@ GAINS = (
     Field("k3", "gain k3", "gain of the heading error e3", "1/s", "TRACKSLIP_E_K3"),
     Field("k4", "gain k4", "gain of the wheel-speed errors e4, e5", "1/s", "TRACKSLIP_E_K4"),
     Field("gamma", "adaptation gain", "adaptation gain of a_hat", "1/m^2", "TRACKSLIP_E_GAMMA"),
+    Field("gamma2", "adaptation gain", "adaptation gain of theta_hat (corrected law only)",
+          "s", "TRACKSLIP_E_GAMMA2", "corrected"),
 )
 
 
@@ -86,8 +132,10 @@ def _errors() -> tuple[Error, ...]:
         ("TRACKSLIP_OK", "success"),
         ("TRACKSLIP_E_NULL", "a required pointer argument is NULL"),
         ("TRACKSLIP_E_NOT_INIT", "the controller was not initialised by a successful trackslip_ctl_init"),
+        ("TRACKSLIP_E_LAW", "law is not a TRACKSLIP_LAW_ value compiled into this build"),
         *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
-        *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0") for f in GAINS),
+        *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0"
+           + (f" (law {f.law})" if f.law else "")) for f in GAINS),
         ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
         ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
@@ -148,6 +196,35 @@ def _kernel(functions: Mapping[str, ca.Function], name: str,
             "args": [f"arg[{i}] = {expr};" for i, (_, _, expr) in enumerate(inputs)]}
 
 
+def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
+    """The template context of one law: its kernel's call and the step's input prechecks."""
+    step = _kernel(functions, law.kernel, law.inputs, law.outputs)
+    sizes = {name: size for name, size, _ in law.inputs}
+    where = {name: expr for name, _, expr in law.inputs}
+    codes = dict(STEP_RUNTIME)
+    (kernel,) = kernels([functions[law.kernel]])
+    step["prechecks"] = [(where[name], sizes[name], codes[name]) for name in
+                         unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME], law.tested)]
+    step["results"] = [f"res[{i}] = {RESULTS[name]};" for i, (name, _) in enumerate(law.outputs)]
+    step["estimates"] = [(name, n, *ESTIMATES[name]) for n, name in enumerate(law.estimates)]
+    step["rate_test"] = " + ".join(f"rate[{n}] * TRACKSLIP_ZERO" for n in range(len(law.estimates)))
+    return {**step, "law": law.name, "macro": law.macro, "value": law.value,
+            "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}"}
+
+
+def law_contexts(functions: Mapping[str, ca.Function]) -> list[dict]:
+    """Every law's template context (`_law`), in the order of LAWS."""
+    return [_law(functions, law) for law in LAWS]
+
+
+def render_kernel_calls(functions: Mapping[str, ca.Function]) -> str:
+    """KERNEL_CALLS: for each law, the arguments and results trackslip_ctl_step hands its
+    kernel, as a function a test rig (the fuzzer, the MCU firmware) calls to evaluate or
+    count the kernel alone on the step's inputs; the same lines as the step's."""
+    return render("api/kernel_calls.h.j2", laws=law_contexts(functions),
+                  header=f"Generator: trackslip_gen {__version__} (trackslip_gen.api)")
+
+
 def _resolution(x: float, precision: str) -> float:
     """The spacing of the floating-point numbers of `precision` at x."""
     dtype = np.float32 if precision == "float" else np.float64
@@ -156,13 +233,7 @@ def _resolution(x: float, precision: str) -> float:
 
 def render_api(functions: Mapping[str, ca.Function], precision: str, model: str) -> dict[str, str]:
     """``{trackslip_controller.h: text, trackslip_controller.c: text}`` over ``model``.[ch]."""
-    step = _kernel(functions, STEP_KERNEL, STEP_INPUTS, STEP_OUTPUTS)
-    sizes = {name: size for name, size, _ in STEP_INPUTS}
-    where = {name: expr for name, _, expr in STEP_INPUTS}
-    codes = dict(STEP_RUNTIME)
-    (kernel,) = kernels([functions[STEP_KERNEL]])
-    step["prechecks"] = [(where[name], sizes[name], codes[name]) for name in
-                         unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME], STEP_TESTED)]
+    laws = law_contexts(functions)
     reference = _kernel(functions, REFERENCE_KERNEL, REFERENCE_INPUTS, REFERENCE_OUTPUTS)
 
     def lit(value: float) -> str:
@@ -189,10 +260,11 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "a_max_default": lit(A_MAX_DEFAULT),
         "i_max_default": f"{1 - 1 / A_MAX_DEFAULT:g}",
         "sincos_range": f"{SINCOS_RANGE:g}" if precision == "float" else "",
-        "step_budget": STEP_BUDGET_M4F,
+        "step_budgets": {LAWS[0].name: STEP_BUDGET_M4F, LAWS[1].name: STEP_BUDGET_M4F_CORRECTED},
         "resolution_40": f"{_resolution(40.0, precision):.1e}",
-        "kernels": [step, reference],
-        "step": step,
+        "kernels": [*laws, reference],
+        "laws": laws,
+        "estimates": ESTIMATES,
         "ref_step": reference,
         "zero": lit(0.0),
         "one": lit(1.0),

@@ -15,10 +15,26 @@
  * (the values their _work functions report); a size 0 still gets one element. */
 #define TRACKSLIP_WORK(n) ((n) > 0 ? (n) : 1)
 
+/* The laws compiled in: all, or TRACKSLIP_LAW_ONLY (trackslip_controller.h). */
+#if defined(TRACKSLIP_LAW_ONLY) && TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_DERIVED && TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_CORRECTED
+#error "TRACKSLIP_LAW_ONLY must be one of TRACKSLIP_LAW_DERIVED TRACKSLIP_LAW_CORRECTED"
+#endif
+#if !defined(TRACKSLIP_LAW_ONLY) || TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_DERIVED
+#define TRACKSLIP_HAS_LAW_DERIVED 1
+#else
+#define TRACKSLIP_HAS_LAW_DERIVED 0
+#endif
+#if !defined(TRACKSLIP_LAW_ONLY) || TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_CORRECTED
+#define TRACKSLIP_HAS_LAW_CORRECTED 1
+#else
+#define TRACKSLIP_HAS_LAW_CORRECTED 0
+#endif
+
 /* Compile-time checks: the kernels take at least the arguments filled in below, in this
  * build's precision. */
 typedef char trackslip_check_real[sizeof(casadi_real) == sizeof(trackslip_real) ? 1 : -1];
 typedef char trackslip_check_trackslip_controller[trackslip_controller_SZ_ARG >= 9 && trackslip_controller_SZ_RES >= 3 ? 1 : -1];
+typedef char trackslip_check_trackslip_controller_corrected[trackslip_controller_corrected_SZ_ARG >= 10 && trackslip_controller_corrected_SZ_RES >= 4 ? 1 : -1];
 typedef char trackslip_check_trackslip_reference_ode[trackslip_reference_ode_SZ_ARG >= 2 && trackslip_reference_ode_SZ_RES >= 1 ? 1 : -1];
 
 #define TRACKSLIP_ZERO 0.0
@@ -37,12 +53,20 @@ static int trackslip_all_finite(const trackslip_real* x, int n)
   return 1;
 }
 
-int trackslip_ctl_init(trackslip_ctl* ctl, const trackslip_params* p, const trackslip_gains* gains,
-                       const trackslip_limits* limits, trackslip_real a_hat0)
+/* Whether law names a law compiled into this build. */
+static int trackslip_law_known(int32_t law)
+{
+  return (TRACKSLIP_HAS_LAW_DERIVED && law == TRACKSLIP_LAW_DERIVED) || (TRACKSLIP_HAS_LAW_CORRECTED && law == TRACKSLIP_LAW_CORRECTED);
+}
+
+int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* p,
+                       const trackslip_gains* gains, const trackslip_limits* limits,
+                       trackslip_real a_hat0)
 {
   if (ctl == 0) return TRACKSLIP_E_NULL;
   ctl->magic = 0u;
   if (p == 0 || gains == 0 || limits == 0) return ctl->status = TRACKSLIP_E_NULL;
+  if (!trackslip_law_known(law)) return ctl->status = TRACKSLIP_E_LAW;
   if (!trackslip_positive(p->b)) return ctl->status = TRACKSLIP_E_B;
   if (!trackslip_positive(p->r)) return ctl->status = TRACKSLIP_E_R;
   if (!trackslip_positive(p->m)) return ctl->status = TRACKSLIP_E_M;
@@ -52,6 +76,7 @@ int trackslip_ctl_init(trackslip_ctl* ctl, const trackslip_params* p, const trac
   if (!trackslip_positive(gains->k3)) return ctl->status = TRACKSLIP_E_K3;
   if (!trackslip_positive(gains->k4)) return ctl->status = TRACKSLIP_E_K4;
   if (!trackslip_positive(gains->gamma)) return ctl->status = TRACKSLIP_E_GAMMA;
+  if (law == TRACKSLIP_LAW_CORRECTED && !trackslip_positive(gains->gamma2)) return ctl->status = TRACKSLIP_E_GAMMA2;
   if (!(trackslip_finite(limits->a_min) && limits->a_min >= 1.0)) return ctl->status = TRACKSLIP_E_A_MIN;
   if (!(trackslip_finite(limits->a_max) && limits->a_max > limits->a_min)) return ctl->status = TRACKSLIP_E_A_MAX;
   if (!(trackslip_finite(limits->tau_max) && limits->tau_max >= TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_TAU_MAX;
@@ -67,11 +92,17 @@ int trackslip_ctl_init(trackslip_ctl* ctl, const trackslip_params* p, const trac
   ctl->gains[2] = gains->k3;
   ctl->gains[3] = gains->k4;
   ctl->gains[4] = gains->gamma;
+  ctl->gains[5] = law == TRACKSLIP_LAW_CORRECTED ? gains->gamma2 : TRACKSLIP_ZERO;
   ctl->a_min = limits->a_min;
   ctl->a_max = limits->a_max;
   ctl->tau_max = limits->tau_max;
+  ctl->theta_min = 1.0 / limits->a_max;
+  ctl->theta_max = 1.0 / limits->a_min;
   ctl->a_hat = a_hat0;
   ctl->a_hat_dot = TRACKSLIP_ZERO;
+  ctl->theta_hat = 1.0 / a_hat0;
+  ctl->theta_hat_dot = TRACKSLIP_ZERO;
+  ctl->law = law;
   ctl->magic = TRACKSLIP_CTL_MAGIC;
   return ctl->status = TRACKSLIP_OK;
 }
@@ -92,21 +123,19 @@ static int trackslip_step_error(const trackslip_real q[3], const trackslip_real 
   return TRACKSLIP_E_OUTPUT;
 }
 
-int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trackslip_real xi[2],
-                       const trackslip_real eta[2], const trackslip_reference* ref,
-                       trackslip_real dt, trackslip_real tau[2], trackslip_real e[5])
+#if TRACKSLIP_HAS_LAW_DERIVED
+/* trackslip_ctl_step for TRACKSLIP_LAW_DERIVED: ctl, the pointers and dt are checked. */
+static int trackslip_step_derived(trackslip_ctl* ctl, const trackslip_real q[3],
+                                  const trackslip_real xi[2], const trackslip_real eta[2],
+                                  const trackslip_reference* ref, trackslip_real dt,
+                                  trackslip_real tau[2], trackslip_real e[5])
 {
   const casadi_real* arg[TRACKSLIP_WORK(trackslip_controller_SZ_ARG)];
   casadi_real* res[TRACKSLIP_WORK(trackslip_controller_SZ_RES)];
   casadi_int iw[TRACKSLIP_WORK(trackslip_controller_SZ_IW)];
   casadi_real w[TRACKSLIP_WORK(trackslip_controller_SZ_W)];
-  trackslip_real torque[2], rate, error[5], a, tau_l, tau_r;
-  if (ctl == 0 || q == 0 || xi == 0 || eta == 0 || ref == 0 || tau == 0) {
-    if (ctl != 0) ctl->status = TRACKSLIP_E_NULL;
-    return TRACKSLIP_E_NULL;
-  }
-  if (ctl->magic != TRACKSLIP_CTL_MAGIC) return TRACKSLIP_E_NOT_INIT;
-  if (!(dt > TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_DT;
+  trackslip_real torque[2], rate[1], error_values[5], estimate, tau_l, tau_r;
+  trackslip_real* const error = e != 0 ? error_values : 0;
   arg[0] = q;
   arg[1] = xi;
   arg[2] = eta;
@@ -117,22 +146,22 @@ int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trac
   arg[7] = ctl->gains;
   arg[8] = ctl->p;
   res[0] = torque;
-  res[1] = &rate;
-  res[2] = e != 0 ? error : 0;
-  /* A NaN or infinity in q, xi, eta or ref makes tau or a_hat_dot NaN or infinite
+  res[1] = &rate[0];
+  res[2] = error;
+  /* A NaN or infinity in q, xi, eta or ref makes tau or a rate NaN or infinite
    * (trackslip_gen.api.unguarded_inputs checks it on the kernel), so one test of the
    * results (and of dt) covers them all on the usual path. */
   if (trackslip_controller(arg, res, iw, w, 0) != 0 ||
       !(dt * TRACKSLIP_ZERO + torque[0] * TRACKSLIP_ZERO + torque[1] * TRACKSLIP_ZERO +
-        rate * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
+        rate[0] * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
     return ctl->status = trackslip_step_error(q, xi, eta, ref, dt);
   }
-  /* Explicit Euler over dt, then the projection onto [a_min, a_max]. */
-  a = ctl->a_hat + dt * rate;
-  a = a < ctl->a_min ? ctl->a_min : a;
-  a = a > ctl->a_max ? ctl->a_max : a;
-  ctl->a_hat = a;
-  ctl->a_hat_dot = rate;
+  /* a_hat: explicit Euler over dt, then the projection onto [a_min, a_max]. */
+  estimate = ctl->a_hat + dt * rate[0];
+  estimate = estimate < ctl->a_min ? ctl->a_min : estimate;
+  estimate = estimate > ctl->a_max ? ctl->a_max : estimate;
+  ctl->a_hat = estimate;
+  ctl->a_hat_dot = rate[0];
   tau_l = torque[0];
   tau_r = torque[1];
   if (ctl->tau_max > TRACKSLIP_ZERO) {
@@ -143,13 +172,100 @@ int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trac
   tau[0] = tau_l;
   tau[1] = tau_r;
   if (e != 0) {
-    e[0] = error[0];
-    e[1] = error[1];
-    e[2] = error[2];
-    e[3] = error[3];
-    e[4] = error[4];
+    e[0] = error_values[0];
+    e[1] = error_values[1];
+    e[2] = error_values[2];
+    e[3] = error_values[3];
+    e[4] = error_values[4];
   }
   return ctl->status = TRACKSLIP_OK;
+}
+#endif
+
+#if TRACKSLIP_HAS_LAW_CORRECTED
+/* trackslip_ctl_step for TRACKSLIP_LAW_CORRECTED: ctl, the pointers and dt are checked. */
+static int trackslip_step_corrected(trackslip_ctl* ctl, const trackslip_real q[3],
+                                  const trackslip_real xi[2], const trackslip_real eta[2],
+                                  const trackslip_reference* ref, trackslip_real dt,
+                                  trackslip_real tau[2], trackslip_real e[5])
+{
+  const casadi_real* arg[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_ARG)];
+  casadi_real* res[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_RES)];
+  casadi_int iw[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_IW)];
+  casadi_real w[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_W)];
+  trackslip_real torque[2], rate[2], error_values[5], estimate, tau_l, tau_r;
+  trackslip_real* const error = e != 0 ? error_values : 0;
+  arg[0] = q;
+  arg[1] = xi;
+  arg[2] = eta;
+  arg[3] = ref->qr;
+  arg[4] = ref->eta_r;
+  arg[5] = ref->deta_r;
+  arg[6] = &ctl->a_hat;
+  arg[7] = &ctl->theta_hat;
+  arg[8] = ctl->gains;
+  arg[9] = ctl->p;
+  res[0] = torque;
+  res[1] = &rate[0];
+  res[2] = &rate[1];
+  res[3] = error;
+  /* A NaN or infinity in q, xi, eta or ref makes tau or a rate NaN or infinite
+   * (trackslip_gen.api.unguarded_inputs checks it on the kernel), so one test of the
+   * results (and of dt) covers them all on the usual path. */
+  if (trackslip_controller_corrected(arg, res, iw, w, 0) != 0 ||
+      !(dt * TRACKSLIP_ZERO + torque[0] * TRACKSLIP_ZERO + torque[1] * TRACKSLIP_ZERO +
+        rate[0] * TRACKSLIP_ZERO + rate[1] * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
+    return ctl->status = trackslip_step_error(q, xi, eta, ref, dt);
+  }
+  /* a_hat: explicit Euler over dt, then the projection onto [a_min, a_max]. */
+  estimate = ctl->a_hat + dt * rate[0];
+  estimate = estimate < ctl->a_min ? ctl->a_min : estimate;
+  estimate = estimate > ctl->a_max ? ctl->a_max : estimate;
+  ctl->a_hat = estimate;
+  ctl->a_hat_dot = rate[0];
+  /* theta_hat: explicit Euler over dt, then the projection onto [theta_min, theta_max]. */
+  estimate = ctl->theta_hat + dt * rate[1];
+  estimate = estimate < ctl->theta_min ? ctl->theta_min : estimate;
+  estimate = estimate > ctl->theta_max ? ctl->theta_max : estimate;
+  ctl->theta_hat = estimate;
+  ctl->theta_hat_dot = rate[1];
+  tau_l = torque[0];
+  tau_r = torque[1];
+  if (ctl->tau_max > TRACKSLIP_ZERO) {
+    const trackslip_real limit = ctl->tau_max;
+    tau_l = tau_l > limit ? limit : (tau_l < -limit ? -limit : tau_l);
+    tau_r = tau_r > limit ? limit : (tau_r < -limit ? -limit : tau_r);
+  }
+  tau[0] = tau_l;
+  tau[1] = tau_r;
+  if (e != 0) {
+    e[0] = error_values[0];
+    e[1] = error_values[1];
+    e[2] = error_values[2];
+    e[3] = error_values[3];
+    e[4] = error_values[4];
+  }
+  return ctl->status = TRACKSLIP_OK;
+}
+#endif
+
+int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trackslip_real xi[2],
+                       const trackslip_real eta[2], const trackslip_reference* ref,
+                       trackslip_real dt, trackslip_real tau[2], trackslip_real e[5])
+{
+  if (ctl == 0 || q == 0 || xi == 0 || eta == 0 || ref == 0 || tau == 0) {
+    if (ctl != 0) ctl->status = TRACKSLIP_E_NULL;
+    return TRACKSLIP_E_NULL;
+  }
+  if (ctl->magic != TRACKSLIP_CTL_MAGIC) return TRACKSLIP_E_NOT_INIT;
+  if (!(dt > TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_DT;
+#if TRACKSLIP_HAS_LAW_DERIVED
+  if (ctl->law == TRACKSLIP_LAW_DERIVED) return trackslip_step_derived(ctl, q, xi, eta, ref, dt, tau, e);
+#endif
+#if TRACKSLIP_HAS_LAW_CORRECTED
+  if (ctl->law == TRACKSLIP_LAW_CORRECTED) return trackslip_step_corrected(ctl, q, xi, eta, ref, dt, tau, e);
+#endif
+  return ctl->status = TRACKSLIP_E_LAW; /* ctl was overwritten since its init */
 }
 
 int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
@@ -201,6 +317,7 @@ const char* trackslip_strerror(int code)
     case TRACKSLIP_OK: return "success";
     case TRACKSLIP_E_NULL: return "a required pointer argument is NULL";
     case TRACKSLIP_E_NOT_INIT: return "the controller was not initialised by a successful trackslip_ctl_init";
+    case TRACKSLIP_E_LAW: return "law is not a TRACKSLIP_LAW_ value compiled into this build";
     case TRACKSLIP_E_B: return "p->b (track separation) must be finite and > 0";
     case TRACKSLIP_E_R: return "p->r (sprocket radius) must be finite and > 0";
     case TRACKSLIP_E_M: return "p->m (mass) must be finite and > 0";
@@ -210,6 +327,7 @@ const char* trackslip_strerror(int code)
     case TRACKSLIP_E_K3: return "gains->k3 (gain k3) must be finite and > 0";
     case TRACKSLIP_E_K4: return "gains->k4 (gain k4) must be finite and > 0";
     case TRACKSLIP_E_GAMMA: return "gains->gamma (adaptation gain) must be finite and > 0";
+    case TRACKSLIP_E_GAMMA2: return "gains->gamma2 (adaptation gain) must be finite and > 0 (law corrected)";
     case TRACKSLIP_E_A_MIN: return "limits->a_min must be finite and >= 1";
     case TRACKSLIP_E_A_MAX: return "limits->a_max must be finite and > a_min";
     case TRACKSLIP_E_TAU_MAX: return "limits->tau_max must be finite and >= 0";

@@ -14,12 +14,20 @@
  * torques tau = (tau_L, tau_R) in N m; dt in s.  a = 1/(1 - i) >= 1 is the slip
  * parameter the controller estimates (a_hat); the slip itself is i = 1 - 1/a.
  *
+ * Laws (chosen by trackslip_ctl_init; both are compiled in unless TRACKSLIP_LAW_ONLY is
+ * defined, see below):
+ *   TRACKSLIP_LAW_DERIVED (0): the paper's design (9) with the update law solved for in its section 3.2;
+ *     kernel trackslip_controller of trackslip_model.c.
+ *   TRACKSLIP_LAW_CORRECTED (1): the corrected design of derive/correction.py, proved (recommended);
+ *     kernel trackslip_controller_corrected of trackslip_model.c.
+ *
  * Call rate: trackslip_ctl_step once per control period, at a fixed rate of 100 Hz to
  * a few kHz (it is checked on an emulated Cortex-M at 1 kHz); the torque it returns is
  * meant to be held until the next call.  Cost per call on a Cortex-M4F at -Os: under
- * 400 instructions (checked by `make mcu`, build/mcu/report.json); no libm call (the
- * float kernels evaluate sine and cosine themselves, fastest for angles within
- * +-4096 rad).
+ * 400 instructions with TRACKSLIP_LAW_DERIVED,
+ * 480 instructions with TRACKSLIP_LAW_CORRECTED
+ * (checked by `make mcu`, build/mcu/report.json); no libm call (the float kernels evaluate
+ * sine and cosine themselves, fastest for angles within +-4096 rad).
  *
  * Precision: float.  The code needs IEEE 754 arithmetic with NaN and Inf (never
  * -ffast-math or -ffinite-math-only: the NaN/Inf guards rely on them).
@@ -40,25 +48,35 @@ typedef float trackslip_real;
 #define TRACKSLIP_OK (0) /* success */
 #define TRACKSLIP_E_NULL (-1) /* a required pointer argument is NULL */
 #define TRACKSLIP_E_NOT_INIT (-2) /* the controller was not initialised by a successful trackslip_ctl_init */
-#define TRACKSLIP_E_B (-3) /* p->b (track separation) must be finite and > 0 */
-#define TRACKSLIP_E_R (-4) /* p->r (sprocket radius) must be finite and > 0 */
-#define TRACKSLIP_E_M (-5) /* p->m (mass) must be finite and > 0 */
-#define TRACKSLIP_E_I (-6) /* p->I (yaw inertia) must be finite and > 0 */
-#define TRACKSLIP_E_K1 (-7) /* gains->k1 (gain k1) must be finite and > 0 */
-#define TRACKSLIP_E_K2 (-8) /* gains->k2 (gain k2) must be finite and > 0 */
-#define TRACKSLIP_E_K3 (-9) /* gains->k3 (gain k3) must be finite and > 0 */
-#define TRACKSLIP_E_K4 (-10) /* gains->k4 (gain k4) must be finite and > 0 */
-#define TRACKSLIP_E_GAMMA (-11) /* gains->gamma (adaptation gain) must be finite and > 0 */
-#define TRACKSLIP_E_A_MIN (-12) /* limits->a_min must be finite and >= 1 */
-#define TRACKSLIP_E_A_MAX (-13) /* limits->a_max must be finite and > a_min */
-#define TRACKSLIP_E_TAU_MAX (-14) /* limits->tau_max must be finite and >= 0 */
-#define TRACKSLIP_E_A_HAT (-15) /* the initial a_hat must be finite and in [a_min, a_max] */
-#define TRACKSLIP_E_DT (-16) /* dt must be finite and > 0 */
-#define TRACKSLIP_E_Q (-17) /* the pose q has a NaN or an infinity */
-#define TRACKSLIP_E_XI (-18) /* the wheel speeds xi have a NaN or an infinity */
-#define TRACKSLIP_E_ETA (-19) /* the body velocity eta has a NaN or an infinity */
-#define TRACKSLIP_E_REF (-20) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
-#define TRACKSLIP_E_OUTPUT (-21) /* the result is not finite: inputs too large for the precision */
+#define TRACKSLIP_E_LAW (-3) /* law is not a TRACKSLIP_LAW_ value compiled into this build */
+#define TRACKSLIP_E_B (-4) /* p->b (track separation) must be finite and > 0 */
+#define TRACKSLIP_E_R (-5) /* p->r (sprocket radius) must be finite and > 0 */
+#define TRACKSLIP_E_M (-6) /* p->m (mass) must be finite and > 0 */
+#define TRACKSLIP_E_I (-7) /* p->I (yaw inertia) must be finite and > 0 */
+#define TRACKSLIP_E_K1 (-8) /* gains->k1 (gain k1) must be finite and > 0 */
+#define TRACKSLIP_E_K2 (-9) /* gains->k2 (gain k2) must be finite and > 0 */
+#define TRACKSLIP_E_K3 (-10) /* gains->k3 (gain k3) must be finite and > 0 */
+#define TRACKSLIP_E_K4 (-11) /* gains->k4 (gain k4) must be finite and > 0 */
+#define TRACKSLIP_E_GAMMA (-12) /* gains->gamma (adaptation gain) must be finite and > 0 */
+#define TRACKSLIP_E_GAMMA2 (-13) /* gains->gamma2 (adaptation gain) must be finite and > 0 (law corrected) */
+#define TRACKSLIP_E_A_MIN (-14) /* limits->a_min must be finite and >= 1 */
+#define TRACKSLIP_E_A_MAX (-15) /* limits->a_max must be finite and > a_min */
+#define TRACKSLIP_E_TAU_MAX (-16) /* limits->tau_max must be finite and >= 0 */
+#define TRACKSLIP_E_A_HAT (-17) /* the initial a_hat must be finite and in [a_min, a_max] */
+#define TRACKSLIP_E_DT (-18) /* dt must be finite and > 0 */
+#define TRACKSLIP_E_Q (-19) /* the pose q has a NaN or an infinity */
+#define TRACKSLIP_E_XI (-20) /* the wheel speeds xi have a NaN or an infinity */
+#define TRACKSLIP_E_ETA (-21) /* the body velocity eta has a NaN or an infinity */
+#define TRACKSLIP_E_REF (-22) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
+#define TRACKSLIP_E_OUTPUT (-23) /* the result is not finite: inputs too large for the precision */
+
+/* The control laws, the law argument of trackslip_ctl_init. */
+#define TRACKSLIP_LAW_DERIVED 0 /* the paper's design (9) with the update law solved for in its section 3.2 */
+#define TRACKSLIP_LAW_CORRECTED 1 /* the corrected design of derive/correction.py, proved (recommended) */
+
+/* Define TRACKSLIP_LAW_ONLY to one of the values above when compiling trackslip_controller.c
+ * to leave the other law (and its kernel) out of the build: init then rejects it with
+ * TRACKSLIP_E_LAW.  With both compiled in, -Wl,--gc-sections cannot drop either kernel. */
 
 /* Default bounds of a_hat: a >= 1 because the slip i >= 0; a_max = 10.0F allows
  * slip up to i = 0.9. */
@@ -73,19 +91,22 @@ typedef struct {
   trackslip_real I; /* moment of inertia about the vertical axis, kg m^2 */
 } trackslip_params;
 
-/* Controller gains: every value finite and > 0. */
+/* Controller gains: every value finite and > 0 (gamma2: read by the corrected law only). */
 typedef struct {
   trackslip_real k1; /* gain of the along-track error e1, 1/s */
   trackslip_real k2; /* gain of the lateral error e2, 1/m^2 */
   trackslip_real k3; /* gain of the heading error e3, 1/s */
   trackslip_real k4; /* gain of the wheel-speed errors e4, e5, 1/s */
   trackslip_real gamma; /* adaptation gain of a_hat, 1/m^2 */
+  trackslip_real gamma2; /* adaptation gain of theta_hat (corrected law only), s */
 } trackslip_gains;
 
-/* Limits: 1 <= a_min < a_max, both finite; tau_max finite and >= 0. */
+/* Limits: 1 <= a_min < a_max, both finite; tau_max finite and >= 0.  The estimates are
+ * kept in a_hat in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie
+ * in [a_min, a_max] for the corrected law's proof to hold (derive/correction.py). */
 typedef struct {
-  trackslip_real a_min;   /* lower bound of a_hat (default TRACKSLIP_A_MIN_DEFAULT) */
-  trackslip_real a_max;   /* upper bound of a_hat (default TRACKSLIP_A_MAX_DEFAULT) */
+  trackslip_real a_min;   /* lower bound of a (default TRACKSLIP_A_MIN_DEFAULT) */
+  trackslip_real a_max;   /* upper bound of a (default TRACKSLIP_A_MAX_DEFAULT) */
   trackslip_real tau_max; /* > 0: each torque is saturated to [-tau_max, tau_max], N m;
                              0: no saturation */
 } trackslip_limits;
@@ -104,27 +125,37 @@ typedef struct {
  * trackslip_ctl_init again. */
 typedef struct {
   trackslip_real p[4];     /* b, r, m, I */
-  trackslip_real gains[5]; /* k1, k2, k3, k4, gamma */
+  trackslip_real gains[6]; /* k1, k2, k3, k4, gamma, gamma2 */
   trackslip_real a_min, a_max, tau_max;
-  trackslip_real a_hat;     /* the estimate of a = 1/(1 - i), kept in [a_min, a_max] */
-  trackslip_real a_hat_dot; /* its rate at the last successful step, 1/s */
+  trackslip_real theta_min, theta_max; /* 1/a_max, 1/a_min: the bounds of theta_hat */
+  trackslip_real a_hat;         /* the estimate of a = 1/(1 - i), kept in [a_min, a_max] */
+  trackslip_real a_hat_dot;     /* its rate at the last successful step, 1/s */
+  trackslip_real theta_hat;     /* the corrected law's estimate of 1/a = 1 - i, kept in
+                                   [theta_min, theta_max]; 1/a_hat0 and constant under
+                                   the derived law */
+  trackslip_real theta_hat_dot; /* its rate at the last successful step, 1/s */
+  int32_t law;              /* the TRACKSLIP_LAW_ value given to init */
   int32_t status;           /* the value the last init or step returned */
   uint32_t magic;           /* TRACKSLIP_CTL_MAGIC once initialised */
 } trackslip_ctl;
 
 #define TRACKSLIP_CTL_MAGIC 0x7C5C0DE1u
 
-/* Validate p, gains, limits and the initial estimate a_hat0 (in [a_min, a_max]; 1 when
- * the slip is unknown) and initialise ctl.  Returns TRACKSLIP_OK or the code of the first
- * invalid value, checked in the order of the error list; on failure ctl cannot step. */
-int trackslip_ctl_init(trackslip_ctl* ctl, const trackslip_params* p, const trackslip_gains* gains,
-                       const trackslip_limits* limits, trackslip_real a_hat0);
+/* Validate the law, p, gains, limits and the initial estimate a_hat0 (in [a_min, a_max];
+ * 1 when the slip is unknown) and initialise ctl, with theta_hat = 1/a_hat0.  Returns
+ * TRACKSLIP_OK or the code of the first invalid value, checked in the order of the error
+ * list; on failure ctl cannot step. */
+int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* p,
+                       const trackslip_gains* gains, const trackslip_limits* limits,
+                       trackslip_real a_hat0);
 
-/* One control period: the torque tau for pose q, wheel speeds xi, measured body velocity
- * eta and reference ref, then a_hat integrated over dt and projected onto [a_min, a_max]:
- *   a_hat <- min(a_max, max(a_min, a_hat + dt * a_hat_dot)),
- * explicit Euler with the update-law rate a_hat_dot evaluated at the same instant as tau
- * (the sampled-data form of the continuous update law; its error is O(dt)).
+/* One control period: the torque tau of the law for pose q, wheel speeds xi, measured body
+ * velocity eta and reference ref, then each estimate integrated over dt by explicit Euler
+ * and projected (clamped) onto its bounds:
+ *   a_hat     <- min(a_max, max(a_min, a_hat + dt * a_hat_dot)),
+ *   theta_hat <- min(1/a_min, max(1/a_max, theta_hat + dt * theta_hat_dot))  (corrected law),
+ * the rates evaluated at the same instant as tau (the sampled-data form of the continuous
+ * update laws with projection; its error is O(dt)).
  * e (may be NULL) receives the tracking error (e1, e2, e3, e4, e5) = (posture error in
  * the robot frame: m, m, rad; wheel-speed error: rad/s, rad/s).
  * Every input must be finite and dt > 0; otherwise, or when the result is not finite

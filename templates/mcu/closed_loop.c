@@ -122,7 +122,7 @@ int main(void)
     float pose[5], eta[2], tau[2], e[5];
     int segment = 0, sample = 0;
     long k;
-    int rc = trackslip_ctl_init(&ctl, &params, &gains, &limits, CL_A_HAT0);
+    int rc = trackslip_ctl_init(&ctl, TRACKSLIP_LAW_DERIVED, &params, &gains, &limits, CL_A_HAT0);
     if (rc != TRACKSLIP_OK) return failed("trackslip_ctl_init", 0, rc);
     for (k = 0; k < CL_STEPS; ++k) {
         const float a_hat = ctl.a_hat;

@@ -15,9 +15,11 @@ FOLDERS = {"double": C_DOUBLE_DIR, "float": C_FLOAT_DIR}
 UNIT_FILES = ("trackslip_model.h", "trackslip_controller.h", "trackslip_model.c",
               "trackslip_controller.c")
 CODES = {name: -n for n, name in enumerate(
-    ["OK", "E_NULL", "E_NOT_INIT", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3", "E_K4",
-     "E_GAMMA", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q", "E_XI", "E_ETA",
-     "E_REF", "E_OUTPUT"])}
+    ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
+     "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
+     "E_XI", "E_ETA", "E_REF", "E_OUTPUT"])}
+LAWS = {"derived": 0, "corrected": 1}  # TRACKSLIP_LAW_*
+KERNELS = {"derived": "trackslip_controller", "corrected": "trackslip_controller_corrected"}
 
 
 def unit_source(folder: Path) -> str:
@@ -26,7 +28,7 @@ def unit_source(folder: Path) -> str:
 
 
 class Api:
-    """trackslip_ctl_init / _step, trackslip_ref_step, the kernel, in one precision."""
+    """trackslip_ctl_init / _step, trackslip_ref_step, the laws' kernels, in one precision."""
 
     def __init__(self, precision: str, build_dir: Path, folder: Path | None = None) -> None:
         folder = folder or paths.GENERATED / FOLDERS[precision]
@@ -40,34 +42,38 @@ class Api:
             return type(name, (ctypes.Structure,), {"_fields_": list(fields)})
 
         self.Params = struct("Params", [(n, real) for n in ("b", "r", "m", "I")])
-        self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma")])
+        self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma", "gamma2")])
         self.Limits = struct("Limits", [(n, real) for n in ("a_min", "a_max", "tau_max")])
         self.Reference = struct("Reference", [("qr", real * 3), ("eta_r", real * 2),
                                               ("deta_r", real * 2), ("qr_carry", real * 3)])
-        self.Ctl = struct("Ctl", [("p", real * 4), ("gains", real * 5), ("a_min", real),
-                                  ("a_max", real), ("tau_max", real), ("a_hat", real),
-                                  ("a_hat_dot", real), ("status", ctypes.c_int32),
+        self.Ctl = struct("Ctl", [("p", real * 4), ("gains", real * 6), ("a_min", real),
+                                  ("a_max", real), ("tau_max", real), ("theta_min", real),
+                                  ("theta_max", real), ("a_hat", real), ("a_hat_dot", real),
+                                  ("theta_hat", real), ("theta_hat_dot", real),
+                                  ("law", ctypes.c_int32), ("status", ctypes.c_int32),
                                   ("magic", ctypes.c_uint32)])
         dll = ctypes.CDLL(str(self.library.path))
         ptr = ctypes.POINTER
-        dll.trackslip_ctl_init.argtypes = [ptr(self.Ctl), ptr(self.Params), ptr(self.Gains),
-                                           ptr(self.Limits), real]
+        dll.trackslip_ctl_init.argtypes = [ptr(self.Ctl), ctypes.c_int32, ptr(self.Params),
+                                           ptr(self.Gains), ptr(self.Limits), real]
         dll.trackslip_ctl_step.argtypes = [ptr(self.Ctl), ptr(real), ptr(real), ptr(real),
                                            ptr(self.Reference), real, ptr(real), ptr(real)]
         dll.trackslip_ref_step.argtypes = [ptr(self.Reference), real]
         dll.trackslip_strerror.argtypes = [ctypes.c_int]
         dll.trackslip_strerror.restype = ctypes.c_char_p
         self.dll = dll
-        self.kernel = self.library.function("trackslip_controller")
+        self.kernels = {law: self.library.function(name) for law, name in KERNELS.items()}
+        self.kernel = self.kernels["derived"]
 
     def array(self, values: Sequence[float]) -> ctypes.Array:
         return (self.real * len(values))(*values)
 
     def init(self, p: Sequence[float], gains: Sequence[float], limits: Sequence[float],
-             a_hat0: float) -> tuple[int, ctypes.Structure]:
+             a_hat0: float, law: str | int = "derived") -> tuple[int, ctypes.Structure]:
+        """trackslip_ctl_init; gains without gamma2 leave it 0."""
         ctl = self.Ctl()
-        rc = self.dll.trackslip_ctl_init(ctl, self.Params(*p), self.Gains(*gains),
-                                         self.Limits(*limits), a_hat0)
+        rc = self.dll.trackslip_ctl_init(ctl, LAWS.get(law, law), self.Params(*p),
+                                         self.Gains(*gains), self.Limits(*limits), a_hat0)
         return rc, ctl
 
     def reference(self, qr: Sequence[float], eta_r: Sequence[float],

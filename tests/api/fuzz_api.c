@@ -4,12 +4,15 @@
  *
  * Each iteration calls trackslip_ctl_init, trackslip_ctl_step or trackslip_ref_step (or a
  * step on a controller that was never initialised) with random and adversarial values:
- * NaN, +-Inf, the largest finite value, huge, denormal, +-0, NULL pointers, a_hat at its
- * bounds.  The documented outcome is computed independently (the validation order of the
- * header; for valid inputs, the kernel called directly), and checked: the return value,
- * that an error leaves the controller (but its status), tau and e untouched, and that a
- * success writes what the kernel, Euler and the projection give.  Prints one line
- *   fuzz iterations=N mismatches=M <code name>=<count> ...
+ * NaN, +-Inf, the largest finite value, huge, denormal, +-0, NULL pointers, unknown laws,
+ * a_hat and theta_hat at their bounds, for both laws.  The documented outcome is computed
+ * independently (the validation order of the header; for valid inputs, the law's kernel
+ * called directly with the arguments of trackslip_kernel_calls.h, which
+ * trackslip_gen.api renders from the table the step is rendered from), and checked: the
+ * return value, that an error leaves the controller (but its status), tau and e untouched,
+ * and that a success writes what the kernel, Euler and the projection of each estimate
+ * give.  Prints one line
+ *   fuzz iterations=N mismatches=M law<n>=<steps> ... <code>=<count> ...
  * and exits 0 when M is 0. */
 #include <float.h>
 #include <math.h>
@@ -19,14 +22,20 @@
 
 #include "trackslip_controller.h"
 #include "trackslip_model.h"
+#include "trackslip_kernel_calls.h"
 
-#define N_CODES 22
+#define N_CODES 24
+#define SZ_ARG (trackslip_controller_SZ_ARG > trackslip_controller_corrected_SZ_ARG ? \
+                trackslip_controller_SZ_ARG : trackslip_controller_corrected_SZ_ARG)
+#define SZ_RES (trackslip_controller_SZ_RES > trackslip_controller_corrected_SZ_RES ? \
+                trackslip_controller_SZ_RES : trackslip_controller_corrected_SZ_RES)
 #define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
 #define REAL_TINY (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)1e-40f : (trackslip_real)4e-320)
 
 static unsigned long long rng_state;
 static long mismatches;
 static long counts[N_CODES];
+static long law_steps[TRACKSLIP_N_LAWS]; /* valid steps per law */
 
 static unsigned rnd(void)
 {
@@ -108,16 +117,18 @@ static trackslip_gains random_gains(unsigned percent_special)
     g.k3 = maybe(0.5, 20, percent_special);
     g.k4 = maybe(0.5, 20, percent_special);
     g.gamma = maybe(0.5, 20, percent_special);
+    g.gamma2 = maybe(0.01, 20, percent_special);
     return g;
 }
 
 static int positive(trackslip_real x) { return isfinite(x) && x > 0; }
 
 /* The code trackslip_ctl_init must return: the first failing check in the header's order. */
-static int expected_init(const trackslip_params* p, const trackslip_gains* g,
+static int expected_init(int32_t law, const trackslip_params* p, const trackslip_gains* g,
                          const trackslip_limits* l, trackslip_real a0)
 {
     if (!p || !g || !l) return TRACKSLIP_E_NULL;
+    if (law != TRACKSLIP_LAW_DERIVED && law != TRACKSLIP_LAW_CORRECTED) return TRACKSLIP_E_LAW;
     if (!positive(p->b)) return TRACKSLIP_E_B;
     if (!positive(p->r)) return TRACKSLIP_E_R;
     if (!positive(p->m)) return TRACKSLIP_E_M;
@@ -127,6 +138,7 @@ static int expected_init(const trackslip_params* p, const trackslip_gains* g,
     if (!positive(g->k3)) return TRACKSLIP_E_K3;
     if (!positive(g->k4)) return TRACKSLIP_E_K4;
     if (!positive(g->gamma)) return TRACKSLIP_E_GAMMA;
+    if (law == TRACKSLIP_LAW_CORRECTED && !positive(g->gamma2)) return TRACKSLIP_E_GAMMA2;
     if (!(isfinite(l->a_min) && l->a_min >= 1)) return TRACKSLIP_E_A_MIN;
     if (!(isfinite(l->a_max) && l->a_max > l->a_min)) return TRACKSLIP_E_A_MAX;
     if (!(isfinite(l->tau_max) && l->tau_max >= 0)) return TRACKSLIP_E_TAU_MAX;
@@ -134,9 +146,34 @@ static int expected_init(const trackslip_params* p, const trackslip_gains* g,
     return TRACKSLIP_OK;
 }
 
+/* A law: mostly one of the two, sometimes an unknown value. */
+static int32_t random_law(void)
+{
+    static const int32_t unknown[] = {-1, 2, 3, 0x7FFFFFFF, -0x7FFFFFFF - 1};
+    if (chance(95)) return (int32_t)(rnd() % 2u);
+    return unknown[rnd() % 5u];
+}
+
+/* Whether init filled ctl with exactly the validated values. */
+static int init_copied(const trackslip_ctl* c, int32_t law, const trackslip_params* p,
+                       const trackslip_gains* g, const trackslip_limits* l, trackslip_real a0)
+{
+    const trackslip_real gamma2 = law == TRACKSLIP_LAW_CORRECTED ? g->gamma2 : 0;
+    const trackslip_real want[] = {p->b, p->r, p->m, p->I, g->k1, g->k2, g->k3, g->k4, g->gamma,
+                                   gamma2};
+    const trackslip_real one = 1;
+    return memcmp(want, c->p, sizeof c->p) == 0 && memcmp(want + 4, c->gains, sizeof c->gains) == 0 &&
+           c->a_min == l->a_min && c->a_max == l->a_max && c->tau_max == l->tau_max &&
+           c->theta_min == one / l->a_max && c->theta_max == one / l->a_min && c->a_hat == a0 &&
+           c->a_hat_dot == 0 && c->theta_hat == one / a0 && c->theta_hat_dot == 0 &&
+           c->law == law && c->magic == TRACKSLIP_CTL_MAGIC && c->theta_hat >= c->theta_min &&
+           c->theta_hat <= c->theta_max;
+}
+
 static void fuzz_init(long it)
 {
     const unsigned bad = chance(50) ? 0u : 8u;
+    const int32_t law = random_law();
     trackslip_params p = random_params(bad);
     trackslip_gains g = random_gains(bad);
     trackslip_limits l;
@@ -163,7 +200,7 @@ static void fuzz_init(long it)
     }
     memset(&ctl, 0xA5, sizeof ctl);
     if (chance(2)) {
-        if (trackslip_ctl_init(0, &p, &g, &l, a0) != TRACKSLIP_E_NULL) mismatch("init NULL ctl", it, 0, -1);
+        if (trackslip_ctl_init(0, law, &p, &g, &l, a0) != TRACKSLIP_E_NULL) mismatch("init NULL ctl", it, 0, -1);
         tally(TRACKSLIP_E_NULL);
         return;
     }
@@ -171,17 +208,13 @@ static void fuzz_init(long it)
         const trackslip_params* pp = chance(2) ? 0 : &p;
         const trackslip_gains* gp = chance(2) ? 0 : &g;
         const trackslip_limits* lp = chance(2) ? 0 : &l;
-        expected = expected_init(pp, gp, lp, a0);
-        rc = trackslip_ctl_init(&ctl, pp, gp, lp, a0);
+        expected = expected_init(law, pp, gp, lp, a0);
+        rc = trackslip_ctl_init(&ctl, law, pp, gp, lp, a0);
     }
     tally(expected);
     if (rc != expected || ctl.status != expected) mismatch("init", it, rc, expected);
     if (expected == TRACKSLIP_OK) {
-        const trackslip_real want[] = {p.b, p.r, p.m, p.I, g.k1, g.k2, g.k3, g.k4, g.gamma,
-                                       l.a_min, l.a_max, l.tau_max, a0, 0};
-        if (memcmp(want, ctl.p, sizeof want) != 0 || ctl.magic != TRACKSLIP_CTL_MAGIC) {
-            mismatch("init copy", it, rc, expected);
-        }
+        if (!init_copied(&ctl, law, &p, &g, &l, a0)) mismatch("init copy", it, rc, expected);
     } else {
         const trackslip_real q[3] = {0, 0, 0}, xi[2] = {0, 0}, eta[2] = {0, 0};
         trackslip_reference ref;
@@ -194,8 +227,9 @@ static void fuzz_init(long it)
     }
 }
 
-/* A valid controller with a_hat anywhere in its bounds, often on them. */
-static void valid_controller(trackslip_ctl* ctl)
+/* A valid controller of the law with a_hat anywhere in its bounds, often on them, and
+ * theta_hat (corrected law) too. */
+static void valid_controller(trackslip_ctl* ctl, int32_t law)
 {
     const trackslip_params p = random_params(0);
     const trackslip_gains g = random_gains(0);
@@ -209,10 +243,43 @@ static void valid_controller(trackslip_ctl* ctl)
     case 1: a0 = l.a_max; break;
     default: a0 = uniform(l.a_min, l.a_max);
     }
-    if (trackslip_ctl_init(ctl, &p, &g, &l, a0) != TRACKSLIP_OK) {
+    if (trackslip_ctl_init(ctl, law, &p, &g, &l, a0) != TRACKSLIP_OK) {
         fprintf(stderr, "valid init failed\n");
         exit(2);
     }
+    if (law == TRACKSLIP_LAW_CORRECTED) { /* theta_hat = 1/a_hat0 by init; move it (as steps would) */
+        switch (rnd() % 4u) {
+        case 0: ctl->theta_hat = ctl->theta_min; break;
+        case 1: ctl->theta_hat = ctl->theta_max; break;
+        case 2: ctl->theta_hat = uniform(ctl->theta_min, ctl->theta_max); break;
+        default: break;
+        }
+        if (ctl->theta_hat < ctl->theta_min) ctl->theta_hat = ctl->theta_min;
+        if (ctl->theta_hat > ctl->theta_max) ctl->theta_hat = ctl->theta_max;
+    }
+}
+
+/* The law's kernel on the step's inputs (the arguments of trackslip_kernel_calls.h). */
+static void law_kernel(const trackslip_ctl* ctl, const trackslip_real q[3],
+                       const trackslip_real xi[2], const trackslip_real eta[2],
+                       const trackslip_reference* ref, trackslip_real tau[2],
+                       trackslip_real rate[2], trackslip_real e[5])
+{
+    const trackslip_real* arg[SZ_ARG];
+    trackslip_real* res[SZ_RES];
+    rate[0] = rate[1] = 0;
+    if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
+        trackslip_kernel_args_corrected(ctl, q, xi, eta, ref, arg, res, tau, rate, e);
+        TRACKSLIP_KERNEL_CORRECTED(arg, res, 0, 0, 0);
+    } else {
+        trackslip_kernel_args_derived(ctl, q, xi, eta, ref, arg, res, tau, rate, e);
+        TRACKSLIP_KERNEL_DERIVED(arg, res, 0, 0, 0);
+    }
+}
+
+static trackslip_real clamp(trackslip_real x, trackslip_real lo, trackslip_real hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
 }
 
 static void fuzz_step(long it)
@@ -222,14 +289,13 @@ static void fuzz_step(long it)
     trackslip_ctl ctl, before;
     trackslip_reference ref;
     trackslip_real q[3], xi[2], eta[2], dt, tau[2], e[5], tau0[2], e0[5];
-    trackslip_real k_tau[2], k_rate, k_e[5];
-    const trackslip_real* arg[trackslip_controller_SZ_ARG];
-    trackslip_real* res[trackslip_controller_SZ_RES];
+    trackslip_real k_tau[2], k_rate[2], k_e[5];
     int j, rc, expected;
+    const int32_t law = (int32_t)(rnd() % 2u);
     const trackslip_real *qp, *xip, *etap;
     const trackslip_reference* refp;
     trackslip_real *taup, *ep;
-    valid_controller(&ctl);
+    valid_controller(&ctl, law);
     q[0] = maybe(-50, 50, bad); q[1] = maybe(-50, 50, bad); q[2] = maybe(-angle, angle, bad);
     xi[0] = maybe(-20, 20, bad); xi[1] = maybe(-20, 20, bad);
     eta[0] = maybe(-3, 3, bad); eta[1] = maybe(-3, 3, bad);
@@ -260,14 +326,11 @@ static void fuzz_step(long it)
     } else if (!(finite_all(ref.qr, 3) && finite_all(ref.eta_r, 2) && finite_all(ref.deta_r, 2))) {
         expected = TRACKSLIP_E_REF;
     } else {
-        arg[0] = q; arg[1] = xi; arg[2] = eta; arg[3] = ref.qr; arg[4] = ref.eta_r;
-        arg[5] = ref.deta_r; arg[6] = &ctl.a_hat; arg[7] = ctl.gains; arg[8] = ctl.p;
-        res[0] = k_tau; res[1] = &k_rate; res[2] = k_e;
-        trackslip_controller(arg, res, 0, 0, 0);
-        expected = isfinite(k_tau[0]) && isfinite(k_tau[1]) && isfinite(k_rate)
-                       ? TRACKSLIP_OK : TRACKSLIP_E_OUTPUT;
+        law_kernel(&ctl, q, xi, eta, &ref, k_tau, k_rate, k_e);
+        expected = isfinite(k_tau[0]) && isfinite(k_tau[1]) && isfinite(k_rate[0]) &&
+                   isfinite(k_rate[1]) ? TRACKSLIP_OK : TRACKSLIP_E_OUTPUT;
     }
-    before = ctl;
+    memcpy(&before, &ctl, sizeof ctl);
     rc = trackslip_ctl_step(&ctl, qp, xip, etap, refp, dt, taup, ep);
     tally(expected);
     if (rc != expected) mismatch("step", it, rc, expected);
@@ -279,18 +342,30 @@ static void fuzz_step(long it)
         }
         return;
     }
+    ++law_steps[law];
     {
-        trackslip_real a = before.a_hat + dt * k_rate;
-        a = a < before.a_min ? before.a_min : (a > before.a_max ? before.a_max : a);
+        const trackslip_real a = clamp(before.a_hat + dt * k_rate[0], before.a_min, before.a_max);
+        const trackslip_real theta = law == TRACKSLIP_LAW_CORRECTED
+            ? clamp(before.theta_hat + dt * k_rate[1], before.theta_min, before.theta_max)
+            : before.theta_hat;
         for (j = 0; j < 2; ++j) {
             trackslip_real t = k_tau[j];
             if (before.tau_max > 0) t = t > before.tau_max ? before.tau_max : (t < -before.tau_max ? -before.tau_max : t);
             if (tau[j] != t) mismatch("step torque", it, rc, expected);
         }
-        if (ctl.a_hat != a || ctl.a_hat_dot != k_rate || ctl.status != TRACKSLIP_OK ||
+        if (ctl.a_hat != a || ctl.a_hat_dot != k_rate[0] || ctl.status != TRACKSLIP_OK ||
             !(ctl.a_hat >= ctl.a_min && ctl.a_hat <= ctl.a_max)) {
             mismatch("step a_hat", it, rc, expected);
         }
+        if (ctl.theta_hat != theta || ctl.theta_hat_dot != k_rate[1] ||
+            !(ctl.theta_hat >= ctl.theta_min && ctl.theta_hat <= ctl.theta_max)) {
+            mismatch("step theta_hat", it, rc, expected);
+        }
+        /* nothing else changed: the configuration, the law, the magic */
+        before.a_hat = ctl.a_hat; before.a_hat_dot = ctl.a_hat_dot;
+        before.theta_hat = ctl.theta_hat; before.theta_hat_dot = ctl.theta_hat_dot;
+        before.status = ctl.status;
+        if (memcmp(&before, &ctl, sizeof ctl) != 0) mismatch("step changed the configuration", it, rc, expected);
         if (ep && memcmp(e, k_e, sizeof e) != 0) mismatch("step e", it, rc, expected);
         if (!ep && memcmp(e, e0, sizeof e) != 0) mismatch("step wrote e without being asked", it, rc, expected);
     }
@@ -341,7 +416,7 @@ static void fuzz_uninitialised(long it)
     memset(&ref, 0, sizeof ref);
     memset(&ctl, (int)(rnd() & 0xFFu), sizeof ctl);
     if (ctl.magic == TRACKSLIP_CTL_MAGIC) ctl.magic = 0;
-    before = ctl;
+    memcpy(&before, &ctl, sizeof ctl);
     rc = trackslip_ctl_step(&ctl, q, xi, eta, &ref, (trackslip_real)0.001, tau, 0);
     tally(TRACKSLIP_E_NOT_INIT);
     if (rc != TRACKSLIP_E_NOT_INIT || memcmp(&ctl, &before, sizeof ctl) != 0 || tau[0] != 5) {
@@ -370,6 +445,7 @@ int main(int argc, char** argv)
         else fuzz_uninitialised(it);
     }
     printf("fuzz iterations=%ld mismatches=%ld", n, mismatches);
+    for (c = 0; c < TRACKSLIP_N_LAWS; ++c) printf(" law%d=%ld", c, law_steps[c]);
     for (c = 0; c < N_CODES; ++c) printf(" %d=%ld", -c, counts[c]);
     printf("\n");
     return mismatches == 0 ? 0 : 1;

@@ -16,7 +16,7 @@ from trackslip_gen.functions import model_functions
 
 STRICT = (*native.WARNINGS["float"], "-Wvla", "-Wshadow", "-Wcast-qual", "-Wstrict-prototypes",
           "-Wmissing-prototypes", "-Wredundant-decls", "-Wundef")
-FUZZ_ITERATIONS = 200_000  # per precision
+FUZZ_ITERATIONS = 400_000  # per precision: over 10^5 inputs (init and step) per law
 FUZZER = Path(__file__).with_name("fuzz_api.c")
 
 
@@ -42,15 +42,51 @@ def test_includes_only_stdint_and_the_kernels(folder):
     assert not re.search(r"\b(malloc|calloc|realloc|free|alloca|printf)\b", source)
 
 
-def test_no_writable_static_data(folder, tmp_path):
-    obj = tmp_path / "api.o"
-    subprocess.run(["gcc", "-Os", "-std=c99", f"-I{folder}", "-c",
+def _symbols(folder: Path, obj: Path, *flags: str) -> str:
+    subprocess.run(["gcc", "-Os", "-std=c99", *flags, f"-I{folder}", "-c",
                     str(folder / "trackslip_controller.c"), "-o", str(obj)], check=True)
-    symbols = subprocess.run(["nm", str(obj)], capture_output=True, text=True, check=True).stdout
+    return subprocess.run(["nm", str(obj)], capture_output=True, text=True, check=True).stdout
+
+
+def _undefined(symbols: str) -> set[str]:
+    return {line.split()[-1] for line in symbols.splitlines() if line.split()[0] == "U"}
+
+
+def test_no_writable_static_data(folder, tmp_path):
+    symbols = _symbols(folder, tmp_path / "api.o")
     kinds = {line.split()[-2] for line in symbols.splitlines() if len(line.split()) == 3}
     assert not kinds & set("BbDdCcSsGg"), symbols  # only code (T/t) and read-only data (R/r)
-    undefined = {line.split()[-1] for line in symbols.splitlines() if line.split()[0] == "U"}
-    assert undefined == {"trackslip_controller", "trackslip_reference_ode"}
+    assert _undefined(symbols) == {*(law.kernel for law in api.LAWS), "trackslip_reference_ode"}
+
+
+@pytest.mark.parametrize("law", api.LAWS, ids=lambda law: law.name)
+def test_law_only_builds_call_one_kernel(folder, tmp_path, law):
+    symbols = _symbols(folder, tmp_path / "api.o", f"-DTRACKSLIP_LAW_ONLY={law.macro}")
+    assert _undefined(symbols) == {law.kernel, "trackslip_reference_ode"}
+    done = subprocess.run(["gcc", "-std=c99", "-DTRACKSLIP_LAW_ONLY=7", f"-I{folder}", "-c",
+                           str(folder / "trackslip_controller.c"), "-o", str(tmp_path / "x.o")],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode != 0 and "TRACKSLIP_LAW_ONLY must be one of" in done.stderr
+
+
+def test_law_only_build_rejects_the_other_law(tmp_path):
+    folder = paths.GENERATED / "c"
+    program = tmp_path / "only"
+    (tmp_path / "only.c").write_text(
+        '#include "trackslip_controller.h"\n'
+        "int main(void) {\n"
+        "  trackslip_ctl ctl;\n"
+        "  const trackslip_params p = {0.65, 0.35, 0.8, 0.0608};\n"
+        "  const trackslip_gains g = {6, 8, 6, 10, 10, 0.1};\n"
+        "  const trackslip_limits l = {1, 10, 0};\n"
+        "  int derived = trackslip_ctl_init(&ctl, TRACKSLIP_LAW_DERIVED, &p, &g, &l, 1);\n"
+        "  int corrected = trackslip_ctl_init(&ctl, TRACKSLIP_LAW_CORRECTED, &p, &g, &l, 1);\n"
+        "  return derived == TRACKSLIP_E_LAW && corrected == TRACKSLIP_OK ? 0 : 1;\n"
+        "}\n")
+    subprocess.run(["gcc", "-std=c99", "-DTRACKSLIP_LAW_ONLY=TRACKSLIP_LAW_CORRECTED", f"-I{folder}",
+                    str(tmp_path / "only.c"), str(folder / "trackslip_controller.c"),
+                    str(folder / "trackslip_model.c"), "-lm", "-o", str(program)], check=True)
+    assert subprocess.run([str(program)], check=False).returncode == 0
 
 
 def test_error_codes_are_documented_once_each():
@@ -64,7 +100,7 @@ def test_error_codes_are_documented_once_each():
 
 def test_work_arrays_come_from_the_kernels_sizes(folder):
     source = (folder / "trackslip_controller.c").read_text()
-    for kernel in ("trackslip_controller", "trackslip_reference_ode"):
+    for kernel in (*(law.kernel for law in api.LAWS), "trackslip_reference_ode"):
         for what in ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W"):
             assert f"TRACKSLIP_WORK({kernel}_{what})" in source
 
@@ -103,8 +139,22 @@ def test_unguarded_inputs_follow_ieee_propagation():
 def test_the_model_needs_no_input_prechecks():
     for name in ("c", "c_f32"):
         source = (paths.GENERATED / name / "trackslip_controller.c").read_text()
-        step = source.split("int trackslip_ctl_step(", 1)[1].split("\n}\n", 1)[0]
-        assert "trackslip_all_finite" not in step and "checks it on the kernel" in step
+        for law in api.LAWS:
+            step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
+            assert "trackslip_all_finite" not in step and "checks it on the kernel" in step
+
+
+def test_kernel_calls_are_the_steps_own_lines():
+    """The test rigs' kernel calls (KERNEL_CALLS) and the step hand each kernel the same
+    arguments and results, line for line."""
+    calls = api.render_kernel_calls(model_functions())
+    source = (paths.GENERATED / "c_f32" / "trackslip_controller.c").read_text()
+    for law in api.LAWS:
+        step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
+        rig = calls.split(f"trackslip_kernel_args_{law.name}(", 1)[1].split("\n}\n", 1)[0]
+        lines = [line.strip() for line in rig.splitlines() if line.strip().startswith(("arg[", "res["))]
+        assert len(lines) == len(law.inputs) + len(law.outputs)
+        assert "\n".join(lines) in "\n".join(line.strip() for line in step.splitlines())
 
 
 def _sanitizer_runtimes() -> list[str]:
@@ -116,8 +166,9 @@ def _sanitizer_runtimes() -> list[str]:
                     reason="gcc has no sanitizer runtimes")
 def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     program = tmp_path / "fuzz"
+    (tmp_path / api.KERNEL_CALLS).write_text(api.render_kernel_calls(model_functions()))
     subprocess.run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all", f"-I{folder}", str(FUZZER),
+                    "-fno-sanitize-recover=all", f"-I{folder}", f"-I{tmp_path}", str(FUZZER),
                     str(folder / "trackslip_controller.c"), str(folder / "trackslip_model.c"),
                     "-lm", "-o", str(program)], check=True)
     done = subprocess.run([str(program), str(FUZZ_ITERATIONS), "1"], capture_output=True,
@@ -125,6 +176,8 @@ def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
     fields = dict(item.split("=") for item in done.stdout.split()[1:])
     assert int(fields.pop("iterations")) == FUZZ_ITERATIONS and fields.pop("mismatches") == "0"
+    steps = [int(fields.pop(f"law{law.value}")) for law in api.LAWS]
+    assert all(n > 50_000 for n in steps), steps  # valid steps of each law, checked value by value
     counts = {int(code): int(n) for code, n in fields.items()}
     assert set(counts) == set(CODES.values()) and all(n > 100 for n in counts.values()), counts
     assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS

@@ -6,13 +6,14 @@ import math
 
 import numpy as np
 import pytest
-from api_host import CODES, snapshot
+from api_host import CODES, LAWS, snapshot
 
 from trackslip_gen.sim.config import load
 from trackslip_gen.sim.run import simulate
 
 P = (0.65, 0.35, 0.8, 0.0608)
 GAINS = (6.0, 8.0, 6.0, 10.0, 10.0)
+GAMMA2 = 10.0
 LIMITS = (1.0, 10.0, 0.0)
 Q, XI, ETA = (0.1, -0.9, 0.4), (1.2, 1.3), (0.45, 0.1)
 QR, ETA_R = (0.0, 0.05, 0.1), (0.5, 0.3)
@@ -20,37 +21,54 @@ DT = 1e-3
 
 
 def kernel(api, ctl, q=Q, xi=XI, eta=ETA, qr=QR, eta_r=ETA_R, deta_r=(0.0, 0.0)):
-    """The kernel on the inputs the step passes it: (tau, a_hat_dot, e)."""
-    return api.kernel(np.array(q), np.array(xi), np.array(eta), np.array(qr), np.array(eta_r),
-                      np.array(deta_r), ctl.a_hat, np.array(ctl.gains[:]), np.array(ctl.p[:]))
+    """The kernel on the inputs the step passes it: (tau, a_hat_dot, e), or for the
+    corrected law (tau, a_hat_dot, theta_hat_dot, e)."""
+    inputs = [np.array(v) for v in (q, xi, eta, qr, eta_r, deta_r)]
+    if ctl.law == LAWS["corrected"]:
+        return api.kernels["corrected"](*inputs, ctl.a_hat, ctl.theta_hat, np.array(ctl.gains[:]),
+                                        np.array(ctl.p[:]))
+    return api.kernel(*inputs, ctl.a_hat, np.array(ctl.gains[:5]), np.array(ctl.p[:]))
 
 
-def ready(api, limits=LIMITS, a_hat0=1.0):
-    rc, ctl = api.init(P, GAINS, limits, a_hat0)
-    assert rc == CODES["OK"] == ctl.status and ctl.a_hat == a_hat0
+def ready(api, limits=LIMITS, a_hat0=1.0, law="derived", gamma2=GAMMA2):
+    rc, ctl = api.init(P, (*GAINS, gamma2), limits, a_hat0, law)
+    assert rc == CODES["OK"] == ctl.status and ctl.a_hat == a_hat0 and ctl.law == LAWS[law]
     return ctl
 
 
-def test_init_copies_every_value(api):
-    ctl = ready(api, (1.0, 3.0, 2.5), 2.0)
-    got = [*ctl.p[:], *ctl.gains[:], ctl.a_min, ctl.a_max, ctl.tau_max, ctl.a_hat, ctl.a_hat_dot]
-    expected = np.array([*P, *GAINS, 1.0, 3.0, 2.5, 2.0, 0.0], dtype=api.dtype)
+@pytest.mark.parametrize("law, gamma2", [("derived", 0.0), ("corrected", GAMMA2)])
+def test_init_copies_every_value(api, law, gamma2):
+    ctl = ready(api, (1.25, 4.0, 2.5), 2.0, law)
+    got = [*ctl.p[:], *ctl.gains[:], ctl.a_min, ctl.a_max, ctl.tau_max, ctl.theta_min,
+           ctl.theta_max, ctl.a_hat, ctl.a_hat_dot, ctl.theta_hat, ctl.theta_hat_dot]
+    expected = np.array([*P, *GAINS, gamma2, 1.25, 4.0, 2.5, 0.25, 0.8, 2.0, 0.0, 0.5, 0.0],
+                        dtype=api.dtype)
     np.testing.assert_array_equal(np.array(got, dtype=api.dtype), expected)
 
 
 FIELDS = [("p", k, f"E_{n}") for k, n in enumerate("BRMI")] + [
-    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA"])]
+    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA", "GAMMA2"])]
 
 
+@pytest.mark.parametrize("law", ["derived", "corrected"])
 @pytest.mark.parametrize("where, index, code", FIELDS)
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
-def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, code, bad):
-    values = {"p": list(P), "gains": list(GAINS)}
+def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, code, bad, law):
+    values = {"p": list(P), "gains": [*GAINS, GAMMA2]}
     values[where][index] = bad
-    rc, ctl = api.init(values["p"], values["gains"], LIMITS, 1.0)
+    rc, ctl = api.init(values["p"], values["gains"], LIMITS, 1.0, law)
+    if code == "E_GAMMA2" and law == "derived":  # the derived law reads no gamma2
+        assert rc == ctl.status == CODES["OK"] and ctl.gains[5] == 0.0
+        return
     assert rc == ctl.status == CODES[code]
     rc, *_ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), DT)
     assert rc == CODES["E_NOT_INIT"]
+
+
+@pytest.mark.parametrize("law", [-1, 2, 0x7FFFFFFF])
+def test_init_rejects_an_unknown_law(api, law):
+    rc, ctl = api.init(P, (*GAINS, math.nan), LIMITS, math.nan, law)  # the law is checked first
+    assert rc == ctl.status == CODES["E_LAW"] and ctl.magic == 0
 
 
 @pytest.mark.parametrize("limits, a_hat0, code", [
@@ -83,13 +101,49 @@ def test_step_is_its_kernel_then_euler(api):
     ctl = ready(api)
     ref = api.reference(QR, ETA_R)
     tau, rate, e = kernel(api, ctl)
-    a_hat = ctl.a_hat
+    a_hat, theta_hat = ctl.a_hat, ctl.theta_hat
     rc, got_tau, got_e = api.step(ctl, Q, XI, ETA, ref, DT)
     assert rc == CODES["OK"] == ctl.status
     np.testing.assert_array_equal(got_tau, tau)
     np.testing.assert_array_equal(got_e, e)
     assert ctl.a_hat == api.dtype(api.dtype(a_hat) + api.dtype(DT) * api.dtype(rate))
     assert ctl.a_hat_dot == api.dtype(rate) and rate != 0
+    assert ctl.theta_hat == theta_hat and ctl.theta_hat_dot == 0.0  # the derived law has no θ̂
+
+
+def test_corrected_step_is_its_kernel_then_euler_for_both_estimates(api):
+    ctl = ready(api, a_hat0=2.0, law="corrected", gamma2=0.01)
+    ref = api.reference(QR, ETA_R)
+    tau, a_rate, theta_rate, e = kernel(api, ctl)
+    assert 0.25 < ctl.theta_hat + DT * theta_rate < 1.0  # inside the bounds: no projection
+    a_hat, theta_hat = ctl.a_hat, ctl.theta_hat
+    rc, got_tau, got_e = api.step(ctl, Q, XI, ETA, ref, DT)
+    assert rc == CODES["OK"] == ctl.status
+    np.testing.assert_array_equal(got_tau, tau)
+    np.testing.assert_array_equal(got_e, e)
+    dt = api.dtype(DT)
+    assert ctl.a_hat == api.dtype(api.dtype(a_hat) + dt * api.dtype(a_rate)) and a_rate != 0
+    assert ctl.theta_hat == api.dtype(api.dtype(theta_hat) + dt * api.dtype(theta_rate))
+    assert ctl.a_hat_dot == api.dtype(a_rate) and ctl.theta_hat_dot == api.dtype(theta_rate) != 0
+    derived = ready(api, a_hat0=2.0)
+    assert not np.array_equal(api.step(derived, Q, XI, ETA, ref, DT)[1], got_tau)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_corrected_projection_keeps_theta_hat_in_its_bounds(api, sign):
+    """θ̂ ∈ [1/a_max, 1/a_min]: a step that would leave the interval ends on its bound, and
+    the rate it records is the unprojected one."""
+    ctl = ready(api, (1.25, 4.0, 0.0), 2.0, "corrected")
+    # ξ_d ≈ (8.202, 16.309) here: wheel speeds off it by ±0.05 rad/s give either sign
+    candidates = [{"xi": (8.202 + d, 16.309 + d)} for d in (0.05, -0.05)]
+    inputs = next(c for c in candidates if sign * kernel(api, ctl, **c)[2] > 0)
+    rate = kernel(api, ctl, **inputs)[2]
+    dt = 10.0 / abs(rate)  # Euler alone would move θ̂ by 10
+    rc, *_ = api.step(ctl, Q, inputs["xi"], ETA, api.reference(QR, ETA_R), dt)
+    assert rc == CODES["OK"]
+    assert ctl.theta_hat == api.dtype(0.8 if rate > 0 else 0.25)
+    assert ctl.theta_hat_dot == api.dtype(rate)
+    assert api.dtype(1.25) <= ctl.a_hat <= api.dtype(4.0)
 
 
 @pytest.mark.parametrize("start, dt", [(1.0, 10.0), (10.0, 10.0)])
@@ -126,10 +180,11 @@ BAD_INPUTS = [("q", 2, "E_Q"), ("xi", 0, "E_XI"), ("eta", 1, "E_ETA"), ("qr", 0,
               ("eta_r", 1, "E_REF"), ("deta_r", 0, "E_REF")]
 
 
+@pytest.mark.parametrize("law", ["derived", "corrected"])
 @pytest.mark.parametrize("name, index, code", BAD_INPUTS)
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
-def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, code, bad):
-    ctl = ready(api, a_hat0=2.0)
+def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, code, bad, law):
+    ctl = ready(api, a_hat0=2.0, law=law)
     values = {"q": list(Q), "xi": list(XI), "eta": list(ETA), "qr": list(QR),
               "eta_r": list(ETA_R), "deta_r": [0.0, 0.0]}
     values[name][index] = bad
@@ -142,9 +197,10 @@ def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, co
     assert np.isnan(tau).all() and np.isnan(e).all()  # the NaN the binding pre-filled
 
 
+@pytest.mark.parametrize("law", ["derived", "corrected"])
 @pytest.mark.parametrize("dt", [0.0, -0.0, -1e-3, math.nan, math.inf])
-def test_dt_must_be_finite_and_positive(api, dt):
-    ctl = ready(api)
+def test_dt_must_be_finite_and_positive(api, dt, law):
+    ctl = ready(api, law=law)
     before = snapshot(ctl)
     rc, tau, _ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), dt)
     assert rc == CODES["E_DT"]
@@ -152,11 +208,22 @@ def test_dt_must_be_finite_and_positive(api, dt):
     assert snapshot(ctl) == before and np.isnan(tau).all()
 
 
-def test_a_result_too_large_for_the_precision_is_an_error(api):
-    ctl = ready(api)
+@pytest.mark.parametrize("law", ["derived", "corrected"])
+def test_a_result_too_large_for_the_precision_is_an_error(api, law):
+    ctl = ready(api, law=law)
+    before = snapshot(ctl)
     huge = float(np.finfo(api.dtype).max) / 4  # k4 = 10 times it overflows
     rc, tau, _ = api.step(ctl, Q, (huge, huge), ETA, api.reference(QR, ETA_R), DT)
-    assert rc == CODES["E_OUTPUT"] and np.isnan(tau).all() and ctl.a_hat == 1.0
+    assert rc == ctl.status == CODES["E_OUTPUT"] and np.isnan(tau).all()
+    ctl.status = 0
+    assert snapshot(ctl) == before
+
+
+def test_a_corrupted_law_is_an_error_not_a_step(api):
+    ctl = ready(api, law="corrected")
+    ctl.law = 7
+    rc, tau, _ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), DT)
+    assert rc == ctl.status == CODES["E_LAW"] and np.isnan(tau).all() and ctl.a_hat == 1.0
 
 
 def test_two_controllers_do_not_share_state(api):

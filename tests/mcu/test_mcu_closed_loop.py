@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from trackslip_gen import mcu
+from trackslip_gen import api, mcu
 from trackslip_gen.mcu import BOARD_TARGETS, closed_loop, report
 from trackslip_gen.sim.config import load
 
@@ -61,13 +61,15 @@ def test_m4f_step_and_kernel_counts_are_within_budget(elf):
 def test_m4f_stack_bound_covers_the_painted_stack(elf):
     target = report.BUDGET_TARGET
     bound = mcu.worst_stack(elf(target), "trackslip_ctl_step")
-    assert bound.bounded and bound.path[1][0] == "trackslip_controller", bound
+    # both laws are compiled in: the deeper of their steps bounds the stack
+    assert bound.bounded and bound.path[1][0] in {law.kernel for law in api.LAWS}, bound
     painted = closed_loop.run(target, elf(target), SCENARIO.sim.dt).stack_step
     assert painted <= bound.bytes <= report.BUDGETS["worst-case stack bytes"]
 
 
-def test_m4f_controller_size_and_no_heap(build_root):
-    size = report.controller_size(report.BUDGET_TARGET, build_root)
+@pytest.mark.parametrize("law", api.LAWS, ids=lambda law: law.name)
+def test_m4f_controller_size_and_no_heap(build_root, law):
+    size = report.controller_size(report.BUDGET_TARGET, build_root, law)
     assert size["linked_text"] <= report.BUDGETS["controller text bytes"]
     assert size["linked_ram"] == 0 and size["heap_bytes"] == 0
     assert set(size["linked"]) == {"trackslip_controller.o", "trackslip_model.o"}

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trackslip_gen.api import STEP_BUDGET_M4F
+from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, Law
 from trackslip_gen.sim.config import Scenario, load
 
 from . import closed_loop
@@ -89,12 +89,13 @@ def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]
             "max_d_posture": max(r["d_posture"] for r in rows)}
 
 
-def controller_size(target: str, build_root: Path) -> dict:
-    """Flash and RAM the API costs an application (the size probe's link map), heap use."""
+def controller_size(target: str, build_root: Path, law: Law = LAWS[0]) -> dict:
+    """Flash and RAM the API with one law (TRACKSLIP_LAW_ONLY) costs an application (the
+    size probe's link map), heap use."""
     generated = closed_loop.GENERATED_F32
     sources = [template("size_probe.c"), *(generated / n for n in closed_loop.API_SOURCES)]
-    elf = build_firmware(target, sources, include_dirs=[generated], name="size_probe",
-                         build_root=build_root)
+    elf = build_firmware(target, sources, include_dirs=[generated], name=f"size_probe_{law.name}",
+                         defines={"TRACKSLIP_LAW_ONLY": law.macro}, build_root=build_root)
     objects = [o for o in firmware_objects(elf) if o.stem in CONTROLLER_OBJECTS]
     linked = linked_sizes(elf.with_suffix(".map"), objects)
     defined = {name for o in objects for name in function_symbols(o)}
@@ -125,7 +126,7 @@ def measure(target: str, s: Scenario, host: Sequence[HostSample], build_root: Pa
         "board": get_target(target).board,
         "description": get_target(target).description,
         "instructions": counts,
-        "size": controller_size(target, build_root),
+        "size": {law.name: controller_size(target, build_root, law) for law in LAWS},
         "stack": {"static": stacks, "painted_first_step": outcome.stack_step},
         "deviation": deviation(outcome.samples, host),
         "final": {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat},
@@ -145,11 +146,11 @@ def checks(results: dict[str, dict]) -> list[dict]:
         values = {
             "kernel instructions per call": r["instructions"]["kernel"]["max"],
             "API step instructions per call": r["instructions"]["step"]["max"],
-            "controller text bytes": r["size"]["linked_text"],
+            "controller text bytes": r["size"]["derived"]["linked_text"],
             "worst-case stack bytes": r["stack"]["static"]["trackslip_ctl_step"]["bytes"],
         }
         lines += [(BUDGET_TARGET, name, values[name], limit) for name, limit in BUDGETS.items()]
-        lines.append((BUDGET_TARGET, "heap bytes", r["size"]["heap_bytes"], 0))
+        lines.append((BUDGET_TARGET, "heap bytes", r["size"]["derived"]["heap_bytes"], 0))
     return [{"target": t, "check": name, "value": value, "limit": limit,
              "ok": value is not None and value <= limit} for t, name, value, limit in lines]
 
@@ -165,7 +166,7 @@ def table(results: dict[str, dict]) -> str:
         lines.append(
             f"{target:<11} {step['min']:>5}/{step['median']:>5g}/{step['max']:>5} {kern['median']:>7g}"
             f" {cas['min']:>7}/{cas['median']:>7g}/{cas['max']:>7}"
-            f" {r['size']['linked_text']:>6} {r['size']['linked_ram']:>4}"
+            f" {r['size']['derived']['linked_text']:>6} {r['size']['derived']['linked_ram']:>4}"
             f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
             f" {d['max_d_a_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
     return "\n".join(lines)
