@@ -128,3 +128,32 @@ def test_unknown_scenario_and_malformed_toml(tmp_path):
     missing.write_text("[robot]\nb = 1\nr = 1\nm = 1\nI = 1\n")
     with pytest.raises(ConfigError, match="missing key 'controller'"):
         load(str(missing))
+
+
+def test_estimate_bounds_default_to_1_and_10():
+    c = load("paper-circular").controller
+    assert (c.a_min, c.a_max) == (1.0, 10.0)
+    c = load("paper-circular", ["controller.a_min=1.2", "controller.a_max=3"]).controller
+    assert (c.a_min, c.a_max) == (1.2, 3.0)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["controller.a_min=0.9"], r"controller.a_min must be at least 1 .*got 0.9"),
+    (["controller.a_min=nan"], r"controller.a_min must be finite, got nan"),
+    (["controller.a_max=1"], r"controller.a_max must exceed controller.a_min = 1.0, got 1.0"),
+    (["controller.a_min=3", "controller.a_max=2"], r"controller.a_max must exceed .* got 2.0"),
+    (["controller.law=corrected", "initial.a_hat=12"],
+     r"initial.a_hat must lie in \[controller.a_min, controller.a_max\] = \[1.0, 10.0\] .*got 12.0"),
+    (["controller.law=corrected", "initial.theta_hat=0.05"],
+     r"initial.theta_hat must lie in \[1/controller.a_max, 1/controller.a_min\] = \[0.1, 1.0\]"),
+    (["controller.law=corrected", "controller.a_min=1.5"],
+     r"initial.a_hat must lie in .* \[1.5, 10.0\] .*got 1.0"),
+])
+def test_estimate_bounds_are_validated(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        load("paper-circular", overrides)
+
+
+def test_bounds_of_the_estimates_matter_only_to_the_corrected_law():
+    # â(0) = 1 outside [1.5, 10] is fine for the paper's design, which has no projection
+    assert load("paper-circular", ["controller.a_min=1.5"]).initial.a_hat == 1.0

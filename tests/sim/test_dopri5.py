@@ -128,7 +128,7 @@ def test_dopri5_runs_in_the_c_driver_only():
 def test_a_non_finite_loop_stops_naming_the_time():
     loop = Loop.of(config.load("paper-linear"))
     broken = Loop(np.array([0.65, 0.0, 0.8, 0.0608]), loop.gains, loop.eta_r, loop.deta_r,
-                  False, False)  # r = 0: T(i) and its inverse are not finite
+                  loop.bounds, False, False)  # r = 0: T(i) and its inverse are not finite
     seg = profile.Segment(2.0, 3.0, 0.0)
     z, rows = np.ones(NZ), np.empty((1, len(ROW)))
     with pytest.raises(DivergenceError, match=r"diverged at t = 2 s: the DOPRI5 step size fell"):

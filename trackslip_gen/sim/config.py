@@ -41,13 +41,17 @@ class Controller:
     ``derived``: the â̇ solved for in §3.2 (``trackslip_controller``); ``paper``: (23) as
     printed (``trackslip_controller_paper``); ``corrected``: the design proved in
     derive/correction.py (``trackslip_controller_corrected``), whose second estimate θ̂ of
-    1 − i adapts with the gain ``gamma2``.
+    1 − i adapts with the gain ``gamma2``; both its estimates are projected, â onto
+    [``a_min``, ``a_max``] and θ̂ onto [1/``a_max``, 1/``a_min``] (the bounds the true
+    a = 1/(1 − i) is known to lie in).
     """
 
     k: tuple[float, float, float, float]
     gamma: float
     law: Literal["derived", "paper", "corrected"] = "derived"
     gamma2: float = 0.1
+    a_min: float = 1.0
+    a_max: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -294,6 +298,7 @@ def validate(s: Scenario) -> Scenario:
         if not (value > 0 if rule == "> 0" else value >= 0):
             raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
                               f"got {value!r}")
+    _check_bounds(s)
     if s.slip.t_off < s.slip.t_on:
         raise ConfigError(f"slip.t_off must be at least slip.t_on = {s.slip.t_on!r}, "
                           f"got {s.slip.t_off!r}")
@@ -310,6 +315,27 @@ def validate(s: Scenario) -> Scenario:
         raise ConfigError(f"sim.integrator = {s.sim.integrator} needs a deterministic loop: "
                           "measurement noise is only simulated with rk4")
     return s
+
+
+def _check_bounds(s: Scenario) -> None:
+    """1 ≤ a_min < a_max; under the corrected law the initial estimates lie in the bounds."""
+    c, i = s.controller, s.initial
+    if not c.a_min >= 1:
+        raise ConfigError(f"controller.a_min must be at least 1 (a = 1/(1 - i) >= 1 for a slip "
+                          f"i >= 0), got {c.a_min!r}")
+    if not c.a_max > c.a_min:
+        raise ConfigError(f"controller.a_max must exceed controller.a_min = {c.a_min!r}, "
+                          f"got {c.a_max!r}")
+    if c.law != "corrected":
+        return
+    if not c.a_min <= i.a_hat <= c.a_max:
+        raise ConfigError(f"initial.a_hat must lie in [controller.a_min, controller.a_max] = "
+                          f"[{c.a_min!r}, {c.a_max!r}] for controller.law = corrected, "
+                          f"got {i.a_hat!r}")
+    if not 1 / c.a_max <= i.theta_hat <= 1 / c.a_min:
+        raise ConfigError(f"initial.theta_hat must lie in [1/controller.a_max, 1/controller.a_min] "
+                          f"= [{1 / c.a_max!r}, {1 / c.a_min!r}] for controller.law = corrected, "
+                          f"got {i.theta_hat!r}")
 
 
 def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:

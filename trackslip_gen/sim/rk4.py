@@ -6,6 +6,8 @@ The same steps, stage times, noise use and recording rule as the C driver's
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from trackslip_gen.sim.errors import DivergenceError
@@ -20,10 +22,12 @@ def diverged(t: float) -> DivergenceError:
 
 
 class PythonStepper:
-    """RK4 with the closed loop f(i, noise, z) → (ż, e, τ) evaluated at every stage."""
+    """RK4 with the closed loop f(i, noise, z) → (ż, e, τ) evaluated at every stage;
+    ``clamp(z)`` (the loop's projection of the estimates, `Loop.clamp`) after every step."""
 
-    def __init__(self, f: ClosedLoop) -> None:
+    def __init__(self, f: ClosedLoop, clamp: Callable[[np.ndarray], None] | None = None) -> None:
         self.f = f
+        self.clamp = clamp
 
     def sample(self, seg: Segment, h: float, k: int, noise: np.ndarray | None,
                z: np.ndarray) -> np.ndarray:
@@ -50,6 +54,8 @@ class PythonStepper:
                     k3 = f(*s1, nk, z + 0.5 * h * k2)[0]
                     k4 = f(*s2, nk, z + h * k3)[0]
                     z[:] = z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                if self.clamp is not None:
+                    self.clamp(z)
             except (ArithmeticError, ValueError) as error:  # Python's math on inf, or x/0
                 if isinstance(error, ValueError) and "math domain error" not in str(error):
                     raise

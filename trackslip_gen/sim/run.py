@@ -23,6 +23,7 @@ from trackslip_gen.sim.profile import Segment
 BACKENDS = ("c", "c_f32", "python", "casadi")
 CHUNK = {"c": 20000, "c_f32": 20000, "python": 250, "casadi": 250}  # steps per call
 E = slice(ROW.index("e1"), ROW.index("e5") + 1)
+TAU = slice(ROW.index("tau_L"), ROW.index("tau_R") + 1)
 # the tolerance-controlled integrators: the backends that run them, and how
 ADAPTIVE = {"dopri5": (("c", "c_f32"), "runs in the C driver"),
             "cvodes": (("casadi",), "integrates the CasADi functions")}
@@ -70,8 +71,8 @@ def stepper(backend: str, loop: Loop, noisy: bool) -> Stepper:
     from trackslip_gen.sim.rk4 import PythonStepper
 
     if backend == "python":
-        return PythonStepper(python_closed_loop(loop))
-    return PythonStepper(casadi_closed_loop(loop, noisy))
+        return PythonStepper(python_closed_loop(loop), loop.clamp)
+    return PythonStepper(casadi_closed_loop(loop, noisy), loop.clamp)
 
 
 def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) -> Result:
@@ -130,7 +131,8 @@ def _rk4(s: Scenario, backend: str, segments: list[Segment], progress: Progress 
 
 
 def summary(result: Result) -> dict:
-    """Final and peak errors, RMS error and â at the end of each slip segment, timing."""
+    """Final and peak errors, the peak torque, RMS error and â at the end of each slip
+    segment, timing."""
     e = result.rows[:, E]
     a_hat, a_true, slip = (result.column(n) for n in ("a_hat", "a_true", "i"))
     t = result.column("t")
@@ -157,6 +159,7 @@ def summary(result: Result) -> dict:
                   "a_true": float(a_true[-1]), "i": float(slip[-1])},
         "peak_abs_e": np.abs(e).max(axis=0).tolist(),
         "peak_abs_e_t": t[np.abs(e).argmax(axis=0)].tolist(),
+        "peak_abs_tau": float(np.abs(result.rows[:, TAU]).max()),  # max |τ_L|, |τ_R|, N·m
         "segments": segments,
         "config": as_dict(result.scenario),
     }
