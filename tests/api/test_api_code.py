@@ -181,3 +181,28 @@ def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     counts = {int(code): int(n) for code, n in fields.items()}
     assert set(counts) == set(CODES.values()) and all(n > 100 for n in counts.values()), counts
     assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS
+
+
+def test_readme_documents_every_error_code():
+    readme = (paths.ROOT / "README.md").read_text()
+    for e in api.ERRORS:
+        assert f"| `{e.name}` | {e.value} |" in readme, e.name
+
+
+def test_readme_control_loop_example_compiles(tmp_path):
+    """The README's control loop uses the API as generated (the corrected law)."""
+    readme = (paths.ROOT / "README.md").read_text()
+    section = readme.split("**A control loop.**", 1)[1]
+    example = section.split("```c\n", 1)[1].split("```", 1)[0]
+    assert "TRACKSLIP_LAW_CORRECTED" in example
+    stubs = ("void motors_set_torque(float l, float r);\nvoid log_error(const char* text);\n"
+             "int controller_setup(void);\n"
+             "void control_tick(const float q[3], const float xi[2], const float eta[2]);\n")
+    source = tmp_path / "example.c"
+    source.write_text(example.replace('#include "trackslip_controller.h"\n',
+                                      '#include "trackslip_controller.h"\n' + stubs, 1))
+    folder = paths.GENERATED / "c_f32"
+    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
+                           str(source), "-o", str(tmp_path / "example.o")],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr

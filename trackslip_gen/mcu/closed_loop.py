@@ -1,7 +1,9 @@
 """The closed-loop firmware (templates/mcu/closed_loop.c): a scenario run on an emulated MCU.
 
-`build` renders the scenario into ``closed_loop_config.h``, writes CasADi's own C for the
-controller (``casadi_real = float``, for comparison) and links both with the controller
+`build` renders the scenario (its controller.law, derived or corrected, is the API's law)
+into ``closed_loop_config.h`` and the law's kernel call into ``trackslip_kernel_calls.h``
+(`trackslip_gen.api.render_kernel_calls`), writes CasADi's own C for the derived
+controller (``casadi_real = float``, for comparison) and links them with the controller
 API and the kernels of generated/c_f32/; `run` returns what the firmware printed and
 `count` the instructions of one of its `REGIONS`.
 """
@@ -14,8 +16,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from trackslip_gen import paths
-from trackslip_gen.api import A_MAX_DEFAULT, A_MIN_DEFAULT
+from trackslip_gen import api, paths
 from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile
@@ -37,32 +38,42 @@ API_SOURCES = ("trackslip_controller.c", "trackslip_model.c")
 SAMPLE_TIMES = (29.0, 59.0, 79.0)
 COUNT_EVERY = 100
 # Counted regions: the API step (every step), the kernel alone and CasADi's controller
-# (every COUNT_EVERY-th step, on the step's inputs).
+# (every COUNT_EVERY-th step, on the step's inputs; CasADi's for the derived law only).
 REGIONS = {
     "step": ("trackslip_bench_begin", "trackslip_bench_end"),
     "kernel": ("trackslip_kernel_begin", "trackslip_kernel_end"),
     "casadi": ("trackslip_casadi_begin", "trackslip_casadi_end"),
 }
+LAWS = {law.name: law for law in api.LAWS}
+CASADI_LAW = "derived"
+
+
+def regions(law: str) -> tuple[str, ...]:
+    """The REGIONS the firmware of a law brackets."""
+    return tuple(r for r in REGIONS if r != "casadi" or law == CASADI_LAW)
 
 
 @dataclass(frozen=True)
 class Sample:
-    """The loop at step k (t = k·dt): â before the step, the tracking error e, the torque."""
+    """The loop at step k (t = k·dt): â and θ̂ before the step, the tracking error e, the
+    torque."""
 
     k: int
     t: float
     a_hat: float
+    theta_hat: float
     e: tuple[float, ...]
     tau: tuple[float, float]
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """What one run printed: the samples, the final plant state and â, one step's stack."""
+    """What one run printed: the samples, the final plant state, â and θ̂, one step's stack."""
 
     samples: tuple[Sample, ...]
     final_x: tuple[float, ...]
     final_a_hat: float
+    final_theta_hat: float
     stack_step: int
 
 
@@ -92,9 +103,10 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
             s.measurement.noise_v or s.measurement.noise_omega):
         raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 with the true "
                        "body velocity and no noise")
-    if s.controller.law != "derived":
-        raise McuError(f"scenario {s.name}: the controller API implements the derived update "
-                       f"law, not controller.law = {s.controller.law!r}")
+    if s.controller.law not in LAWS:
+        raise McuError(f"scenario {s.name}: the controller API implements the laws "
+                       f"{', '.join(LAWS)}, not controller.law = {s.controller.law!r}")
+    law = LAWS[s.controller.law]
     t_end, dt = s.sim.t_end, s.sim.dt
     segments = profile.segments(s.slip, t_end)
     for seg in segments:
@@ -105,15 +117,22 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     def f32(values: tuple[float, ...] | list[float]) -> list[str]:
         return [literal(v, "float") for v in values]
 
-    r, i = s.robot, s.initial
+    r, i, c = s.robot, s.initial, s.controller
+    if law.name == "corrected" and i.theta_hat != 1 / i.a_hat:
+        raise McuError(f"scenario {s.name}: the controller API starts theta_hat at 1/a_hat0 = "
+                       f"{1 / i.a_hat!r}, not initial.theta_hat = {i.theta_hat!r}")
     return {
         "scenario": s.name,
+        "law": law.macro,
+        "law_name": law.name,
+        "kernel": law.kernel,
+        "casadi": int(law.name == CASADI_LAW),
         "dt": literal(dt, "float"),
         "dt_double": literal(dt, "double"),
         "steps": _steps(t_end, dt, "sim.t_end"),
         "params": f32([r.b, r.r, r.m, r.I]),
-        "gains": f32([*s.controller.k, s.controller.gamma]),
-        "limits": f32([A_MIN_DEFAULT, A_MAX_DEFAULT, 0.0]),  # no torque saturation
+        "gains": f32([*c.k, c.gamma, c.gamma2]),
+        "limits": f32([c.a_min, c.a_max, 0.0]),  # no torque saturation
         "qr": f32(i.q_r),
         "eta_r": f32([s.reference.v_r, s.reference.omega_r]),
         "deta_r": f32([0.0, 0.0]),
@@ -129,15 +148,20 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
 
 
 def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> Path:
-    """The firmware ELF for scenario s on target, under build_root (default build/mcu/)."""
+    """The firmware ELF for scenario s (and its law) on target, under build_root (default
+    build/mcu/): closed_loop_<law>.elf."""
     root = build_root or BUILD_ROOT
-    src = root / "src" / "closed_loop"
+    name = f"closed_loop_{s.controller.law}"
+    src = root / "src" / name
     casadi, sz_arg, sz_w = casadi_controller(src)
     context = config_context(s, sz_arg, sz_w)
     (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
-    sources = [template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES), casadi]
+    (src / api.KERNEL_CALLS).write_text(api.render_kernel_calls(model_functions()), encoding="utf-8")
+    sources = [template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
+    if context["casadi"]:
+        sources.append(casadi)
     return build_firmware(get_target(target), sources, include_dirs=[GENERATED_F32, src],
-                          name="closed_loop", build_root=root)
+                          name=name, build_root=root)
 
 
 def _float(word: str) -> float:
@@ -151,13 +175,14 @@ def parse(stdout: str, dt: float) -> Outcome:
         fields = line.split()
         if fields[:1] == ["@sample"]:
             k, values = int(fields[1]), [_float(w) for w in fields[2:]]
-            samples.append(Sample(k, k * dt, values[0], tuple(values[1:6]), (values[6], values[7])))
+            samples.append(Sample(k, k * dt, values[0], values[1], tuple(values[2:7]),
+                                  (values[7], values[8])))
         elif fields[:1] == ["@final"]:
             final = [_float(w) for w in fields[2:]]
     stack = parse_metrics(stdout).get("stack_step")
     if final is None or stack is None:
         raise McuError(f"the closed-loop firmware printed no @final line or stack metric:\n{stdout}")
-    return Outcome(tuple(samples), tuple(final[:5]), final[5], stack[0])
+    return Outcome(tuple(samples), tuple(final[:5]), final[5], final[6], stack[0])
 
 
 def run(target: Target | str, elf: Path, dt: float, timeout: float = 120.0) -> Outcome:

@@ -1,12 +1,14 @@
 """``make mcu``: the controller on every emulated board, measured and checked.
 
-For each target of BOARD_TARGETS the closed-loop firmware (templates/mcu/closed_loop.c)
-runs the paper's linear scenario in float32; its samples are compared with the host's
-double-precision run; the QEMU plugin counts the instructions of every API step and,
-every 100th step, of the kernel alone and of CasADi's own ``casadi_real = float`` code on
-the same inputs; a probe firmware (templates/mcu/size_probe.c) gives what the API costs
-in flash and RAM; -fstack-usage and the call graph give the worst-case stack.  Prints a
-table, writes build/mcu/report.json, and exits 1 when a check fails (2 without toolchain).
+For each target of BOARD_TARGETS and each law of the API (derived, corrected) the
+closed-loop firmware (templates/mcu/closed_loop.c) runs the paper's linear scenario in
+float32; its samples are compared with the host's double-precision run of the same law;
+the QEMU plugin counts the instructions of every API step and, every 100th step, of the
+kernel alone and (derived law) of CasADi's own ``casadi_real = float`` code on the same
+inputs; a probe firmware per law (templates/mcu/size_probe.c, TRACKSLIP_LAW_ONLY) gives
+what the API with that law costs in flash and RAM; -fstack-usage and the call graph give
+the worst-case stack.  Prints a table, writes build/mcu/report.json, and exits 1 when a
+check fails (2 without toolchain).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, Law
+from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, STEP_BUDGET_M4F_CORRECTED, Law
 from trackslip_gen.sim.config import Scenario, load
 
 from . import closed_loop
@@ -36,14 +38,18 @@ from .targets import BOARD_TARGETS, get_target
 from .toolchain import find_toolchain, missing_tools
 
 SCENARIO = "paper-linear"
-TOLERANCE = 1e-3  # |â − â_host| and |e1..e3 − host| at closed_loop.SAMPLE_TIMES
+TOLERANCE = 1e-3  # |â − â_host|, |θ̂ − θ̂_host| and |e1..e3 − host| at closed_loop.SAMPLE_TIMES
 BUDGET_TARGET = "cortex-m4f"
 BUDGETS = {  # on BUDGET_TARGET
-    "kernel instructions per call": 290,
-    "API step instructions per call": STEP_BUDGET_M4F,  # also in the API's header
-    "controller text bytes": 4096,
+    "kernel instructions per call": 290,  # max, derived law
+    "API step instructions per call": STEP_BUDGET_M4F,  # max, derived law; also in the header
+    "corrected kernel instructions per call (median)": 350,
+    "corrected API step instructions per call": STEP_BUDGET_M4F_CORRECTED,  # max; header
+    "controller text bytes": 4096,  # one law (TRACKSLIP_LAW_ONLY), each
     "worst-case stack bytes": 512,
 }
+# The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
+SUFFIX = {law.name: "" if law.name == "derived" else f"_{law.name}" for law in LAWS}
 CONTROLLER_OBJECTS = ("trackslip_controller", "trackslip_model")
 API_ENTRIES = ("trackslip_ctl_init", "trackslip_ctl_step", "trackslip_ref_step")
 REPORT = BUILD_ROOT / "report.json"
@@ -51,41 +57,52 @@ REPORT = BUILD_ROOT / "report.json"
 
 @dataclass(frozen=True)
 class HostSample:
-    """The host run at time t: â and the tracking error e."""
+    """The host run at time t: â, θ̂ and the tracking error e."""
 
     t: float
     a_hat: float
+    theta_hat: float
     e: tuple[float, ...]
 
 
+def scenario(law: str) -> Scenario:
+    """SCENARIO run with one of the API's laws."""
+    return load(SCENARIO, [f"controller.law={law}"])
+
+
 def host_reference(s: Scenario, times: Sequence[float]) -> list[HostSample]:
-    """â and e at each time from the host double-precision run of trackslip_gen.sim
-    (RK4 at sim.dt, the controller at every stage; C backend, generated/c/)."""
+    """â, θ̂ and e at each time from the host double-precision run of trackslip_gen.sim
+    (RK4 at sim.dt, the controller at every stage, the estimates projected in continuous
+    time under the corrected law; C backend, generated/c/)."""
     from trackslip_gen.sim.run import simulate
 
     result = simulate(s, "c")
-    t, a_hat = result.column("t"), result.column("a_hat")
+    t, a_hat, theta_hat = result.column("t"), result.column("a_hat"), result.column("theta_hat")
     e = np.column_stack([result.column(f"e{n}") for n in range(1, 6)])
     samples = []
     for when in times:
         row = int(np.argmin(np.abs(t - when)))
         if abs(t[row] - when) > 1e-9:
             raise ValueError(f"the host run recorded no sample at t = {when} s")
-        samples.append(HostSample(when, float(a_hat[row]), tuple(float(v) for v in e[row])))
+        samples.append(HostSample(when, float(a_hat[row]), float(theta_hat[row]),
+                                  tuple(float(v) for v in e[row])))
     return samples
 
 
 def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]) -> dict:
-    """|firmware − host| of â, the posture error (e1, e2, e3) and the wheel-speed error."""
+    """|firmware − host| of â, θ̂, the posture error (e1, e2, e3) and the wheel-speed error."""
     rows = []
     for fw, ref in zip(firmware, host, strict=True):
         de = np.abs(np.array(fw.e) - np.array(ref.e))
         rows.append({"t": ref.t, "a_hat": fw.a_hat, "a_hat_host": ref.a_hat,
-                     "d_a_hat": abs(fw.a_hat - ref.a_hat), "d_posture": float(de[:3].max()),
+                     "d_a_hat": abs(fw.a_hat - ref.a_hat), "theta_hat": fw.theta_hat,
+                     "theta_hat_host": ref.theta_hat, "d_theta_hat": abs(fw.theta_hat - ref.theta_hat),
+                     "d_posture": float(de[:3].max()),
                      "d_wheel_speed": float(de[3:].max()), "e": list(fw.e), "e_host": list(ref.e),
                      "tau": list(fw.tau)})
     return {"samples": rows,
             "max_d_a_hat": max(r["d_a_hat"] for r in rows),
+            "max_d_theta_hat": max(r["d_theta_hat"] for r in rows),
             "max_d_posture": max(r["d_posture"] for r in rows)}
 
 
@@ -110,65 +127,92 @@ def controller_size(target: str, build_root: Path, law: Law = LAWS[0]) -> dict:
     }
 
 
-def measure(target: str, s: Scenario, host: Sequence[HostSample], build_root: Path) -> dict:
-    """Everything report.json records for one target."""
-    elf = closed_loop.build(target, s, build_root=build_root)
-    outcome = closed_loop.run(target, elf, s.sim.dt)
-    counts = {region: asdict(summarize(closed_loop.count(target, elf, region)))
-              for region in closed_loop.REGIONS}
-    stacks = {}
-    for entry in API_ENTRIES:
-        report = worst_stack(elf, entry)
-        stacks[entry] = {"bytes": report.bytes, "path": [list(p) for p in report.path],
-                         "estimated_from_disassembly": list(report.estimated),
-                         "problems": list(report.problems)}
-    return {
-        "board": get_target(target).board,
-        "description": get_target(target).description,
-        "instructions": counts,
-        "size": {law.name: controller_size(target, build_root, law) for law in LAWS},
-        "stack": {"static": stacks, "painted_first_step": outcome.stack_step},
-        "deviation": deviation(outcome.samples, host),
-        "final": {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat},
-    }
+def measure(target: str, scenarios: dict[str, Scenario], hosts: dict[str, Sequence[HostSample]],
+            build_root: Path) -> dict:
+    """Everything report.json records for one target, every law of `scenarios`: the derived
+    law's entries under their plain names, the others' with their SUFFIX."""
+    result: dict = {"board": get_target(target).board, "description": get_target(target).description,
+                    "instructions": {}, "stack": {}}
+    for law, s in scenarios.items():
+        suffix = SUFFIX[law]
+        elf = closed_loop.build(target, s, build_root=build_root)
+        outcome = closed_loop.run(target, elf, s.sim.dt)
+        for region in closed_loop.regions(law):
+            counts = closed_loop.count(target, elf, region)
+            result["instructions"][region + suffix] = asdict(summarize(counts))
+        if "static" not in result["stack"]:  # the API's step, both laws compiled in
+            stacks = {}
+            for entry in API_ENTRIES:
+                report = worst_stack(elf, entry)
+                stacks[entry] = {"bytes": report.bytes, "path": [list(p) for p in report.path],
+                                 "estimated_from_disassembly": list(report.estimated),
+                                 "problems": list(report.problems)}
+            result["stack"]["static"] = stacks
+        result["stack"]["painted_first_step" + suffix] = outcome.stack_step
+        result["deviation" + suffix] = deviation(outcome.samples, hosts[law])
+        result["final" + suffix] = {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat,
+                                    "theta_hat": outcome.final_theta_hat}
+    result["size"] = {law.name: controller_size(target, build_root, law) for law in LAWS}
+    return result
 
 
 def checks(results: dict[str, dict]) -> list[dict]:
     """Every pass/fail line: the deviations on every target, the budgets on one."""
     lines = []
     for target, r in results.items():
-        d = r["deviation"]
-        lines.append((target, "max |a_hat - host| at t = 29, 59, 79 s", d["max_d_a_hat"], TOLERANCE))
-        lines.append((target, "max |e1..e3 - host| at t = 29, 59, 79 s", d["max_d_posture"],
-                      TOLERANCE))
+        for law, suffix in SUFFIX.items():
+            d = r.get("deviation" + suffix)
+            if d is None:
+                continue
+            lines.append((target, f"{law}: max |a_hat - host| at t = 29, 59, 79 s", d["max_d_a_hat"],
+                          TOLERANCE))
+            if law != "derived":
+                lines.append((target, f"{law}: max |theta_hat - host| at t = 29, 59, 79 s",
+                              d["max_d_theta_hat"], TOLERANCE))
+            lines.append((target, f"{law}: max |e1..e3 - host| at t = 29, 59, 79 s",
+                          d["max_d_posture"], TOLERANCE))
     if BUDGET_TARGET in results:
         r = results[BUDGET_TARGET]
+        n = r["instructions"]
         values = {
-            "kernel instructions per call": r["instructions"]["kernel"]["max"],
-            "API step instructions per call": r["instructions"]["step"]["max"],
-            "controller text bytes": r["size"]["derived"]["linked_text"],
+            "kernel instructions per call": n["kernel"]["max"],
+            "API step instructions per call": n["step"]["max"],
+            "corrected kernel instructions per call (median)": n["kernel_corrected"]["median"],
+            "corrected API step instructions per call": n["step_corrected"]["max"],
             "worst-case stack bytes": r["stack"]["static"]["trackslip_ctl_step"]["bytes"],
         }
-        lines += [(BUDGET_TARGET, name, values[name], limit) for name, limit in BUDGETS.items()]
-        lines.append((BUDGET_TARGET, "heap bytes", r["size"]["derived"]["heap_bytes"], 0))
+        for name, limit in BUDGETS.items():
+            if name == "controller text bytes":
+                lines += [(BUDGET_TARGET, f"{law}: {name}", r["size"][law]["linked_text"], limit)
+                          for law in r["size"]]
+            else:
+                lines.append((BUDGET_TARGET, name, values[name], limit))
+        lines += [(BUDGET_TARGET, f"{law}: heap bytes", r["size"][law]["heap_bytes"], 0)
+                  for law in r["size"]]
     return [{"target": t, "check": name, "value": value, "limit": limit,
              "ok": value is not None and value <= limit} for t, name, value, limit in lines]
 
 
 def table(results: dict[str, dict]) -> str:
-    """The human-readable summary."""
-    head = (f"{'target':<11} {'step min/med/max':>17} {'kernel':>7} {'CasADi float min/med/max':>25}"
-            f" {'text':>6} {'ram':>4} {'stack':>6} {'|da|':>8} {'|de|':>8}")
+    """The human-readable summary: one line per target and law."""
+    head = (f"{'target':<11} {'law':<9} {'step min/med/max':>17} {'kernel':>7}"
+            f" {'CasADi float min/med/max':>25} {'text':>6} {'ram':>4} {'stack':>6} {'|da|':>8}"
+            f" {'|dth|':>8} {'|de|':>8}")
     lines = [head, "-" * len(head)]
     for target, r in results.items():
-        n, d = r["instructions"], r["deviation"]
-        step, kern, cas = n["step"], n["kernel"], n["casadi"]
-        lines.append(
-            f"{target:<11} {step['min']:>5}/{step['median']:>5g}/{step['max']:>5} {kern['median']:>7g}"
-            f" {cas['min']:>7}/{cas['median']:>7g}/{cas['max']:>7}"
-            f" {r['size']['derived']['linked_text']:>6} {r['size']['derived']['linked_ram']:>4}"
-            f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
-            f" {d['max_d_a_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
+        n = r["instructions"]
+        for law, suffix in SUFFIX.items():
+            if "step" + suffix not in n:
+                continue
+            step, kern, d = n["step" + suffix], n["kernel" + suffix], r["deviation" + suffix]
+            cas = n.get("casadi" + suffix)
+            casadi = f"{cas['min']:>7}/{cas['median']:>7g}/{cas['max']:>7}" if cas else f"{'-':>23}"
+            size = r["size"][law]
+            lines.append(
+                f"{target:<11} {law:<9} {step['min']:>5}/{step['median']:>5g}/{step['max']:>5}"
+                f" {kern['median']:>7g}  {casadi} {size['linked_text']:>6} {size['linked_ram']:>4}"
+                f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
+                f" {d['max_d_a_hat']:>8.1e} {d['max_d_theta_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
     return "\n".join(lines)
 
 
@@ -189,12 +233,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         print(f"error: MCU toolchain missing: {missing}", file=sys.stderr)
         return 2
-    s = load(SCENARIO)
-    host = host_reference(s, closed_loop.SAMPLE_TIMES)
+    scenarios = {law.name: scenario(law.name) for law in LAWS}
+    hosts = {law: host_reference(s, closed_loop.SAMPLE_TIMES) for law, s in scenarios.items()}
     results = {}
     for target in args.targets:
-        print(f"{target}: build, run, count, size, stack ...", flush=True)
-        results[target] = measure(target, s, host, BUILD_ROOT)
+        print(f"{target}: build, run, count, size, stack, laws {', '.join(scenarios)} ...", flush=True)
+        results[target] = measure(target, scenarios, hosts, BUILD_ROOT)
     verdicts = checks(results)
     report = {"scenario": SCENARIO, "tolerance": TOLERANCE, "sample_times": list(closed_loop.SAMPLE_TIMES),
               "count_every": closed_loop.COUNT_EVERY, "targets": results, "checks": verdicts,
@@ -203,8 +247,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.out.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     print(table(results))
     print("instructions: QEMU TCG plugin, per call over the closed loop (kernel and CasADi every "
-          f"{closed_loop.COUNT_EVERY}th step); text/ram: the API as linked (size probe); "
-          "stack: static worst case of trackslip_ctl_step")
+          f"{closed_loop.COUNT_EVERY}th step); text/ram: the API with one law as linked (size "
+          "probe, TRACKSLIP_LAW_ONLY); stack: static worst case of trackslip_ctl_step (both laws)")
     for c in verdicts:
         print(f"{'ok  ' if c['ok'] else 'FAIL'} {c['target']:<11} {c['check']}: {c['value']} "
               f"(limit {c['limit']})")
