@@ -64,7 +64,7 @@ def test_set_values_are_read_by_the_schema_not_guessed():
     ("sim.t_end=abc", "sim.t_end must be a number, got 'abc'"),
     ("measurement.seed=1.5", "measurement.seed must be an integer, got '1.5'"),
     ("controller.law=Paper", "controller.law must be one of derived, paper, corrected, got 'Paper'"),
-    ("initial.q=[1,2]", "initial.q must be a list of 3 numbers like [0, 0, 0], got '[1,2]'"),
+    ("initial.q=[1,2]", "initial.q must be a list of 3 numbers like [0, 0, 0], got [1.0, 2.0]"),
     ("initial.q=1,2,3", "initial.q must be a list of 3 numbers"),
     ("initial.q=[1,x,3]", "initial.q[1] must be a number, got 'x'"),
     ("sim=1", "sim is a table; set one of its keys"),

@@ -224,22 +224,16 @@ def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, str]]) ->
 
 
 def parse_text(hint: object, text: str, key: str) -> object:
-    """The ``--set`` text of ``key`` as its field type: a string as given, a number in any
-    Python decimal form (``.5``, ``5.``, ``1e-3``), an integer, ``true``/``false``, a choice,
-    or a list ``[a, b, c]`` of such; anything else names the key, the type and the text."""
-    origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if origin is Literal:
-        if text not in args:
-            raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {text!r}")
-        return text
-    if origin is tuple:
-        inner = text[1:-1].strip() if text.startswith("[") and text.endswith("]") else None
-        items = [] if not inner else [item.strip() for item in inner.split(",")]
-        if inner is None or len(items) != len(args):
-            raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
-                              f"[{', '.join('0' for _ in args)}], got {text!r}")
-        pairs = zip(args, items, strict=True)
-        return [parse_text(a, item, f"{key}[{n}]") for n, (a, item) in enumerate(pairs)]
+    """The ``--set`` text of ``key`` as its field type: a string (or a choice, checked by
+    `_coerce`) as given, a number in any Python decimal form (``.5``, ``5.``, ``1e-3``), an
+    integer, ``true``/``false``, or a list ``[a, b, c]`` of such; a number or integer that
+    does not parse names the key, the type and the text."""
+    if typing.get_origin(hint) is tuple:  # `_coerce` checks the length
+        if not (text.startswith("[") and text.endswith("]")):
+            return text
+        inner, (element, *_) = text[1:-1].strip(), typing.get_args(hint)
+        return [parse_text(element, item.strip(), f"{key}[{n}]")
+                for n, item in enumerate(inner.split(",") if inner else [])]
     if hint is bool:
         if text not in ("true", "false"):
             raise ConfigError(f"{key} must be true or false, got {text!r}")
