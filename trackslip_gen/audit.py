@@ -34,9 +34,11 @@ class Audit:
 
     def table(self) -> str:
         """A fixed-width table: claim, equation, verdict, time."""
-        lines = [f"{'claim':<22} {'eq':>3}  {'verdict':<12} {'time':>7}"]
+        width = max([22, *(len(r.claim.id) for r in self.results)])
+        lines = [f"{'claim':<{width}} {'eq':>3}  {'verdict':<12} {'time':>7}"]
         for r in self.results:
-            lines.append(f"{r.claim.id:<22} {r.claim.equation:>3}  {r.verdict:<12} {r.seconds:6.2f}s")
+            lines.append(f"{r.claim.id:<{width}} {r.claim.equation:>3}  {r.verdict:<12} "
+                         f"{r.seconds:6.2f}s")
         counts = {v: sum(r.verdict == v for r in self.results)
                   for v in ("holds", "conditional", "erratum", "definition")}
         lines.append(", ".join(f"{n} {v}" for v, n in counts.items()))

@@ -18,13 +18,21 @@ claimed, e.g. the right-hand side of an ODE). :func:`check` decides:
 The zero test (:func:`zero_test`) is symbolic first (expand, cancel, trigsimp, exp
 rewrite) and falls back to randomized high-precision evaluation, which is reported
 as numeric evidence, not proof.
+
+A claim may also be a bound (``relation="<="``: derived ≤ printed). It is checked case
+by case (:func:`bound_test`): each case is a substitution that parametrises one region
+of the claim's hypotheses by symbols of known sign (e.g. â = a_max + s with s ≥ 0).
+Under it the conditions of every ``Piecewise`` are decided by the sign of
+lhs − rhs, and derived − printed must then be provably ≤ 0. A case in which it is
+positive at a random point is a counterexample (verdict ``erratum``); the cases
+must together cover the hypotheses, which the claim's author states in the case texts.
 """
 
 from __future__ import annotations
 
 import random
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import mpmath
@@ -33,6 +41,7 @@ import sympy as sp
 NUMERIC_POINTS = 24
 NUMERIC_DIGITS = 30
 _ZERO_TOLERANCE = mpmath.mpf(10) ** -20
+RELATIONS = ("=", "<=")
 
 Expr = sp.Expr | sp.MatrixBase
 
@@ -60,6 +69,15 @@ class Claim:
     definition: bool = False
     note: str = ""
     domain: Mapping[sp.Symbol, tuple[float, float]] = field(default_factory=dict)
+    relation: str = "="  # "=": printed = derived; "<=": derived ≤ printed (a bound)
+    cases: tuple[Assumption, ...] = ()  # for "<=": the case split (see bound_test)
+
+    def __post_init__(self) -> None:
+        if self.relation not in RELATIONS:
+            raise ValueError(f"claim {self.id}: relation must be one of {RELATIONS}, "
+                             f"got {self.relation!r}")
+        if self.cases and self.relation == "=":
+            raise ValueError(f"claim {self.id}: cases are only used by a bound (relation '<=')")
 
 
 @dataclass(frozen=True)
@@ -97,6 +115,8 @@ class Result:
             "residual": sp.sstr(self.residual),
             "evidence": self.evidence,
             "note": c.note,
+            "relation": c.relation,
+            "cases": [case.text for case in c.cases],
         }
 
 
@@ -142,8 +162,8 @@ def _sample(symbol: sp.Symbol, domain: Mapping[sp.Symbol, tuple[float, float]],
 
 
 def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[float, float]],
-                   seed: int) -> tuple[mpmath.mpf, str]:
-    """Largest |entry| over random points, and the point where it occurs."""
+                   seed: int, signed: bool = False) -> tuple[mpmath.mpf, str]:
+    """Largest |entry| (``signed``: largest entry) over random points, and where it occurs."""
     symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
     functions = [sp.lambdify(symbols, e, modules="mpmath") for e in entries]
     rng = random.Random(seed)
@@ -152,7 +172,7 @@ def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[
         for _ in range(NUMERIC_POINTS):
             point = [_sample(s, domain, rng) for s in symbols]
             for f in functions:
-                value = abs(f(*point))
+                value = f(*point) if signed else abs(f(*point))
                 if mpmath.isfinite(value) and value > worst:
                     worst = value
                     where = ", ".join(f"{s}={float(x):.3g}" for s, x in zip(symbols, point, strict=True))
@@ -181,10 +201,105 @@ def zero_test(expr: Expr, domain: Mapping[sp.Symbol, tuple[float, float]] | None
                           f"max |residual| = {float(worst):.1e} (not a proof)")
 
 
+@dataclass(frozen=True)
+class BoundTest:
+    """Outcome of :func:`bound_test`: ``holds``, how it was decided, and the failing case."""
+
+    holds: bool
+    evidence: str
+    residual: sp.Expr  # the expression in the first failing case (0 when the bound holds)
+
+
+def _normal_forms(e: sp.Expr) -> Iterator[sp.Expr]:
+    """``e``, over a common denominator, factored, then trigsimp'd: cheapest first."""
+    yield e
+    together = sp.together(e)
+    yield together
+    factored = sp.factor(sp.cancel(together))
+    yield factored
+    if factored.has(sp.sin, sp.cos):
+        yield sp.factor(sp.trigsimp(factored))
+
+
+def decide_conditions(expr: sp.Expr, cache: dict | None = None) -> sp.Expr:
+    """Replace every relation lhs ⋚ rhs whose truth the signs of the symbols decide.
+
+    The sign of lhs − rhs is read off a normal form (``Relational`` does the reading,
+    from the symbols' assumptions); a ``Piecewise`` whose conditions become
+    ``True``/``False`` collapses to the branch that applies. ``cache`` maps relations
+    already decided (cases often share them).
+    """
+    cache = {} if cache is None else cache
+
+    def decide(rel: sp.core.relational.Relational) -> sp.Basic:
+        if rel not in cache:
+            cache[rel] = rel
+            for form in _normal_forms(rel.lhs - rel.rhs):
+                decided = type(rel)(form, 0)
+                if decided in (sp.true, sp.false):
+                    cache[rel] = decided
+                    break
+        return cache[rel]
+
+    return expr.replace(lambda x: isinstance(x, sp.core.relational.Relational), decide)
+
+
+def provably_nonpositive(expr: sp.Expr) -> bool:
+    """True when the symbols' signs show ``expr`` ≤ 0 (False: not shown, not disproved).
+
+    Tries the whole expression, then term by term, in each normal form.
+    """
+    expr = sp.expand(expr)
+    if expr.has(sp.Piecewise):
+        return False
+    forms = _normal_forms(expr)
+    if next(forms).is_nonpositive:
+        return True
+    if expr.is_Add and all(any(f.is_nonpositive for f in _normal_forms(term))
+                           for term in expr.args):
+        return True
+    return any(form.is_nonpositive for form in forms)
+
+
+def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
+               domain: Mapping[sp.Symbol, tuple[float, float]] | None = None,
+               seed: int = 0) -> BoundTest:
+    """Decide whether ``expr`` ≤ 0 in every case of ``cases`` (one case: no split).
+
+    In each case the case's substitution is applied and the ``Piecewise`` conditions are
+    decided (:func:`decide_conditions`), and :func:`provably_nonpositive` proves the case
+    from the signs of the symbols (sound: SymPy's assumptions never claim a false sign).
+    A case it cannot prove is evaluated at :data:`NUMERIC_POINTS` random points: a value
+    > 0 is a counterexample, otherwise the numbers are reported as evidence, not proof.
+    """
+    domain = domain or {}
+    cases = tuple(cases) or (Assumption("no case split", {}),)
+    unproved, decided = [], {}
+    expr = freeze(expr)
+    for case in cases:
+        e = sp.expand(decide_conditions(expr.subs(dict(case.subs)), decided))
+        if e == 0 or provably_nonpositive(e):
+            continue
+        worst, where = _numeric_worst([e], domain, seed, signed=True)
+        if worst > _ZERO_TOLERANCE:
+            return BoundTest(False, f"numeric counterexample in the case '{case.text}': "
+                                    f"residual = {float(worst):.3g} > 0 at {where}", e)
+        unproved.append(case.text)
+    n = len(cases)
+    split = f"{n} cases" if n > 1 else "one case"
+    if not unproved:
+        return BoundTest(True, f"symbolic, {split}", sp.S.Zero)
+    return BoundTest(True, f"numeric evidence in {len(unproved)} of {split} "
+                           f"({'; '.join(unproved)}): {NUMERIC_POINTS} points, "
+                           f"{NUMERIC_DIGITS} digits, never > 0 (not a proof)", sp.S.Zero)
+
+
 def tidy(expr: Expr) -> Expr:
     """A deterministic, readable normal form used for the derived forms we report."""
     if isinstance(expr, sp.MatrixBase):
         return expr.applyfunc(tidy)
+    if expr.has(sp.Piecewise):  # expanding would repeat each Piecewise in many terms
+        return expr
     base = sp.cancel(sp.expand(expr))
     candidates = (sp.factor(base), sp.expand(base), base)
     return min(candidates, key=lambda e: (sp.count_ops(e), len(sp.sstr(e)), sp.sstr(e)))
@@ -196,15 +311,37 @@ def _apply(expr: Expr, assumptions: Sequence[Assumption]) -> Expr:
     return expr
 
 
-def check(claim: Claim) -> Result:
-    """Give ``claim`` its verdict (see the module docstring for the rules)."""
-    start = time.perf_counter()
+def _stages(claim: Claim) -> list[tuple[Assumption, ...]]:
+    """No assumption, then the stated ones, then all: the first that suffices decides."""
     stated = tuple(a for a in claim.assumptions if a.stated)
-    stages = [()]
+    stages: list[tuple[Assumption, ...]] = [()]
     if stated:
         stages.append(stated)
     if len(stated) < len(claim.assumptions):
         stages.append(tuple(claim.assumptions))
+    return stages
+
+
+def _check_bound(claim: Claim, start: float) -> Result:
+    """The verdict on a bound: derived − printed ≤ 0 in every case."""
+    for used in _stages(claim):
+        test = bound_test(_apply(claim.derived - claim.printed, used), claim.cases, claim.domain)
+        if test.holds:
+            unstated = any(not a.stated for a in used)
+            verdict = "definition" if claim.definition else ("conditional" if unstated else "holds")
+            return Result(claim, verdict, tuple(a.text for a in used),
+                          tidy(_apply(claim.derived, used)), sp.S.Zero, test.evidence,
+                          time.perf_counter() - start)
+    return Result(claim, "erratum", tuple(a.text for a in used), tidy(_apply(claim.derived, used)),
+                  tidy(test.residual), test.evidence, time.perf_counter() - start)
+
+
+def check(claim: Claim) -> Result:
+    """Give ``claim`` its verdict (see the module docstring for the rules)."""
+    start = time.perf_counter()
+    if claim.relation == "<=":
+        return _check_bound(claim, start)
+    stages = _stages(claim)
     outcome = None
     for used in stages:
         residual = _apply(claim.printed - claim.derived, used)

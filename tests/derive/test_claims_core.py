@@ -1,5 +1,6 @@
 """The claim-checking core: zero test and verdict rules, on toy claims."""
 
+import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -75,3 +76,42 @@ def test_rewritten_forms_are_zero_and_perturbed_forms_are_not(terms):
     rewritten = sp.expand(sp.expand_trig(expr))
     assert zero_test(expr - rewritten).is_zero
     assert not zero_test(expr - rewritten + sp.Rational(1, 1000) * sp.sin(y) ** 2).is_zero
+
+
+def bound(printed, derived, cases=(), assumptions=()):
+    return Claim("toy-bound", "", "0", "toy bound", printed, derived, tuple(assumptions),
+                 relation="<=", cases=tuple(cases))
+
+
+def test_a_bound_that_holds_is_proved_from_the_signs_of_the_symbols():
+    r = check(bound(c, c - x**2 - c * y**2))
+    assert r.verdict == "holds" and r.evidence == "symbolic, one case"
+
+
+def test_a_bound_that_fails_somewhere_is_an_erratum_with_a_counterexample():
+    r = check(bound(sp.S.Zero, x))
+    assert r.verdict == "erratum" and r.evidence.startswith("numeric counterexample")
+
+
+def test_a_true_bound_simplification_cannot_show_is_numeric_evidence():
+    r = check(bound(sp.S.Zero, x - sp.exp(x)))  # x ≤ eˣ, which the sign rules do not see
+    assert r.verdict == "holds" and "not a proof" in r.evidence
+
+
+def test_a_piecewise_bound_is_decided_case_by_case():
+    p = sp.Symbol("p", positive=True)
+    step = sp.Piecewise((-x, x > 0), (x, True))  # −|x|
+    cases = [Assumption("x > 0", {x: p}), Assumption("x < 0", {x: -p}), Assumption("x = 0", {x: 0})]
+    r = check(bound(sp.S.Zero, step, cases))
+    assert r.verdict == "holds" and r.evidence == "symbolic, 3 cases"
+    wrong = sp.Piecewise((x, x > 0), (x, True))  # x itself: positive in the first case
+    r = check(bound(sp.S.Zero, wrong, cases))
+    assert r.verdict == "erratum" and "in the case 'x > 0'" in r.evidence
+    assert r.residual == p
+
+
+def test_a_relation_must_be_known_and_cases_belong_to_bounds():
+    with pytest.raises(ValueError, match="relation must be one of"):
+        Claim("bad", "", "0", "bad", x, x, relation="<")
+    with pytest.raises(ValueError, match="only used by a bound"):
+        Claim("bad", "", "0", "bad", x, x, cases=(Assumption("x = 0", {x: 0}),))

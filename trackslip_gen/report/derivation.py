@@ -41,6 +41,8 @@ def render_report(results: Sequence[Result], notes: Sequence[str]) -> str:
             "residual": latex(r.residual),
             "evidence": r.evidence,
             "note": r.claim.note,
+            "relation": r.claim.relation,
+            "cases": [c.text for c in r.claim.cases],
         }
         for r in results
     ]
