@@ -10,6 +10,7 @@ gives ξ̇ = a·θ̂ν (a = 1/(1 − i), since M̄(i)⁻¹B̄(i) = a·M̄(0)⁻�
 and ν = ξ̇_d − k4e_d + k4·T(0)ᵀc, where c = −∂V̇0/∂η is the direction in which the body
 velocity enters V̇0. The update laws are solved for as the â̇ and θ̂̇ that remove every ã
 and θ̃ term; what remains is checked to be −k1e1² − (k3/k2)sin²e3 − |e_d|²/a ≤ 0.
+Projecting both estimates onto known intervals keeps that bound (``derive/projection.py``).
 """
 
 from dataclasses import dataclass

@@ -3,19 +3,28 @@
 from dataclasses import dataclass
 from functools import cache
 
-from derive import adaptation, backstepping, correction, dynamics, kinematics
+from derive import (
+    adaptation,
+    backstepping,
+    correction,
+    dynamics,
+    kinematics,
+    projection,
+)
 from trackslip_gen.claims import Claim
 
 
 @dataclass(frozen=True)
 class Derivation:
-    """The derived objects of §2.1, §2.2, §3.1 and §3.2, and the corrected design."""
+    """The derived objects of §2.1, §2.2, §3.1 and §3.2, and the corrected design with its
+    projection."""
 
     kinematics: kinematics.Kinematics
     dynamics: dynamics.Dynamics
     backstepping: backstepping.Backstepping
     adaptation: adaptation.Adaptation
     correction: correction.Correction
+    projection: projection.Projection
 
 
 @cache
@@ -25,7 +34,8 @@ def derive_all() -> Derivation:
     d = dynamics.derive(k)
     s = backstepping.derive(k, d)
     ad = adaptation.derive(k, s)
-    return Derivation(k, d, s, ad, correction.derive(k, d, s, ad))
+    cor = correction.derive(k, d, s, ad)
+    return Derivation(k, d, s, ad, cor, projection.derive(cor))
 
 
 def all_claims(p: Derivation) -> list[Claim]:
@@ -37,4 +47,5 @@ def all_claims(p: Derivation) -> list[Claim]:
         *backstepping.claims(k, d, s),
         *adaptation.claims(k, s, ad),
         *correction.claims(p.correction),
+        *projection.claims(p.projection),
     ]

@@ -64,4 +64,6 @@ LATEX_NAMES = {
     a_hat: r"\hat{a}", a_tilde: r"\tilde{a}", a_hat_dot: r"\dot{\hat{a}}", a_dot: r"\dot{a}",
     i_hat: r"\hat{\imath}", dv_r: r"\dot{v}_r", domega_r: r"\dot{\omega}_r",
     sp.Symbol("v_c_dot", real=True): r"\dot{v}_c", sp.Symbol("omega_c_dot", real=True): r"\dot{\omega}_c",
+    sp.Symbol("theta_hat", real=True): r"\hat{\theta}", sp.Symbol("y_theta", real=True): r"y_{\theta}",
+    sp.Symbol("a_min", positive=True): r"a_{\min}", sp.Symbol("a_max", positive=True): r"a_{\max}",
 }
