@@ -196,6 +196,12 @@ def e3_ddot(e2_dot: sp.Expr, e3_dot: sp.Expr) -> sp.Expr:
     """ë3 as printed after (25)."""
     return -v_r * K2 * e2_dot - K3 * sp.cos(e3) * e3_dot
 
+# §4: the robot (from Zhou et al. 2007) and the control parameters, as printed.
+SECTION4_ROBOT = {b: sp.Rational("0.65"), r: sp.Rational("0.35"), m: sp.Rational("0.80"),
+                  Iz: sp.Rational("0.0608")}
+SECTION4_GAINS = {k1: 6, k2: 8, k3: 6, k4: 10, gamma: 10}
+SECTION4_SLIPS = (0, sp.Rational(1, 4))  # i = 0, and i = 0.25 for 30 s ≤ t ≤ 60 s
+
 # Statements no derivation can check, read off the text (reported as they are).
 READING_NOTES = (
     "§2.1: v_L, v_R are called the track velocities 'in absence of the slip'; by the slip "
