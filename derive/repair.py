@@ -159,10 +159,9 @@ def claims(rp: Repair) -> list[Claim]:
     """The repaired §3.1 argument and the §3.2 remainder (trackslip-gen's statements)."""
     stated = ("The 'printed' form here is the statement trackslip-gen makes, not the paper's.")
     lam_stated = sp.Max(r**2 / (8 * k1 * a**2), r**2 / (2 * k2 * k3 * b**2 * a**2))
-    rescaled_P = rp.P.subs(lam, lam * a / a_hat)
+    rescaled_P = rp.P.subs(lam, lam * a / a_hat).subs(HAT_OF_TILDE)
     quadratic = (-(z.T * rescaled_P * z)[0]).subs(s3, sp.sin(e3))
-    remainder = lam * (a / a_hat - 1) * (e_d.T * xi_d_dot)[0] / k4
-    unknown_stated = (quadratic + remainder).subs(HAT_OF_TILDE)
+    remainder = (lam * (a / a_hat - 1) * (e_d.T * xi_d_dot)[0] / k4).subs(HAT_OF_TILDE)
     minors = "; ".join(sp.sstr(m) for m in rp.minors)
     return [
         Claim("3.1-V1-dot-rescaled", "", "3.1",
@@ -180,8 +179,9 @@ def claims(rp: Repair) -> list[Claim]:
                    f"{minors}. " + section4_reading(rp) + " " + stated),
         Claim("3.2-unknown-slip-unmatched", "", "3.2",
               "(not in the paper) with the slip unknown (ξ_d and (9) at î = 1 − 1/â, the "
-              "derived (23)), V_λ + ã²/(2γa) has V̇ = −zᵀP(λa/â)z + λ(a/â − 1)e_dᵀξ̇_d/k4: the "
-              "last term is all that stays unmatched", unknown_stated, rp.V_dot_unknown,
+              "derived (23)), V̇ of V_λ + ã²/(2γa) is −zᵀP(λa/â)z + λ(a/â − 1)e_dᵀξ̇_d/k4: "
+              "the last term, V̇ + zᵀP(λa/â)z, is all that stays unmatched", remainder,
+              sp.expand(rp.V_dot_unknown - quadratic),
               (CONSTANT_A_HERE,), domain=DOMAIN,
               note="Derived: the ã terms of (20) cancel against the derived (23) and the "
                    "coupling T(i)e_d is the same as with the slip known, but ξ̇ = (a/â)u makes "

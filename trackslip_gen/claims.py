@@ -211,10 +211,13 @@ class BoundTest:
 
 
 def _normal_forms(e: sp.Expr) -> Iterator[sp.Expr]:
-    """``e``, over a common denominator, factored, then trigsimp'd: cheapest first."""
+    """``e``, over a common denominator (numerator as is, expanded), factored, then
+    trigsimp'd: cheapest first."""
     yield e
     together = sp.together(e)
     yield together
+    numerator, denominator = sp.fraction(together)
+    yield sp.expand(numerator) / denominator
     factored = sp.factor(sp.cancel(together))
     yield factored
     if factored.has(sp.sin, sp.cos):
