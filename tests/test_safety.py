@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from trackslip_gen import outputs
-from trackslip_gen.cli import _signals_raise, main
+from trackslip_gen.cli import main
 from trackslip_gen.sim.progress import ProgressBar
 
 QUICK = ["--scenario", "paper-linear", "--set", "sim.t_end=1", "--no-figures"]
@@ -163,7 +163,8 @@ def test_a_signal_while_the_output_is_being_written_removes_the_temporary(tmp_pa
     run = tmp_path / "run"
     with outputs.staged_directory(run) as staging:
         (staging / "a.txt").write_text("first")
-    with _signals_raise(), pytest.raises(outputs.Interrupted), outputs.staged_directory(run) as staging:
+    with outputs.signals_raised(), pytest.raises(outputs.Interrupted), \
+            outputs.staged_directory(run) as staging:
         (staging / "a.txt").write_text("second")
         os.kill(os.getpid(), signal.SIGTERM)
         time.sleep(1.0)  # the handler raises here at the latest

@@ -14,8 +14,7 @@ import signal
 import sys
 import sysconfig
 import time
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 
 from trackslip_gen import __version__, outputs, paths
@@ -81,9 +80,10 @@ def _installed(path: Path) -> bool:
 
 
 def _generate(args: argparse.Namespace) -> int:
+    from trackslip_gen.emit import C_DOUBLE_DIR, C_FLOAT_DIR, PYTHON_DIR
     from trackslip_gen.generate import generate
 
-    for folder in ("c", "c_f32", "python"):  # refuse a bad --out before the work
+    for folder in (C_DOUBLE_DIR, C_FLOAT_DIR, PYTHON_DIR):  # refuse a bad --out before the work
         outputs.target_directory(args.out / folder)
     for path in generate(args.out):
         print(f"wrote {path}")
@@ -192,25 +192,13 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-@contextmanager
-def _signals_raise() -> Iterator[None]:
-    """SIGINT/SIGTERM raise `outputs.Interrupted` while a command runs (clean-ups run)."""
-    saved = {signum: signal.getsignal(signum) for signum in (signal.SIGINT, signal.SIGTERM)}
-    outputs.raise_on_signals()
-    try:
-        yield
-    finally:
-        for signum, handler in saved.items():
-            signal.signal(signum, handler)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``trackslip`` console script."""
     from trackslip_gen.native import CompileError
     from trackslip_gen.sim.errors import DivergenceError
 
     try:
-        with _signals_raise():
+        with outputs.signals_raised():
             args = _parser().parse_args(argv)
             return args.run(args)
     except (UsageError, ConfigError, outputs.OutputError) as error:

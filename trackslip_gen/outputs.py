@@ -8,7 +8,7 @@ anything else is an `OutputError` and nothing is touched. A single-file output (
 benchmark's JSON) is written to a temporary sibling and renamed too, and may replace only
 a file that the marker of its folder lists. Symlinks in a target path are resolved (the
 real directory is written), never moved. On any failure, Ctrl-C or SIGTERM (see
-`raise_on_signals`) the temporary is removed and the previous output stays intact.
+`signals_raised`) the temporary is removed and the previous output stays intact.
 """
 
 from __future__ import annotations
@@ -40,14 +40,20 @@ class Interrupted(BaseException):
         self.signum = signum
 
 
-def raise_on_signals() -> None:
-    """Turn SIGINT and SIGTERM into `Interrupted` (call once, from the main thread)."""
+@contextmanager
+def signals_raised() -> Iterator[None]:
+    """SIGINT and SIGTERM raise `Interrupted` inside the block (so that clean-ups run);
+    the previous handlers come back after it. Main thread only."""
 
     def handler(signum: int, _frame: object) -> None:
         raise Interrupted(signum)
 
-    for signum in _SIGNALS:
-        signal.signal(signum, handler)
+    saved = {signum: signal.signal(signum, handler) for signum in _SIGNALS}
+    try:
+        yield
+    finally:
+        for signum, previous in saved.items():
+            signal.signal(signum, previous)
 
 
 def target_directory(out: Path) -> Path:

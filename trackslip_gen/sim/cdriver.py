@@ -33,10 +33,27 @@ _D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
 
 
+# trackslip_sim_dopri5's failures: its return code, the C name the driver is rendered with
+# (SIM_E_*), and what each means
+ADAPTIVE_FAILURES = {
+    -1: ("SIM_E_MIN_STEP",
+         "the DOPRI5 step size fell below sim.min_step = {min_step:g} s (or 10 ulp of t): the "
+         "closed loop diverged, is too stiff for an explicit method, or sim.rtol = {rtol:g}, "
+         "sim.atol = {atol:g} cannot be met"),
+    -2: ("SIM_E_MAX_STEPS",
+         "DOPRI5 took sim.max_steps = {max_steps} steps in one slip segment: loosen sim.rtol/"
+         "sim.atol or raise sim.max_steps"),
+    -3: ("SIM_E_DIVERGED",
+         "the closed loop diverged (a state component is not finite or exceeds "
+         "sim.state_bound = {state_bound:g})"),
+}
+
+
 def driver_source(backend: str) -> str:
     """The rendered driver for ``backend`` ("c" or "c_f32")."""
     folder = paths.GENERATED / backend
     return render("sim/driver.c.j2", precision=PRECISION[backend], rk=rk_context(DOPRI5),
+                  failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=f"generated/{backend}/trackslip_model.[ch]",
                   header=(folder / "trackslip_model.h").read_text(encoding="utf-8"),
                   source=(folder / "trackslip_model.c").read_text(encoding="utf-8"))
@@ -105,18 +122,6 @@ def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
     return None if array is None else array.ctypes.data_as(_D)
 
 
-# trackslip_sim_dopri5's failures (SIM_E_* in the driver) and what each means
-ADAPTIVE_FAILURES = {
-    -1: "the DOPRI5 step size fell below sim.min_step = {min_step:g} s (or 10 ulp of t): the "
-        "closed loop diverged, is too stiff for an explicit method, or sim.rtol = {rtol:g}, "
-        "sim.atol = {atol:g} cannot be met",
-    -2: "DOPRI5 took sim.max_steps = {max_steps} steps in one slip segment: loosen sim.rtol/"
-        "sim.atol or raise sim.max_steps",
-    -3: "the closed loop diverged (a state component is not finite or exceeds "
-        "sim.state_bound = {state_bound:g})",
-}
-
-
 class CStepper:
     """The `PythonStepper` interface run by the compiled driver, and its DOPRI5."""
 
@@ -161,7 +166,7 @@ class CStepper:
             _ptr(rtol), _ptr(atol), _ptr(self.limits), _ptr(z), _ptr(rows),
             steps.ctypes.data_as(_L), _ptr(t_fail))
         if count < 0:
-            reason = ADAPTIVE_FAILURES[count].format(**dataclasses.asdict(self.sim))
+            reason = ADAPTIVE_FAILURES[count][1].format(**dataclasses.asdict(self.sim))
             raise DivergenceError(f"the run stopped at t = {t_fail[0]:.6g} s: {reason}")
         return int(steps[0]), int(steps[1])
 
