@@ -36,6 +36,9 @@ BINARY = [
     lambda a, b: a + b, lambda a, b: a - b, lambda a, b: a * b,
     lambda a, b: a / (b**2 + SAFE), lambda a, b: sp.atan2(a, b**2 + SAFE),
     lambda a, b: (a**2 + SAFE) ** sp.sin(b), lambda a, b: 2 * a * b / 5 - a / b**2,
+    sp.Min, sp.Max,
+    lambda a, b: sp.Piecewise((a, (a < b) | (b >= 1)), (b * 2, sp.Ne(a, b)), (0, True)),
+    lambda a, b: sp.Piecewise((a * b, (a <= b) & ~sp.Eq(a, 1)), (-b, a > 0), (a, True)),
 ]
 EXPRESSIONS = st.recursive(
     LEAVES,
@@ -57,7 +60,7 @@ def scale(expr: sp.Expr, point: tuple[float, ...]) -> float:
     """Largest magnitude over all sub-expressions at the point (bounds rounding errors)."""
     values = []
     for sub in sp.preorder_traversal(expr):
-        if isinstance(sub, sp.Expr) and not isinstance(sub, sp.Symbol | sp.Number):
+        if isinstance(sub, sp.Expr) and not isinstance(sub, sp.Symbol):
             with np.errstate(all="ignore"):
                 values.append(abs(float(sp.lambdify(SYMBOLS, sub, modules="numpy")(
                     *map(np.float64, point)))))
@@ -125,7 +128,7 @@ def test_shared_subexpressions_are_translated_once():
         (sp.Function("g")(X) + 1, r"SymPy undefined function g node to CasADi: g\(x\)"),
         (sp.I * X, r"SymPy ImaginaryUnit node to CasADi: I"),
         (sp.oo * X, r"SymPy Infinity node"),
-        (sp.Piecewise((X, X > 0), (0, True)), r"SymPy Piecewise node"),
+        (sp.Piecewise((X, X > 0)), r"Piecewise that is undefined where x > 0 is false"),
         (sp.Derivative(sp.Function("h")(X), X), r"SymPy Derivative node"),
         (X ** (2 * sp.I), r"SymPy ImaginaryUnit node to CasADi: I"),
     ],

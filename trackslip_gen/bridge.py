@@ -31,6 +31,21 @@ _FUNCTIONS: dict[type, tuple[Callable[..., ca.SX], int]] = {
     sp.Abs: (ca.fabs, 1),
     sp.sign: (ca.sign, 1),
 }
+# Comparisons and logic (1 for true, 0 for false) for the conditions of a Piecewise
+_RELATIONS: dict[type, Callable[[ca.SX, ca.SX], ca.SX]] = {
+    sp.StrictLessThan: operator.lt,
+    sp.LessThan: operator.le,
+    sp.StrictGreaterThan: operator.gt,
+    sp.GreaterThan: operator.ge,
+    sp.Equality: operator.eq,
+    sp.Unequality: operator.ne,
+}
+_VARIADIC: dict[type, Callable[[ca.SX, ca.SX], ca.SX]] = {
+    sp.Min: ca.fmin,
+    sp.Max: ca.fmax,
+    sp.And: ca.logic_and,
+    sp.Or: ca.logic_or,
+}
 
 
 class UnsupportedExpression(ValueError):  # noqa: N818 (name fixed by the public API)
@@ -103,10 +118,33 @@ class _Translator:
         function, arity = _FUNCTIONS.get(type(node), (None, 0))
         if function is not None and len(node.args) == arity:
             return function(*(self.visit(arg) for arg in node.args))
+        if type(node) in _RELATIONS:
+            return _RELATIONS[type(node)](self.visit(node.lhs), self.visit(node.rhs))
+        if type(node) in _VARIADIC:
+            return functools.reduce(_VARIADIC[type(node)], (self.visit(a) for a in node.args))
+        if isinstance(node, sp.Not):
+            return ca.logic_not(self.visit(node.args[0]))
+        if isinstance(node, sp.logic.boolalg.BooleanAtom):
+            return ca.SX(1.0 if node else 0.0)
+        if isinstance(node, sp.ITE):
+            return ca.if_else(*(self.visit(a) for a in node.args))
+        if isinstance(node, sp.Piecewise):
+            return self._piecewise(node.args)
         kind = type(node).__name__
         if isinstance(node, AppliedUndef):
             kind = f"undefined function {kind}"
         raise UnsupportedExpression(f"cannot translate SymPy {kind} node to CasADi: {_short(node)}")
+
+    def _piecewise(self, pieces: tuple[tuple[sp.Expr, sp.Basic], ...]) -> ca.SX:
+        """(value, condition) pairs, the first true condition selecting; the last must be
+        True (a Piecewise defined everywhere)."""
+        (value, condition), rest = pieces[0], pieces[1:]
+        if condition is sp.true:
+            return self.visit(value)
+        if not rest:
+            raise UnsupportedExpression(f"cannot translate a Piecewise that is undefined where "
+                                        f"{_short(condition)} is false")
+        return ca.if_else(self.visit(condition), self.visit(value), self._piecewise(rest))
 
     def _add(self, node: sp.Add) -> ca.SX:
         positive, negative = [], []

@@ -16,7 +16,7 @@ PYTHON_NAMES = {"toy_all_ops": "all_ops", "toy_small": "small"}
 
 
 def all_ops_function() -> ca.Function:
-    """(q[3], u, M[2x2]) -> (energy, v[6], MM[2x2]); well defined for any real input."""
+    """(q[3], u, M[2x2]) -> (energy, v[9], MM[2x2]); well defined for any real input."""
     q = ca.SX.sym("q", 3)
     u = ca.SX.sym("u")
     m = ca.SX.sym("M", 2, 2)
@@ -30,6 +30,10 @@ def all_ops_function() -> ca.Function:
         ca.power(r2, u / 4),  # pow with a symbolic exponent
         ca.fabs(q[1]) * ca.sign(q[2]) + 1 / r2,  # fabs, sign, inv
         ca.sin(q[0]) * ca.sin(q[0]) - ca.cos(q[0]) * u,  # the same sin/cos again
+        ca.fmin(q[0], u) - ca.fmax(q[1], 2 * q[2]),  # fmin, fmax
+        ca.if_else(ca.logic_or(ca.logic_and(q[0] <= q[1], u < 0), ca.logic_not(q[2] == u)),
+                   q[0] * u, q[1] + 1),  # le, lt, and, or, not, eq, if_else_zero
+        (q[1] != u) * 3 + ca.if_else(q[2] > 0, 0, q[1]),  # ne as a number, one branch 0
     )
     matrix = ca.mtimes(m, m.T) * c + m / 3 - m[0, 1]
     return ca.Function("toy_all_ops", [q, u, m], [energy, vector, matrix],

@@ -154,3 +154,40 @@ def test_structural_zeros_become_dense_constants():
 def test_optimize_is_idempotent():
     once = optimize(lower(all_ops_function()))
     assert optimize(once) == once
+
+
+def test_if_else_becomes_one_select_and_negated_conditions_swap_branches():
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    f = ca.Function("f_if", [x, y], [ca.if_else(x < y, ca.sin(x), ca.cos(y)),
+                                     ca.if_else(ca.logic_not(x <= y), x, 0),
+                                     ca.if_else(x < 1, y, y)])
+    raw = lower(f)
+    # CasADi builds if_else(c, a, b) as if_else_zero(c, a) + if_else_zero(!c, b)
+    assert raw.op_histogram()["select"] == 5 and raw.op_histogram()["not"] == 3
+    k = optimize(raw)
+    # the first: one select on (x < y); the second: select(x <= y, 0, x), its not dropped;
+    # the third: both branches equal, no select at all
+    assert k.op_histogram() == {"cos": 1, "le": 1, "lt": 1, "select": 2, "sin": 1}
+    first, second, third = (k.nodes[r[0]] for r in k.results)
+    assert first.op == "select" and k.nodes[first.args[0]].op == "lt"
+    assert second.op == "select" and k.nodes[second.args[1]] == Node("const", value=0.0)
+    assert third == Node("input", slot=(1, 0))
+    for point in ((0.3, 0.7), (0.7, 0.3), (0.5, 0.5), (float("nan"), 1.0)):
+        expected = np.concatenate(casadi_outputs(f, *point))
+        got = evaluate_inputs(k, point)
+        np.testing.assert_array_equal(got, expected)
+
+
+def evaluate_inputs(k: Kernel, inputs: tuple[float, ...]) -> np.ndarray:
+    """The kernel's outputs by the reference semantics of each IR op (1x1 inputs)."""
+    from trackslip_gen.emit.ir import OPS
+
+    values = []
+    for node in k.nodes:
+        if node.op == "const":
+            values.append(np.float64(node.value))
+        elif node.op == "input":
+            values.append(np.float64(inputs[node.slot[0]]))
+        else:
+            values.append(np.float64(OPS[node.op].evaluate(*(values[a] for a in node.args))))
+    return np.array([values[r] for out in k.results for r in out])

@@ -30,7 +30,7 @@ def test_python_matches_casadi(toys_module, args):
 def test_return_types(toys_module):
     energy, v, mm = toys_module.all_ops([0.1, 0.2, 0.3], 0.5, np.eye(2))
     assert type(energy) is float
-    assert v.shape == (6,) and v.dtype == np.float64
+    assert v.shape == (9,) and v.dtype == np.float64
     assert mm.shape == (2, 2)
     a, b = toys_module.small(np.float32(0.25))
     assert (type(a), type(b)) == (float, float) and b == 2.5

@@ -40,7 +40,7 @@ def test_wrapper_reads_the_casadi_metadata(c_double, c_float):
     assert (kernel.n_in, kernel.n_out) == (3, 3)
     assert kernel.name_in == ["q", "u", "M"] and kernel.name_out == ["energy", "v", "MM"]
     assert kernel.shape_in == [(3, 1), (1, 1), (2, 2)]
-    assert kernel.shape_out == [(1, 1), (6, 1), (2, 2)]
+    assert kernel.shape_out == [(1, 1), (9, 1), (2, 2)]
     energy, v, mm = kernel([0.1, 0.2, 0.3], 0.5, np.eye(2))
     assert type(energy) is float and v.dtype == np.float32 and mm.shape == (2, 2)
     assert c_double.function("toy_small")(0.5)[1] == 2.5

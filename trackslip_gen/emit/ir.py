@@ -56,6 +56,20 @@ OPS: dict[str, OpSpec] = {
     "atan2": OpSpec(2, np.arctan2),
     "fabs": OpSpec(1, np.abs),
     "sign": OpSpec(1, np.sign),
+    # min/max as C99 fmin/fmax (a NaN operand yields the other one)
+    "fmin": OpSpec(2, np.fmin),
+    "fmax": OpSpec(2, np.fmax),
+    # comparisons and logic: 1.0 for true, 0.0 for false; an operand is true when nonzero
+    # (a NaN is true, as in C and Python)
+    "lt": OpSpec(2, np.less),
+    "le": OpSpec(2, np.less_equal),
+    "eq": OpSpec(2, np.equal, commutative=True),
+    "ne": OpSpec(2, np.not_equal, commutative=True),
+    "not": OpSpec(1, np.logical_not),
+    "and": OpSpec(2, np.logical_and, commutative=True),
+    "or": OpSpec(2, np.logical_or, commutative=True),
+    # select(c, a, b) = a if c is true else b
+    "select": OpSpec(3, lambda c, a, b: a if c else b),
 }
 
 # CasADi opcodes that map one-to-one onto an IR operation.
@@ -77,9 +91,19 @@ _DIRECT = {
     ca.OP_ATAN2: "atan2",
     ca.OP_FABS: "fabs",
     ca.OP_SIGN: "sign",
+    ca.OP_FMIN: "fmin",
+    ca.OP_FMAX: "fmax",
+    ca.OP_LT: "lt",
+    ca.OP_LE: "le",
+    ca.OP_EQ: "eq",
+    ca.OP_NE: "ne",
+    ca.OP_NOT: "not",
+    ca.OP_AND: "and",
+    ca.OP_OR: "or",
 }
-# Opcodes `lower` rewrites (sq -> mul, twice -> add, inv -> div) or handles itself.
-_REWRITTEN = frozenset({ca.OP_SQ, ca.OP_TWICE, ca.OP_INV})
+# Opcodes `lower` rewrites (sq -> mul, twice -> add, inv -> div, if_else_zero(c, x) ->
+# select(c, x, 0)) or handles itself.
+_REWRITTEN = frozenset({ca.OP_SQ, ca.OP_TWICE, ca.OP_INV, ca.OP_IF_ELSE_ZERO})
 _STRUCTURAL = frozenset({ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT})
 SUPPORTED_OPCODES = frozenset(_DIRECT) | _REWRITTEN | _STRUCTURAL
 _OPCODE_NAMES = {getattr(ca, n): n for n in sorted(dir(ca)) if n.startswith("OP_")}
@@ -176,6 +200,9 @@ def lower(function: ca.Function) -> Kernel:
         elif opcode == ca.OP_INV:
             one = add(Node("const", value=1.0))
             work[out[0]] = add(Node("div", (one, work[args[0]])))
+        elif opcode == ca.OP_IF_ELSE_ZERO:
+            zero_k = add(Node("const", value=0.0))
+            work[out[0]] = add(Node("select", (work[args[0]], work[args[1]], zero_k)))
         elif opcode in _DIRECT:
             op = _DIRECT[opcode]
             work[out[0]] = add(Node(op, tuple(work[a] for a in args[: OPS[op].arity])))
@@ -295,6 +322,8 @@ class _Builder:
             return a
         if self._value(a) == 0.0:
             return b
+        if (merged := self._merged_selects(a, b)) is not None:
+            return merged
         if (y := self._negated(b)) is not None:
             return self.op("sub", a, y)
         if (x := self._negated(a)) is not None:
@@ -341,6 +370,28 @@ class _Builder:
                 return self.op("div", x, self.const(-c))
         elif x is not None and (y := self._negated(b)) is not None:
             return self.op("div", x, y)
+        return None
+
+    def _merged_selects(self, a: int, b: int) -> int | None:
+        """select(c, x, 0) + select(c, 0, y) -> select(c, x, y): CasADi's if_else(c, x, y),
+        which it builds as if_else_zero(c, x) + if_else_zero(!c, y)."""
+        first, second = self.nodes[a], self.nodes[b]
+        if first.op != "select" or second.op != "select" or first.args[0] != second.args[0]:
+            return None
+        (c, x1, y1), (_, x2, y2) = first.args, second.args
+        if 0.0 not in (self._value(x1), self._value(x2)) or \
+                0.0 not in (self._value(y1), self._value(y2)):
+            return None
+        return self.op("select", c, self.op("add", x1, x2), self.op("add", y1, y2))
+
+    def _rewrite_select(self, c: int, a: int, b: int) -> int | None:
+        condition = self._value(c)
+        if condition is not None:
+            return a if condition else b
+        if a == b:
+            return a
+        if self.nodes[c].op == "not":
+            return self.op("select", self.nodes[c].args[0], b, a)
         return None
 
     def _rewrite_neg(self, a: int) -> int | None:

@@ -27,6 +27,16 @@ _EXPRESSIONS = {
     "atan2": "math.atan2({0}, {1})",
     "fabs": "abs({0})",
     "sign": "1.0 if {0} > 0.0 else (-1.0 if {0} < 0.0 else {0})",
+    "fmin": "{1} if {0} > {1} or {0} != {0} else {0}",
+    "fmax": "{1} if {0} < {1} or {0} != {0} else {0}",
+    "lt": "1.0 if {0} < {1} else 0.0",
+    "le": "1.0 if {0} <= {1} else 0.0",
+    "eq": "1.0 if {0} == {1} else 0.0",
+    "ne": "1.0 if {0} != {1} else 0.0",
+    "not": "0.0 if {0} else 1.0",
+    "and": "1.0 if {0} and {1} else 0.0",
+    "or": "1.0 if {0} or {1} else 0.0",
+    "select": "{1} if {0} else {2}",
 }
 
 # Names the generated module defines itself; public names must not shadow them.
