@@ -20,11 +20,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from trackslip_gen.derive.model import derived_model
 
-from trackslip_gen import committed, paths
+from trackslip_gen import committed, layout
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
 from trackslip_gen.generate import generate
 
-GENERATED_DIRS = ("c", "c_f32", "python")
+GENERATED_DIRS = [t.folder for t in layout.CODE_TARGETS]
 
 
 def _floats(lo, hi, n=None):
@@ -63,7 +63,7 @@ def test_committed_generated_code_is_fresh(fresh):
     stale = []
     for folder in GENERATED_DIRS:
         for new in sorted((fresh / folder).iterdir()):
-            old = paths.GENERATED / folder / new.name
+            old = layout.GENERATED / folder / new.name
             old_text = old.read_text() if old.exists() else ""
             if old_text != new.read_text():
                 diff = difflib.unified_diff(old_text.splitlines(), new.read_text().splitlines(),
@@ -80,9 +80,9 @@ def test_generation_is_deterministic(fresh, tmp_path):
 
 
 def test_float_code_has_no_double_anywhere():
-    for name in ("trackslip_model.c", "trackslip_model.h"):
-        text = (paths.GENERATED / "c_f32" / name).read_text()
-        assert "double" not in text, name
+    for ext in ("c", "h"):
+        text = (layout.C_FLOAT.directory() / f"{layout.MODEL_BASENAME}.{ext}").read_text()
+        assert "double" not in text, ext
 
 
 PY = committed.python_module()

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import pytest
 
+from trackslip_gen import layout
+
 REPO = Path(__file__).resolve().parents[1]
 
 pytestmark = pytest.mark.skipif(os.environ.get("TRACKSLIP_SKIP_WHEEL_TEST") == "1",
@@ -81,9 +83,9 @@ def test_the_installed_package_works_outside_the_repository(installed, tmp_path)
     assert (work / "run-c" / "errors.png").is_file() and (work / "run-c" / "summary.json").is_file()
     assert (work / "build" / "sim" / "paper-circular" / "trajectory.csv").is_file()
     assert (work / "audit" / "report.md").is_file() and (work / "page" / "README.md").is_file()
-    for folder in ("c", "c_f32", "python"):  # the installed package regenerates the committed code
-        for path in (REPO / "generated" / folder).iterdir():
+    for target in layout.CODE_TARGETS:  # the installed package regenerates the committed code
+        for path in target.directory(REPO / layout.GENERATED_OUT).iterdir():
             if path.is_file():
-                assert (work / "gen" / folder / path.name).read_bytes() == path.read_bytes(), path
+                assert (target.directory(work / "gen") / path.name).read_bytes() == path.read_bytes(), path
     assert _snapshot(site) == before, "a command wrote into site-packages"
     assert Path(sysconfig.get_paths()["purelib"]) != site  # the test's own venv was not used

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from trackslip_gen import outputs
 from trackslip_gen.claims import Claim, Result, check
+from trackslip_gen.layout import AUDIT_FILE, DERIVATION_REPORT_FILE
 from trackslip_gen.report.derivation import render_report
 
 
@@ -63,7 +64,8 @@ def dumps(data: object) -> str:
 def write_outputs(audit: Audit, outdir: Path, notes: Sequence[str]) -> list[Path]:
     """Write ``audit.json`` and ``report.md`` as the directory ``outdir`` (replaced whole,
     `outputs.staged_directory`); return their paths."""
-    files = {"audit.json": dumps(audit.records()), "report.md": render_report(audit.results, notes)}
+    files = {AUDIT_FILE: dumps(audit.records()),
+             DERIVATION_REPORT_FILE: render_report(audit.results, notes)}
     return outputs.write_tree(outdir.parent, {outdir.name: files})
 
 

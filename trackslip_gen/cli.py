@@ -17,7 +17,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from trackslip_gen import __version__, outputs, paths
+from trackslip_gen import __version__, layout, outputs
 from trackslip_gen.sim.errors import ConfigError
 
 FIGURES_HINT = "figures skipped: matplotlib is not installed (pip install 'trackslip-gen[sim]')"
@@ -80,11 +80,10 @@ def _installed(path: Path) -> bool:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from trackslip_gen.emit import C_DOUBLE_DIR, C_FLOAT_DIR, PYTHON_DIR
     from trackslip_gen.generate import generate
 
-    for folder in (C_DOUBLE_DIR, C_FLOAT_DIR, PYTHON_DIR):  # refuse a bad --out before the work
-        outputs.target_directory(args.out / folder)
+    for target in layout.CODE_TARGETS:  # refuse a bad --out before the work
+        outputs.target_directory(target.directory(args.out))
     for path in generate(args.out):
         print(f"wrote {path}")
     return 0
@@ -108,7 +107,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from trackslip_gen.sim import output, run
     from trackslip_gen.sim.progress import ProgressBar
 
-    out = args.out if args.out is not None else paths.BUILD / "sim" / scenario.name
+    out = args.out if args.out is not None else layout.SIM_OUT / scenario.name
     outputs.target_directory(out)  # refuse a bad --out before the run
     bar = ProgressBar(f"{scenario.name} on {args.backend}", quiet=args.quiet)
     try:
@@ -116,8 +115,8 @@ def _simulate(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     with outputs.staged_directory(out) as staging:
-        written = [output.write_trajectory(result, staging / "trajectory.csv"),
-                   output.write_summary(result, staging / "summary.json")]
+        written = [output.write_trajectory(result, staging / layout.TRAJECTORY_FILE),
+                   output.write_summary(result, staging / layout.SUMMARY_FILE)]
         if not args.no_figures:
             try:
                 written += paper_figures(result, staging)
@@ -150,17 +149,19 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"trackslip-gen {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     derive = sub.add_parser("derive", help="rederive the paper and check every printed claim")
-    derive.add_argument("--out", type=Path, default=paths.DERIVATION_OUT,
-                        help="directory for audit.json and report.md (default: %(default)s)")
-    derive.add_argument("--expected", type=Path, default=paths.EXPECTED,
+    derive.add_argument("--out", type=Path, default=layout.DERIVATION_OUT,
+                        help=f"directory for {layout.AUDIT_FILE} and {layout.DERIVATION_REPORT_FILE} "
+                             "(default: %(default)s)")
+    derive.add_argument("--expected", type=Path, default=layout.EXPECTED,
                         help="the recorded verdicts and derived forms to compare with "
                              "(default: derive/expected.json of the package)")
     derive.add_argument("--update-expected", action="store_true",
                         help="record this run's verdicts and derived forms as the expectations")
     derive.set_defaults(run=_derive)
     generate = sub.add_parser("generate", help="write the C, float32 C and Python code")
-    generate.add_argument("--out", type=Path, default=paths.GENERATED_OUT,
-                          help="root of the generated tree: c/, c_f32/, python/ "
+    generate.add_argument("--out", type=Path, default=layout.GENERATED_OUT,
+                          help="root of the generated tree: "
+                               f"{', '.join(f'{t.folder}/' for t in layout.CODE_TARGETS)} "
                                "(default: %(default)s)")
     generate.set_defaults(run=_generate)
     simulate = sub.add_parser("simulate", help="run a closed-loop scenario (Section 4) on a backend")
@@ -169,7 +170,7 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                           help="override one field, read as its type: --set sim.dt=.002, "
                                "--set initial.q=[0,-1,0.3927], --set name=42 (repeatable)")
-    simulate.add_argument("--backend", choices=("c", "c_f32", "python", "casadi"), default="c",
+    simulate.add_argument("--backend", choices=layout.BACKENDS, default="c",
                           help="generated double C, float32 C, generated Python or the CasADi "
                                "Functions (default: %(default)s)")
     simulate.add_argument("--out", type=Path, metavar="DIR",
@@ -183,11 +184,11 @@ def _parser() -> argparse.ArgumentParser:
     simulate.set_defaults(run=_simulate)
     report = sub.add_parser("report", help="assemble the derivation report and the Section 4 "
                                            "figures into one Markdown page")
-    report.add_argument("--out", type=Path, default=paths.REPORT_OUT,
+    report.add_argument("--out", type=Path, default=layout.REPORT_OUT,
                         help="directory of the page and its figures (default: %(default)s)")
-    report.add_argument("--derivation", type=Path, default=paths.DERIVATION_REPORT,
+    report.add_argument("--derivation", type=Path, default=layout.DERIVATION_REPORT,
                         help="the derivation report to include (default: the package's "
-                             "generated/derivation/report.md)")
+                             f"{layout.DERIVATION_OUT / layout.DERIVATION_REPORT_FILE})")
     report.set_defaults(run=_report)
     return parser
 

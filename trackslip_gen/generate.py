@@ -6,7 +6,7 @@ from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
-from trackslip_gen.paths import MODEL_BASENAME
+from trackslip_gen.layout import MODEL_BASENAME
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
 

@@ -1,7 +1,7 @@
 """Compile generated C into a shared library and call its kernels through ctypes.
 
 `build` compiles with ``$CC`` (else ``cc`` or ``gcc``) and the warning flags the emitters
-promise to satisfy (cached under the user's cache directory, `paths.cache_dir`, keyed by
+promise to satisfy (cached under the user's cache directory, `layout.cache_dir`, keyed by
 source, flags and compiler);
 `Library.function` wraps one kernel in CasADi's calling convention
 `int f(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem)`.
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from trackslip_gen import paths
+from trackslip_gen import layout
 
 __all__ = ["WARNINGS", "CompileError", "Library", "NativeFunction", "build", "compiler"]
 
@@ -67,7 +67,7 @@ def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None =
     if precision not in WARNINGS:
         raise ValueError(f"precision must be one of {sorted(WARNINGS)}, got {precision!r}")
     cc = compiler()
-    build_dir = build_dir if build_dir is not None else paths.cache_dir() / "native"
+    build_dir = build_dir if build_dir is not None else layout.cache_dir() / "native"
     flags = [*WARNINGS[precision], "-O2", "-fPIC", "-shared", *extra_flags]
     version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
     key = hashlib.sha256(b"\0".join([text, " ".join(flags).encode(), version.encode()]))

@@ -4,7 +4,7 @@ from functools import cache
 
 import jinja2
 
-from trackslip_gen.paths import TEMPLATES
+from trackslip_gen.layout import TEMPLATES
 
 
 @cache

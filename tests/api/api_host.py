@@ -8,12 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from trackslip_gen import native, paths
-from trackslip_gen.emit import C_DOUBLE_DIR, C_FLOAT_DIR
+from trackslip_gen import layout, native
 
-FOLDERS = {"double": C_DOUBLE_DIR, "float": C_FLOAT_DIR}
-UNIT_FILES = ("trackslip_model.h", "trackslip_controller.h", "trackslip_model.c",
-              "trackslip_controller.c")
+UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
+                   for name in (layout.MODEL_BASENAME, layout.API_BASENAME))
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
      "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
@@ -31,7 +29,7 @@ class Api:
     """trackslip_ctl_init / _step, trackslip_ref_step, the laws' kernels, in one precision."""
 
     def __init__(self, precision: str, build_dir: Path, folder: Path | None = None) -> None:
-        folder = folder or paths.GENERATED / FOLDERS[precision]
+        folder = folder or layout.C_TARGETS[precision].directory()
         unit = build_dir / f"api_{precision}.c"
         unit.write_text(unit_source(folder))
         self.library = native.build(unit, (f"-I{folder}",), precision, build_dir)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from trackslip_gen import paths
+from trackslip_gen import layout
 
 # Under --import-mode=importlib test modules cannot import a sibling module, so the
 # ctypes binding is registered here, before any of them is collected.
@@ -17,7 +17,7 @@ api_host = importlib.util.module_from_spec(_SPEC)
 sys.modules["api_host"] = api_host
 _SPEC.loader.exec_module(api_host)
 
-UNITS = paths.BUILD / "api"
+UNITS = layout.BUILD / "api"
 
 
 @pytest.fixture(scope="session", params=["float", "double"])

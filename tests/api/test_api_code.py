@@ -11,7 +11,7 @@ import casadi as ca
 import pytest
 from api_host import CODES
 
-from trackslip_gen import api, emit, native, paths
+from trackslip_gen import api, emit, layout, native
 from trackslip_gen.functions import model_functions
 
 STRICT = (*native.WARNINGS["float"], "-Wvla", "-Wshadow", "-Wcast-qual", "-Wstrict-prototypes",
@@ -20,9 +20,9 @@ FUZZ_ITERATIONS = 400_000  # per precision: over 10^5 inputs (init and step) per
 FUZZER = Path(__file__).with_name("fuzz_api.c")
 
 
-@pytest.fixture(scope="module", params=["c", "c_f32"])
+@pytest.fixture(scope="module", params=list(layout.C_TARGETS.values()), ids=lambda t: t.folder)
 def folder(request: pytest.FixtureRequest) -> Path:
-    return paths.GENERATED / request.param
+    return request.param.directory()
 
 
 def test_compiles_under_strict_warnings_both_precisions(folder, tmp_path):
@@ -70,7 +70,7 @@ def test_law_only_builds_call_one_kernel(folder, tmp_path, law):
 
 
 def test_law_only_build_rejects_the_other_law(tmp_path):
-    folder = paths.GENERATED / "c"
+    folder = layout.C_DOUBLE.directory()
     program = tmp_path / "only"
     (tmp_path / "only.c").write_text(
         '#include "trackslip_controller.h"\n'
@@ -93,7 +93,7 @@ def test_error_codes_are_documented_once_each():
     values = [e.value for e in api.ERRORS]
     assert values == list(range(0, -len(values), -1))
     assert {e.name.removeprefix("TRACKSLIP_") for e in api.ERRORS} == set(CODES)
-    header = (paths.GENERATED / "c_f32" / "trackslip_controller.h").read_text()
+    header = (layout.C_FLOAT.directory() / "trackslip_controller.h").read_text()
     for e in api.ERRORS:
         assert f"#define {e.name} ({e.value}) /* {e.meaning} */" in header
 
@@ -137,8 +137,8 @@ def test_unguarded_inputs_follow_ieee_propagation():
 
 
 def test_the_model_needs_no_input_prechecks():
-    for name in ("c", "c_f32"):
-        source = (paths.GENERATED / name / "trackslip_controller.c").read_text()
+    for target in layout.C_TARGETS.values():
+        source = (target.directory() / "trackslip_controller.c").read_text()
         for law in api.LAWS:
             step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
             assert "trackslip_all_finite" not in step and "checks it on the kernel" in step
@@ -148,7 +148,7 @@ def test_kernel_calls_are_the_steps_own_lines():
     """The test rigs' kernel calls (KERNEL_CALLS) and the step hand each kernel the same
     arguments and results, line for line."""
     calls = api.render_kernel_calls(model_functions())
-    source = (paths.GENERATED / "c_f32" / "trackslip_controller.c").read_text()
+    source = (layout.C_FLOAT.directory() / "trackslip_controller.c").read_text()
     for law in api.LAWS:
         step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
         rig = calls.split(f"trackslip_kernel_args_{law.name}(", 1)[1].split("\n}\n", 1)[0]
@@ -201,7 +201,7 @@ def test_readme_control_loop_example_compiles(tmp_path):
     source = tmp_path / "example.c"
     source.write_text(example.replace('#include "trackslip_controller.h"\n',
                                       '#include "trackslip_controller.h"\n' + stubs, 1))
-    folder = paths.GENERATED / "c_f32"
+    folder = layout.C_FLOAT.directory()
     done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
                            str(source), "-o", str(tmp_path / "example.o")],
                           capture_output=True, text=True, check=False)

@@ -10,7 +10,7 @@ from trackslip_gen.derive import dynamics, printed
 from trackslip_gen.derive.model import derived_model
 from trackslip_gen.derive.paper import all_claims, derive_all
 
-from trackslip_gen import audit, paths
+from trackslip_gen import audit, layout
 from trackslip_gen.claims import check
 from trackslip_gen.cli import main
 
@@ -25,8 +25,8 @@ def run_dir(tmp_path_factory):
 
 
 def test_committed_audit_files_regenerate_byte_for_byte(run_dir):
-    for name in ("audit.json", "report.md"):
-        assert (run_dir / name).read_bytes() == (paths.DERIVATION_OUT / name).read_bytes(), name
+    for name in (layout.AUDIT_FILE, layout.DERIVATION_REPORT_FILE):
+        assert (run_dir / name).read_bytes() == (layout.DERIVATION_OUT / name).read_bytes(), name
 
 
 def test_audit_schema_and_equation_coverage(run_dir):
@@ -92,7 +92,7 @@ def test_a_derivation_that_transcribes_B_fails_with_a_clear_message(tmp_path, mo
 
 
 def test_expectation_diff_is_empty_for_the_committed_expectations(derivation):
-    assert audit.expectation_diff(audit.run(all_claims(derivation)), paths.EXPECTED) == ""
+    assert audit.expectation_diff(audit.run(all_claims(derivation)), layout.EXPECTED) == ""
 
 
 @pytest.mark.parametrize("argv", [["bogus"], ["derive", "--no-such-option"], []])

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from trackslip_gen import emit, native
+from trackslip_gen import emit, layout, native
 
 # The toys live in emit_toys.py.  Under --import-mode=importlib test modules cannot
 # import a sibling module, so it is registered here, before any of them is collected.
@@ -25,7 +25,7 @@ def generated(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     outdir = tmp_path_factory.mktemp("generated")
     emit.write_all(emit_toys.functions(), emit_toys.PYTHON_NAMES, outdir, emit_toys.SOURCE,
                    emit_toys.BASENAME)
-    return {folder: outdir / folder for folder in ("c", "c_f32", "python")}
+    return {t.folder: t.directory(outdir) for t in layout.CODE_TARGETS}
 
 
 @pytest.fixture(scope="session")

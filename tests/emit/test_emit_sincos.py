@@ -12,7 +12,7 @@ import pytest
 from emit_toys import ALL_OPS_ARGS, BASENAME, SOURCE, flat, functions
 from hypothesis import given, settings
 
-from trackslip_gen import emit, native, paths
+from trackslip_gen import emit, layout, native
 from trackslip_gen.emit import c
 
 SWEEP = Path(__file__).with_name("sincos_sweep.c")
@@ -61,7 +61,7 @@ def test_only_float_pairs_sin_and_cos(paired):
 
 
 def test_generated_float_kernels_use_it():
-    text = (paths.GENERATED / "c_f32" / "trackslip_model.c").read_text()
+    text = (layout.C_FLOAT.directory() / f"{layout.MODEL_BASENAME}.c").read_text()
     # One sincos call per angle that has both a sine and a cosine (ψ, e3), plus the
     # definition; no libm sine or cosine anywhere.
     from trackslip_gen.functions import model_functions

@@ -2,15 +2,15 @@
 
 import difflib
 
-from trackslip_gen import outputs, paths
+from trackslip_gen import layout, outputs
 from trackslip_gen.report.page import write_page
 
 
 def test_committed_report_page_is_fresh(tmp_path):
-    written = write_page(tmp_path / "report", paths.DERIVATION_REPORT)
-    committed = paths.GENERATED / "report"
-    fresh_text = (tmp_path / "report" / "README.md").read_text()
-    old_text = (committed / "README.md").read_text()
+    written = write_page(tmp_path / "report", layout.DERIVATION_REPORT)
+    committed = layout.GENERATED / layout.REPORT
+    fresh_text = (tmp_path / "report" / layout.PAGE_FILE).read_text()
+    old_text = (committed / layout.PAGE_FILE).read_text()
     diff = "\n".join(list(difflib.unified_diff(old_text.splitlines(), fresh_text.splitlines(),
                                                "generated/report/README.md", "fresh", lineterm=""))[:60])
     assert fresh_text == old_text, "generated/report is stale; run `make report`:\n" + diff

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from trackslip_gen import committed, emit, outputs, paths
+from trackslip_gen import committed, emit, layout, outputs
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
-from trackslip_gen.paths import MODEL_BASENAME as BASENAME
+from trackslip_gen.layout import MODEL_BASENAME as BASENAME
 from trackslip_gen.templating import render
 
 NAME = "trackslip_controller"
@@ -67,7 +67,7 @@ def measure() -> dict[str, object]:
         "casadi Function": _time_python_call(lambda: casadi_fn(*ARGS), 2000),
         "generated Python": _time_python_call(lambda: python_fn(*ARGS), 5000),
         "generated C via ctypes": _time_python_call(lambda: ctypes_fn(*ARGS), 5000),
-        "generated C, C loop": _time_c_loop(paths.GENERATED / "c", 1_000_000),
+        "generated C, C loop": _time_c_loop(layout.C_DOUBLE.directory(), 1_000_000),
         "CasADi's own C, C loop": _time_casadi_c_loop(casadi_fn, 1_000_000),
     }
     (kernel,) = emit.kernels([casadi_fn])
@@ -84,7 +84,7 @@ def main() -> None:
     print(f"{'backend':<26}{'ns/call (median)':>18}{'× C loop':>10}")
     for backend, ns in medians.items():
         print(f"{backend:<26}{ns:>18.1f}{ns / fastest:>10.1f}")
-    print(f"wrote {outputs.write_json(paths.BUILD / 'bench' / 'controller_calls.json', result)}")
+    print(f"wrote {outputs.write_json(layout.BENCH_OUT / 'controller_calls.json', result)}")
 
 
 if __name__ == "__main__":

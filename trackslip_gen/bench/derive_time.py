@@ -14,7 +14,7 @@ import tempfile
 import time
 
 from trackslip_gen import outputs
-from trackslip_gen.paths import BUILD
+from trackslip_gen.layout import BENCH_OUT
 
 
 def measure(repeats: int) -> list[float]:
@@ -39,7 +39,7 @@ def main() -> None:
               "times_s": times}
     print(f"trackslip derive: median {result['median_s']:.2f} s over {args.repeats} runs "
           f"(min {result['min_s']:.2f} s, max {result['max_s']:.2f} s); goal: under 10 s")
-    print(f"wrote {outputs.write_json(BUILD / 'bench' / 'derive.json', result)}")
+    print(f"wrote {outputs.write_json(BENCH_OUT / 'derive.json', result)}")
 
 
 if __name__ == "__main__":

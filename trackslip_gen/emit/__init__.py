@@ -14,6 +14,7 @@ import casadi as ca
 from trackslip_gen import outputs
 from trackslip_gen.emit import c, python
 from trackslip_gen.emit.ir import Kernel, UnsupportedOperation, lower, optimize
+from trackslip_gen.layout import C_DOUBLE, C_FLOAT, PYTHON
 
 __all__ = [
     "Kernel",
@@ -27,10 +28,8 @@ __all__ = [
     "write_all",
 ]
 
-# Output folders of `render_all`, relative to the root they are written under.
-C_DOUBLE_DIR = "c"
-C_FLOAT_DIR = "c_f32"
-PYTHON_DIR = "python"
+# trackslip_gen.api's names of the C folders; to go when it imports trackslip_gen.layout.
+C_DOUBLE_DIR, C_FLOAT_DIR = C_DOUBLE.folder, C_FLOAT.folder
 
 
 def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
@@ -62,15 +61,17 @@ def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, s
 def render_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
                source: str, basename: str, null_inputs: bool = True,
                float_sincos: bool = False) -> dict[str, dict[str, str]]:
-    """C double (`c/`), C float (`c_f32/`) and Python (`python/`): folder → file → text.
+    """C double, C float and Python, under their folders of `layout.CODE_TARGETS` (`c/`,
+    `c_f32/`, `python/`): folder → file → text.
 
     `float_sincos` is `render_c`'s `sincos` for the float file.
     """
     ks = kernels(functions)
     return {
-        C_DOUBLE_DIR: c.render_c(ks, "double", basename, source, null_inputs),
-        C_FLOAT_DIR: c.render_c(ks, "float", basename, source, null_inputs, float_sincos),
-        PYTHON_DIR: python.render_python(ks, python_names, basename, source),
+        C_DOUBLE.folder: c.render_c(ks, C_DOUBLE.precision, basename, source, null_inputs),
+        C_FLOAT.folder: c.render_c(ks, C_FLOAT.precision, basename, source, null_inputs,
+                                   float_sincos),
+        PYTHON.folder: python.render_python(ks, python_names, basename, source),
     }
 
 

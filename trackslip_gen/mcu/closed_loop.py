@@ -16,7 +16,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from trackslip_gen import api, paths
+from trackslip_gen import api, layout
 from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile
@@ -26,15 +26,14 @@ from trackslip_gen.templating import render
 from .count import count_instructions
 from .errors import McuError
 from .firmware import build_firmware
-from .paths import BUILD_ROOT, template
 from .run import parse_metrics, run_firmware
 from .targets import Target, get_target
 
 FIRMWARE = "closed_loop.c"
 CONFIG = "closed_loop_config.h"
 CASADI_NAME = "casadi_trackslip_controller"
-GENERATED_F32 = paths.GENERATED / "c_f32"
-API_SOURCES = ("trackslip_controller.c", "trackslip_model.c")
+GENERATED_F32 = layout.C_FLOAT.directory()
+API_SOURCES = (f"{layout.API_BASENAME}.c", f"{layout.MODEL_BASENAME}.c")
 SAMPLE_TIMES = (29.0, 59.0, 79.0)
 COUNT_EVERY = 100
 # Counted regions: the API step (every step), the kernel alone and CasADi's controller
@@ -150,14 +149,14 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
 def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> Path:
     """The firmware ELF for scenario s (and its law) on target, under build_root (default
     build/mcu/): closed_loop_<law>.elf."""
-    root = build_root or BUILD_ROOT
+    root = build_root or layout.MCU_BUILD
     name = f"closed_loop_{s.controller.law}"
     src = root / "src" / name
     casadi, sz_arg, sz_w = casadi_controller(src)
     context = config_context(s, sz_arg, sz_w)
     (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
     (src / api.KERNEL_CALLS).write_text(api.render_kernel_calls(model_functions()), encoding="utf-8")
-    sources = [template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
+    sources = [layout.mcu_template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
     if context["casadi"]:
         sources.append(casadi)
     return build_firmware(get_target(target), sources, include_dirs=[GENERATED_F32, src],

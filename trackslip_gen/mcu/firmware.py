@@ -7,10 +7,10 @@ import subprocess
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from trackslip_gen.layout import MCU_BUILD, MCU_TEMPLATES, mcu_template
 from trackslip_gen.templating import render
 
 from .errors import BuildError
-from .paths import BUILD_ROOT, TEMPLATE_DIR, template
 from .targets import Target, get_target
 from .toolchain import require_toolchain
 
@@ -77,12 +77,12 @@ def build_firmware(
     """
     tgt = get_target(target)
     tools = require_toolchain()
-    out = (build_root or BUILD_ROOT) / tgt.name / name
+    out = (build_root or MCU_BUILD) / tgt.name / name
     shutil.rmtree(out, ignore_errors=True)
     (out / "obj").mkdir(parents=True)
-    all_sources = [template(s) for s in RUNTIME_SOURCES] + [Path(s) for s in sources]
+    all_sources = [mcu_template(s) for s in RUNTIME_SOURCES] + [Path(s) for s in sources]
     cflags = [*tgt.cflags, opt, *COMMON_CFLAGS, *extra_cflags, *define_flags(defines),
-              f"-I{TEMPLATE_DIR}", *(f"-I{d}" for d in include_dirs)]
+              f"-I{MCU_TEMPLATES}", *(f"-I{d}" for d in include_dirs)]
     objects: list[Path] = []
     seen: dict[str, Path] = {}
     for source in all_sources:

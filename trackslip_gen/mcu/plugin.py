@@ -6,8 +6,9 @@ import hashlib
 import os
 from pathlib import Path
 
+from trackslip_gen.layout import MCU_BUILD, mcu_template
+
 from .firmware import run_tool
-from .paths import BUILD_ROOT, template
 from .toolchain import Toolchain, require_toolchain
 
 PLUGIN_SOURCE = "insn_count_plugin.c"
@@ -18,9 +19,9 @@ PLUGIN_API_VERSION = 1
 def build_plugin(tools: Toolchain | None = None) -> Path:
     """Path of the compiled plugin, compiling it with the host cc unless already cached."""
     tools = tools or require_toolchain()
-    source = template(PLUGIN_SOURCE)
+    source = mcu_template(PLUGIN_SOURCE)
     key = hashlib.sha256(source.read_bytes() + f"{PLUGIN_API_VERSION} {tools.host_cc}".encode())
-    path = BUILD_ROOT / "plugin" / f"insn_count-{key.hexdigest()[:12]}.so"
+    path = MCU_BUILD / "plugin" / f"insn_count-{key.hexdigest()[:12]}.so"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         partial = path.with_suffix(f".{os.getpid()}.tmp")

@@ -24,13 +24,13 @@ import numpy as np
 
 from trackslip_gen import outputs
 from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, STEP_BUDGET_M4F_CORRECTED, Law
+from trackslip_gen.layout import API_BASENAME, MCU_BUILD, MODEL_BASENAME, mcu_template
 from trackslip_gen.sim.config import Scenario, load
 
 from . import closed_loop
 from .count import summarize
 from .firmware import build_firmware, firmware_objects
 from .linkmap import HEAP_SYMBOLS, linked_sizes, undefined_symbols
-from .paths import BUILD_ROOT, template
 from .size import object_sizes
 from .stack import worst_stack
 from .symbols import function_symbols
@@ -50,9 +50,9 @@ BUDGETS = {  # on BUDGET_TARGET
 }
 # The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
 SUFFIX = {law.name: "" if law.name == "derived" else f"_{law.name}" for law in LAWS}
-CONTROLLER_OBJECTS = ("trackslip_controller", "trackslip_model")
+CONTROLLER_OBJECTS = (API_BASENAME, MODEL_BASENAME)
 API_ENTRIES = ("trackslip_ctl_init", "trackslip_ctl_step", "trackslip_ref_step")
-REPORT = BUILD_ROOT / "report.json"
+REPORT = MCU_BUILD / "report.json"
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,7 @@ def controller_size(target: str, build_root: Path, law: Law = LAWS[0]) -> dict:
     """Flash and RAM the API with one law (TRACKSLIP_LAW_ONLY) costs an application (the
     size probe's link map), heap use."""
     generated = closed_loop.GENERATED_F32
-    sources = [template("size_probe.c"), *(generated / n for n in closed_loop.API_SOURCES)]
+    sources = [mcu_template("size_probe.c"), *(generated / n for n in closed_loop.API_SOURCES)]
     elf = build_firmware(target, sources, include_dirs=[generated], name=f"size_probe_{law.name}",
                          defines={"TRACKSLIP_LAW_ONLY": law.macro}, build_root=build_root)
     objects = [o for o in firmware_objects(elf) if o.stem in CONTROLLER_OBJECTS]
@@ -243,7 +243,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = {}
     for target in args.targets:
         print(f"{target}: build, run, count, size, stack, laws {', '.join(scenarios)} ...", flush=True)
-        results[target] = measure(target, scenarios, hosts, BUILD_ROOT)
+        results[target] = measure(target, scenarios, hosts, MCU_BUILD)
     verdicts = checks(results)
     report = {"scenario": SCENARIO, "tolerance": TOLERANCE, "sample_times": list(closed_loop.SAMPLE_TIMES),
               "count_every": closed_loop.COUNT_EVERY, "targets": results, "checks": verdicts,

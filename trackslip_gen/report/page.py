@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from trackslip_gen import __version__, outputs
+from trackslip_gen.layout import FIGURES_DIR, PAGE_FILE
 from trackslip_gen.report.figures import FIGURES, paper_figures
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
@@ -62,10 +63,10 @@ def write_page(out: Path, derivation: Path) -> list[Path]:
         "derivation": _demote(derivation.read_text(encoding="utf-8")),
     }
     with outputs.staged_directory(out) as staging:
-        (staging / "figures").mkdir()
+        (staging / FIGURES_DIR).mkdir()
         for name, result in paper.items():
-            paper_figures(result, staging / "figures", prefix=f"{name}-")
-        (staging / "README.md").write_text(render("report/page.md.j2", **context), encoding="utf-8")
+            paper_figures(result, staging / FIGURES_DIR, prefix=f"{name}-")
+        (staging / PAGE_FILE).write_text(render("report/page.md.j2", **context), encoding="utf-8")
         written = sorted(p.relative_to(staging) for p in staging.rglob("*") if p.is_file())
     return [out / p for p in written]
 
@@ -74,7 +75,7 @@ def _scenario_context(result: Result) -> dict:
     s = result.scenario
     return {"name": s.name, "description": s.description, "v_r": s.reference.v_r,
             "omega_r": s.reference.omega_r, "q0": s.initial.q,
-            "figures": [(number, f"figures/{s.name}-{figure}")
+            "figures": [(number, f"{FIGURES_DIR}/{s.name}-{figure}")
                         for number, figure in zip(FIGURE_NUMBERS[s.name], FIGURES, strict=True)],
             **outcome(result)}
 

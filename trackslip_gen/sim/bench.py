@@ -22,7 +22,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import native, outputs, paths
+from trackslip_gen import layout, native, outputs
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import E, Result, simulate
@@ -150,7 +150,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=11, help="repeats of the fast cases")
     parser.add_argument("--slow-repeats", type=int, default=3,
                         help="repeats of the Python-loop cases (about 10 s each)")
-    parser.add_argument("--out", type=Path, default=paths.BUILD / "bench" / "sim.json")
+    parser.add_argument("--out", type=Path, default=layout.BENCH_OUT / "sim.json")
     args = parser.parse_args()
     try:
         outputs.json_target(args.out)  # refuse a bad --out before minutes of work

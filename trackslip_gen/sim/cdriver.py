@@ -18,7 +18,7 @@ from functools import cache
 
 import numpy as np
 
-from trackslip_gen import native, paths
+from trackslip_gen import layout, native
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
@@ -28,7 +28,6 @@ from trackslip_gen.sim.rk4 import diverged
 from trackslip_gen.sim.tableau import DOPRI5, Tableau
 from trackslip_gen.templating import render
 
-PRECISION = {"c": "double", "c_f32": "float"}
 _D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
 
@@ -50,13 +49,14 @@ ADAPTIVE_FAILURES = {
 
 
 def driver_source(backend: str) -> str:
-    """The rendered driver for ``backend`` ("c" or "c_f32")."""
-    folder = paths.GENERATED / backend
-    return render("sim/driver.c.j2", precision=PRECISION[backend], rk=rk_context(DOPRI5),
+    """The rendered driver for ``backend`` (one of `layout.C_BACKENDS`)."""
+    target = layout.C_BACKENDS[backend]
+    folder, model = target.directory(), layout.MODEL_BASENAME
+    return render("sim/driver.c.j2", precision=target.precision, rk=rk_context(DOPRI5),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
-                  kernels=f"generated/{backend}/trackslip_model.[ch]",
-                  header=(folder / "trackslip_model.h").read_text(encoding="utf-8"),
-                  source=(folder / "trackslip_model.c").read_text(encoding="utf-8"))
+                  kernels=target.files(model),
+                  header=(folder / f"{model}.h").read_text(encoding="utf-8"),
+                  source=(folder / f"{model}.c").read_text(encoding="utf-8"))
 
 
 def rk_context(tableau: Tableau) -> dict:
@@ -98,13 +98,13 @@ def _horner(row: tuple[Fraction, ...]) -> str:
 def library(backend: str) -> ctypes.CDLL:
     """The compiled driver (built on first use, then taken from the cache directory)."""
     source = driver_source(backend)
-    path = paths.cache_dir() / "sim" / f"trackslip_sim_{backend}.c"
+    path = layout.cache_dir() / "sim" / f"trackslip_sim_{backend}.c"
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists() or path.read_text(encoding="utf-8") != source:
         partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         partial.write_text(source, encoding="utf-8")
         os.replace(partial, path)
-    dll = ctypes.CDLL(str(native.build(path, precision=PRECISION[backend]).path))
+    dll = ctypes.CDLL(str(native.build(path, precision=layout.C_BACKENDS[backend].precision).path))
     dll.trackslip_sim_sample.restype = ctypes.c_int
     dll.trackslip_sim_sample.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, ctypes.c_double,
                                          ctypes.c_long, _D, _D, _D]

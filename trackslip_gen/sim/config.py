@@ -14,10 +14,10 @@ import math
 import tomllib
 import typing
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.errors import ConfigError
 
@@ -161,8 +161,7 @@ class Scenario:
 
 def scenario_names() -> list[str]:
     """The scenarios shipped with the package, sorted."""
-    folder = resources.files("trackslip_gen") / "scenarios"
-    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+    return sorted(p.name.removesuffix(".toml") for p in SCENARIOS.iterdir() if p.name.endswith(".toml"))
 
 
 def read_table(scenario: str) -> dict:
@@ -176,8 +175,7 @@ def read_table(scenario: str) -> dict:
         except (OSError, UnicodeDecodeError) as error:
             raise ConfigError(f"cannot read the scenario file {scenario!r}: {error}") from None
     elif scenario in scenario_names():
-        resource = resources.files("trackslip_gen") / "scenarios" / f"{scenario}.toml"
-        text, where = resource.read_text(encoding="utf-8"), f"{scenario}.toml"
+        text, where = (SCENARIOS / f"{scenario}.toml").read_text(encoding="utf-8"), f"{scenario}.toml"
     else:
         raise ConfigError(f"unknown scenario {scenario!r}; choose one of "
                           f"{', '.join(scenario_names())} or give a path ending in .toml")

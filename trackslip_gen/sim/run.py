@@ -14,19 +14,19 @@ from typing import Protocol
 
 import numpy as np
 
+from trackslip_gen.layout import BACKENDS, C_BACKENDS, CASADI_BACKEND, PYTHON_BACKEND
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import Scenario, as_dict
 from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sim.loop import ROW, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
 
-BACKENDS = ("c", "c_f32", "python", "casadi")
-CHUNK = {"c": 20000, "c_f32": 20000, "python": 250, "casadi": 250}  # steps per call
+CHUNK = {**dict.fromkeys(C_BACKENDS, 20000), PYTHON_BACKEND: 250, CASADI_BACKEND: 250}  # steps per call
 E = slice(ROW.index("e1"), ROW.index("e5") + 1)
 TAU = slice(ROW.index("tau_L"), ROW.index("tau_R") + 1)
 # the tolerance-controlled integrators: the backends that run them, and how
-ADAPTIVE = {"dopri5": (("c", "c_f32"), "runs in the C driver"),
-            "cvodes": (("casadi",), "integrates the CasADi functions")}
+ADAPTIVE = {"dopri5": (tuple(C_BACKENDS), "runs in the C driver"),
+            "cvodes": ((CASADI_BACKEND,), "integrates the CasADi functions")}
 
 Progress = Callable[[int, int], None]
 
@@ -63,7 +63,7 @@ class Result:
 
 def stepper(backend: str, s: Scenario, noisy: bool) -> Stepper:
     """The stepper of a backend (compiles the C driver on first use)."""
-    if backend in ("c", "c_f32"):
+    if backend in C_BACKENDS:
         from trackslip_gen.sim.cdriver import CStepper
 
         return CStepper(backend, s)
@@ -71,7 +71,7 @@ def stepper(backend: str, s: Scenario, noisy: bool) -> Stepper:
     from trackslip_gen.sim.rk4 import PythonStepper
 
     loop = Loop.of(s)
-    if backend == "python":
+    if backend == PYTHON_BACKEND:
         return PythonStepper(python_closed_loop(loop), s.sim.state_bound, loop.clamp)
     return PythonStepper(casadi_closed_loop(loop, noisy), s.sim.state_bound, loop.clamp)
 

@@ -1,0 +1,115 @@
+"""Names and places: every file name, output folder, kernel basename, template and build
+location of trackslip-gen, each stated once.
+
+The generated tree has one folder per code target (`CODE_TARGETS`: C double, C float32,
+Python), holding the kernels ``MODEL_BASENAME`` (``.c``/``.h`` or ``.py``) and, in the C
+folders, the controller API ``API_BASENAME`` (``.c``/``.h``); beside them the derivation's
+audit (`DERIVATION`) and the report page (`REPORT`). A target's folder is also the name of
+the simulation backend that runs its code (`BACKENDS`).
+
+Read-only inputs are package data, found through `importlib.resources` so that a wheel
+installed anywhere works: the jinja templates (`TEMPLATES`), the committed generated tree
+(`GENERATED`), the shipped scenarios (`SCENARIOS`) and the recorded expectations of the
+derivation (`EXPECTED`). Outputs are relative paths, so that without ``--out`` they land
+under the current directory, never inside the package; compiled libraries are cached in
+`cache_dir`.
+
+This module imports nothing of the pipeline (no SymPy, CasADi, NumPy or jinja2), so that
+any stage, and the simulation without the derivation, can ask it for a name.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+MODEL_BASENAME = "trackslip_model"  # the generated kernels
+API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
+GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
+
+
+def _package_dir(package: str) -> Path:
+    """The directory of an installed package (a real directory: wheels install unzipped)."""
+    return Path(str(resources.files(package)))
+
+
+# -- shipped inputs (package data) ---------------------------------------------------------
+TEMPLATES = _package_dir("trackslip_gen.templates")
+GENERATED = _package_dir(GENERATED_PACKAGE)
+SCENARIOS = _package_dir("trackslip_gen") / "scenarios"  # NAME.toml
+EXPECTED = _package_dir("trackslip_gen.derive") / "expected.json"
+MCU_TEMPLATES = TEMPLATES / "mcu"  # firmware sources, compiled as they are (and -I)
+
+# -- default outputs, relative to the current directory ------------------------------------
+GENERATED_OUT = Path("generated")
+BUILD = Path("build")
+SIM_OUT = BUILD / "sim"  # one folder per run: TRAJECTORY_FILE, SUMMARY_FILE, figures
+BENCH_OUT = BUILD / "bench"  # one JSON file per benchmark
+MCU_BUILD = BUILD / "mcu"  # firmware per target, the QEMU plugin, report.json
+
+TRAJECTORY_FILE = "trajectory.csv"
+SUMMARY_FILE = "summary.json"
+
+
+@dataclass(frozen=True)
+class CodeTarget:
+    """One folder of the generated tree: the emitter's language and the precision of its
+    arithmetic (``casadi_real`` in C; Python computes in double)."""
+
+    folder: str
+    language: str  # "c" or "python"
+    precision: str  # "double" or "float"
+
+    def directory(self, root: Path = GENERATED) -> Path:
+        """The folder under ``root`` (default: the committed tree, as shipped)."""
+        return root / self.folder
+
+    def files(self, basename: str) -> str:
+        """Where the files ``basename`` lie in the repository, as provenance text:
+        ``generated/c/trackslip_model.[ch]``, ``generated/python/trackslip_model.py``."""
+        suffix = "[ch]" if self.language == "c" else "py"
+        return f"{GENERATED_OUT.as_posix()}/{self.folder}/{basename}.{suffix}"
+
+
+C_DOUBLE = CodeTarget("c", "c", "double")
+C_FLOAT = CodeTarget("c_f32", "c", "float")
+PYTHON = CodeTarget("python", "python", "double")
+CODE_TARGETS = (C_DOUBLE, C_FLOAT, PYTHON)  # the order `trackslip generate` writes them in
+C_TARGETS = {t.precision: t for t in CODE_TARGETS if t.language == "c"}  # by precision
+
+# The simulation backends, named by their target's folder: the C targets (the whole loop in
+# C), the generated Python module; and the CasADi Functions themselves.
+C_BACKENDS = {t.folder: t for t in C_TARGETS.values()}
+PYTHON_BACKEND = PYTHON.folder
+CASADI_BACKEND = "casadi"
+BACKENDS = (*C_BACKENDS, PYTHON_BACKEND, CASADI_BACKEND)
+
+# -- the derivation's audit and the report page, in the generated tree ---------------------
+DERIVATION = "derivation"
+AUDIT_FILE = "audit.json"
+DERIVATION_REPORT_FILE = "report.md"
+DERIVATION_REPORT = GENERATED / DERIVATION / DERIVATION_REPORT_FILE  # as shipped
+DERIVATION_OUT = GENERATED_OUT / DERIVATION
+REPORT = "report"
+PAGE_FILE = "README.md"
+FIGURES_DIR = "figures"  # beside PAGE_FILE
+REPORT_OUT = GENERATED_OUT / REPORT
+
+
+def mcu_template(name: str) -> Path:
+    """Path of a firmware source in templates/mcu/, which must exist."""
+    path = MCU_TEMPLATES / name
+    if not path.is_file():
+        raise FileNotFoundError(f"firmware template {name!r} not found in {MCU_TEMPLATES}")
+    return path
+
+
+def cache_dir() -> Path:
+    """Compiled drivers and libraries: ``$TRACKSLIP_CACHE_DIR``, else the XDG cache."""
+    explicit = os.environ.get("TRACKSLIP_CACHE_DIR")
+    if explicit:
+        return Path(explicit).resolve()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base).resolve() / "trackslip-gen"
