@@ -90,7 +90,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from trackslip_gen.sim import config
+    from trackslip_gen.sim import binder, config
 
     if args.list:
         for name in config.scenario_names():
@@ -100,7 +100,7 @@ def _simulate(args: argparse.Namespace) -> int:
         raise UsageError("trackslip simulate: --scenario NAME is required (see --list)")
     scenario = config.load(args.scenario, args.set)
     if args.show:
-        print(config.dumps(scenario), end="")
+        print(binder.dumps(scenario), end="")
         return 0
 
     from trackslip_gen.report.figures import paper_figures

@@ -9,7 +9,9 @@ import tomllib
 import pytest
 
 from trackslip_gen.sim import config
-from trackslip_gen.sim.config import ConfigError, Scenario, build, dumps, load, parse_override
+from trackslip_gen.sim.binder import build, dumps, parse_override
+from trackslip_gen.sim.config import Scenario, load
+from trackslip_gen.sim.errors import ConfigError
 
 
 def test_the_four_paper_scenarios_ship_with_the_section_4_values():
@@ -83,7 +85,7 @@ def test_a_name_must_be_a_plain_file_name(name):
 
 def test_show_prints_toml_that_loads_back_to_the_same_scenario():
     s = load("paper-circular", ["slip.profile=ramp", "slip.rise=2", "initial.q=[1,2,3]"])
-    assert build(Scenario, tomllib.loads(dumps(s)), "") == s
+    assert build(Scenario, tomllib.loads(dumps(s))) == s
 
 
 def test_a_scenario_file_path_is_accepted(tmp_path):
@@ -185,3 +187,4 @@ def test_estimate_bounds_are_validated(overrides, message):
 def test_bounds_of_the_estimates_matter_only_to_the_corrected_law():
     # â(0) = 1 outside [1.5, 10] is fine for the paper's design, which has no projection
     assert load("paper-circular", ["controller.a_min=1.5"]).initial.a_hat == 1.0
+

@@ -1,15 +1,15 @@
-"""Scenario configuration: one dataclass tree, loaded from TOML, overridden by ``--set``.
+"""Scenario configuration: the schema (one dataclass tree), its files, and `validate`.
 
-Everything that can go wrong in a configuration is reported here, as a `ConfigError`
-naming the key and the value given: type errors while the tree is built (`build`),
-physical and numerical ranges in `validate`, the only place that checks them.
+A scenario is a TOML file (shipped in `layout.SCENARIOS`, or any path ending in .toml),
+overridden by ``--set`` and bound to `Scenario` by trackslip_gen.sim.binder, which
+reports unknown keys and wrong types; `validate` then checks every physical and
+numerical range, the only place that checks them. Every mistake is one `ConfigError`
+naming the key and the value given.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
-import json
 import math
 import tomllib
 import typing
@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Literal
 
 from trackslip_gen.layout import SCENARIOS
-from trackslip_gen.sim import profile
+from trackslip_gen.sim import binder, profile
 from trackslip_gen.sim.errors import ConfigError
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
@@ -185,119 +185,12 @@ def read_table(scenario: str) -> dict:
         raise ConfigError(f"malformed TOML in {where}: {error}") from None
 
 
-def parse_override(assignment: str) -> tuple[str, str]:
-    """``key=value`` → (key, value text); the text is read by the schema in `apply_overrides`."""
-    key, sep, text = assignment.partition("=")
-    key, text = key.strip(), text.strip()
-    if not sep or not key:
-        raise ConfigError(f"--set expects key=value, got {assignment!r}")
-    return key, text
-
-
-def apply_overrides(table: dict, overrides: typing.Iterable[tuple[str, str]]) -> dict:
-    """A copy of ``table`` with each dotted key set to its text read as the field's type
-    (`parse_text`); the key must name a field of `Scenario`."""
-    result = copy.deepcopy(table)
-    for key, text in overrides:
-        parts = key.split(".")
-        node, cls = result, Scenario
-        for n, part in enumerate(parts):
-            names = [f.name for f in dataclasses.fields(cls)]
-            if part not in names:
-                where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
-                raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
-            hint, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
-            if n + 1 == len(parts):
-                if dataclasses.is_dataclass(hint):
-                    raise ConfigError(f"{key} is a table; set one of its keys, e.g. "
-                                      f"{key}.{dataclasses.fields(hint)[0].name}=...")
-                node[part] = parse_text(hint, text, key)
-                continue
-            if not dataclasses.is_dataclass(hint):
-                raise ConfigError(f"unknown key {key!r}: {section} is not a table")
-            cls, node = hint, node.setdefault(part, {})
-            if not isinstance(node, dict):
-                raise ConfigError(f"{section} must be a table, got {node!r}")
-    return result
-
-
-def parse_text(hint: object, text: str, key: str) -> object:
-    """The ``--set`` text of ``key`` as its field type: a string (or a choice, checked by
-    `_coerce`) as given, a number in any Python decimal form (``.5``, ``5.``, ``1e-3``), an
-    integer, ``true``/``false``, or a list ``[a, b, c]`` of such; a number or integer that
-    does not parse names the key, the type and the text."""
-    if typing.get_origin(hint) is tuple:  # `_coerce` checks the length
-        if not (text.startswith("[") and text.endswith("]")):
-            return text
-        inner, (element, *_) = text[1:-1].strip(), typing.get_args(hint)
-        return [parse_text(element, item.strip(), f"{key}[{n}]")
-                for n, item in enumerate(inner.split(",") if inner else [])]
-    if hint is bool:
-        if text not in ("true", "false"):
-            raise ConfigError(f"{key} must be true or false, got {text!r}")
-        return text == "true"
-    if hint in (float, int):
-        try:
-            return float(text) if hint is float else int(text)
-        except ValueError:
-            kind = "a number" if hint is float else "an integer"
-            raise ConfigError(f"{key} must be {kind}, got {text!r}") from None
-    return text
-
-
 def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
     """Read, override, build and validate a scenario (the one entry point for callers)."""
-    table = apply_overrides(read_table(scenario), [parse_override(s) for s in overrides])
+    table = binder.apply_overrides(Scenario, read_table(scenario),
+                                   [binder.parse_override(s) for s in overrides])
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
-    return validate(build(Scenario, table, ""))
-
-
-def build(cls: type, table: object, prefix: str) -> typing.Any:
-    """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
-    if not isinstance(table, dict):
-        raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(table) - set(fields))
-    if unknown:
-        where = f"[{prefix.rstrip('.')}]" if prefix else "the top level"
-        raise ConfigError(f"unknown key {prefix + unknown[0]!r}; {where} has {', '.join(fields)}")
-    values = {}
-    for name, f in fields.items():
-        key = prefix + name
-        if name not in table:
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise ConfigError(f"missing key {key!r}")
-            continue
-        values[name] = _coerce(hints[name], table[name], key)
-    return cls(**values)
-
-
-def _coerce(hint: object, value: object, key: str) -> object:
-    """``value`` as the field type ``hint`` (float, int, str, Literal, tuple, dataclass)."""
-    if dataclasses.is_dataclass(hint):
-        return build(hint, value, key + ".")
-    origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if origin is Literal:
-        if value not in args:
-            raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {value!r}")
-        return value
-    if origin is tuple:
-        if not isinstance(value, list) or len(value) != len(args):
-            raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
-                              f"[{', '.join('0' for _ in args)}], got {value!r}")
-        return tuple(_coerce(a, v, f"{key}[{n}]") for n, (a, v) in enumerate(zip(args, value, strict=True)))
-    if hint is float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{key} must be a number, got {value!r}")
-        return float(value)
-    if hint is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{key} must be an integer, got {value!r}")
-        return value
-    if not isinstance(value, str):
-        raise ConfigError(f"{key} must be a string, got {value!r}")
-    return value
+    return validate(binder.build(Scenario, table))
 
 
 # -- validation ---------------------------------------------------------------------------
@@ -393,33 +286,8 @@ def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:
             yield key, value
 
 
-# -- showing ------------------------------------------------------------------------------
-
-def dumps(s: Scenario) -> str:
-    """The resolved scenario as TOML (what ``trackslip simulate --show`` prints)."""
-    lines = []
-    sections = []
-    for f in dataclasses.fields(s):
-        value = getattr(s, f.name)
-        if dataclasses.is_dataclass(value):
-            sections.append((f.name, value))
-        else:
-            lines.append(f"{f.name} = {_toml_value(value)}")
-    for name, section in sections:
-        lines += ["", f"[{name}]"]
-        lines += [f"{f.name} = {_toml_value(getattr(section, f.name))}"
-                  for f in dataclasses.fields(section)]
-    return "\n".join(lines) + "\n"
-
+# -- output -------------------------------------------------------------------------------
 
 def as_dict(s: Scenario) -> dict:
     """The scenario as plain JSON-able data (for summary.json)."""
     return dataclasses.asdict(s)
-
-
-def _toml_value(value: object) -> str:
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    return repr(value)

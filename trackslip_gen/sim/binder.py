@@ -1,0 +1,154 @@
+"""A TOML table bound to a tree of frozen dataclasses, and back; knows no particular schema.
+
+`build` makes the dataclass from a parsed TOML table, field by field as its type hint says
+(float, int, str, a ``Literal`` choice, a fixed-length tuple, a nested dataclass for a
+table), with every unknown key, missing key and wrong type a `ConfigError` naming the
+dotted key and the value given. `apply_overrides` sets dotted keys from ``--set
+key=value`` text (`parse_override`), reading each text as its field's type (`parse_text`)
+rather than guessing it. `dumps` writes a dataclass tree as TOML that `build` reads back.
+Ranges and cross-field rules are the schema's (trackslip_gen.sim.config.validate).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import typing
+from typing import Literal
+
+from trackslip_gen.sim.errors import ConfigError
+
+
+def parse_override(assignment: str) -> tuple[str, str]:
+    """``key=value`` → (key, value text); the text is read by the schema in `apply_overrides`."""
+    key, sep, text = assignment.partition("=")
+    key, text = key.strip(), text.strip()
+    if not sep or not key:
+        raise ConfigError(f"--set expects key=value, got {assignment!r}")
+    return key, text
+
+
+def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[str, str]]) -> dict:
+    """A copy of ``table`` with each dotted key set to its text read as the field's type
+    (`parse_text`); the key must name a field of the dataclass ``root`` (or of its tables)."""
+    result = copy.deepcopy(table)
+    for key, text in overrides:
+        parts = key.split(".")
+        node, cls = result, root
+        for n, part in enumerate(parts):
+            names = [f.name for f in dataclasses.fields(cls)]
+            if part not in names:
+                where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
+                raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
+            hint, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
+            if n + 1 == len(parts):
+                if dataclasses.is_dataclass(hint):
+                    raise ConfigError(f"{key} is a table; set one of its keys, e.g. "
+                                      f"{key}.{dataclasses.fields(hint)[0].name}=...")
+                node[part] = parse_text(hint, text, key)
+                continue
+            if not dataclasses.is_dataclass(hint):
+                raise ConfigError(f"unknown key {key!r}: {section} is not a table")
+            cls, node = hint, node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"{section} must be a table, got {node!r}")
+    return result
+
+
+def parse_text(hint: object, text: str, key: str) -> object:
+    """The ``--set`` text of ``key`` as its field type: a string (or a choice, checked by
+    `_coerce`) as given, a number in any Python decimal form (``.5``, ``5.``, ``1e-3``), an
+    integer, ``true``/``false``, or a list ``[a, b, c]`` of such; a number or integer that
+    does not parse names the key, the type and the text."""
+    if typing.get_origin(hint) is tuple:  # `_coerce` checks the length
+        if not (text.startswith("[") and text.endswith("]")):
+            return text
+        inner, (element, *_) = text[1:-1].strip(), typing.get_args(hint)
+        return [parse_text(element, item.strip(), f"{key}[{n}]")
+                for n, item in enumerate(inner.split(",") if inner else [])]
+    if hint is bool:
+        if text not in ("true", "false"):
+            raise ConfigError(f"{key} must be true or false, got {text!r}")
+        return text == "true"
+    if hint in (float, int):
+        try:
+            return float(text) if hint is float else int(text)
+        except ValueError:
+            kind = "a number" if hint is float else "an integer"
+            raise ConfigError(f"{key} must be {kind}, got {text!r}") from None
+    return text
+
+
+def build(cls: type, table: object, prefix: str = "") -> typing.Any:
+    """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
+    if not isinstance(table, dict):
+        raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        where = f"[{prefix.rstrip('.')}]" if prefix else "the top level"
+        raise ConfigError(f"unknown key {prefix + unknown[0]!r}; {where} has {', '.join(fields)}")
+    values = {}
+    for name, f in fields.items():
+        key = prefix + name
+        if name not in table:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ConfigError(f"missing key {key!r}")
+            continue
+        values[name] = _coerce(hints[name], table[name], key)
+    return cls(**values)
+
+
+def _coerce(hint: object, value: object, key: str) -> object:
+    """``value`` as the field type ``hint`` (float, int, str, Literal, tuple, dataclass)."""
+    if dataclasses.is_dataclass(hint):
+        return build(hint, value, key + ".")
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is Literal:
+        if value not in args:
+            raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {value!r}")
+        return value
+    if origin is tuple:
+        if not isinstance(value, list) or len(value) != len(args):
+            raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
+                              f"[{', '.join('0' for _ in args)}], got {value!r}")
+        return tuple(_coerce(a, v, f"{key}[{n}]") for n, (a, v) in enumerate(zip(args, value, strict=True)))
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{key} must be a number, got {value!r}")
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key} must be an integer, got {value!r}")
+        return value
+    if not isinstance(value, str):
+        raise ConfigError(f"{key} must be a string, got {value!r}")
+    return value
+
+
+def dumps(node: object) -> str:
+    """The dataclass ``node`` as the TOML text that `build` reads back to it: its plain
+    fields, then one table per dataclass field (what ``trackslip simulate --show`` prints)."""
+    lines = []
+    sections = []
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        if dataclasses.is_dataclass(value):
+            sections.append((f.name, value))
+        else:
+            lines.append(f"{f.name} = {_toml_value(value)}")
+    for name, section in sections:
+        lines += ["", f"[{name}]"]
+        lines += [f"{f.name} = {_toml_value(getattr(section, f.name))}"
+                  for f in dataclasses.fields(section)]
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: object) -> str:
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    return repr(value)
