@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from trackslip_gen.sim.config import ConfigError, Slip
-from trackslip_gen.sim.profile import Segment, recorded, segments, steps
+from trackslip_gen.sim.errors import ConfigError
+from trackslip_gen.sim.profile import Segment, Slip, recorded, segments, steps
 
 
 def test_step_profile_of_the_paper():

@@ -4,7 +4,8 @@ A scenario is a TOML file (shipped in `layout.SCENARIOS`, or any path ending in 
 overridden by ``--set`` and bound to `Scenario` by trackslip_gen.sim.binder, which
 reports unknown keys and wrong types; `validate` then checks every physical and
 numerical range, the only place that checks them. Every mistake is one `ConfigError`
-naming the key and the value given.
+naming the key and the value given. The slip's table (`profile.Slip`) is defined beside
+its meaning.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Literal
 from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import binder, profile
 from trackslip_gen.sim.errors import ConfigError
+from trackslip_gen.sim.profile import Slip
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
 
@@ -71,31 +73,6 @@ class Initial:
     xi: tuple[float, float] = (0.0, 0.0)
     a_hat: float = 1.0
     theta_hat: float = 1.0
-
-
-@dataclass(frozen=True)
-class Slip:
-    """The true slip i(t): ``base`` outside the window t_on ≤ t < t_off, inside it
-
-    - ``step``: ``level``;
-    - ``ramp``: linear from ``base`` to ``level`` over ``rise`` seconds from t_on, and back
-      to ``base`` over ``rise`` seconds from t_off;
-    - ``sinusoid``: ``level + amplitude·sin(2π(t − t_on)/period)``;
-    - ``piecewise``: the CSV ``file`` (header ``t,i``, first t = 0, t increasing) decides
-      alone, held from each time to the next (``interpolation = "hold"``) or linear
-      between them (``"linear"``).
-    """
-
-    profile: Literal["step", "ramp", "sinusoid", "piecewise"] = "step"
-    base: float = 0.0
-    level: float = 0.0
-    t_on: float = 0.0
-    t_off: float = 0.0
-    rise: float = 1.0
-    amplitude: float = 0.0
-    period: float = 10.0
-    file: str = ""
-    interpolation: Literal["hold", "linear"] = "hold"
 
 
 @dataclass(frozen=True)

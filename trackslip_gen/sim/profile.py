@@ -1,4 +1,5 @@
-"""The slip profile i(t) as segments between switches, and the step grid aligned to them.
+"""The slip profile: its table in a scenario (`Slip`), i(t) as segments between switches,
+and the step grid aligned to them.
 
 Each segment carries i(t) = c0 + c1·(t − t0) + c2·sin(c3·(t − t0) + c4), one formula
 that every backend evaluates the same way (`Segment.slip`, the C driver's ``sim_slip``), with
@@ -15,14 +16,36 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Literal
 
 import numpy as np
 
 from trackslip_gen.sim.errors import ConfigError
 
-if TYPE_CHECKING:
-    from trackslip_gen.sim.config import Slip
+
+@dataclass(frozen=True)
+class Slip:
+    """The true slip i(t): ``base`` outside the window t_on ≤ t < t_off, inside it
+
+    - ``step``: ``level``;
+    - ``ramp``: linear from ``base`` to ``level`` over ``rise`` seconds from t_on, and back
+      to ``base`` over ``rise`` seconds from t_off;
+    - ``sinusoid``: ``level + amplitude·sin(2π(t − t_on)/period)``;
+    - ``piecewise``: the CSV ``file`` (header ``t,i``, first t = 0, t increasing) decides
+      alone, held from each time to the next (``interpolation = "hold"``) or linear
+      between them (``"linear"``).
+    """
+
+    profile: Literal["step", "ramp", "sinusoid", "piecewise"] = "step"
+    base: float = 0.0
+    level: float = 0.0
+    t_on: float = 0.0
+    t_off: float = 0.0
+    rise: float = 1.0
+    amplitude: float = 0.0
+    period: float = 10.0
+    file: str = ""
+    interpolation: Literal["hold", "linear"] = "hold"
 
 
 @dataclass(frozen=True)
