@@ -3,6 +3,7 @@ host double-precision run of the same law."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -10,6 +11,7 @@ import pytest
 from trackslip_gen import api, mcu
 from trackslip_gen.mcu import BOARD_TARGETS, closed_loop, report
 from trackslip_gen.sim.config import load
+from trackslip_gen.sim.errors import ConfigError
 
 SCENARIO = load(report.SCENARIO)
 LAWS = [law.name for law in api.LAWS]
@@ -116,3 +118,17 @@ def test_firmware_config_starts_theta_hat_where_the_api_does():
     context = closed_loop.config_context(report.scenario("corrected"), 9, 0)
     assert context["law"] == "TRACKSLIP_LAW_CORRECTED" and context["casadi"] == 0
     assert context["gains"][-1] == "0.1F"  # gamma2 reaches the firmware
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_an_initial_a_hat_outside_its_bounds_fails_before_anything_is_built(law, tmp_path):
+    """The scenario is validated as the API's init checks it (for either law) before CasADi
+    generates its C, the firmware is cross-compiled or QEMU runs: no toolchain needed."""
+    s = report.scenario(law)
+    s = dataclasses.replace(s, initial=dataclasses.replace(s.initial, a_hat=12.0))  # not `load`ed
+    message = r"initial.a_hat must lie in \[controller.a_min, controller.a_max\] = \[1.0, 10.0\]"
+    with pytest.raises(ConfigError, match=message):
+        closed_loop.config_context(s, 9, 0)
+    with pytest.raises(ConfigError, match=message):
+        closed_loop.build(report.BUDGET_TARGET, s, build_root=tmp_path)
+    assert list(tmp_path.iterdir()) == []

@@ -188,3 +188,10 @@ def test_bounds_of_the_estimates_matter_only_to_the_corrected_law():
     # â(0) = 1 outside [1.5, 10] is fine for the paper's design, which has no projection
     assert load("paper-circular", ["controller.a_min=1.5"]).initial.a_hat == 1.0
 
+
+def test_the_controller_api_bounds_a_hat_under_every_law():
+    s = load("paper-circular", ["controller.a_min=1.5"])  # fine for the simulation (above)
+    with pytest.raises(ConfigError, match=r"initial.a_hat must lie in .* \[1.5, 10.0\] for the "
+                                          r"MCU controller API, got 1.0"):
+        config.validate(s, api=True)
+    assert config.validate(load("paper-circular"), api=True).initial.a_hat == 1.0

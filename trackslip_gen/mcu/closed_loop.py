@@ -20,7 +20,7 @@ from trackslip_gen import api, layout
 from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile
-from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.config import Scenario, validate
 from trackslip_gen.templating import render
 
 from .count import count_instructions
@@ -97,7 +97,9 @@ def _steps(t: float, dt: float, what: str) -> int:
 
 
 def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
-    """The template context of closed_loop_config.h for scenario s."""
+    """The template context of closed_loop_config.h for scenario s: first `validate`d for
+    the controller API (ConfigError), then checked for what the firmware runs (McuError)."""
+    validate(s, api=True)
     if s.sim.integrator != "rk4" or s.measurement.velocity != "true" or (
             s.measurement.noise_v or s.measurement.noise_omega):
         raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 with the true "
@@ -149,6 +151,7 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
 def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> Path:
     """The firmware ELF for scenario s (and its law) on target, under build_root (default
     build/mcu/): closed_loop_<law>.elf."""
+    validate(s, api=True)  # before CasADi's C is generated and anything is cross-compiled
     root = build_root or layout.MCU_BUILD
     name = f"closed_loop_{s.controller.law}"
     src = root / "src" / name

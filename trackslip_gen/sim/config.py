@@ -3,9 +3,9 @@
 A scenario is a TOML file (shipped in `layout.SCENARIOS`, or any path ending in .toml),
 overridden by ``--set`` and bound to `Scenario` by trackslip_gen.sim.binder, which
 reports unknown keys and wrong types; `validate` then checks every physical and
-numerical range, the only place that checks them. Every mistake is one `ConfigError`
-naming the key and the value given. The slip's table (`profile.Slip`) is defined beside
-its meaning.
+numerical range, for the simulation and (``api=True``) for the MCU controller API, the
+only place that checks them. Every mistake is one `ConfigError` naming the key and the
+value given. The slip's table (`profile.Slip`) is defined beside its meaning.
 """
 
 from __future__ import annotations
@@ -172,8 +172,14 @@ def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
 
 # -- validation ---------------------------------------------------------------------------
 
-def validate(s: Scenario) -> Scenario:
-    """Check every physical and numerical range, and the name; return ``s`` unchanged."""
+def validate(s: Scenario, api: bool = False) -> Scenario:
+    """Check every physical and numerical range, and the name; return ``s`` unchanged.
+
+    ``api=True`` checks the scenario for the MCU controller API as well (the closed-loop
+    firmware, trackslip_gen.mcu.closed_loop): the API projects â onto [a_min, a_max]
+    under every law, so its init refuses an initial â outside them under the derived law
+    too, where the simulation, which projects under the corrected law only, accepts it.
+    """
     check_name(s.name)
     for key, value in _numbers(s, ""):
         if not math.isfinite(value):
@@ -204,7 +210,7 @@ def validate(s: Scenario) -> Scenario:
         if not (value > 0 if rule == "> 0" else value >= 0):
             raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
                               f"got {value!r}")
-    _check_bounds(s)
+    _check_bounds(s, api)
     if s.slip.t_off < s.slip.t_on:
         raise ConfigError(f"slip.t_off must be at least slip.t_on = {s.slip.t_on!r}, "
                           f"got {s.slip.t_off!r}")
@@ -231,8 +237,9 @@ def check_name(name: str) -> str:
     return name
 
 
-def _check_bounds(s: Scenario) -> None:
-    """1 ≤ a_min < a_max; under the corrected law the initial estimates lie in the bounds."""
+def _check_bounds(s: Scenario, api: bool) -> None:
+    """1 ≤ a_min < a_max; the initial estimates lie in the bounds they are projected onto:
+    â and θ̂ under the corrected law, and (``api``) â under every law."""
     c, i = s.controller, s.initial
     if not c.a_min >= 1:
         raise ConfigError(f"controller.a_min must be at least 1 (a = 1/(1 - i) >= 1 for a slip "
@@ -240,13 +247,12 @@ def _check_bounds(s: Scenario) -> None:
     if not c.a_max > c.a_min:
         raise ConfigError(f"controller.a_max must exceed controller.a_min = {c.a_min!r}, "
                           f"got {c.a_max!r}")
-    if c.law != "corrected":
-        return
-    if not c.a_min <= i.a_hat <= c.a_max:
+    corrected = c.law == "corrected"
+    if (corrected or api) and not c.a_min <= i.a_hat <= c.a_max:
+        whom = "controller.law = corrected" if corrected else "the MCU controller API"
         raise ConfigError(f"initial.a_hat must lie in [controller.a_min, controller.a_max] = "
-                          f"[{c.a_min!r}, {c.a_max!r}] for controller.law = corrected, "
-                          f"got {i.a_hat!r}")
-    if not 1 / c.a_max <= i.theta_hat <= 1 / c.a_min:
+                          f"[{c.a_min!r}, {c.a_max!r}] for {whom}, got {i.a_hat!r}")
+    if corrected and not 1 / c.a_max <= i.theta_hat <= 1 / c.a_min:
         raise ConfigError(f"initial.theta_hat must lie in [1/controller.a_max, 1/controller.a_min] "
                           f"= [{1 / c.a_max!r}, {1 / c.a_min!r}] for controller.law = corrected, "
                           f"got {i.theta_hat!r}")
