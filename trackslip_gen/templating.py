@@ -8,11 +8,10 @@ from trackslip_gen.layout import TEMPLATES
 
 
 @cache
-def environment(folder: str = "") -> jinja2.Environment:
-    """Templates from ``templates/`` (or its sub-folder ``folder``); an undefined
-    variable is an error, not ''."""
+def environment() -> jinja2.Environment:
+    """Templates from ``templates/``; an undefined variable is an error, not ''."""
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES / folder),
+        loader=jinja2.FileSystemLoader(TEMPLATES),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

@@ -29,7 +29,6 @@ __all__ = [
 ]
 
 # trackslip_gen.api's names of the C folders; to go when it imports trackslip_gen.layout.
-C_DOUBLE_DIR, C_FLOAT_DIR = C_DOUBLE.folder, C_FLOAT.folder
 
 
 def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:

@@ -19,7 +19,7 @@ import numpy as np
 
 from trackslip_gen.emit.ir import Kernel
 from trackslip_gen.emit.render import count_text, operands, provenance, signature
-from trackslip_gen.templating import environment
+from trackslip_gen.templating import render
 
 PRECISIONS = ("double", "float")
 
@@ -131,10 +131,9 @@ def render_c(kernels: Sequence[Kernel], precision: str, basename: str, source: s
         "zeros": zeros,
         "sincos": _sincos_context(dialect) if any(f["sincos"] for f in functions) else None,
     }
-    env = environment("c")
     return {
-        f"{basename}.c": env.get_template("kernels.c.j2").render(context),
-        f"{basename}.h": env.get_template("kernels.h.j2").render(context),
+        f"{basename}.c": render("c/kernels.c.j2", **context),
+        f"{basename}.h": render("c/kernels.h.j2", **context),
     }
 
 

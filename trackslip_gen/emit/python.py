@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 
 from trackslip_gen.emit.ir import Kernel, Port
 from trackslip_gen.emit.render import count_text, operands, provenance, signature
-from trackslip_gen.templating import environment
+from trackslip_gen.templating import render
 
 _EXPRESSIONS = {
     "add": "{0} + {1}",
@@ -62,7 +62,7 @@ def render_python(kernels: Sequence[Kernel], python_names: Mapping[str, str], ba
         "needs_scalar": any(f["needs_scalar"] for f in functions),
         "needs_array": any(f["needs_array"] for f in functions),
     }
-    text = environment("python").get_template("module.py.j2").render(context)
+    text = render("python/module.py.j2", **context)
     return {f"{basename}.py": text}
 
 
