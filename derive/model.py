@@ -13,7 +13,7 @@ from functools import cache
 
 import sympy as sp
 
-from . import printed
+from . import closed_loop, printed
 from .adaptation import SLIP_OF_A, eta_c
 from .algebra import simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
@@ -102,6 +102,9 @@ class DerivedModel:
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
     controller_corrected: SymbolicFunction  # the corrected design (derive/correction.py)
+    closed_loop: SymbolicFunction  # ż of the plant under `controller` (derive/closed_loop.py)
+    closed_loop_paper: SymbolicFunction  # … under `controller_paper`
+    closed_loop_corrected: SymbolicFunction  # … under `controller_corrected`, projected
     S: sp.Matrix
     M_bar: sp.Matrix
     B_bar: sp.Matrix
@@ -201,20 +204,38 @@ def _controller_corrected(p: Derivation) -> SymbolicFunction:
     return SymbolicFunction("trackslip_controller_corrected", inputs, tuple(steps), outputs)
 
 
+def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunction,
+                 reference: SymbolicFunction, body_velocity: SymbolicFunction,
+                 wheel_odometry: SymbolicFunction, projected: bool) -> SymbolicFunction:
+    """The closed loop of derive/closed_loop.py around ``controller``."""
+    return SymbolicFunction(name, *closed_loop.compose(
+        name, controller, plant, reference, body_velocity, wheel_odometry, projected))
+
+
 @cache
 def derived_model() -> DerivedModel:
     """The model the code generator translates (see the module docstring)."""
     p = derive_all()
     paper_law = printed.eq23_update(*eta_c)
+    parts = {
+        "plant_ode": _plant(p),
+        "plant_ode_slip_rate": _plant_slip_rate(p),
+        "body_velocity": _body_velocity(p),
+        "wheel_odometry": _wheel_odometry(p),
+        "reference_ode": _reference(p),
+        "controller": _controller(p, "trackslip_controller", p.adaptation.update_law),
+        "controller_paper": _controller(p, "trackslip_controller_paper", paper_law),
+        "controller_corrected": _controller_corrected(p),
+    }
+    around = (parts["plant_ode_slip_rate"], parts["reference_ode"], parts["body_velocity"],
+              parts["wheel_odometry"])
     return DerivedModel(
-        plant_ode=_plant(p),
-        plant_ode_slip_rate=_plant_slip_rate(p),
-        body_velocity=_body_velocity(p),
-        wheel_odometry=_wheel_odometry(p),
-        reference_ode=_reference(p),
-        controller=_controller(p, "trackslip_controller", p.adaptation.update_law),
-        controller_paper=_controller(p, "trackslip_controller_paper", paper_law),
-        controller_corrected=_controller_corrected(p),
+        **parts,
+        closed_loop=_closed_loop("trackslip_closed_loop", parts["controller"], *around, False),
+        closed_loop_paper=_closed_loop("trackslip_closed_loop_paper", parts["controller_paper"],
+                                       *around, False),
+        closed_loop_corrected=_closed_loop("trackslip_closed_loop_corrected",
+                                           parts["controller_corrected"], *around, True),
         S=p.kinematics.S,
         M_bar=p.dynamics.M_bar,
         B_bar=p.dynamics.B_bar,

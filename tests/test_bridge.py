@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import casadi as ca
@@ -37,8 +38,6 @@ BINARY = [
     lambda a, b: a / (b**2 + SAFE), lambda a, b: sp.atan2(a, b**2 + SAFE),
     lambda a, b: (a**2 + SAFE) ** sp.sin(b), lambda a, b: 2 * a * b / 5 - a / b**2,
     sp.Min, sp.Max,
-    lambda a, b: sp.Piecewise((a, (a < b) | (b >= 1)), (b * 2, sp.Ne(a, b)), (0, True)),
-    lambda a, b: sp.Piecewise((a * b, (a <= b) & ~sp.Eq(a, 1)), (-b, a > 0), (a, True)),
 ]
 EXPRESSIONS = st.recursive(
     LEAVES,
@@ -77,6 +76,25 @@ def test_casadi_matches_sympy_lambdify(expr, point):
     assume(math.isfinite(reference))
     got = casadi_value(expr, point)
     assert abs(got - reference) <= 1e-12 * scale(expr, point), (got, reference)
+
+
+PIECEWISE = [
+    sp.Piecewise((X, (X < Y) | (Y >= 1)), (Y * 2, sp.Ne(X, Y)), (0, True)),
+    sp.Piecewise((X * Y, (X <= Y) & ~sp.Eq(X, 1)), (-Y, X > 0), (X, True)),
+    sp.Piecewise((sp.sin(X), sp.ITE(X > 0, Y > 0, Y < -1)), (sp.Min(X, Y, Z), True)),
+    sp.Max(X, 2 * Y) - sp.Min(Z, X),
+]
+
+
+@pytest.mark.parametrize("expr", PIECEWISE)
+def test_piecewise_and_logic_match_sympy(expr):
+    """Conditions, Min/Max, ITE: CasADi's value equals SymPy's exact one at points on and
+    off every boundary."""
+    values = (-1.5, -1.0, 0.0, 0.5, 1.0, 2.0)
+    f = ca.Function("f", [SX[s] for s in SYMBOLS], [to_casadi(expr, SX)])
+    for point in itertools.product(values, repeat=3):
+        expected = float(expr.subs(dict(zip(SYMBOLS, map(sp.Float, point), strict=True))))
+        assert float(f(*point)) == pytest.approx(expected, rel=1e-15, abs=0), point
 
 
 @pytest.mark.parametrize(

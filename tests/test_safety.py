@@ -148,8 +148,8 @@ def test_a_signal_in_the_middle_of_a_run_keeps_the_old_output_and_no_partial_fol
     assert main(["simulate", *QUICK, "--backend", "python", "--out", str(run)]) == 0
     old = _tree(run)
     proc = _cli("simulate", "--scenario", "paper-linear", "--backend", "python", "--no-figures",
-                "--out", str(run))
-    time.sleep(4.0)  # imports done, the 80 s run on the python backend well under way
+                "--set", "sim.t_end=2000", "--out", str(run))
+    time.sleep(4.0)  # imports done, the 2000 s run on the python backend (≈ 80 s) under way
     assert proc.poll() is None
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import __version__
+from trackslip_gen import __version__, contract
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
@@ -27,17 +27,12 @@ MAGIC = 0x7C5C0DE1
 A_MIN_DEFAULT = 1.0
 A_MAX_DEFAULT = 10.0
 
-# What the API passes each kernel input (C expressions in trackslip_ctl_step, and in the test
-# rigs' kernel calls of KERNEL_CALLS), in the kernels' order, with the sizes the kernels read.
-STEP_INPUTS = (("q", 3, "q"), ("xi", 2, "xi"), ("eta", 2, "eta"), ("qr", 3, "ref->qr"),
-               ("eta_r", 2, "ref->eta_r"), ("deta_r", 2, "ref->deta_r"),
-               ("a_hat", 1, "&ctl->a_hat"), ("gains", 5, "ctl->gains"), ("p", 4, "ctl->p"))
-STEP_OUTPUTS = (("tau", 2), ("a_hat_dot", 1), ("e", 5))
-CORRECTED_INPUTS = (*STEP_INPUTS[:7], ("theta_hat", 1, "&ctl->theta_hat"),
-                    ("gains", 6, "ctl->gains"), ("p", 4, "ctl->p"))
-CORRECTED_OUTPUTS = (("tau", 2), ("a_hat_dot", 1), ("theta_hat_dot", 1), ("e", 5))
-# Where each kernel output goes (the step's locals and the kernel calls' parameters).
-RESULTS = {"tau": "torque", "a_hat_dot": "&rate[0]", "theta_hat_dot": "&rate[1]", "e": "error"}
+# What the API passes each controller input (trackslip_ctl_step, and the test rigs' kernel
+# calls of KERNEL_CALLS) is the contract table's (trackslip_gen.contract); the inputs, their
+# order and sizes are the kernel's. Where each output goes (the step's locals and the kernel
+# calls' parameters), with the size the API reads.
+RESULTS = {"tau": ("torque", 2), "a_hat_dot": ("&rate[0]", 1), "theta_hat_dot": ("&rate[1]", 1),
+           "e": ("error", 5)}
 # The adapted estimates, in the order of `rate`, with the bounds they are projected onto.
 ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max")}
 # Inputs that change every step (a_hat, theta_hat, gains and p are validated by
@@ -55,34 +50,22 @@ REFERENCE_OUTPUTS = (("qr_dot", 3),)
 @dataclass(frozen=True)
 class Law:
     """A control law the API offers: its `controller.law` name in the harness, the value of
-    its TRACKSLIP_LAW_ macro, its kernel, what the API passes it and what it returns."""
+    its TRACKSLIP_LAW_ macro and its kernel."""
 
     name: str
     value: int
     kernel: str
-    inputs: tuple[tuple[str, int, str], ...]
-    outputs: tuple[tuple[str, int], ...]
     summary: str
 
     @property
     def macro(self) -> str:
         return f"TRACKSLIP_LAW_{self.name.upper()}"
 
-    @property
-    def estimates(self) -> tuple[str, ...]:
-        """The estimates the law adapts (each output ``<estimate>_dot``)."""
-        return tuple(e for e in ESTIMATES if (f"{e}_dot", 1) in self.outputs)
-
-    @property
-    def tested(self) -> tuple[str, ...]:
-        """The outputs the step tests for NaN and infinity: the torque and the rates."""
-        return ("tau", *(f"{e}_dot" for e in self.estimates))
-
 
 LAWS = (
-    Law("derived", 0, "trackslip_controller", STEP_INPUTS, STEP_OUTPUTS,
+    Law("derived", 0, "trackslip_controller",
         "the paper's design (9) with the update law solved for in its section 3.2"),
-    Law("corrected", 1, "trackslip_controller_corrected", CORRECTED_INPUTS, CORRECTED_OUTPUTS,
+    Law("corrected", 1, "trackslip_controller_corrected",
         "the corrected design of derive/correction.py, proved (recommended)"),
 )
 STEP_KERNEL = LAWS[0].kernel
@@ -195,18 +178,42 @@ def _kernel(functions: Mapping[str, ca.Function], name: str,
             "args": [f"arg[{i}] = {expr};" for i, (_, _, expr) in enumerate(inputs)]}
 
 
+def _signature(functions: Mapping[str, ca.Function], kernel: str
+               ) -> tuple[tuple[tuple[str, int, str], ...], tuple[tuple[str, int], ...]]:
+    """A controller kernel's inputs (name, size, what the API passes: the contract table)
+    and outputs (name, size), checked against what the step reads (`RESULTS`)."""
+    if kernel not in functions:
+        raise ValueError(f"the controller API needs the kernel {kernel}; got {sorted(functions)}")
+    f = functions[kernel]
+    inputs = tuple((f.name_in(i), f.numel_in(i), contract.api_expression(kernel, f.name_in(i)))
+                   for i in range(f.n_in()))
+    outputs = tuple((f.name_out(i), f.numel_out(i)) for i in range(f.n_out()))
+    for name, size in outputs:
+        if name not in RESULTS or RESULTS[name][1] != size:
+            raise ValueError(f"{kernel} output {name}[{size}]: the controller API reads "
+                             + ", ".join(f"{n}[{s}]" for n, (_, s) in RESULTS.items()))
+    missing = {"tau", "e"} - {name for name, _ in outputs}
+    if missing:
+        raise ValueError(f"{kernel} has no output {', '.join(sorted(missing))}")
+    return inputs, outputs
+
+
 def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
     """The template context of one law: its kernel's call and the step's input prechecks."""
-    step = _kernel(functions, law.kernel, law.inputs, law.outputs)
-    sizes = {name: size for name, size, _ in law.inputs}
-    where = {name: expr for name, _, expr in law.inputs}
+    inputs, outputs = _signature(functions, law.kernel)
+    step = _kernel(functions, law.kernel, inputs, outputs)
+    sizes = {name: size for name, size, _ in inputs}
+    where = {name: expr for name, _, expr in inputs}
     codes = dict(STEP_RUNTIME)
+    names = {name for name, _ in outputs}
+    estimates = [e for e in ESTIMATES if f"{e}_dot" in names]
     (kernel,) = kernels([functions[law.kernel]])
+    tested = ("tau", *(f"{e}_dot" for e in estimates))
     step["prechecks"] = [(where[name], sizes[name], codes[name]) for name in
-                         unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME], law.tested)]
-    step["results"] = [f"res[{i}] = {RESULTS[name]};" for i, (name, _) in enumerate(law.outputs)]
-    step["estimates"] = [(name, n, *ESTIMATES[name]) for n, name in enumerate(law.estimates)]
-    step["rate_test"] = " + ".join(f"rate[{n}] * TRACKSLIP_ZERO" for n in range(len(law.estimates)))
+                         unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME if n in sizes], tested)]
+    step["results"] = [f"res[{i}] = {RESULTS[name][0]};" for i, (name, _) in enumerate(outputs)]
+    step["estimates"] = [(name, n, *ESTIMATES[name]) for n, name in enumerate(estimates)]
+    step["rate_test"] = " + ".join(f"rate[{n}] * TRACKSLIP_ZERO" for n in range(len(estimates)))
     return {**step, "law": law.name, "macro": law.macro, "value": law.value,
             "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}"}
 

@@ -39,6 +39,9 @@ PYTHON_NAMES = {
     "trackslip_reference_ode": "reference_ode",
     "trackslip_body_velocity": "body_velocity",
     "trackslip_wheel_odometry": "wheel_odometry",
+    "trackslip_closed_loop": "closed_loop",
+    "trackslip_closed_loop_paper": "closed_loop_paper",
+    "trackslip_closed_loop_corrected": "closed_loop_corrected",
 }
 
 
@@ -63,7 +66,8 @@ def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]
         return dict(_default_functions())
     parts = (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
              model.controller_corrected, model.reference_ode, model.body_velocity,
-             model.wheel_odometry)
+             model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
+             model.closed_loop_corrected)
     return {fn.name: to_function(fn) for fn in parts}
 
 

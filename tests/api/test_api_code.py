@@ -153,7 +153,8 @@ def test_kernel_calls_are_the_steps_own_lines():
         step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
         rig = calls.split(f"trackslip_kernel_args_{law.name}(", 1)[1].split("\n}\n", 1)[0]
         lines = [line.strip() for line in rig.splitlines() if line.strip().startswith(("arg[", "res["))]
-        assert len(lines) == len(law.inputs) + len(law.outputs)
+        kernel = model_functions()[law.kernel]
+        assert len(lines) == kernel.n_in() + kernel.n_out()
         assert "\n".join(lines) in "\n".join(line.strip() for line in step.splitlines())
 
 

@@ -1,13 +1,14 @@
 """The corrected design (derive/correction.py) in the harness: `controller.law=corrected`."""
 
-import casadi as ca
 import numpy as np
 import pytest
+import sympy as sp
+from trackslip_gen.derive.projection import project
 
 from trackslip_gen import committed
 from trackslip_gen.report.page import outcome
 from trackslip_gen.sim import config
-from trackslip_gen.sim.loop import ROW, CasadiKernels, Loop, PythonKernels, initial_state
+from trackslip_gen.sim.loop import ROW, Loop, initial_state, python_closed_loop
 from trackslip_gen.sim.run import simulate, summary
 
 
@@ -56,15 +57,35 @@ def test_projection_keeps_theta_hat_in_its_bounds_and_the_torque_moderate():
 @pytest.mark.parametrize("x, y, expected", [
     (0.5, -3.0, -3.0), (0.5, 3.0, 3.0),        # inside: the update law as it is
     (0.1, -3.0, 0.0), (0.1, 3.0, 3.0),         # at the lower bound: only inward
-    (0.05, -3.0, 0.0), (0.05, 3.0, 3.0),       # beyond it (an explicit step's overshoot)
+    (0.05, -3.0, 0.0), (0.05, 3.0, 3.0),       # beyond it
     (1.0, 3.0, 0.0), (1.0, -3.0, -3.0),        # at the upper bound
     (1.2, 3.0, 0.0), (1.2, -3.0, -3.0),
     (0.1, 0.0, 0.0),
 ])
 def test_projection_operator(x, y, expected):
-    assert PythonKernels.project(x, y, 0.1, 1.0) == expected
-    casadi = CasadiKernels.project(ca.DM(x), ca.DM(y), 0.1, 1.0)
-    assert float(ca.evalf(casadi)) == expected
+    """derive/projection.py's Proj, which the generated closed loop computes."""
+    assert float(project(sp.Float(x), sp.Float(y), sp.Float(0.1), sp.Float(1.0))) == expected
+
+
+def test_the_generated_closed_loop_projects_the_controller_rates():
+    """ż[8:10] of trackslip_closed_loop_corrected is Proj of the controller kernel's rates,
+    at random states with the estimates inside, on and beyond their bounds."""
+    module = committed.python_module()
+    s = config.load("paper-circular", GAMMA2_10)
+    constants = dict(Loop.of(s).constants)
+    lo_hi = np.reshape(constants["bounds"], (2, 2))
+    rng = np.random.default_rng(3)
+    for trial in range(400):
+        z = initial_state(s) + rng.normal(scale=0.3, size=10)
+        z[8], z[9] = (rng.choice([lo, hi, rng.uniform(lo - 0.1, hi + 0.1)]) for lo, hi in lo_hi)
+        eta = module.body_velocity(z[3:5], 0.2, constants["p"])
+        raw = module.controller_corrected(z[0:3], z[3:5], eta, z[5:8], constants["eta_r"],
+                                          constants["deta_r"], z[8], z[9], constants["gains"],
+                                          constants["p"])
+        zdot = python_closed_loop(Loop.of(s))(0.2, 0.0, None, z)[0]
+        for n, rate, (lo, hi) in ((8, raw[1], lo_hi[0]), (9, raw[2], lo_hi[1])):
+            outward = (z[n] <= lo and rate < 0) or (z[n] >= hi and rate > 0)
+            assert zdot[n] == (0.0 if outward else rate), (trial, n)
 
 
 def test_an_estimate_at_its_bound_with_an_outward_rate_does_not_move():
@@ -74,7 +95,8 @@ def test_an_estimate_at_its_bound_with_an_outward_rate_does_not_move():
     z0 = initial_state(s)
     raw = committed.python_module().controller_corrected(
         z0[0:3], z0[3:5], np.array([0.0, 0.0]), z0[5:8], np.array([s.reference.v_r, s.reference.omega_r]),
-        np.zeros(2), z0[8], z0[9], Loop.of(s).gains, Loop.of(s).p)
+        np.zeros(2), z0[8], z0[9], dict(Loop.of(s).constants)["gains"],
+        dict(Loop.of(s).constants)["p"])
     assert raw[2] > 0 and z0[9] == 1.0  # the update law alone would push θ̂ above 1
     for backend in ("c", "python", "casadi"):
         theta_hat = simulate(s, backend).column("theta_hat")

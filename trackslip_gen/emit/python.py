@@ -40,7 +40,7 @@ _EXPRESSIONS = {
 }
 
 # Names the generated module defines itself; public names must not shadow them.
-_RESERVED = frozenset({"math", "np", "ArrayLike"})
+_RESERVED = frozenset({"math", "np", "ArrayLike", "KERNELS"})
 
 
 def render_python(kernels: Sequence[Kernel], python_names: Mapping[str, str], basename: str,
@@ -61,9 +61,17 @@ def render_python(kernels: Sequence[Kernel], python_names: Mapping[str, str], ba
         "exports": sorted(public),
         "needs_scalar": any(f["needs_scalar"] for f in functions),
         "needs_array": any(f["needs_array"] for f in functions),
+        "ports": [(k.name, name, _ports(k.inputs), _ports(k.outputs))
+                  for k, name in zip(kernels, public, strict=True)],
     }
     text = render("python/module.py.j2", **context)
     return {f"{basename}.py": text}
+
+
+def _ports(ports: Sequence[Port]) -> str:
+    """A tuple of (name, size) pairs as Python text."""
+    items = "".join(f"({p.name!r}, {p.size}), " for p in ports)
+    return f"({items.rstrip(', ')}{',' if len(ports) == 1 else ''})"
 
 
 def _check_identifier(name: str, what: str) -> None:

@@ -1,8 +1,10 @@
 """The C backends: the whole loop in C around the generated kernels (c, c_f32).
 
 templates/sim/driver.c.j2 is rendered with the generated header and source pasted in
-(one translation unit, so the compiled library's cache key covers the kernels too) and
-the Dormand–Prince tableau (`tableau.DOPRI5`) written out as C, compiled once by
+(one translation unit, so the compiled library's cache key covers the kernels too), the
+call of each law's closed loop wired from the generated layout (`loop.ports`, the
+contract's `DRIVEN` inputs from the driver's locals, the others from the loop's constants)
+and the tableaux (`tableau.RK4`, `tableau.DOPRI5`) written out as C; compiled once by
 trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment.
 """
 
@@ -18,14 +20,14 @@ from functools import cache
 
 import numpy as np
 
-from trackslip_gen import layout, native
+from trackslip_gen import contract, layout, native
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
-from trackslip_gen.sim.loop import NZ, ROW, Loop, initial_state
+from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state, ports
 from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged
-from trackslip_gen.sim.tableau import DOPRI5, Tableau
+from trackslip_gen.sim.tableau import DOPRI5, RK4, Tableau, increment, offset
 from trackslip_gen.templating import render
 
 _D = ctypes.POINTER(ctypes.c_double)
@@ -48,15 +50,77 @@ ADAPTIVE_FAILURES = {
 }
 
 
+# What the driver's sim_rhs passes for the driven inputs and where the outputs go (its
+# locals; trackslip_gen.contract.DRIVEN).
+DRIVEN_ARGUMENTS = {"z": "zc", "i": "&slip", "di": "&slip_rate", "noise": "noise_c"}
+RESULTS = {"zdot": "dzc", "e": "e", "tau": "tau"}
+WORK = ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W")
+
+
 def driver_source(backend: str) -> str:
     """The rendered driver for ``backend`` (one of `layout.C_BACKENDS`)."""
     target = layout.C_BACKENDS[backend]
     folder, model = target.directory(), layout.MODEL_BASENAME
+    laws = [law_context(n, law) for n, law in enumerate(LAWS)]
+    kernels = [law["kernel"] for law in laws]
     return render("sim/driver.c.j2", precision=target.precision, rk=rk_context(DOPRI5),
+                  fixed=fixed_context(RK4), laws=laws, nz=NZ, state=STATE,
+                  n_noise=_driven_size(kernels[0], "noise"),
+                  n_constants=max(law["n_constants"] for law in laws),
+                  work=[(f"SIM_{w}", _nested_max([f"{k}_{w}" for k in kernels])) for w in WORK],
+                  row=row_context(), estimates=ESTIMATES,
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
                   source=(folder / f"{model}.c").read_text(encoding="utf-8"))
+
+
+def law_context(index: int, law: str) -> dict:
+    """One law's closed-loop call: its kernel, ``arg``/``res`` lines, constants layout."""
+    kernel = CLOSED_LOOPS[law]
+    inputs, outputs = ports(kernel)
+    wiring, at, bounds_at = [], 0, -1
+    for n, (name, size) in enumerate(inputs):
+        if name in contract.DRIVEN:
+            expression = DRIVEN_ARGUMENTS[name]
+        else:
+            expression, bounds_at = f"loop->c + {at}", at if name == "bounds" else bounds_at
+            at += size
+        wiring.append(f"arg[{n}] = {expression};")
+    unknown = [name for name, _ in outputs if name not in RESULTS]
+    if unknown:
+        raise ValueError(f"{kernel}: the C driver has no place for the outputs {unknown}")
+    wiring += [f"res[{n}] = {RESULTS[name]};" for n, (name, _) in enumerate(outputs)]
+    return {"index": index, "name": law, "kernel": kernel, "wiring": wiring,
+            "n_constants": at, "bounds_at": bounds_at}
+
+
+def _driven_size(kernel: str, name: str) -> int:
+    return dict(ports(kernel)[0])[name]
+
+
+def _nested_max(items: list[str]) -> str:
+    """SIM_MAX(a, SIM_MAX(b, …)) of C expressions."""
+    return items[0] if len(items) == 1 else f"SIM_MAX({items[0]}, {_nested_max(items[1:])})"
+
+
+def row_context() -> dict:
+    """The recorded row's layout (`loop.ROW`) as the driver's sim_row writes it."""
+    e = [n for n in ROW if n.startswith("e")]
+    tau = [n for n in ROW if n.startswith("tau_")]
+    return {"size": len(ROW), "names": ROW, "i": ROW.index("i"), "e": ROW.index(e[0]),
+            "n_e": len(e), "tau": ROW.index(tau[0]), "n_tau": len(tau)}
+
+
+def fixed_context(tableau: Tableau) -> dict:
+    """A fixed-step method as the C the driver pastes in (`tableau.increment`)."""
+    def k(s: int) -> str:
+        return f"k[{s}][j]"
+    return {"name": tableau.name, "title": tableau.title,
+            "stages": [{"index": s, "offset": offset(tableau.c[s], "h"),
+                        "increment": increment(tableau.a[s], "h", k)}
+                       for s in range(1, tableau.stages)],
+            "result": increment(tableau.b, "h", k)}
 
 
 def rk_context(tableau: Tableau) -> dict:
@@ -106,15 +170,15 @@ def library(backend: str) -> ctypes.CDLL:
         os.replace(partial, path)
     dll = ctypes.CDLL(str(native.build(path, precision=layout.C_BACKENDS[backend].precision).path))
     dll.trackslip_sim_sample.restype = ctypes.c_int
-    dll.trackslip_sim_sample.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, ctypes.c_double,
-                                         ctypes.c_long, _D, _D, _D]
+    dll.trackslip_sim_sample.argtypes = [_D, ctypes.c_int, _D, ctypes.c_double, ctypes.c_long,
+                                         _D, _D, _D]
     dll.trackslip_sim_chunk.restype = ctypes.c_long
-    dll.trackslip_sim_chunk.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, ctypes.c_double,
-                                        ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_long,
-                                        _D, ctypes.c_double, _D, _D, _D]
+    dll.trackslip_sim_chunk.argtypes = [_D, ctypes.c_int, _D, ctypes.c_double, ctypes.c_long,
+                                        ctypes.c_long, ctypes.c_long, ctypes.c_long, _D,
+                                        ctypes.c_double, _D, _D, _D]
     dll.trackslip_sim_dopri5.restype = ctypes.c_long
-    dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, ctypes.c_int, _D, _D, ctypes.c_long,
-                                         _D, _D, _D, _D, _D, _L, _D]
+    dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, _D, _D, ctypes.c_long, _D, _D, _D, _D,
+                                         _D, _L, _D]
     return dll
 
 
@@ -128,8 +192,8 @@ class CStepper:
     def __init__(self, backend: str, s: Scenario) -> None:
         loop = Loop.of(s)
         self.dll = library(backend)
-        self.constants = np.ascontiguousarray(loop.constants())
-        self.flags = (loop.law, int(loop.odometry))
+        self.constants = np.ascontiguousarray(loop.array())
+        self.law = LAWS.index(loop.law)
         self.sim = s.sim
         self.limits = np.array([s.sim.min_step, float(s.sim.max_steps), s.sim.state_bound])
 
@@ -138,7 +202,7 @@ class CStepper:
         """The recorded row (t, z, i, e, τ) at the k-th grid point of the segment."""
         row = np.empty(len(ROW))
         coefficients = np.array(seg.coefficients())
-        self.dll.trackslip_sim_sample(_ptr(self.constants), *self.flags, _ptr(coefficients), h, k,
+        self.dll.trackslip_sim_sample(_ptr(self.constants), self.law, _ptr(coefficients), h, k,
                                       _ptr(noise), _ptr(z), _ptr(row))
         return row
 
@@ -148,7 +212,7 @@ class CStepper:
         coefficients = np.array(seg.coefficients())
         t_fail = np.zeros(1)
         count = self.dll.trackslip_sim_chunk(
-            _ptr(self.constants), *self.flags, _ptr(coefficients), h, n, every, k_begin, k_end,
+            _ptr(self.constants), self.law, _ptr(coefficients), h, n, every, k_begin, k_end,
             _ptr(None if noise is None else np.ascontiguousarray(noise)), self.sim.state_bound,
             _ptr(z), _ptr(rows), _ptr(t_fail))
         if count < 0:
@@ -162,7 +226,7 @@ class CStepper:
         coefficients = np.array(seg.coefficients())
         steps, t_fail = np.zeros(2, dtype=ctypes.c_long), np.zeros(1)
         count = self.dll.trackslip_sim_dopri5(
-            _ptr(self.constants), *self.flags, _ptr(coefficients), _ptr(times), len(times),
+            _ptr(self.constants), self.law, _ptr(coefficients), _ptr(times), len(times),
             _ptr(rtol), _ptr(atol), _ptr(self.limits), _ptr(z), _ptr(rows),
             steps.ctypes.data_as(_L), _ptr(t_fail))
         if count < 0:

@@ -1,6 +1,7 @@
 """The tolerance-controlled reference: CasADi's CVODES on the same closed loop.
 
-`loop.rhs` applied to CasADi symbols gives ż as one SX expression; CVODES integrates
+The closed loop's CasADi Function (`loop.casadi_function`) applied to symbols gives ż as
+one SX expression; CVODES integrates
 it at ``sim.rtol``/``sim.atol``, restarted at every slip switch, and returns the state on
 the same sample times as RK4 (so rows compare one to one).
 """
@@ -16,7 +17,7 @@ import numpy as np
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
-from trackslip_gen.sim.loop import NZ, CasadiKernels, Loop, initial_state, rhs
+from trackslip_gen.sim.loop import NO_NOISE, NZ, Loop, casadi_function, initial_state
 from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged, has_diverged
 
@@ -25,7 +26,8 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
               ) -> tuple[np.ndarray, list[slice], int, int, float]:
     """(rows, rows of each segment, CVODES steps, its error test failures, wall time) like
     RK4 in `run.simulate`."""
-    kernels, loop = CasadiKernels(), Loop.of(s)
+    loop = Loop.of(s)
+    closed_loop, constants = casadi_function(loop), loop.arguments()
     t, z = ca.SX.sym("t"), ca.SX.sym("z", NZ)
     state = initial_state(s)
     blocks, segment_rows, steps, rejected, wall, count = [], [], 0, 0, 0.0, 0
@@ -34,7 +36,7 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
     options = {"abstol": s.sim.atol, "reltol": s.sim.rtol, "max_num_steps": s.sim.max_steps}
     for n_seg, seg in enumerate(segments):
         slip = seg.slip(t, ca.sin)
-        dz, e, tau = rhs(kernels, loop, slip, seg.slip_rate(t, ca.cos), None, z)
+        dz, e, tau = closed_loop(z, slip, seg.slip_rate(t, ca.cos), NO_NOISE, *constants)
         outputs = ca.Function("outputs", [t, z], [slip, e, tau])
         times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt).tolist()
         integrator = ca.integrator("closed_loop", "cvodes", {"t": t, "x": z, "ode": dz},

@@ -1,7 +1,9 @@
 """Fixed-step RK4 over one slip segment, in Python (the casadi and python backends).
 
 The same steps, stage times, noise use and recording rule as the C driver's
-``trackslip_sim_chunk``, operation for operation, so that the backends agree to rounding.
+``trackslip_sim_chunk``, operation for operation, so that the backends agree to rounding:
+the step (`rk4_step`) is compiled from the text `tableau.increment` renders for the C
+driver too.
 """
 
 from __future__ import annotations
@@ -13,6 +15,30 @@ import numpy as np
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ClosedLoop
 from trackslip_gen.sim.profile import Segment
+from trackslip_gen.sim.tableau import RK4, Tableau, increment, offset
+
+Step = Callable[[ClosedLoop, Segment, float, float, "np.ndarray | None", np.ndarray], np.ndarray]
+
+
+def step_source(tableau: Tableau) -> str:
+    """``step(f, seg, t, h, noise, z) -> z1``: one step of ``tableau``, as Python text."""
+    lines = ["def step(f, seg, t, h, noise, z):",
+             "    k = [f(seg.slip(t), seg.slip_rate(t), noise, z)[0]]"]
+    for s in range(1, tableau.stages):
+        lines += [f"    u = t + {offset(tableau.c[s], 'h')}",
+                  f"    k.append(f(seg.slip(u), seg.slip_rate(u), noise, "
+                  f"z + {increment(tableau.a[s], 'h', lambda j: f'k[{j}]')})[0])"]
+    lines.append(f"    return z + {increment(tableau.b, 'h', lambda j: f'k[{j}]')}")
+    return "\n".join(lines) + "\n"
+
+
+def _compile(tableau: Tableau) -> Step:
+    namespace: dict = {}
+    exec(compile(step_source(tableau), f"<{tableau.name} step>", "exec"), namespace)
+    return namespace["step"]
+
+
+rk4_step = _compile(RK4)
 
 
 def has_diverged(z: np.ndarray, bound: float) -> bool:
@@ -52,15 +78,9 @@ class PythonStepper:
         n_rows = 0
         for k in range(k_begin, k_end):
             nk = None if noise is None else noise[k - k_begin]
-            t = seg.t0 + k * h
-            s0, s1, s2 = ((seg.slip(u), seg.slip_rate(u)) for u in (t, t + 0.5 * h, t + h))
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
-                    k1 = f(*s0, nk, z)[0]
-                    k2 = f(*s1, nk, z + 0.5 * h * k1)[0]
-                    k3 = f(*s1, nk, z + 0.5 * h * k2)[0]
-                    k4 = f(*s2, nk, z + h * k3)[0]
-                    z[:] = z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                    z[:] = rk4_step(f, seg, seg.t0 + k * h, h, nk, z)
                 if self.clamp is not None:
                     self.clamp(z)
             except (ArithmeticError, ValueError) as error:  # Python's math on inf, or x/0

@@ -61,7 +61,7 @@ class Result:
         return self.rows[:, ROW.index(name)]
 
 
-def stepper(backend: str, s: Scenario, noisy: bool) -> Stepper:
+def stepper(backend: str, s: Scenario) -> Stepper:
     """The stepper of a backend (compiles the C driver on first use)."""
     if backend in C_BACKENDS:
         from trackslip_gen.sim.cdriver import CStepper
@@ -73,7 +73,7 @@ def stepper(backend: str, s: Scenario, noisy: bool) -> Stepper:
     loop = Loop.of(s)
     if backend == PYTHON_BACKEND:
         return PythonStepper(python_closed_loop(loop), s.sim.state_bound, loop.clamp)
-    return PythonStepper(casadi_closed_loop(loop, noisy), s.sim.state_bound, loop.clamp)
+    return PythonStepper(casadi_closed_loop(loop), s.sim.state_bound, loop.clamp)
 
 
 def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) -> Result:
@@ -109,7 +109,7 @@ def _rk4(s: Scenario, backend: str, segments: list[Segment], progress: Progress 
     total = sum(n for _, n, _, _ in plan)
     rows = np.empty((1 + sum(len(profile.recorded(n, every)) for _, n, _, every in plan), len(ROW)))
     sigma = np.array([s.measurement.noise_v, s.measurement.noise_omega])
-    run = stepper(backend, s, bool(sigma.any()))
+    run = stepper(backend, s)
     z = initial_state(s)
     rng = np.random.default_rng(s.measurement.seed) if sigma.any() else None
     count, done, wall, segment_rows = 0, 0, 0.0, []

@@ -1,12 +1,18 @@
-"""The Dormand–Prince 5(4) pair with its quartic continuous extension, as exact fractions.
+"""The Runge–Kutta tableaux of every integrator, as exact fractions, and their rendering.
 
-Hairer, Nørsett & Wanner, Solving ODEs I, Table II.5.2 (``c``, ``a``, ``b``, ``e``), and
-Shampine (1986) for the dense output ``p`` (the values of scipy's ``RK45``). The one table
-the C driver's adaptive integrator is rendered from (templates/sim/driver.c.j2).
+`RK4`, the classical fourth-order method, is the one fixed-step integrator: the C driver's
+``trackslip_sim_chunk``, the Python stepper (`rk4.PythonStepper`), the controller API's
+``trackslip_ref_step`` and the MCU firmware's plant step are all rendered from it with
+`increment`, whose text is both C and Python. `DOPRI5` is the Dormand–Prince 5(4) pair
+with its quartic continuous extension (Hairer, Nørsett & Wanner, Solving ODEs I, Table
+II.5.2 for ``c``, ``a``, ``b``, ``e``; Shampine (1986) for the dense output ``p``, the
+values of scipy's ``RK45``), the C driver's adaptive integrator (templates/sim/driver.c.j2).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -15,13 +21,13 @@ F = Fraction
 
 @dataclass(frozen=True)
 class Tableau:
-    """An explicit embedded Runge–Kutta pair whose last stage is first-same-as-last.
+    """An explicit Runge–Kutta method: stage s is k_s = f(t + c_s h, y + h Σ_j a_sj k_j),
+    the step's result y₁ = y + h Σ b_j k_j.
 
-    Stage s is k_s = f(t + c_s h, y + h Σ_j a_sj k_j); the last stage's argument is the
-    step's result y₁ = y + h Σ b_j k_j (``a[-1]`` is ``b``), so its k is the next step's
-    first. ``e`` gives the error estimate h Σ e_j k_j over all stages, controlled as of
-    order ``error_order``; ``p[j][m]`` the dense output y(t + θh) = y + h Σ_j k_j Σ_m
-    p_jm θ^(m+1).
+    An embedded pair (``e`` not empty) is first-same-as-last: its last stage's argument
+    is y₁ (``a[-1]`` is ``b``), so its k is the next step's first; ``e`` gives the error
+    estimate h Σ e_j k_j over all stages, controlled as of order ``error_order``;
+    ``p[j][m]`` the dense output y(t + θh) = y + h Σ_j k_j Σ_m p_jm θ^(m+1).
     """
 
     name: str
@@ -64,3 +70,40 @@ DOPRI5 = Tableau(
     error_order=4,
 )
 
+
+
+RK4 = Tableau(
+    name="rk4",
+    title="classical Runge-Kutta",
+    c=(F(0), F(1, 2), F(1, 2), F(1)),
+    a=((), (F(1, 2),), (F(0), F(1, 2)), (F(0), F(0), F(1))),
+    b=(F(1, 6), F(1, 3), F(1, 3), F(1, 6)),
+    e=(),
+    p=(),
+    error_order=0,
+)
+
+
+def _number(value: int) -> str:
+    return f"{value}.0"
+
+
+def increment(weights: tuple[F, ...], h: str, term: Callable[[int], str],
+              number: Callable[[int], str] = _number) -> str:
+    """h Σ_j w_j k_j as text that is both C and Python: ``h / D * (n_0 * k_0 + …)`` over
+    the weights' common denominator D (``h * …`` when D = 1), unit factors and zero terms
+    left out; ``term(j)`` names k_j and ``number(n)`` writes an integer as a literal (of
+    the working precision: ``6.0`` or ``6.0F``). For RK4 this is exactly the textbook
+    h/6·(k1 + 2k2 + 2k3 + k4), and a halving h/2 is exact."""
+    denominator = math.lcm(*(w.denominator for w in weights))
+    parts = [term(j) if w * denominator == 1 else f"{number(int(w * denominator))} * {term(j)}"
+             for j, w in enumerate(weights) if w]
+    total = parts[0] if len(parts) == 1 else f"({' + '.join(parts)})"
+    scale = h if denominator == 1 else f"{h} / {number(denominator)}"
+    return f"{scale} * {total}"
+
+
+def offset(c: F, h: str, number: Callable[[int], str] = _number) -> str:
+    """c·h as text (both C and Python): ``h``, ``h / 2.0``, ``h * 3.0 / 4.0``."""
+    scaled = h if c.numerator == 1 else f"{h} * {number(c.numerator)}"
+    return scaled if c.denominator == 1 else f"{scaled} / {number(c.denominator)}"
