@@ -227,6 +227,14 @@ def derived_model() -> DerivedModel:
         "controller_paper": _controller(p, "trackslip_controller_paper", paper_law),
         "controller_corrected": _controller_corrected(p),
     }
+    return assemble(parts, p.kinematics.S, p.dynamics.M_bar, p.dynamics.B_bar)
+
+
+def assemble(parts: dict[str, SymbolicFunction], S: sp.Matrix, M_bar: sp.Matrix,
+             B_bar: sp.Matrix) -> DerivedModel:
+    """The model of these parts (`DerivedModel`'s fields up to the closed loops) with the
+    closed loop of each controller composed around them (derive/closed_loop.py); also how
+    a test builds a model with a changed part."""
     around = (parts["plant_ode_slip_rate"], parts["reference_ode"], parts["body_velocity"],
               parts["wheel_odometry"])
     return DerivedModel(
@@ -236,8 +244,5 @@ def derived_model() -> DerivedModel:
                                        *around, False),
         closed_loop_corrected=_closed_loop("trackslip_closed_loop_corrected",
                                            parts["controller_corrected"], *around, True),
-        S=p.kinematics.S,
-        M_bar=p.dynamics.M_bar,
-        B_bar=p.dynamics.B_bar,
-    )
+        S=S, M_bar=M_bar, B_bar=B_bar)
 

@@ -19,7 +19,7 @@ from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
 from trackslip_gen.templating import render
 
-KERNEL_CALLS = "trackslip_kernel_calls.h"  # test rigs only (fuzzer, MCU firmware); not shipped
+KERNEL_CALLS = "trackslip_kernel_calls.h"  # beside the API, for test rigs (fuzzer, MCU firmware)
 REFERENCE_KERNEL = "trackslip_reference_ode"
 STEP_BUDGET_M4F = 400  # instructions per trackslip_ctl_step, derived law, Cortex-M4F (make mcu)
 STEP_BUDGET_M4F_CORRECTED = 480  # the same, corrected law
@@ -282,5 +282,9 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
 
 
 def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[str, dict[str, str]]:
-    """The API for ``c_f32/`` (float) and ``c/`` (double): folder → file → text."""
-    return {t.folder: render_api(functions, t.precision, model) for t in (C_FLOAT, C_DOUBLE)}
+    """The API for ``c_f32/`` (float) and ``c/`` (double), each with the test rigs' kernel
+    calls (KERNEL_CALLS, so that a rig builds against the tree it tests): folder → file →
+    text."""
+    calls = render_kernel_calls(functions)
+    return {t.folder: {**render_api(functions, t.precision, model), KERNEL_CALLS: calls}
+            for t in (C_FLOAT, C_DOUBLE)}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib
+import importlib.util
 from functools import cache
 from types import ModuleType
 
@@ -11,10 +11,14 @@ from trackslip_gen import layout, native
 
 @cache
 def python_module() -> ModuleType:
-    """``generated/python/trackslip_model.py``, the shipped
-    ``trackslip_gen.generated.python.trackslip_model``."""
-    return importlib.import_module(
-        f"{layout.GENERATED_PACKAGE}.{layout.PYTHON.folder}.{layout.MODEL_BASENAME}")
+    """``generated/python/trackslip_model.py`` of `layout.GENERATED` (the shipped
+    ``trackslip_gen.generated.python.trackslip_model`` unless $TRACKSLIP_GENERATED)."""
+    path = layout.PYTHON.directory() / f"{layout.MODEL_BASENAME}.py"
+    spec = importlib.util.spec_from_file_location(
+        f"{layout.GENERATED_PACKAGE}.{layout.PYTHON.folder}.{layout.MODEL_BASENAME}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def c_library(precision: str, extra_flags: tuple[str, ...] = ()) -> native.Library:

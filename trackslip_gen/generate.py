@@ -5,16 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
+from trackslip_gen.derive.model import DerivedModel
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
 from trackslip_gen.layout import MODEL_BASENAME
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
 
 
-def render_tree() -> dict[str, dict[str, str]]:
-    """Every generated file: ``c/``, ``c_f32/`` (kernels and the controller API) and
-    ``python/``, folder → file → text."""
-    functions = model_functions()
+def render_tree(model: DerivedModel | None = None) -> dict[str, dict[str, str]]:
+    """Every generated file of the derived model (or of ``model``): ``c/``, ``c_f32/``
+    (kernels and the controller API) and ``python/``, folder → file → text."""
+    functions = model_functions(model)
     tree = emit.render_all(list(functions.values()), PYTHON_NAMES, SOURCE, MODEL_BASENAME,
                            float_sincos=True)
     for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():

@@ -37,7 +37,9 @@ def _package_dir(package: str) -> Path:
 
 # -- shipped inputs (package data) ---------------------------------------------------------
 TEMPLATES = _package_dir("trackslip_gen.templates")
-GENERATED = _package_dir(GENERATED_PACKAGE)
+# the committed tree as shipped, or another one (``trackslip generate --out DIR``) that the
+# simulation, the API tests and the firmware then use instead
+GENERATED = Path(os.environ.get("TRACKSLIP_GENERATED") or _package_dir(GENERATED_PACKAGE)).resolve()
 SCENARIOS = _package_dir("trackslip_gen") / "scenarios"  # NAME.toml
 EXPECTED = _package_dir("trackslip_gen.derive") / "expected.json"
 MCU_TEMPLATES = TEMPLATES / "mcu"  # firmware sources, compiled as they are (and -I)

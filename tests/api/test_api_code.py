@@ -167,9 +167,8 @@ def _sanitizer_runtimes() -> list[str]:
                     reason="gcc has no sanitizer runtimes")
 def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     program = tmp_path / "fuzz"
-    (tmp_path / api.KERNEL_CALLS).write_text(api.render_kernel_calls(model_functions()))
     subprocess.run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all", f"-I{folder}", f"-I{tmp_path}", str(FUZZER),
+                    "-fno-sanitize-recover=all", f"-I{folder}", str(FUZZER),
                     str(folder / "trackslip_controller.c"), str(folder / "trackslip_model.c"),
                     "-lm", "-o", str(program)], check=True)
     done = subprocess.run([str(program), str(FUZZ_ITERATIONS), "1"], capture_output=True,

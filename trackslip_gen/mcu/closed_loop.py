@@ -1,11 +1,10 @@
 """The closed-loop firmware (templates/mcu/closed_loop.c): a scenario run on an emulated MCU.
 
 `build` renders the scenario (its controller.law, derived or corrected, is the API's law)
-into ``closed_loop_config.h`` and the law's kernel call into ``trackslip_kernel_calls.h``
-(`trackslip_gen.api.render_kernel_calls`), writes CasADi's own C for the derived
-controller (``casadi_real = float``, for comparison) and links them with the controller
-API and the kernels of generated/c_f32/; `run` returns what the firmware printed and
-`count` the instructions of one of its `REGIONS`.
+into ``closed_loop_config.h``, writes CasADi's own C for the derived controller
+(``casadi_real = float``, for comparison) and links them with the controller API, the
+kernels and the kernel calls (``trackslip_kernel_calls.h``) of generated/c_f32/; `run`
+returns what the firmware printed and `count` the instructions of one of its `REGIONS`.
 """
 
 from __future__ import annotations
@@ -158,7 +157,6 @@ def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> 
     casadi, sz_arg, sz_w = casadi_controller(src)
     context = config_context(s, sz_arg, sz_w)
     (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
-    (src / api.KERNEL_CALLS).write_text(api.render_kernel_calls(model_functions()), encoding="utf-8")
     sources = [layout.mcu_template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
     if context["casadi"]:
         sources.append(casadi)
