@@ -17,6 +17,7 @@ from trackslip_gen import __version__, contract
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
+from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
 
 KERNEL_CALLS = "trackslip_kernel_calls.h"  # beside the API, for test rigs (fuzzer, MCU firmware)
@@ -273,9 +274,8 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "ref_step": reference,
         "zero": lit(0.0),
         "one": lit(1.0),
-        "two": lit(2.0),
-        "six": lit(6.0),
-        "stages": [lit(c) for c in (0.0, 0.5, 0.5, 1.0)],
+        "rk": {"title": RK4.title, "stages": [lit(float(c)) for c in previous_stage_steps(RK4)],
+               "result": increment(RK4.b, "dt", lambda m: f"k[{m}][j]", lambda n: lit(float(n)))},
     }
     return {f"{API_BASENAME}.{ext}": render(f"api/{API_BASENAME}.{ext}.j2", **context)
             for ext in ("h", "c")}

@@ -270,6 +270,7 @@ int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trac
 
 int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
 {
+  /* classical Runge-Kutta (trackslip_gen.sim.tableau.RK4): stage s steps by stage[s] dt along k[s - 1] */
   static const trackslip_real stage[4] = {0.0F, 0.5F, 0.5F, 1.0F};
   const casadi_real* arg[TRACKSLIP_WORK(trackslip_reference_ode_SZ_ARG)];
   casadi_real* res[TRACKSLIP_WORK(trackslip_reference_ode_SZ_RES)];

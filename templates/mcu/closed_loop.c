@@ -60,22 +60,22 @@ static void plant_ode(const float x[5], const float tau[2], float slip, const fl
     trackslip_plant_ode(arg, res, 0, 0, 0);
 }
 
-/* One RK4 step of the plant under the held torque, with the host simulation's formulas
- * and, like its c_f32 backend, the state and the RK4 arithmetic in double around the
- * float32 kernel: the plant is the test rig, the controller under test is float32. */
+/* One RK4 step of the plant under the held torque (the host simulation's tableau, rendered
+ * into closed_loop_config.h) and, like its c_f32 backend, the state and the RK4 arithmetic
+ * in double around the float32 kernel: the plant is the test rig, the controller under
+ * test is float32. */
 static void plant_step(double x[5], const float tau[2], float slip, const float p[4], double h)
 {
-    float k[4][5], stage[5];
+    static const double step[CL_RK_STAGES] = CL_RK_STAGE_STEPS;
+    float k[CL_RK_STAGES][5], stage[5];
     int s, j;
-    for (s = 0; s < 4; ++s) {
-        const double c = s == 0 ? 0.0 : (s == 3 ? h : 0.5 * h);
-        for (j = 0; j < 5; ++j) stage[j] = (float)(s == 0 ? x[j] : x[j] + c * (double)k[s - 1][j]);
+    for (s = 0; s < CL_RK_STAGES; ++s) {
+        for (j = 0; j < 5; ++j) {
+            stage[j] = (float)(s == 0 ? x[j] : x[j] + step[s] * h * (double)k[s - 1][j]);
+        }
         plant_ode(stage, tau, slip, p, k[s]);
     }
-    for (j = 0; j < 5; ++j) {
-        x[j] = x[j] + h / 6.0 * ((double)k[0][j] + 2.0 * (double)k[1][j] + 2.0 * (double)k[2][j] +
-                                 (double)k[3][j]);
-    }
+    for (j = 0; j < 5; ++j) x[j] = x[j] + CL_RK_INCREMENT(h, k, j);
 }
 
 static void count_kernels(const trackslip_ctl* ctl, const float x[5], const float eta[2],

@@ -20,6 +20,7 @@ from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import Scenario, validate
+from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
 
 from .count import count_instructions
@@ -142,6 +143,10 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "segment_slip": f32([seg.c0 for seg in segments]),
         "samples": [_steps(t, dt, "sample times") for t in SAMPLE_TIMES if t < t_end],
         "count_every": COUNT_EVERY,
+        "rk": {"title": RK4.title,
+               "stages": [literal(float(c), "double") for c in previous_stage_steps(RK4)],
+               "increment": increment(RK4.b, "(h)", lambda m: f"(double)(k)[{m}][(j)]",
+                                      lambda n: literal(float(n), "double"))},
         "casadi_sz_arg": casadi_sz_arg,
         "casadi_sz_w": max(casadi_sz_w, 1),
     }

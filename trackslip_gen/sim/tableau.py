@@ -84,6 +84,17 @@ RK4 = Tableau(
 )
 
 
+def previous_stage_steps(tableau: Tableau) -> tuple[F, ...]:
+    """The c_s of a method whose stage s steps from y along k_(s−1) alone, by c_s h (RK4):
+    what a loop over the stages computes as y + (c_s h)·k_(s−1). Raises ValueError for
+    any other tableau."""
+    for s in range(1, tableau.stages):
+        if any(a for a in tableau.a[s][:-1]) or tableau.a[s][-1] != tableau.c[s]:
+            raise ValueError(f"{tableau.name}: stage {s} does not step along the previous "
+                             "stage's k alone")
+    return tableau.c
+
+
 def _number(value: int) -> str:
     return f"{value}.0"
 
