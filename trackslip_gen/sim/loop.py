@@ -114,11 +114,17 @@ def casadi_function(loop: Loop):
 
 
 def casadi_closed_loop(loop: Loop) -> ClosedLoop:
-    """(i, di/dt, noise, z) → (ż, e, τ) by CasADi's evaluation of the same Function."""
-    function = casadi_function(loop)
-    constants = [np.asarray(v, dtype=float) for v in loop.arguments()]
+    """(i, di/dt, noise, z) → (ż, e, τ) by CasADi's evaluation of the same Function, its
+    constant inputs bound (one SX Function of the driven inputs, called once per stage)."""
+    import casadi as ca
+
+    inputs, constants = ports(loop.kernel)[0], dict(loop.constants)
+    driven = {name: ca.SX.sym(name, size) for name, size in inputs if name in contract.DRIVEN}
+    args = [driven[name] if name in driven else ca.DM(constants[name]) for name, _ in inputs]
+    function = ca.Function("closed_loop", [driven[name] for name in contract.DRIVEN],
+                           casadi_function(loop)(*args))
 
     def call(i: float, di: float, noise: np.ndarray | None, z: np.ndarray) -> tuple[np.ndarray, ...]:
-        args = [z, i, di, NO_NOISE if noise is None else noise, *constants]
+        args = [z, i, di, NO_NOISE if noise is None else noise]
         return tuple(o.full().ravel() for o in function.call(args))
     return call
