@@ -6,17 +6,22 @@ from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
-from trackslip_gen.layout import MODEL_BASENAME
+from trackslip_gen.layout import C_DOUBLE, C_FLOAT, MODEL_BASENAME, PYTHON
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
+# The kernels' backend of each folder of the generated tree.
+TARGETS = {
+    C_DOUBLE.folder: emit.CConfig(C_DOUBLE.precision),
+    C_FLOAT.folder: emit.CConfig(C_FLOAT.precision, sincos=True),
+    PYTHON.folder: emit.PythonConfig(PYTHON_NAMES),
+}
 
 
 def render_tree() -> dict[str, dict[str, str]]:
     """Every generated file: ``c/``, ``c_f32/`` (kernels and the controller API) and
     ``python/``, folder → file → text."""
     functions = model_functions()
-    tree = emit.render_all(list(functions.values()), PYTHON_NAMES, SOURCE, MODEL_BASENAME,
-                           float_sincos=True)
+    tree = emit.render_all(list(functions.values()), TARGETS, MODEL_BASENAME, SOURCE)
     for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():
         tree[folder] = {**tree[folder], **files}
     return tree

@@ -10,9 +10,14 @@ import casadi as ca
 import numpy as np
 from hypothesis import strategies as st
 
+from trackslip_gen import emit, layout
+
 SOURCE = "toy functions from tests/emit/emit_toys.py"
 BASENAME = "toys"
 PYTHON_NAMES = {"toy_all_ops": "all_ops", "toy_small": "small"}
+TARGETS = {layout.C_DOUBLE.folder: emit.CConfig("double"),
+           layout.C_FLOAT.folder: emit.CConfig("float"),
+           layout.PYTHON.folder: emit.PythonConfig(PYTHON_NAMES)}
 
 
 def all_ops_function() -> ca.Function:

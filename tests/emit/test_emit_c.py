@@ -15,8 +15,8 @@ import pytest
 from emit_toys import (
     ALL_OPS_ARGS,
     BASENAME,
-    PYTHON_NAMES,
     SOURCE,
+    TARGETS,
     all_ops_function,
     casadi_outputs,
     flat,
@@ -91,18 +91,18 @@ def test_every_file_starts_with_provenance(generated):
 
 
 def test_rendering_is_deterministic(tmp_path):
-    first = emit.render_c(functions(), "float", BASENAME, SOURCE)
-    assert emit.render_c(functions(), "float", BASENAME, SOURCE) == first
+    first = emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE)
+    assert emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE) == first
     script = (
         f"import sys; sys.path.insert(0, {str(TESTS)!r})\n"
         "from pathlib import Path\n"
-        "from emit_toys import BASENAME, PYTHON_NAMES, SOURCE, functions\n"
+        "from emit_toys import BASENAME, SOURCE, TARGETS, functions\n"
         "from trackslip_gen import emit\n"
-        f"emit.write_all(functions(), PYTHON_NAMES, Path({str(tmp_path)!r}), SOURCE, BASENAME)\n"
+        f"emit.write_all(functions(), TARGETS, Path({str(tmp_path)!r}), BASENAME, SOURCE)\n"
     )
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     subprocess.run([sys.executable, "-c", script], check=True, env=env)
-    again = emit.write_all(functions(), PYTHON_NAMES, tmp_path / "here", SOURCE, BASENAME)
+    again = emit.write_all(functions(), TARGETS, tmp_path / "here", BASENAME, SOURCE)
     for path in again:
         other = tmp_path / path.relative_to(tmp_path / "here")
         assert other.read_bytes() == path.read_bytes(), other
@@ -140,7 +140,8 @@ def test_null_res_and_arg_pointers(c_double):
 
 
 def test_without_null_input_tests(c_float, tmp_path):
-    files = emit.render_c(functions(), "float", BASENAME, SOURCE, null_inputs=False)
+    files = emit.CConfig("float", null_inputs=False).render(emit.kernels(functions()), BASENAME,
+                                                           SOURCE)
     assert "_zeros" not in files["toys.c"]
     assert "const casadi_real* a0 = arg[0];" in files["toys.c"]
     (tmp_path / "toys.c").write_text(files["toys.c"])
@@ -190,15 +191,15 @@ def test_runs_clean_under_address_and_undefined_sanitizers(generated):
     assert "runtime error" not in done.stderr
 
 
-def test_render_c_rejects_bad_arguments():
+def test_c_backend_rejects_bad_arguments():
     with pytest.raises(ValueError, match="precision must be one of"):
-        emit.render_c(functions(), "half", BASENAME, SOURCE)
+        emit.CConfig("half")
     with pytest.raises(ValueError, match="basename must be a C identifier"):
-        emit.render_c(functions(), "double", "my-file", SOURCE)
+        emit.CConfig().render(emit.kernels(functions()), "my-file", SOURCE)
     with pytest.raises(ValueError, match="source must be one line"):
-        emit.render_c(functions(), "double", BASENAME, "a */ b")
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, "a */ b")
     with pytest.raises(ValueError, match="duplicate function names: toy_small"):
-        emit.render_c([*functions(), functions()[1]], "double", BASENAME, SOURCE)
+        emit.kernels([*functions(), functions()[1]])
 
 
 def test_header_declares_casadi_work_sizes(generated):

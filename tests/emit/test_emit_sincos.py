@@ -23,8 +23,8 @@ ULP = 3.0  # the largest error seen over 3e7 arguments is 2.47 ulp
 @pytest.fixture(scope="module")
 def paired(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("sincos")
-    (folder / "toys.c").write_text(emit.render_c(functions(), "float", BASENAME, SOURCE,
-                                                 sincos=True)["toys.c"])
+    files = emit.CConfig("float", sincos=True).render(emit.kernels(functions()), BASENAME, SOURCE)
+    (folder / "toys.c").write_text(files["toys.c"])
     return folder / "toys.c"
 
 
@@ -57,7 +57,7 @@ def test_only_float_pairs_sin_and_cos(paired):
     assert not re.search(r"\b(sinf|cosf)\(", text)  # the routine itself needs no libm
     assert re.findall(r"#include.*", text) == ["#include <math.h>", "#include <stdint.h>"]
     with pytest.raises(ValueError, match="sincos needs precision 'float'"):
-        emit.render_c(functions(), "double", BASENAME, SOURCE, sincos=True)
+        emit.CConfig("double", sincos=True)
 
 
 def test_generated_float_kernels_use_it():

@@ -1,7 +1,10 @@
 """Emitters that walk the SX algorithm of CasADi Functions: C double, C float32, Python.
 
 Every backend renders the same optimised `Kernel` (see `ir`), so all of them
-evaluate the same operations in the same order.
+evaluate the same operations in the same order.  A backend is one configuration
+object per target language, with its options and its templates (`CConfig`,
+`PythonConfig`); a generated tree maps each folder to the configuration that
+renders it.
 """
 
 from __future__ import annotations
@@ -12,23 +15,24 @@ from pathlib import Path
 import casadi as ca
 
 from trackslip_gen import outputs
-from trackslip_gen.emit import c, python
+from trackslip_gen.emit.c import CConfig
 from trackslip_gen.emit.ir import Kernel, UnsupportedOperation, lower, optimize
-from trackslip_gen.layout import C_DOUBLE, C_FLOAT, PYTHON
+from trackslip_gen.emit.python import PythonConfig
 
 __all__ = [
+    "Backend",
+    "CConfig",
     "Kernel",
+    "PythonConfig",
     "UnsupportedOperation",
     "kernels",
     "lower",
     "optimize",
     "render_all",
-    "render_c",
-    "render_python",
     "write_all",
 ]
 
-# trackslip_gen.api's names of the C folders; to go when it imports trackslip_gen.layout.
+Backend = CConfig | PythonConfig
 
 
 def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
@@ -40,44 +44,16 @@ def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
     return [optimize(lower(f)) for f in functions]
 
 
-def render_c(functions: Sequence[ca.Function], precision: str, basename: str, source: str,
-             null_inputs: bool = True, sincos: bool = False) -> dict[str, str]:
-    """`{basename.c: text, basename.h: text}`; precision is "double" or "float".
-
-    `null_inputs=False` drops the NULL-input test, `sincos=True` (float) pairs the sine
-    and cosine of one argument (see `c.render_c`).
-    """
-    return c.render_c(kernels(functions), precision, basename, source, null_inputs, sincos)
-
-
-def render_python(functions: Sequence[ca.Function], python_names: Mapping[str, str],
-                  basename: str, source: str) -> dict[str, str]:
-    """`{basename.py: text}`; `python_names` maps CasADi names to public Python names
-    (a function missing from it keeps its CasADi name)."""
-    return python.render_python(kernels(functions), python_names, basename, source)
-
-
-def render_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
-               source: str, basename: str, null_inputs: bool = True,
-               float_sincos: bool = False) -> dict[str, dict[str, str]]:
-    """C double, C float and Python, under their folders of `layout.CODE_TARGETS` (`c/`,
-    `c_f32/`, `python/`): folder → file → text.
-
-    `float_sincos` is `render_c`'s `sincos` for the float file.
-    """
+def render_all(functions: Sequence[ca.Function], targets: Mapping[str, Backend], basename: str,
+               source: str) -> dict[str, dict[str, str]]:
+    """Each folder of ``targets`` rendered by its backend: folder → file → text (the
+    Functions lowered once for all of them)."""
     ks = kernels(functions)
-    return {
-        C_DOUBLE.folder: c.render_c(ks, C_DOUBLE.precision, basename, source, null_inputs),
-        C_FLOAT.folder: c.render_c(ks, C_FLOAT.precision, basename, source, null_inputs,
-                                   float_sincos),
-        PYTHON.folder: python.render_python(ks, python_names, basename, source),
-    }
+    return {folder: backend.render(ks, basename, source) for folder, backend in targets.items()}
 
 
-def write_all(functions: Sequence[ca.Function], python_names: Mapping[str, str],
-              outdir: Path, source: str, basename: str, null_inputs: bool = True,
-              float_sincos: bool = False) -> list[Path]:
+def write_all(functions: Sequence[ca.Function], targets: Mapping[str, Backend], outdir: Path,
+              basename: str, source: str) -> list[Path]:
     """`render_all` written under `outdir` (each folder replaced whole, see
     `outputs.write_tree`); returns the written paths in a fixed order."""
-    return outputs.write_tree(outdir, render_all(functions, python_names, source, basename,
-                                                 null_inputs, float_sincos))
+    return outputs.write_tree(outdir, render_all(functions, targets, basename, source))

@@ -1,6 +1,6 @@
 """C backend: CasADi's calling convention, SSA locals, double or true single precision.
 
-In single precision, `sincos=True` evaluates the sine and cosine of one argument
+In single precision, `CConfig(sincos=True)` evaluates the sine and cosine of one argument
 together with a generated routine (`<basename>_sincosf`, templates/c/sincosf.c.j2): one
 reduction by π/2 (inlined Cody–Waite for |x| ≤ `SINCOS_RANGE`, out-of-line Payne–Hanek
 beyond), the Cephes single-precision minimax polynomials on [−π/4, π/4] and a quadrant
@@ -12,8 +12,9 @@ sine or cosine without its partner calls libm.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -101,40 +102,50 @@ def literal(value: float, precision: str) -> str:
     return _Dialect(precision).literal(value)
 
 
-def render_c(kernels: Sequence[Kernel], precision: str, basename: str, source: str,
-             null_inputs: bool = True, sincos: bool = False) -> dict[str, str]:
-    """Render `basename.c` and `basename.h` for optimised kernels; returns {filename: text}.
+@dataclass(frozen=True)
+class CConfig:
+    """The C backend: ``basename.c`` and ``basename.h`` from `TEMPLATES`.
 
-    With `null_inputs` a NULL `arg[i]` reads as zeros (CasADi's semantics, one
-    pointer test per input); without it every used input pointer must be valid.
-    `sincos` (float only) pairs the sine and cosine of one argument (module docstring).
+    ``precision`` is ``casadi_real``, "double" or "float".  With ``null_inputs`` a NULL
+    ``arg[i]`` reads as zeros (CasADi's semantics, one pointer test per input); without it
+    every used input pointer must be valid.  ``sincos`` (float only) pairs the sine and
+    cosine of one argument (module docstring).
     """
-    if precision not in PRECISIONS:
-        raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
-    if not basename.isidentifier():
-        raise ValueError(f"basename must be a C identifier, got {basename!r}")
-    if sincos and precision != "float":
-        raise ValueError(f"sincos needs precision 'float', got {precision!r}")
-    dialect = _Dialect(precision)
-    sparsities: dict[tuple[int, int], str] = {}
-    functions = [_function(k, dialect, basename, sparsities, null_inputs, sincos) for k in kernels]
-    zeros = max((f["zeros"] for f in functions), default=0)
-    what = "C kernels, precision " + ("float (IEEE 754 single)" if precision == "float"
-                                      else "double (IEEE 754 binary64)")
-    context = {
-        "header": provenance(kernels, source, what),
-        "basename": basename,
-        "real": precision,
-        "zero": dialect.literal(0.0),
-        "functions": functions,
-        "sparsities": [(name, shape) for shape, name in sparsities.items()],
-        "zeros": zeros,
-        "sincos": _sincos_context(dialect) if any(f["sincos"] for f in functions) else None,
-    }
-    return {
-        f"{basename}.c": render("c/kernels.c.j2", **context),
-        f"{basename}.h": render("c/kernels.h.j2", **context),
-    }
+
+    precision: str = "double"
+    null_inputs: bool = True
+    sincos: bool = False
+
+    TEMPLATES: ClassVar[Mapping[str, str]] = {".c": "c/kernels.c.j2", ".h": "c/kernels.h.j2"}
+
+    def __post_init__(self) -> None:
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {PRECISIONS}, got {self.precision!r}")
+        if self.sincos and self.precision != "float":
+            raise ValueError(f"sincos needs precision 'float', got {self.precision!r}")
+
+    def render(self, kernels: Sequence[Kernel], basename: str, source: str) -> dict[str, str]:
+        """The files of optimised kernels: {filename: text}."""
+        if not basename.isidentifier():
+            raise ValueError(f"basename must be a C identifier, got {basename!r}")
+        dialect = _Dialect(self.precision)
+        sparsities: dict[tuple[int, int], str] = {}
+        functions = [_function(k, self, dialect, basename, sparsities) for k in kernels]
+        zeros = max((f["zeros"] for f in functions), default=0)
+        what = "C kernels, precision " + ("float (IEEE 754 single)" if self.precision == "float"
+                                          else "double (IEEE 754 binary64)")
+        context = {
+            "header": provenance(kernels, source, what),
+            "basename": basename,
+            "real": self.precision,
+            "zero": dialect.literal(0.0),
+            "functions": functions,
+            "sparsities": [(name, shape) for shape, name in sparsities.items()],
+            "zeros": zeros,
+            "sincos": _sincos_context(dialect) if any(f["sincos"] for f in functions) else None,
+        }
+        return {basename + suffix: render(template, **context)
+                for suffix, template in self.TEMPLATES.items()}
 
 
 def _sincos_context(dialect: _Dialect) -> dict[str, object]:
@@ -166,8 +177,8 @@ def _sincos_pairs(kernel: Kernel) -> dict[int, int]:
     return {k: n for n, ops in enumerate(pairs) for k in ops.values()}
 
 
-def _function(kernel: Kernel, dialect: _Dialect, basename: str,
-              sparsities: dict[tuple[int, int], str], null_inputs: bool, sincos: bool) -> dict:
+def _function(kernel: Kernel, config: CConfig, dialect: _Dialect, basename: str,
+              sparsities: dict[tuple[int, int], str]) -> dict:
     for what, name in [("function", kernel.name), *(
             (f"{kernel.name} input/output", p.name) for p in kernel.inputs + kernel.outputs)]:
         if not name.isidentifier():
@@ -180,7 +191,7 @@ def _function(kernel: Kernel, dialect: _Dialect, basename: str,
     used = sorted({node.slot[0] for node in kernel.nodes if node.op == "input"})
 
     def pointer(i: int) -> str:
-        return f"arg[{i}] ? arg[{i}] : {basename}_zeros" if null_inputs else f"arg[{i}]"
+        return f"arg[{i}] ? arg[{i}] : {basename}_zeros" if config.null_inputs else f"arg[{i}]"
 
     # Double loads every input first; float loads each just before its first use, which
     # keeps fewer values live (fewer spills on a 32-register FPU), with the same results.
@@ -201,7 +212,7 @@ def _function(kernel: Kernel, dialect: _Dialect, basename: str,
         body.append(f"const casadi_real {names[k]} = a{i}[{j}];")
 
     fmt = {"f": dialect.function_suffix, "z": dialect.literal(0.0), "one": dialect.literal(1.0)}
-    pairs = _sincos_pairs(kernel) if sincos else {}
+    pairs = _sincos_pairs(kernel) if config.sincos else {}
     evaluated: set[int] = set()
     for k, node in enumerate(kernel.nodes):
         if node.op == "input":
@@ -229,7 +240,7 @@ def _function(kernel: Kernel, dialect: _Dialect, basename: str,
         "uses_arg": bool(used),
         "body": body,
         "results": [(i, [names[r] for r in out]) for i, out in enumerate(kernel.results) if out],
-        "zeros": max((kernel.inputs[i].size for i in used), default=0) if null_inputs else 0,
+        "zeros": max((kernel.inputs[i].size for i in used), default=0) if config.null_inputs else 0,
         "inputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.inputs],
         "outputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.outputs],
         "sincos": bool(pairs),

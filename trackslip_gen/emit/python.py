@@ -5,6 +5,8 @@ from __future__ import annotations
 import keyword
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import ClassVar
 
 from trackslip_gen.emit.ir import Kernel, Port
 from trackslip_gen.emit.render import count_text, operands, provenance, signature
@@ -43,29 +45,40 @@ _EXPRESSIONS = {
 _RESERVED = frozenset({"math", "np", "ArrayLike", "KERNELS"})
 
 
-def render_python(kernels: Sequence[Kernel], python_names: Mapping[str, str], basename: str,
-                  source: str) -> dict[str, str]:
-    """Render `basename.py`; `python_names` maps CasADi names to public names."""
-    unknown = sorted(set(python_names) - {k.name for k in kernels})
-    if unknown:
-        raise ValueError(f"python_names has no function named {', '.join(unknown)}")
-    public = [python_names.get(k.name, k.name) for k in kernels]
-    for name in public:
-        _check_identifier(name, "public function name")
-    if len(set(public)) != len(public):
-        raise ValueError(f"public Python names are not unique: {public}")
-    functions = [_function(k, name) for k, name in zip(kernels, public, strict=True)]
-    context = {
-        "header": provenance(kernels, source, "Python kernels (math and numpy only)", public),
-        "functions": functions,
-        "exports": sorted(public),
-        "needs_scalar": any(f["needs_scalar"] for f in functions),
-        "needs_array": any(f["needs_array"] for f in functions),
-        "ports": [(k.name, name, _ports(k.inputs), _ports(k.outputs))
-                  for k, name in zip(kernels, public, strict=True)],
-    }
-    text = render("python/module.py.j2", **context)
-    return {f"{basename}.py": text}
+@dataclass(frozen=True)
+class PythonConfig:
+    """The Python backend: ``basename.py`` from `TEMPLATES`, one function per kernel.
+
+    ``names`` maps CasADi names to public Python names (a function missing from it keeps
+    its CasADi name).
+    """
+
+    names: Mapping[str, str] = field(default_factory=dict)
+
+    TEMPLATES: ClassVar[Mapping[str, str]] = {".py": "python/module.py.j2"}
+
+    def render(self, kernels: Sequence[Kernel], basename: str, source: str) -> dict[str, str]:
+        """The module of optimised kernels: {filename: text}."""
+        unknown = sorted(set(self.names) - {k.name for k in kernels})
+        if unknown:
+            raise ValueError(f"names has no function named {', '.join(unknown)}")
+        public = [self.names.get(k.name, k.name) for k in kernels]
+        for name in public:
+            _check_identifier(name, "public function name")
+        if len(set(public)) != len(public):
+            raise ValueError(f"public Python names are not unique: {public}")
+        functions = [_function(k, name) for k, name in zip(kernels, public, strict=True)]
+        context = {
+            "header": provenance(kernels, source, "Python kernels (math and numpy only)", public),
+            "functions": functions,
+            "exports": sorted(public),
+            "needs_scalar": any(f["needs_scalar"] for f in functions),
+            "needs_array": any(f["needs_array"] for f in functions),
+            "ports": [(k.name, name, _ports(k.inputs), _ports(k.outputs))
+                      for k, name in zip(kernels, public, strict=True)],
+        }
+        return {basename + suffix: render(template, **context)
+                for suffix, template in self.TEMPLATES.items()}
 
 
 def _ports(ports: Sequence[Port]) -> str:
