@@ -51,13 +51,15 @@ eta_c_dot = sp.Matrix(sp.symbols("v_c_dot omega_c_dot", real=True))
 class SymbolicFunction:
     """A function of named column-vector inputs, computed by ordered assignments.
 
-    ``steps`` binds intermediate symbols in order; outputs may use any of them.
+    ``steps`` binds intermediate symbols in order; outputs may use any of them. ``doc``, one
+    paragraph in the paper's notation, is carried into the generated code's comments.
     """
 
     name: str
     inputs: tuple[tuple[str, sp.Matrix], ...]
     steps: tuple[tuple[sp.Symbol, sp.Expr], ...]
     outputs: tuple[tuple[str, sp.Matrix], ...]
+    doc: str
 
     def expanded_outputs(self) -> list[sp.Matrix]:
         """The outputs as expressions of the inputs alone (steps substituted)."""
@@ -111,46 +113,54 @@ class DerivedModel:
 
 
 def _plant(p: Derivation) -> SymbolicFunction:
-    """(7)–(8): ẋ = (S(q, i)ξ, M̄(i)⁻¹B̄(i)τ), x = (X, Y, ψ, ω_L, ω_R), i piecewise constant."""
     x = sp.Matrix([*q, *xi])
     xdot = sp.Matrix([p.kinematics.S * xi, p.dynamics.xi_dot_constant_slip])
     return SymbolicFunction(
         "trackslip_plant_ode",
         (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])), ("p", PARAMETERS)),
-        (), (("xdot", xdot),))
+        (), (("xdot", xdot),),
+        "(7)–(8): the plant ẋ = (S(q, i)ξ, M̄(i)⁻¹ B̄(i) τ) with the derived B, for the state "
+        "x = (X, Y, ψ, ω_L, ω_R), the track torques τ = (τ_L, τ_R), the longitudinal slip i "
+        "and p = (b, r, m, I); it holds while the slip is constant (claim 8).")
 
 
 def _plant_slip_rate(p: Derivation) -> SymbolicFunction:
-    """(7) and the reduced Lagrange equations with the Ṡ term: M̄ξ̇ = B̄τ + (di/dt)/(1 − i)·M̄ξ."""
     x = sp.Matrix([*q, *xi])
     xdot = sp.Matrix([p.kinematics.S * xi, p.dynamics.xi_dot_slip_rate])
     return SymbolicFunction(
         "trackslip_plant_ode_slip_rate",
         (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("i", sp.Matrix([i])),
          ("di", sp.Matrix([di])), ("p", PARAMETERS)),
-        (), (("xdot", xdot),))
+        (), (("xdot", xdot),),
+        "The plant for a slip changing at the rate di = di/dt: (7) and the reduced Lagrange "
+        "equations with the Ṡ term the derivation finds, M̄ ξ̇ = B̄ τ + (di/dt)/(1 − i)·M̄ ξ; "
+        "x, τ, i and p as for trackslip_plant_ode.")
 
 
 def _body_velocity(p: Derivation) -> SymbolicFunction:
-    """(2): η = T(i)ξ, the body velocity (v, ω) of wheel speeds ξ at slip i."""
-    return SymbolicFunction("trackslip_body_velocity",
-                            (("xi", xi), ("i", sp.Matrix([i])), ("p", PARAMETERS)), (),
-                            (("eta", p.kinematics.T * xi),))
+    return SymbolicFunction(
+        "trackslip_body_velocity", (("xi", xi), ("i", sp.Matrix([i])), ("p", PARAMETERS)), (),
+        (("eta", p.kinematics.T * xi),),
+        "(2): the body velocity η = (v, ω) = T(i)ξ of the wheel speeds ξ = (ω_L, ω_R) at the "
+        "true slip i (what a body-velocity sensor measures); p = (b, r, m, I).")
 
 
 def _wheel_odometry(p: Derivation) -> SymbolicFunction:
-    """η̂ = T(î)ξ at the estimated slip î = 1 − 1/â: what wheel encoders alone tell."""
     eta_hat = (p.kinematics.T * xi).subs(i, SLIP_OF_A[i_hat])
-    return SymbolicFunction("trackslip_wheel_odometry",
-                            (("xi", xi), ("a_hat", sp.Matrix([a_hat])), ("p", PARAMETERS)), (),
-                            (("eta", simplified(eta_hat)),))
+    return SymbolicFunction(
+        "trackslip_wheel_odometry",
+        (("xi", xi), ("a_hat", sp.Matrix([a_hat])), ("p", PARAMETERS)), (),
+        (("eta", simplified(eta_hat)),),
+        "The wheel odometry η̂ = T(î)ξ of (2) at the estimated slip î = 1 − 1/â: the body "
+        "velocity that wheel encoders alone tell; p = (b, r, m, I).")
 
 
 def _reference(p: Derivation) -> SymbolicFunction:
-    """(12): q̇_r = S_a(q_r)η_r."""
     qr_dot = p.kinematics.S_a.subs(q[2], q_r[2]) * eta_r
-    return SymbolicFunction("trackslip_reference_ode", (("qr", q_r), ("eta_r", eta_r)), (),
-                            (("qr_dot", qr_dot),))
+    return SymbolicFunction(
+        "trackslip_reference_ode", (("qr", q_r), ("eta_r", eta_r)), (), (("qr_dot", qr_dot),),
+        "(12): the reference robot q̇_r = S_a(q_r)η_r, q_r = (X_r, Y_r, ψ_r), driven by the "
+        "reference velocity η_r = (v_r, ω_r).")
 
 
 def _desired_velocity_steps(p: Derivation, update_law: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -177,8 +187,8 @@ MEASUREMENTS = (("q", q), ("xi", xi), ("eta", eta), ("qr", q_r), ("eta_r", eta_r
                 ("deta_r", sp.Matrix([dv_r, domega_r])), ("a_hat", sp.Matrix([a_hat])))
 
 
-def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFunction:
-    """The paper's design: the shared steps, u (18), τ (9) at the estimated slip î = 1 − 1/â."""
+def _controller(p: Derivation, name: str, update_law: sp.Expr, law: str) -> SymbolicFunction:
+    """The paper's design with ``update_law`` (described by ``law``)."""
     s = p.backstepping
     steps = [*_desired_velocity_steps(p, update_law),
              *zip(u, s.u_law.subs(dict(zip(e_d, xi - xi_d, strict=True))), strict=True)]
@@ -186,12 +196,16 @@ def _controller(p: Derivation, name: str, update_law: sp.Expr) -> SymbolicFuncti
     inputs = (*MEASUREMENTS, ("gains", GAINS), ("p", PARAMETERS))
     outputs = (("tau", sp.factor(torque)), ("a_hat_dot", sp.Matrix([a_hat_dot])),
                ("e", sp.Matrix([*e_c, *e_d])))
-    return SymbolicFunction(name, inputs, tuple(steps), outputs)
+    return SymbolicFunction(
+        name, inputs, tuple(steps), outputs,
+        f"The paper's design with {law}: from the pose q, the wheel speeds ξ, the measured "
+        "body velocity η, the reference (q_r, η_r, η̇_r) and the estimate â it computes e_c "
+        "(13), η_c (15), â̇, ξ_d = T(î)⁻¹η_c at the estimated slip î = 1 − 1/â, e_d (17), ξ̇_d "
+        "by the chain rule with ė from (14) at η, u (18) and the torque τ (9) with M̄, B̄ at î; "
+        "it returns τ, â̇ and e = (e_c, e_d). gains = (k1, k2, k3, k4, γ), p = (b, r, m, I).")
 
 
 def _controller_corrected(p: Derivation) -> SymbolicFunction:
-    """The corrected design of derive/correction.py: ν with the cross term, θ̂̇, and
-    τ = B̄(0)⁻¹M̄(0)θ̂ν; gains = (k1, k2, k3, k4, γ, γ2)."""
     cor = p.correction
     nu = sp.Matrix(sp.symbols("nu_L nu_R", real=True))
     steps = [*_desired_velocity_steps(p, cor.a_hat_law),
@@ -201,15 +215,30 @@ def _controller_corrected(p: Derivation) -> SymbolicFunction:
               ("gains", sp.Matrix([*GAINS, gamma2])), ("p", PARAMETERS))
     outputs = (("tau", cor.torque_gain * theta_hat * nu), ("a_hat_dot", sp.Matrix([a_hat_dot])),
                ("theta_hat_dot", sp.Matrix([theta_hat_dot])), ("e", sp.Matrix([*e_c, *e_d])))
-    return SymbolicFunction("trackslip_controller_corrected", inputs, tuple(steps), outputs)
+    return SymbolicFunction(
+        "trackslip_controller_corrected", inputs, tuple(steps), outputs,
+        "The corrected design of derive/correction.py (not in the paper): the steps it "
+        "shares with trackslip_controller (e_c, η_c, ξ_d, e_d, ξ̇_d) with â̇ the corrected "
+        "(23), the cross term ν = ξ̇_d − k4 e_d + k4 T(0)ᵀ(e1, sin e3/k2), the update law "
+        "θ̂̇ = −γ2 e_dᵀν/k4 of θ̂, the estimate of 1/a = 1 − i, and the torque at zero slip "
+        "τ = B̄(0)⁻¹ M̄(0) θ̂ ν; it returns τ, â̇, θ̂̇ and e = (e_c, e_d). "
+        "gains = (k1, k2, k3, k4, γ, γ2), p = (b, r, m, I).")
 
 
 def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunction,
                  reference: SymbolicFunction, body_velocity: SymbolicFunction,
                  wheel_odometry: SymbolicFunction, projected: bool) -> SymbolicFunction:
     """The closed loop of derive/closed_loop.py around ``controller``."""
-    return SymbolicFunction(name, *closed_loop.compose(
-        name, controller, plant, reference, body_velocity, wheel_odometry, projected))
+    adapt = ("â and θ̂ adapt at Proj(x̂, y) onto bounds = (a_min, a_max, θ_min, θ_max) "
+             "(claim 3.2-corrected-projection)" if projected else "θ̂ does not adapt")
+    return SymbolicFunction(
+        name, *closed_loop.compose(
+            name, controller, plant, reference, body_velocity, wheel_odometry, projected),
+        f"The closed loop around {controller.name} (derive/closed_loop.py): ż for "
+        "z = (X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂) from the plant with its slip-rate term "
+        "under the controller's τ, the reference (12) and the update laws, with η measured as "
+        "T(i)ξ (2), or by the wheel odometry T(î)ξ when odometry ≠ 0, plus noise; the other "
+        f"inputs (η_r, η̇_r, gains, p, …) go to the parts; {adapt}. It returns ż, e and τ.")
 
 
 @cache
@@ -223,8 +252,10 @@ def derived_model() -> DerivedModel:
         "body_velocity": _body_velocity(p),
         "wheel_odometry": _wheel_odometry(p),
         "reference_ode": _reference(p),
-        "controller": _controller(p, "trackslip_controller", p.adaptation.update_law),
-        "controller_paper": _controller(p, "trackslip_controller_paper", paper_law),
+        "controller": _controller(p, "trackslip_controller", p.adaptation.update_law,
+                                  "the update law that §3.2's derivation solves for"),
+        "controller_paper": _controller(p, "trackslip_controller_paper", paper_law,
+                                        "the update law (23) exactly as printed"),
         "controller_corrected": _controller_corrected(p),
     }
     around = (parts["plant_ode_slip_rate"], parts["reference_ode"], parts["body_velocity"],

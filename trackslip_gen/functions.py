@@ -60,15 +60,25 @@ def to_function(fn: SymbolicFunction) -> ca.Function:
                        [name for name, _ in fn.inputs], [name for name, _ in fn.outputs])
 
 
+def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
+    """The model's public functions, in a fixed order."""
+    return (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
+            model.controller_corrected, model.reference_ode, model.body_velocity,
+            model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
+            model.closed_loop_corrected)
+
+
 def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]:
     """The four public Functions by name, in a fixed order."""
     if model is None:
         return dict(_default_functions())
-    parts = (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-             model.controller_corrected, model.reference_ode, model.body_velocity,
-             model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
-             model.closed_loop_corrected)
-    return {fn.name: to_function(fn) for fn in parts}
+    return {fn.name: to_function(fn) for fn in _parts(model)}
+
+
+def model_docs(model: DerivedModel | None = None) -> dict[str, str]:
+    """Each public Function's doc by name (a CasADi Function carries none), for the
+    generated code's comments."""
+    return {fn.name: fn.doc for fn in _parts(model or derived_model())}
 
 
 @cache
