@@ -21,7 +21,8 @@ from hypothesis import strategies as st
 from trackslip_gen.derive.model import derived_model
 
 from trackslip_gen import committed, layout
-from trackslip_gen.functions import PYTHON_NAMES, model_functions
+from trackslip_gen.emit.c import ascii_text
+from trackslip_gen.functions import PYTHON_NAMES, model_docs, model_functions
 from trackslip_gen.generate import generate
 
 GENERATED_DIRS = [t.folder for t in layout.CODE_TARGETS]
@@ -83,6 +84,21 @@ def test_float_code_has_no_double_anywhere():
     for ext in ("c", "h"):
         text = (layout.C_FLOAT.directory() / f"{layout.MODEL_BASENAME}.{ext}").read_text()
         assert "double" not in text, ext
+
+
+def test_every_function_documented_in_each_language():
+    """Each model function's doc: its Python docstring, and in ASCII the comment above its
+    C definition and declaration (the C files stay ASCII)."""
+    module = committed.python_module()
+    for name, doc in model_docs().items():
+        assert doc, name
+        assert " ".join(doc.split()) in " ".join(getattr(module, PYTHON_NAMES[name]).__doc__.split())
+        for target in layout.C_TARGETS.values():
+            for ext in ("c", "h"):
+                text = (target.directory() / f"{layout.MODEL_BASENAME}.{ext}").read_text()
+                assert text.isascii()
+                comment = text[text.index(f"/* {name}: "):].split(" */\n", 1)[0]
+                assert " ".join(ascii_text(doc).split()) in " ".join(comment.replace(" * ", " ").split())
 
 
 PY = committed.python_module()

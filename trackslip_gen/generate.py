@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
-from trackslip_gen.functions import PYTHON_NAMES, model_functions
+from trackslip_gen.functions import PYTHON_NAMES, model_docs, model_functions
 from trackslip_gen.layout import C_DOUBLE, C_FLOAT, MODEL_BASENAME, PYTHON
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
@@ -21,7 +21,8 @@ def render_tree() -> dict[str, dict[str, str]]:
     """Every generated file: ``c/``, ``c_f32/`` (kernels and the controller API) and
     ``python/``, folder → file → text."""
     functions = model_functions()
-    tree = emit.render_all(list(functions.values()), TARGETS, MODEL_BASENAME, SOURCE)
+    tree = emit.render_all(list(functions.values()), TARGETS, MODEL_BASENAME, SOURCE,
+                           model_docs())
     for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():
         tree[folder] = {**tree[folder], **files}
     return tree

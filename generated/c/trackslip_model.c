@@ -73,7 +73,12 @@ static const casadi_int trackslip_model_s6[3] = {10, 1, 1};
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
 static const casadi_real trackslip_model_zeros[10] = {0.0};
 
-/* trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations */
+/* trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations
+ *
+ * (7)-(8): the plant x_dot = (S(q, i)xi, M_bar(i)^-1 B_bar(i) tau) with the derived B, for
+ * the state x = (X, Y, psi, omega_L, omega_R), the track torques tau = (tau_L, tau_R), the
+ * longitudinal slip i and p = (b, r, m, I); it holds while the slip is constant (claim 8).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -223,7 +228,12 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations */
+/* trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations
+ *
+ * The plant for a slip changing at the rate di = di/dt: (7) and the reduced Lagrange
+ * equations with the S_dot term the derivation finds, M_bar xi_dot = B_bar tau +
+ * (di/dt)/(1 - i)*M_bar xi; x, tau, i and p as for trackslip_plant_ode.
+ */
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -388,7 +398,16 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations */
+/* trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations
+ *
+ * The paper's design with the update law that section 3.2's derivation solves for: from
+ * the pose q, the wheel speeds xi, the measured body velocity eta, the reference (q_r,
+ * eta_r, eta_dot_r) and the estimate a_hat it computes e_c (13), eta_c (15), a_hat_dot,
+ * xi_d = T(i_hat)^-1 eta_c at the estimated slip i_hat = 1 - 1/a_hat, e_d (17), xi_dot_d
+ * by the chain rule with e_dot from (14) at eta, u (18) and the torque tau (9) with M_bar,
+ * B_bar at i_hat; it returns tau, a_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4,
+ * gamma), p = (b, r, m, I).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -633,7 +652,16 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* trackslip_controller_paper: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 101 operations */
+/* trackslip_controller_paper: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 101 operations
+ *
+ * The paper's design with the update law (23) exactly as printed: from the pose q, the
+ * wheel speeds xi, the measured body velocity eta, the reference (q_r, eta_r, eta_dot_r)
+ * and the estimate a_hat it computes e_c (13), eta_c (15), a_hat_dot, xi_d = T(i_hat)^-1
+ * eta_c at the estimated slip i_hat = 1 - 1/a_hat, e_d (17), xi_dot_d by the chain rule
+ * with e_dot from (14) at eta, u (18) and the torque tau (9) with M_bar, B_bar at i_hat;
+ * it returns tau, a_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4, gamma), p = (b,
+ * r, m, I).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -877,7 +905,16 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations */
+/* trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations
+ *
+ * The corrected design of derive/correction.py (not in the paper): the steps it shares
+ * with trackslip_controller (e_c, eta_c, xi_d, e_d, xi_dot_d) with a_hat_dot the corrected
+ * (23), the cross term nu = xi_dot_d - k4 e_d + k4 T(0)^T(e1, sin e3/k2), the update law
+ * theta_hat_dot = -gamma2 e_d^T nu/k4 of theta_hat, the estimate of 1/a = 1 - i, and the
+ * torque at zero slip tau = B_bar(0)^-1 M_bar(0) theta_hat nu; it returns tau, a_hat_dot,
+ * theta_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4, gamma, gamma2), p = (b, r, m,
+ * I).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_controller_corrected(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -1182,7 +1219,11 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work_bytes(casadi_int *s
   return 0;
 }
 
-/* trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations */
+/* trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations
+ *
+ * (12): the reference robot q_dot_r = S_a(q_r)eta_r, q_r = (X_r, Y_r, psi_r), driven by
+ * the reference velocity eta_r = (v_r, omega_r).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_reference_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -1274,7 +1315,11 @@ CASADI_SYMBOL_EXPORT int trackslip_reference_ode_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations */
+/* trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations
+ *
+ * (2): the body velocity eta = (v, omega) = T(i)xi of the wheel speeds xi = (omega_L,
+ * omega_R) at the true slip i (what a body-velocity sensor measures); p = (b, r, m, I).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_body_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -1381,7 +1426,11 @@ CASADI_SYMBOL_EXPORT int trackslip_body_velocity_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* trackslip_wheel_odometry: (xi[2], a_hat, p[4]) -> (eta[2]); 9 operations */
+/* trackslip_wheel_odometry: (xi[2], a_hat, p[4]) -> (eta[2]); 9 operations
+ *
+ * The wheel odometry eta_hat = T(i_hat)xi of (2) at the estimated slip i_hat = 1 -
+ * 1/a_hat: the body velocity that wheel encoders alone tell; p = (b, r, m, I).
+ */
 CASADI_SYMBOL_EXPORT int trackslip_wheel_odometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -1482,7 +1531,15 @@ CASADI_SYMBOL_EXPORT int trackslip_wheel_odometry_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* trackslip_closed_loop: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 174 operations */
+/* trackslip_closed_loop: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 174 operations
+ *
+ * The closed loop around trackslip_controller (derive/closed_loop.py): z_dot for z = (X,
+ * Y, psi, omega_L, omega_R, X_r, Y_r, psi_r, a_hat, theta_hat) from the plant with its
+ * slip-rate term under the controller's tau, the reference (12) and the update laws, with
+ * eta measured as T(i)xi (2), or by the wheel odometry T(i_hat)xi when odometry != 0, plus
+ * noise; the other inputs (eta_r, eta_dot_r, gains, p, ...) go to the parts; theta_hat
+ * does not adapt. It returns z_dot, e and tau.
+ */
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -1811,7 +1868,15 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* trackslip_closed_loop_paper: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 173 operations */
+/* trackslip_closed_loop_paper: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 173 operations
+ *
+ * The closed loop around trackslip_controller_paper (derive/closed_loop.py): z_dot for z =
+ * (X, Y, psi, omega_L, omega_R, X_r, Y_r, psi_r, a_hat, theta_hat) from the plant with its
+ * slip-rate term under the controller's tau, the reference (12) and the update laws, with
+ * eta measured as T(i)xi (2), or by the wheel odometry T(i_hat)xi when odometry != 0, plus
+ * noise; the other inputs (eta_r, eta_dot_r, gains, p, ...) go to the parts; theta_hat
+ * does not adapt. It returns z_dot, e and tau.
+ */
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
@@ -2139,7 +2204,16 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* trackslip_closed_loop_corrected: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[6], p[4], bounds[4]) -> (zdot[10], e[5], tau[2]); 240 operations */
+/* trackslip_closed_loop_corrected: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[6], p[4], bounds[4]) -> (zdot[10], e[5], tau[2]); 240 operations
+ *
+ * The closed loop around trackslip_controller_corrected (derive/closed_loop.py): z_dot for
+ * z = (X, Y, psi, omega_L, omega_R, X_r, Y_r, psi_r, a_hat, theta_hat) from the plant with
+ * its slip-rate term under the controller's tau, the reference (12) and the update laws,
+ * with eta measured as T(i)xi (2), or by the wheel odometry T(i_hat)xi when odometry != 0,
+ * plus noise; the other inputs (eta_r, eta_dot_r, gains, p, ...) go to the parts; a_hat
+ * and theta_hat adapt at Proj(x_hat, y) onto bounds = (a_min, a_max, theta_min, theta_max)
+ * (claim 3.2-corrected-projection). It returns z_dot, e and tau.
+ */
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop_corrected(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
   const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;

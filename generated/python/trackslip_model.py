@@ -90,7 +90,12 @@ def _array(value: object, function: str, name: str, shape: tuple[int, ...]) -> l
 
 
 def plant_ode(x: ArrayLike, tau: ArrayLike, i: float, p: ArrayLike) -> np.ndarray:
-    """trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations."""
+    """trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations.
+
+    (7)–(8): the plant ẋ = (S(q, i)ξ, M̄(i)⁻¹ B̄(i) τ) with the derived B, for the state x =
+    (X, Y, ψ, ω_L, ω_R), the track torques τ = (τ_L, τ_R), the longitudinal slip i and p =
+    (b, r, m, I); it holds while the slip is constant (claim 8).
+    """
     _, _, _x0_2, _x0_3, _x0_4 = _array(x, "plant_ode", "x", (5,))
     _x1_0, _x1_1 = _array(tau, "plant_ode", "tau", (2,))
     _x2_0 = _scalar(i, "plant_ode", "i")
@@ -146,7 +151,12 @@ def plant_ode(x: ArrayLike, tau: ArrayLike, i: float, p: ArrayLike) -> np.ndarra
 
 
 def plant_ode_slip_rate(x: ArrayLike, tau: ArrayLike, i: float, di: float, p: ArrayLike) -> np.ndarray:
-    """trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations."""
+    """trackslip_plant_ode_slip_rate: (x[5], tau[2], i, di, p[4]) -> (xdot[5]); 58 operations.
+
+    The plant for a slip changing at the rate di = di/dt: (7) and the reduced Lagrange
+    equations with the Ṡ term the derivation finds, M̄ ξ̇ = B̄ τ + (di/dt)/(1 − i)·M̄ ξ; x,
+    τ, i and p as for trackslip_plant_ode.
+    """
     _, _, _x0_2, _x0_3, _x0_4 = _array(x, "plant_ode_slip_rate", "x", (5,))
     _x1_0, _x1_1 = _array(tau, "plant_ode_slip_rate", "tau", (2,))
     _x2_0 = _scalar(i, "plant_ode_slip_rate", "i")
@@ -214,7 +224,15 @@ def plant_ode_slip_rate(x: ArrayLike, tau: ArrayLike, i: float, di: float, p: Ar
 
 
 def controller(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat: float, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, float, np.ndarray]:
-    """trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations."""
+    """trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations.
+
+    The paper's design with the update law that §3.2's derivation solves for: from the pose
+    q, the wheel speeds ξ, the measured body velocity η, the reference (q_r, η_r, η̇_r) and
+    the estimate â it computes e_c (13), η_c (15), â̇, ξ_d = T(î)⁻¹η_c at the estimated slip
+    î = 1 − 1/â, e_d (17), ξ̇_d by the chain rule with ė from (14) at η, u (18) and the
+    torque τ (9) with M̄, B̄ at î; it returns τ, â̇ and e = (e_c, e_d). gains = (k1, k2, k3,
+    k4, γ), p = (b, r, m, I).
+    """
     _x0_0, _x0_1, _x0_2 = _array(q, "controller", "q", (3,))
     _x1_0, _x1_1 = _array(xi, "controller", "xi", (2,))
     _x2_0, _x2_1 = _array(eta, "controller", "eta", (2,))
@@ -330,7 +348,15 @@ def controller(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r
 
 
 def controller_paper(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat: float, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, float, np.ndarray]:
-    """trackslip_controller_paper: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 101 operations."""
+    """trackslip_controller_paper: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 101 operations.
+
+    The paper's design with the update law (23) exactly as printed: from the pose q, the
+    wheel speeds ξ, the measured body velocity η, the reference (q_r, η_r, η̇_r) and the
+    estimate â it computes e_c (13), η_c (15), â̇, ξ_d = T(î)⁻¹η_c at the estimated slip î =
+    1 − 1/â, e_d (17), ξ̇_d by the chain rule with ė from (14) at η, u (18) and the torque τ
+    (9) with M̄, B̄ at î; it returns τ, â̇ and e = (e_c, e_d). gains = (k1, k2, k3, k4, γ),
+    p = (b, r, m, I).
+    """
     _x0_0, _x0_1, _x0_2 = _array(q, "controller_paper", "q", (3,))
     _x1_0, _x1_1 = _array(xi, "controller_paper", "xi", (2,))
     _x2_0, _x2_1 = _array(eta, "controller_paper", "eta", (2,))
@@ -445,7 +471,15 @@ def controller_paper(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike,
 
 
 def controller_corrected(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat: float, theta_hat: float, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, float, float, np.ndarray]:
-    """trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations."""
+    """trackslip_controller_corrected: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5]); 152 operations.
+
+    The corrected design of derive/correction.py (not in the paper): the steps it shares
+    with trackslip_controller (e_c, η_c, ξ_d, e_d, ξ̇_d) with â̇ the corrected (23), the
+    cross term ν = ξ̇_d − k4 e_d + k4 T(0)ᵀ(e1, sin e3/k2), the update law θ̂̇ = −γ2
+    e_dᵀν/k4 of θ̂, the estimate of 1/a = 1 − i, and the torque at zero slip τ = B̄(0)⁻¹
+    M̄(0) θ̂ ν; it returns τ, â̇, θ̂̇ and e = (e_c, e_d). gains = (k1, k2, k3, k4, γ, γ2), p
+    = (b, r, m, I).
+    """
     _x0_0, _x0_1, _x0_2 = _array(q, "controller_corrected", "q", (3,))
     _x1_0, _x1_1 = _array(xi, "controller_corrected", "xi", (2,))
     _x2_0, _x2_1 = _array(eta, "controller_corrected", "eta", (2,))
@@ -612,7 +646,11 @@ def controller_corrected(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayL
 
 
 def reference_ode(qr: ArrayLike, eta_r: ArrayLike) -> np.ndarray:
-    """trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations."""
+    """trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations.
+
+    (12): the reference robot q̇_r = S_a(q_r)η_r, q_r = (X_r, Y_r, ψ_r), driven by the
+    reference velocity η_r = (v_r, ω_r).
+    """
     _, _, _x0_2 = _array(qr, "reference_ode", "qr", (3,))
     _x1_0, _x1_1 = _array(eta_r, "reference_ode", "eta_r", (2,))
     _t0 = math.cos(_x0_2)
@@ -623,7 +661,11 @@ def reference_ode(qr: ArrayLike, eta_r: ArrayLike) -> np.ndarray:
 
 
 def body_velocity(xi: ArrayLike, i: float, p: ArrayLike) -> np.ndarray:
-    """trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations."""
+    """trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations.
+
+    (2): the body velocity η = (v, ω) = T(i)ξ of the wheel speeds ξ = (ω_L, ω_R) at the true
+    slip i (what a body-velocity sensor measures); p = (b, r, m, I).
+    """
     _x0_0, _x0_1 = _array(xi, "body_velocity", "xi", (2,))
     _x1_0 = _scalar(i, "body_velocity", "i")
     _x2_0, _x2_1, _, _ = _array(p, "body_velocity", "p", (4,))
@@ -646,7 +688,11 @@ def body_velocity(xi: ArrayLike, i: float, p: ArrayLike) -> np.ndarray:
 
 
 def wheel_odometry(xi: ArrayLike, a_hat: float, p: ArrayLike) -> np.ndarray:
-    """trackslip_wheel_odometry: (xi[2], a_hat, p[4]) -> (eta[2]); 9 operations."""
+    """trackslip_wheel_odometry: (xi[2], a_hat, p[4]) -> (eta[2]); 9 operations.
+
+    The wheel odometry η̂ = T(î)ξ of (2) at the estimated slip î = 1 − 1/â: the body
+    velocity that wheel encoders alone tell; p = (b, r, m, I).
+    """
     _x0_0, _x0_1 = _array(xi, "wheel_odometry", "xi", (2,))
     _x1_0 = _scalar(a_hat, "wheel_odometry", "a_hat")
     _x2_0, _x2_1, _, _ = _array(p, "wheel_odometry", "p", (4,))
@@ -663,7 +709,14 @@ def wheel_odometry(xi: ArrayLike, a_hat: float, p: ArrayLike) -> np.ndarray:
 
 
 def closed_loop(z: ArrayLike, i: float, di: float, noise: ArrayLike, odometry: float, eta_r: ArrayLike, deta_r: ArrayLike, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """trackslip_closed_loop: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 174 operations."""
+    """trackslip_closed_loop: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 174 operations.
+
+    The closed loop around trackslip_controller (derive/closed_loop.py): ż for z = (X, Y, ψ,
+    ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂) from the plant with its slip-rate term under the
+    controller's τ, the reference (12) and the update laws, with η measured as T(i)ξ (2), or
+    by the wheel odometry T(î)ξ when odometry ≠ 0, plus noise; the other inputs (η_r, η̇_r,
+    gains, p, …) go to the parts; θ̂ does not adapt. It returns ż, e and τ.
+    """
     _x0_0, _x0_1, _x0_2, _x0_3, _x0_4, _x0_5, _x0_6, _x0_7, _x0_8, _ = _array(z, "closed_loop", "z", (10,))
     _x1_0 = _scalar(i, "closed_loop", "i")
     _x2_0 = _scalar(di, "closed_loop", "di")
@@ -851,7 +904,14 @@ def closed_loop(z: ArrayLike, i: float, di: float, noise: ArrayLike, odometry: f
 
 
 def closed_loop_paper(z: ArrayLike, i: float, di: float, noise: ArrayLike, odometry: float, eta_r: ArrayLike, deta_r: ArrayLike, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """trackslip_closed_loop_paper: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 173 operations."""
+    """trackslip_closed_loop_paper: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[5], p[4]) -> (zdot[10], e[5], tau[2]); 173 operations.
+
+    The closed loop around trackslip_controller_paper (derive/closed_loop.py): ż for z = (X,
+    Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂) from the plant with its slip-rate term under the
+    controller's τ, the reference (12) and the update laws, with η measured as T(i)ξ (2), or
+    by the wheel odometry T(î)ξ when odometry ≠ 0, plus noise; the other inputs (η_r, η̇_r,
+    gains, p, …) go to the parts; θ̂ does not adapt. It returns ż, e and τ.
+    """
     _x0_0, _x0_1, _x0_2, _x0_3, _x0_4, _x0_5, _x0_6, _x0_7, _x0_8, _ = _array(z, "closed_loop_paper", "z", (10,))
     _x1_0 = _scalar(i, "closed_loop_paper", "i")
     _x2_0 = _scalar(di, "closed_loop_paper", "di")
@@ -1038,7 +1098,15 @@ def closed_loop_paper(z: ArrayLike, i: float, di: float, noise: ArrayLike, odome
 
 
 def closed_loop_corrected(z: ArrayLike, i: float, di: float, noise: ArrayLike, odometry: float, eta_r: ArrayLike, deta_r: ArrayLike, gains: ArrayLike, p: ArrayLike, bounds: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """trackslip_closed_loop_corrected: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[6], p[4], bounds[4]) -> (zdot[10], e[5], tau[2]); 240 operations."""
+    """trackslip_closed_loop_corrected: (z[10], i, di, noise[2], odometry, eta_r[2], deta_r[2], gains[6], p[4], bounds[4]) -> (zdot[10], e[5], tau[2]); 240 operations.
+
+    The closed loop around trackslip_controller_corrected (derive/closed_loop.py): ż for z =
+    (X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂) from the plant with its slip-rate term under
+    the controller's τ, the reference (12) and the update laws, with η measured as T(i)ξ
+    (2), or by the wheel odometry T(î)ξ when odometry ≠ 0, plus noise; the other inputs
+    (η_r, η̇_r, gains, p, …) go to the parts; â and θ̂ adapt at Proj(x̂, y) onto bounds =
+    (a_min, a_max, θ_min, θ_max) (claim 3.2-corrected-projection). It returns ż, e and τ.
+    """
     _x0_0, _x0_1, _x0_2, _x0_3, _x0_4, _x0_5, _x0_6, _x0_7, _x0_8, _x0_9 = _array(z, "closed_loop_corrected", "z", (10,))
     _x1_0 = _scalar(i, "closed_loop_corrected", "i")
     _x2_0 = _scalar(di, "closed_loop_corrected", "di")

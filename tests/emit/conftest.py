@@ -24,7 +24,7 @@ def generated(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """write_all output for the toys: {"c", "c_f32", "python"} -> folder."""
     outdir = tmp_path_factory.mktemp("generated")
     emit.write_all(emit_toys.functions(), emit_toys.TARGETS, outdir, emit_toys.BASENAME,
-                   emit_toys.SOURCE)
+                   emit_toys.SOURCE, emit_toys.DOCS)
     return {t.folder: t.directory(outdir) for t in layout.CODE_TARGETS}
 
 

@@ -15,6 +15,9 @@ from trackslip_gen import emit, layout
 SOURCE = "toy functions from tests/emit/emit_toys.py"
 BASENAME = "toys"
 PYTHON_NAMES = {"toy_all_ops": "all_ops", "toy_small": "small"}
+# One doc in the paper's kind of notation (the C backend writes it in ASCII); toy_small has none.
+DOCS = {"toy_all_ops": "Every operation the IR supports, on q = (q₀, q₁, q₂), u and M: the "
+                       "energy, the vector v and MM = M·Mᵀ cos q₀ + M/3 − M₀₁; γ₂θ̂ν ≠ 0."}
 TARGETS = {layout.C_DOUBLE.folder: emit.CConfig("double"),
            layout.C_FLOAT.folder: emit.CConfig("float"),
            layout.PYTHON.folder: emit.PythonConfig(PYTHON_NAMES)}

@@ -15,6 +15,7 @@ import pytest
 from emit_toys import (
     ALL_OPS_ARGS,
     BASENAME,
+    DOCS,
     SOURCE,
     TARGETS,
     all_ops_function,
@@ -91,18 +92,18 @@ def test_every_file_starts_with_provenance(generated):
 
 
 def test_rendering_is_deterministic(tmp_path):
-    first = emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE)
-    assert emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE) == first
+    first = emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE, DOCS)
+    assert emit.CConfig("float").render(emit.kernels(functions()), BASENAME, SOURCE, DOCS) == first
     script = (
         f"import sys; sys.path.insert(0, {str(TESTS)!r})\n"
         "from pathlib import Path\n"
-        "from emit_toys import BASENAME, SOURCE, TARGETS, functions\n"
+        "from emit_toys import BASENAME, DOCS, SOURCE, TARGETS, functions\n"
         "from trackslip_gen import emit\n"
-        f"emit.write_all(functions(), TARGETS, Path({str(tmp_path)!r}), BASENAME, SOURCE)\n"
+        f"emit.write_all(functions(), TARGETS, Path({str(tmp_path)!r}), BASENAME, SOURCE, DOCS)\n"
     )
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     subprocess.run([sys.executable, "-c", script], check=True, env=env)
-    again = emit.write_all(functions(), TARGETS, tmp_path / "here", BASENAME, SOURCE)
+    again = emit.write_all(functions(), TARGETS, tmp_path / "here", BASENAME, SOURCE, DOCS)
     for path in again:
         other = tmp_path / path.relative_to(tmp_path / "here")
         assert other.read_bytes() == path.read_bytes(), other
@@ -141,7 +142,7 @@ def test_null_res_and_arg_pointers(c_double):
 
 def test_without_null_input_tests(c_float, tmp_path):
     files = emit.CConfig("float", null_inputs=False).render(emit.kernels(functions()), BASENAME,
-                                                           SOURCE)
+                                                           SOURCE, {})
     assert "_zeros" not in files["toys.c"]
     assert "const casadi_real* a0 = arg[0];" in files["toys.c"]
     (tmp_path / "toys.c").write_text(files["toys.c"])
@@ -195,11 +196,42 @@ def test_c_backend_rejects_bad_arguments():
     with pytest.raises(ValueError, match="precision must be one of"):
         emit.CConfig("half")
     with pytest.raises(ValueError, match="basename must be a C identifier"):
-        emit.CConfig().render(emit.kernels(functions()), "my-file", SOURCE)
+        emit.CConfig().render(emit.kernels(functions()), "my-file", SOURCE, {})
     with pytest.raises(ValueError, match="source must be one line"):
-        emit.CConfig().render(emit.kernels(functions()), BASENAME, "a */ b")
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, "a */ b", {})
+    with pytest.raises(ValueError, match="docs has no function named toy_other"):
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_other": "x"})
+    with pytest.raises(ValueError, match=r"the doc of toy_small must not contain '\*/'"):
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_small": "a·/"})
+    with pytest.raises(ValueError, match="no ASCII for '√'"):
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_small": "√2"})
     with pytest.raises(ValueError, match="duplicate function names: toy_small"):
         emit.kernels([*functions(), functions()[1]])
+
+
+ASCII_DOC = ("Every operation the IR supports, on q = (q0, q1, q2), u and M: the energy, the "
+             "vector v and MM = M*M^T cos q0 + M/3 - M01; gamma2 theta_hat nu != 0.")
+
+
+def test_docs_in_ascii_above_each_definition_and_declaration(generated):
+    for folder in ("c", "c_f32"):
+        for ext in ("c", "h"):
+            text = (generated[folder] / f"toys.{ext}").read_text(encoding="utf-8")
+            assert text.isascii()
+            block = re.search(r"/\* (toy_all_ops: .*?) \*/\n(.*)\n", text, re.DOTALL)
+            signature, *lines = [line.removeprefix(" * ").removeprefix(" *")
+                                 for line in block[1].splitlines()]
+            assert signature.startswith("toy_all_ops: (q[3], u, M[2x2]) -> ") and lines[0] == ""
+            assert " ".join(lines[1:]) == ASCII_DOC and max(map(len, lines)) <= 88
+            assert block[2].startswith(("CASADI_SYMBOL_EXPORT int toy_all_ops(",
+                                        "int toy_all_ops("))
+            assert re.search(r"\n/\* toy_small: \(x\) -> \(a, b\); \d+ operations \*/\n", text)
+
+
+def test_ascii_text():
+    assert emit.c.ascii_text("(7)–(8): ẋ = M̄(i)⁻¹B̄(i)τ, θ̂̇ = −γ₂ e_dᵀν/k4, aθ̂ν, 2ξ, §3.2, ż") == (
+        "(7)-(8): x_dot = M_bar(i)^-1B_bar(i)tau, theta_hat_dot = -gamma2 e_d^T nu/k4, "
+        "a theta_hat nu, 2 xi, section 3.2, z_dot")
 
 
 def test_header_declares_casadi_work_sizes(generated):

@@ -10,7 +10,7 @@ import sys
 import casadi as ca
 import numpy as np
 import pytest
-from emit_toys import ALL_OPS_ARGS, FLOATS, all_ops_function, casadi_outputs, flat
+from emit_toys import ALL_OPS_ARGS, DOCS, FLOATS, all_ops_function, casadi_outputs, flat
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -90,19 +90,31 @@ def test_sparse_input_and_output_are_dense_in_python():
     out[2] = lower_triangle[1, 0] * lower_triangle[1, 1]
     f = ca.Function("sparse", [lower_triangle], [out], ["L"], ["y"])
     namespace: dict = {}
-    exec(emit.PythonConfig().render(emit.kernels([f]), "m", "test")["m.py"], namespace)
+    exec(emit.PythonConfig().render(emit.kernels([f]), "m", "test", {})["m.py"], namespace)
     m = np.array([[1.0, 7.0], [2.0, 3.0]])  # the 7 is outside the pattern: CasADi drops it
     np.testing.assert_array_equal(namespace["sparse"](m), [0.0, 0.0, 6.0])
     np.testing.assert_array_equal(casadi_outputs(f, m)[0], [0.0, 0.0, 6.0])
+
+
+def test_docstrings_carry_the_docs(toys_module):
+    summary, blank, *doc = toys_module.all_ops.__doc__.strip().splitlines()
+    assert summary.startswith("toy_all_ops: (q[3], u, M[2x2]) -> (energy, v[9], MM[2x2]); ")
+    assert blank == "" and " ".join(line.strip() for line in doc) == DOCS["toy_all_ops"]
+    assert toys_module.small.__doc__.startswith("toy_small: (x) -> (a, b); ")
+    assert "\n" not in toys_module.small.__doc__
+    f = ca.Function("f", [ca.SX.sym("x")], [ca.SX.sym("x") * 0 + 1])
+    for bad in ('say """', "a \\ b"):
+        with pytest.raises(ValueError, match="the doc of f must not contain"):
+            emit.PythonConfig().render(emit.kernels([f]), "m", "test", {"f": bad})
 
 
 def test_bad_public_names_are_rejected():
     f = ca.Function("f", [ca.SX.sym("x")], [ca.SX.sym("x") * 0 + 1])
     for name in ("lambda", "_hidden", "np", "not valid"):
         with pytest.raises(ValueError, match="not usable in the Python module"):
-            emit.PythonConfig({"f": name}).render(emit.kernels([f]), "m", "test")
+            emit.PythonConfig({"f": name}).render(emit.kernels([f]), "m", "test", {})
     with pytest.raises(ValueError, match="names has no function named g"):
-        emit.PythonConfig({"g": "x"}).render(emit.kernels([f]), "m", "test")
+        emit.PythonConfig({"g": "x"}).render(emit.kernels([f]), "m", "test", {})
 
 
 # Random expressions over the supported operations, domain-safe for inputs in [-2, 2]
@@ -131,7 +143,7 @@ def expressions() -> st.SearchStrategy:
 @given(st.lists(expressions(), min_size=1, max_size=3), st.lists(FLOATS, min_size=3, max_size=3))
 def test_random_expressions_match_casadi(outputs, point):
     f = ca.Function("rand", [X], [ca.vertcat(*outputs)], ["x"], ["y"])
-    text = emit.PythonConfig().render(emit.kernels([f]), "rand", "random")["rand.py"]
+    text = emit.PythonConfig().render(emit.kernels([f]), "rand", "random", {})["rand.py"]
     namespace: dict = {}
     exec(compile(text, "rand.py", "exec"), namespace)
     got = flat(namespace["rand"](point))

@@ -23,7 +23,8 @@ ULP = 3.0  # the largest error seen over 3e7 arguments is 2.47 ulp
 @pytest.fixture(scope="module")
 def paired(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("sincos")
-    files = emit.CConfig("float", sincos=True).render(emit.kernels(functions()), BASENAME, SOURCE)
+    files = emit.CConfig("float", sincos=True).render(emit.kernels(functions()), BASENAME, SOURCE,
+                                                      {})
     (folder / "toys.c").write_text(files["toys.c"])
     return folder / "toys.c"
 

@@ -45,15 +45,17 @@ def kernels(functions: Sequence[ca.Function]) -> list[Kernel]:
 
 
 def render_all(functions: Sequence[ca.Function], targets: Mapping[str, Backend], basename: str,
-               source: str) -> dict[str, dict[str, str]]:
+               source: str, docs: Mapping[str, str]) -> dict[str, dict[str, str]]:
     """Each folder of ``targets`` rendered by its backend: folder → file → text (the
-    Functions lowered once for all of them)."""
+    Functions lowered once for all of them); ``docs`` holds each Function's doc, one
+    paragraph by name, for the generated comments (a CasADi Function carries none)."""
     ks = kernels(functions)
-    return {folder: backend.render(ks, basename, source) for folder, backend in targets.items()}
+    return {folder: backend.render(ks, basename, source, docs)
+            for folder, backend in targets.items()}
 
 
 def write_all(functions: Sequence[ca.Function], targets: Mapping[str, Backend], outdir: Path,
-              basename: str, source: str) -> list[Path]:
+              basename: str, source: str, docs: Mapping[str, str]) -> list[Path]:
     """`render_all` written under `outdir` (each folder replaced whole, see
     `outputs.write_tree`); returns the written paths in a fixed order."""
-    return outputs.write_tree(outdir, render_all(functions, targets, basename, source))
+    return outputs.write_tree(outdir, render_all(functions, targets, basename, source, docs))

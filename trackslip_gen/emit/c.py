@@ -12,6 +12,7 @@ sine or cosine without its partner calls libm.
 from __future__ import annotations
 
 import math
+import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
@@ -19,7 +20,7 @@ from typing import ClassVar
 import numpy as np
 
 from trackslip_gen.emit.ir import Kernel
-from trackslip_gen.emit.render import count_text, operands, provenance, signature
+from trackslip_gen.emit.render import count_text, doc_lines, operands, provenance, signature
 from trackslip_gen.templating import render
 
 PRECISIONS = ("double", "float")
@@ -124,13 +125,18 @@ class CConfig:
         if self.sincos and self.precision != "float":
             raise ValueError(f"sincos needs precision 'float', got {self.precision!r}")
 
-    def render(self, kernels: Sequence[Kernel], basename: str, source: str) -> dict[str, str]:
-        """The files of optimised kernels: {filename: text}."""
+    def render(self, kernels: Sequence[Kernel], basename: str, source: str,
+               docs: Mapping[str, str]) -> dict[str, str]:
+        """The files of optimised kernels: {filename: text}; each function's doc (`docs` by
+        kernel name) in ASCII (`ascii_text`) in the comment above it."""
         if not basename.isidentifier():
             raise ValueError(f"basename must be a C identifier, got {basename!r}")
         dialect = _Dialect(self.precision)
         sparsities: dict[tuple[int, int], str] = {}
-        functions = [_function(k, self, dialect, basename, sparsities) for k in kernels]
+        lines = doc_lines(kernels, {name: ascii_text(text) for name, text in docs.items()},
+                          ["*/"])
+        functions = [{**_function(k, self, dialect, basename, sparsities), "doc": doc}
+                     for k, doc in zip(kernels, lines, strict=True)]
         zeros = max((f["zeros"] for f in functions), default=0)
         what = "C kernels, precision " + ("float (IEEE 754 single)" if self.precision == "float"
                                           else "double (IEEE 754 binary64)")
@@ -146,6 +152,46 @@ class CConfig:
         }
         return {basename + suffix: render(template, **context)
                 for suffix, template in self.TEMPLATES.items()}
+
+
+# What `ascii_text` writes for the symbols that are not Greek letters, marks, sub- or
+# superscripts.
+_ASCII = {"–": "-", "−": "-", "·": "*", "…": "...", "≠": "!=", "≤": "<=", "≥": ">=",
+          "§": "section "}
+_MARKS = {"\u0302": "_hat", "\u0303": "_tilde", "\u0304": "_bar", "\u0307": "_dot"}
+
+
+def ascii_text(text: str) -> str:
+    """``text`` in ASCII, for a C comment: `_ASCII`, Greek letters by name, parted by a space
+    from a letter or digit before and a letter after (θ̂ν → theta_hat nu, γ2 → gamma2), marks
+    as suffixes (â → a_hat, ξ̇ → xi_dot), subscripts as digits (e₁ → e1), superscripts after
+    ^ (M̄⁻¹ → M_bar^-1, ᵀ → ^T); any other non-ASCII character is an error."""
+    for symbol, plain in _ASCII.items():
+        text = text.replace(symbol, plain)
+    out = ""
+    word = False  # out ends with a Greek name (and its marks)
+    raised = False  # out ends with a superscript
+    for ch in unicodedata.normalize("NFD", text):
+        name = unicodedata.name(ch, "")
+        if ch.isascii():
+            out += (" " if word and ch.isalpha() else "") + ch
+        elif ch in _MARKS:
+            out += _MARKS[ch]
+            continue
+        elif name.startswith(("GREEK SMALL LETTER ", "GREEK CAPITAL LETTER ")):
+            letter = name.split()[-1].lower()
+            out += (" " if out[-1:].isalnum() else "") + (
+                letter if "SMALL" in name else letter.capitalize())
+        elif name.startswith("SUBSCRIPT "):
+            out += unicodedata.normalize("NFKC", ch)
+        elif name.startswith(("SUPERSCRIPT ", "MODIFIER LETTER CAPITAL ")):
+            plain = unicodedata.normalize("NFKC", ch)
+            out += ("" if raised else "^") + _ASCII.get(plain, plain)
+        else:
+            raise ValueError(f"no ASCII for {ch!r} ({name or 'unnamed'}) in {text!r}")
+        word = name.startswith("GREEK")
+        raised = name.startswith(("SUPERSCRIPT ", "MODIFIER LETTER CAPITAL "))
+    return out
 
 
 def _sincos_context(dialect: _Dialect) -> dict[str, object]:

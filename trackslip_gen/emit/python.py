@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from trackslip_gen.emit.ir import Kernel, Port
-from trackslip_gen.emit.render import count_text, operands, provenance, signature
+from trackslip_gen.emit.render import count_text, doc_lines, operands, provenance, signature
 from trackslip_gen.templating import render
 
 _EXPRESSIONS = {
@@ -57,8 +57,10 @@ class PythonConfig:
 
     TEMPLATES: ClassVar[Mapping[str, str]] = {".py": "python/module.py.j2"}
 
-    def render(self, kernels: Sequence[Kernel], basename: str, source: str) -> dict[str, str]:
-        """The module of optimised kernels: {filename: text}."""
+    def render(self, kernels: Sequence[Kernel], basename: str, source: str,
+               docs: Mapping[str, str]) -> dict[str, str]:
+        """The module of optimised kernels: {filename: text}; each function's doc (`docs`
+        by kernel name) in its docstring."""
         unknown = sorted(set(self.names) - {k.name for k in kernels})
         if unknown:
             raise ValueError(f"names has no function named {', '.join(unknown)}")
@@ -67,7 +69,9 @@ class PythonConfig:
             _check_identifier(name, "public function name")
         if len(set(public)) != len(public):
             raise ValueError(f"public Python names are not unique: {public}")
-        functions = [_function(k, name) for k, name in zip(kernels, public, strict=True)]
+        lines = doc_lines(kernels, docs, ['"""', "\\"])
+        functions = [{**_function(k, name), "doc": doc}
+                     for k, name, doc in zip(kernels, public, lines, strict=True)]
         context = {
             "header": provenance(kernels, source, "Python kernels (math and numpy only)", public),
             "functions": functions,
@@ -140,7 +144,7 @@ def _function(kernel: Kernel, public: str) -> dict:
         "name": public,
         "params": params,
         "returns": returns,
-        "doc": f"{signature(kernel)}; {count_text(kernel.operation_count)}.",
+        "summary": f"{signature(kernel)}; {count_text(kernel.operation_count)}.",
         "body": body,
         "result": values[0] if len(values) == 1 else ", ".join(values),
         "needs_scalar": any(_shape(p) == () for p in kernel.inputs),
