@@ -203,6 +203,8 @@ def test_c_backend_rejects_bad_arguments():
         emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_other": "x"})
     with pytest.raises(ValueError, match=r"the doc of toy_small must not contain '\*/'"):
         emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_small": "a·/"})
+    with pytest.raises(ValueError, match=r"the doc of toy_small must not contain '/\*'"):
+        emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_small": "/·"})
     with pytest.raises(ValueError, match="no ASCII for '√'"):
         emit.CConfig().render(emit.kernels(functions()), BASENAME, SOURCE, {"toy_small": "√2"})
     with pytest.raises(ValueError, match="duplicate function names: toy_small"):

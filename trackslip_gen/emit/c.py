@@ -134,7 +134,7 @@ class CConfig:
         dialect = _Dialect(self.precision)
         sparsities: dict[tuple[int, int], str] = {}
         lines = doc_lines(kernels, {name: ascii_text(text) for name, text in docs.items()},
-                          ["*/"])
+                          ["*/", "/*"])  # the end of the comment; -Wcomment
         functions = [{**_function(k, self, dialect, basename, sparsities), "doc": doc}
                      for k, doc in zip(kernels, lines, strict=True)]
         zeros = max((f["zeros"] for f in functions), default=0)
