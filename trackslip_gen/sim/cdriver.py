@@ -21,7 +21,7 @@ from functools import cache
 import numpy as np
 
 from trackslip_gen import contract, layout, native
-from trackslip_gen.sim import profile
+from trackslip_gen.sim import profile, sil, wiring
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state, ports
@@ -54,7 +54,6 @@ ADAPTIVE_FAILURES = {
 # locals; trackslip_gen.contract.DRIVEN).
 DRIVEN_ARGUMENTS = {"z": "zc", "i": "&slip", "di": "&slip_rate", "noise": "noise_c"}
 RESULTS = {"zdot": "dzc", "e": "e", "tau": "tau"}
-WORK = ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W")
 
 
 def driver_source(backend: str) -> str:
@@ -63,11 +62,15 @@ def driver_source(backend: str) -> str:
     folder, model = target.directory(), layout.MODEL_BASENAME
     laws = [law_context(n, law) for n, law in enumerate(LAWS)]
     kernels = [law["kernel"] for law in laws]
+    fixed = fixed_context(RK4)
     return render("sim/driver.c.j2", precision=target.precision, rk=rk_context(DOPRI5),
-                  fixed=fixed_context(RK4), laws=laws, nz=NZ, state=STATE,
+                  **sil.loop_context(fixed), sil=sil.host_context(),
+                  api_header=(folder / f"{layout.API_BASENAME}.h").read_text(encoding="utf-8"),
+                  api_source=(folder / f"{layout.API_BASENAME}.c").read_text(encoding="utf-8"),
+                  laws=laws, nz=NZ, state=STATE,
                   n_noise=_driven_size(kernels[0], "noise"),
                   n_constants=max(law["n_constants"] for law in laws),
-                  work=[(f"SIM_{w}", _nested_max([f"{k}_{w}" for k in kernels])) for w in WORK],
+                  work=wiring.work_sizes(kernels, "SIM"),
                   row=row_context(), estimates=ESTIMATES,
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
@@ -78,30 +81,18 @@ def driver_source(backend: str) -> str:
 def law_context(index: int, law: str) -> dict:
     """One law's closed-loop call: its kernel, ``arg``/``res`` lines, constants layout."""
     kernel = CLOSED_LOOPS[law]
-    inputs, outputs = ports(kernel)
-    wiring, at, bounds_at = [], 0, -1
-    for n, (name, size) in enumerate(inputs):
-        if name in contract.DRIVEN:
-            expression = DRIVEN_ARGUMENTS[name]
-        else:
-            expression, bounds_at = f"loop->c + {at}", at if name == "bounds" else bounds_at
+    arguments, at, bounds_at = dict(DRIVEN_ARGUMENTS), 0, -1
+    for name, size in ports(kernel)[0]:
+        if name not in contract.DRIVEN:
+            arguments[name], bounds_at = f"loop->c + {at}", at if name == "bounds" else bounds_at
             at += size
-        wiring.append(f"arg[{n}] = {expression};")
-    unknown = [name for name, _ in outputs if name not in RESULTS]
-    if unknown:
-        raise ValueError(f"{kernel}: the C driver has no place for the outputs {unknown}")
-    wiring += [f"res[{n}] = {RESULTS[name]};" for n, (name, _) in enumerate(outputs)]
-    return {"index": index, "name": law, "kernel": kernel, "wiring": wiring,
+    return {"index": index, "name": law, "kernel": kernel,
+            "wiring": wiring.call(kernel, arguments, RESULTS),
             "n_constants": at, "bounds_at": bounds_at}
 
 
 def _driven_size(kernel: str, name: str) -> int:
     return dict(ports(kernel)[0])[name]
-
-
-def _nested_max(items: list[str]) -> str:
-    """SIM_MAX(a, SIM_MAX(b, …)) of C expressions."""
-    return items[0] if len(items) == 1 else f"SIM_MAX({items[0]}, {_nested_max(items[1:])})"
 
 
 def row_context() -> dict:
@@ -168,7 +159,11 @@ def library(backend: str) -> ctypes.CDLL:
         partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         partial.write_text(source, encoding="utf-8")
         os.replace(partial, path)
-    dll = ctypes.CDLL(str(native.build(path, precision=layout.C_BACKENDS[backend].precision).path))
+    target = layout.C_BACKENDS[backend]
+    # the pasted API source includes its headers: they are found beside it (-I)
+    built = native.build(path, (f"-I{target.directory()}",), precision=target.precision)
+    dll = ctypes.CDLL(str(built.path))
+    sil.declare(dll)
     dll.trackslip_sim_sample.restype = ctypes.c_int
     dll.trackslip_sim_sample.argtypes = [_D, ctypes.c_int, _D, ctypes.c_double, ctypes.c_long,
                                          _D, _D, _D]

@@ -46,6 +46,10 @@ class Controller:
     1 − i adapts with the gain ``gamma2``; both its estimates are projected, â onto
     [``a_min``, ``a_max``] and θ̂ onto [1/``a_max``, 1/``a_min``] (the bounds the true
     a = 1/(1 − i) is known to lie in).
+
+    ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
+    positive period runs the generated MCU API step itself once per period, its torque
+    held in between (software in the loop, trackslip_gen.sim.sil).
     """
 
     k: tuple[float, float, float, float]
@@ -54,6 +58,7 @@ class Controller:
     gamma2: float = 0.1
     a_min: float = 1.0
     a_max: float = 10.0
+    period: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -81,13 +86,16 @@ class Measurement:
 
     ``true``: the plant's body velocity T(i)ξ at the current slip; ``wheel-odometry``:
     η̂ = T(î)ξ at the estimate î = 1 − 1/â. Optional Gaussian noise (standard deviations in
-    m/s and rad/s) is drawn once per integration step from ``seed``.
+    m/s and rad/s) is drawn once per integration step (per control period in the loop with
+    ``controller.period``) from ``seed``. ``delay`` (s, a multiple of ``controller.period``)
+    hands the controller the pose, wheel speeds and body velocity of that long ago.
     """
 
     velocity: Literal["true", "wheel-odometry"] = "true"
     noise_v: float = 0.0
     noise_omega: float = 0.0
     seed: int = 0
+    delay: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -202,6 +210,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         ("measurement.noise_v", s.measurement.noise_v, ">= 0"),
         ("measurement.noise_omega", s.measurement.noise_omega, ">= 0"),
         ("measurement.seed", s.measurement.seed, ">= 0"),
+        ("controller.period", s.controller.period, ">= 0"),
+        ("measurement.delay", s.measurement.delay, ">= 0"),
         ("slip.rise", s.slip.rise, "> 0"),
         ("slip.period", s.slip.period, "> 0"),
         ("slip.t_on", s.slip.t_on, ">= 0"),
@@ -226,7 +236,37 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
     if s.sim.integrator != "rk4" and (s.measurement.noise_v or s.measurement.noise_omega):
         raise ConfigError(f"sim.integrator = {s.sim.integrator} needs a deterministic loop: "
                           "measurement noise is only simulated with rk4")
+    _check_sampling(s)
     return s
+
+
+def _multiple(value: float, of: float) -> int | None:
+    """value / of when it is a whole number (to 1e-9 relative), else None."""
+    n = round(value / of)
+    return n if abs(n * of - value) <= 1e-9 * max(value, of) else None
+
+
+def _check_sampling(s: Scenario) -> None:
+    """controller.period and measurement.delay (the loop with a sampled controller)."""
+    period, delay = s.controller.period, s.measurement.delay
+    if delay and not period:
+        raise ConfigError(f"measurement.delay = {delay!r} needs a sampled controller: set "
+                          "controller.period > 0")
+    if not period:
+        return
+    if s.sim.integrator != "rk4":
+        raise ConfigError(f"controller.period = {period!r} integrates the plant by RK4 steps of "
+                          f"sim.dt between samples; sim.integrator = {s.sim.integrator} is not "
+                          "supported with it")
+    if period > s.sim.t_end:
+        raise ConfigError(f"controller.period must not exceed sim.t_end = {s.sim.t_end!r}, "
+                          f"got {period!r}")
+    if _multiple(period, s.sim.dt) is None:
+        raise ConfigError(f"controller.period = {period!r} must be a multiple of sim.dt = "
+                          f"{s.sim.dt!r} (the plant's RK4 steps between samples)")
+    if _multiple(delay, period) is None:
+        raise ConfigError(f"measurement.delay = {delay!r} must be a multiple of "
+                          f"controller.period = {period!r}")
 
 
 def check_name(name: str) -> str:

@@ -81,10 +81,24 @@ def simulate(s: Scenario, backend: str = "c", progress: Progress | None = None) 
     if backend not in BACKENDS:
         raise ConfigError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     segments = profile.segments(s.slip, s.sim.t_end)
+    if s.controller.period:
+        return _sampled(s, backend, segments, progress)
     if s.sim.integrator == "rk4":
         return _rk4(s, backend, segments, progress)
     rows, segment_rows, steps, rejected, wall = _adaptive(s, backend, segments, progress)
     return Result(s, backend, rows, segments, segment_rows, steps, rejected, wall)
+
+
+def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progress | None
+             ) -> Result:
+    """The MCU API's step at controller.period (trackslip_gen.sim.sil), in the C driver."""
+    if backend not in C_BACKENDS:
+        raise ConfigError(f"controller.period > 0 runs the generated MCU API, which is C: use "
+                          f"--backend {' or '.join(C_BACKENDS)} (got {backend})")
+    from trackslip_gen.sim import cdriver, sil
+
+    rows, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend), segments, progress)
+    return Result(s, backend, rows, segments, segment_rows, periods, 0, wall)
 
 
 def _adaptive(s: Scenario, backend: str, segments: list[Segment], progress: Progress | None

@@ -1,0 +1,95 @@
+"""The MCU controller API's tables: its laws, the fields trackslip_ctl_init validates, its
+error codes. Plain data (no CasADi), read by the API's renderer (trackslip_gen.api), the
+sampled loop of the simulation (trackslip_gen.sim.sil) and the firmware rigs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Law:
+    """A control law the API offers: its `controller.law` name in the harness, the value of
+    its TRACKSLIP_LAW_ macro and its kernel."""
+
+    name: str
+    value: int
+    kernel: str
+    summary: str
+
+    @property
+    def macro(self) -> str:
+        return f"TRACKSLIP_LAW_{self.name.upper()}"
+
+
+LAWS = (
+    Law("derived", 0, "trackslip_controller",
+        "the paper's design (9) with the update law solved for in its section 3.2"),
+    Law("corrected", 1, "trackslip_controller_corrected",
+        "the corrected design of derive/correction.py, proved (recommended)"),
+)
+
+
+@dataclass(frozen=True)
+class Field:
+    """A struct field validated by trackslip_ctl_init, with its error code."""
+
+    name: str
+    label: str
+    meaning: str
+    unit: str
+    error: str
+    law: str = ""  # validated (and used) only by this law; "" for every law
+
+
+PARAMS = (
+    Field("b", "track separation", "distance between the track centre lines", "m", "TRACKSLIP_E_B"),
+    Field("r", "sprocket radius", "radius of the driving sprockets (wheels)", "m", "TRACKSLIP_E_R"),
+    Field("m", "mass", "mass of the robot", "kg", "TRACKSLIP_E_M"),
+    Field("I", "yaw inertia", "moment of inertia about the vertical axis", "kg m^2", "TRACKSLIP_E_I"),
+)
+GAINS = (
+    Field("k1", "gain k1", "gain of the along-track error e1", "1/s", "TRACKSLIP_E_K1"),
+    Field("k2", "gain k2", "gain of the lateral error e2", "1/m^2", "TRACKSLIP_E_K2"),
+    Field("k3", "gain k3", "gain of the heading error e3", "1/s", "TRACKSLIP_E_K3"),
+    Field("k4", "gain k4", "gain of the wheel-speed errors e4, e5", "1/s", "TRACKSLIP_E_K4"),
+    Field("gamma", "adaptation gain", "adaptation gain of a_hat", "1/m^2", "TRACKSLIP_E_GAMMA"),
+    Field("gamma2", "adaptation gain", "adaptation gain of theta_hat (corrected law only)",
+          "s", "TRACKSLIP_E_GAMMA2", "corrected"),
+)
+
+
+@dataclass(frozen=True)
+class Error:
+    """A return value of the API: macro name, value and what it means."""
+
+    name: str
+    value: int
+    meaning: str
+
+
+def _errors() -> tuple[Error, ...]:
+    listed = [
+        ("TRACKSLIP_OK", "success"),
+        ("TRACKSLIP_E_NULL", "a required pointer argument is NULL"),
+        ("TRACKSLIP_E_NOT_INIT", "the controller was not initialised by a successful trackslip_ctl_init"),
+        ("TRACKSLIP_E_LAW", "law is not a TRACKSLIP_LAW_ value compiled into this build"),
+        *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
+        *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0"
+           + (f" (law {f.law})" if f.law else "")) for f in GAINS),
+        ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
+        ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
+        ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
+        ("TRACKSLIP_E_A_HAT", "the initial a_hat must be finite and in [a_min, a_max]"),
+        ("TRACKSLIP_E_DT", "dt must be finite and > 0"),
+        ("TRACKSLIP_E_Q", "the pose q has a NaN or an infinity"),
+        ("TRACKSLIP_E_XI", "the wheel speeds xi have a NaN or an infinity"),
+        ("TRACKSLIP_E_ETA", "the body velocity eta has a NaN or an infinity"),
+        ("TRACKSLIP_E_REF", "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity"),
+        ("TRACKSLIP_E_OUTPUT", "the result is not finite: inputs too large for the precision"),
+    ]
+    return tuple(Error(name, -n, meaning) for n, (name, meaning) in enumerate(listed))
+
+
+ERRORS = _errors()

@@ -1,0 +1,170 @@
+"""Software in the loop: the generated MCU API at ``controller.period``, on the host.
+
+With ``controller.period`` > 0 the c and c_f32 backends run the shipped controller
+itself: the C driver links ``generated/<backend>/trackslip_controller.c`` and calls
+``trackslip_ctl_step`` once per period (its guards, kernel, Euler update and projection of
+the estimates, saturation), holds the torque over the period (zero-order hold) and
+integrates the plant in between by RK4 steps of ``sim.dt``; ``measurement.delay`` hands
+the controller the sample of that long ago (a ring buffer). The loop's code
+(templates/sim/sil.c.j2: sampling, delay, hold, the plant's steps) is the same text in the
+closed-loop firmware (templates/mcu/closed_loop.c), so a float32 run here and the
+emulated Cortex-M4F compare sample by sample. The estimates evolve only through the API.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import itertools
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from trackslip_gen import api_spec as api
+from trackslip_gen.sim import wiring
+from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.errors import ConfigError, DivergenceError
+from trackslip_gen.sim.loop import ROW, STATE
+from trackslip_gen.sim.profile import Segment
+from trackslip_gen.sim.rk4 import diverged
+from trackslip_gen.templating import render
+
+PLANT = "trackslip_plant_ode_slip_rate"
+VELOCITY = "trackslip_body_velocity"
+ODOMETRY = "trackslip_wheel_odometry"
+API_LAWS = {law.name: law for law in api.LAWS}
+# The host run's setup array (trackslip_sil_run's first argument), in order.
+SETUP = (("plant_p", 4), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)), ("limits", 3),
+         ("qr", 3), ("eta_r", 2), ("deta_r", 2), ("a_hat0", 1), ("law", 1), ("period", 1),
+         ("substeps", 1), ("delay", 1), ("odometry", 1))
+# Where the recorded row's state comes from in the host run (loop.STATE order).
+STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
+                 "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
+                 "psi_r": "ref.qr[2]", "a_hat": "a_hat", "theta_hat": "theta_hat"}
+
+
+def loop_context(fixed: dict) -> dict:
+    """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver)."""
+    plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
+    return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes([PLANT, VELOCITY, ODOMETRY], "SIL"),
+            "plant_kernel": PLANT, "plant": wiring.call(PLANT, plant_args, {"xdot": "dxc"}),
+            "velocity_kernel": VELOCITY,
+            "velocity": wiring.call(VELOCITY, {"xi": "xi", "i": "&slip", "p": "pl->p"},
+                                    {"eta": "eta"}),
+            "odometry_kernel": ODOMETRY,
+            "odometry": wiring.call(ODOMETRY, {"xi": "xi", "a_hat": "&a_hat", "p": "pl->p"},
+                                    {"eta": "eta"})}
+
+
+def render_loop(fixed: dict) -> str:
+    """templates/sim/sil.c.j2 alone (the firmware includes it as a header)."""
+    return render("sim/sil.c.j2", **loop_context(fixed))
+
+
+def host_context() -> dict:
+    """The context of the driver's trackslip_sil_run."""
+    offsets, at = {}, 0
+    for name, size in SETUP:
+        offsets[name] = at
+        at += size
+    return {"setup": offsets, "params": [f.name for f in api.PARAMS],
+            "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
+            "state": [STATE_SOURCES[name] for name in STATE]}
+
+
+def setup_array(s: Scenario) -> np.ndarray:
+    """The scenario as trackslip_sil_run's setup (`SETUP`)."""
+    if s.controller.law not in API_LAWS:
+        raise ConfigError(f"controller.period > 0 runs the MCU API, which implements the laws "
+                          f"{', '.join(API_LAWS)}, not controller.law = {s.controller.law!r}")
+    r, c, i = s.robot, s.controller, s.initial
+    if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
+        raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
+                          f"1/initial.a_hat = {1 / i.a_hat!r}, not initial.theta_hat = "
+                          f"{i.theta_hat!r}")
+    values = {"plant_p": (r.b, r.r, r.m, r.I), "params": (r.b, r.r, r.m, r.I),
+              "gains": (*c.k, c.gamma, c.gamma2), "limits": (c.a_min, c.a_max, 0.0),
+              "qr": i.q_r, "eta_r": (s.reference.v_r, s.reference.omega_r),
+              "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (API_LAWS[c.law].value,),
+              "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
+              "delay": (_count(s.measurement.delay, c.period, "measurement.delay"),),
+              "odometry": (float(s.measurement.velocity == "wheel-odometry"),)}
+    return np.array([v for name, size in SETUP for v in _sized(values[name], size, name)])
+
+
+def _sized(values: tuple[float, ...], size: int, name: str) -> tuple[float, ...]:
+    if len(values) != size:
+        raise ValueError(f"setup {name}: {len(values)} values for {size}")
+    return values
+
+
+def _count(value: float, step: float, what: str) -> int:
+    """value / step as a whole number (config.validate has checked it is one)."""
+    n = round(value / step)
+    if abs(n * step - value) > 1e-9 * max(value, step):
+        raise ConfigError(f"{what} = {value!r} must be a multiple of {step!r}")
+    return n
+
+
+def _segments(s: Scenario, segments: list[Segment]) -> np.ndarray:
+    """The slip segments as rows of sim_slip's coefficients, each switch on the plant's step
+    grid (a step never straddles one)."""
+    for seg in segments[1:]:
+        if abs(round(seg.t0 / s.sim.dt) * s.sim.dt - seg.t0) > 1e-9 * seg.t0:
+            raise ConfigError(f"controller.period > 0 needs the slip switches on the sim.dt grid: "
+                              f"{seg.source} switches at t = {seg.t0:g} s")
+    return np.ascontiguousarray([seg.coefficients() for seg in segments], dtype=float)
+
+
+def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
+             progress: Callable[[int, int], None] | None
+             ) -> tuple[np.ndarray, list[slice], int, float]:
+    """(rows, rows of each segment, control periods, wall time) of the sampled loop."""
+    setup = setup_array(s)
+    period = s.controller.period
+    n_periods = _count(s.sim.t_end, period, "sim.t_end (with controller.period)")
+    every = max(1, round(s.sim.output_dt / period))
+    sigma = np.array([s.measurement.noise_v, s.measurement.noise_omega])
+    noise = None
+    if sigma.any():
+        noise = np.random.default_rng(s.measurement.seed).standard_normal((n_periods + 1, 2)) * sigma
+    rows = np.empty((n_periods // every + 2, len(ROW)))
+    x = np.array([*s.initial.q, *s.initial.xi], dtype=float)
+    t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
+    coefficients = _segments(s, segments)
+    start = time.perf_counter()
+    count = dll.trackslip_sil_run(
+        _ptr(setup), _ptr(coefficients), len(coefficients), n_periods, every,
+        _ptr(None if noise is None else np.ascontiguousarray(noise)), s.sim.state_bound, _ptr(x),
+        _ptr(rows), _ptr(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+    wall = time.perf_counter() - start
+    if count == -1:
+        raise diverged(float(t_fail[0]), s.sim.state_bound)
+    if count < 0:
+        raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
+                              f"{_meaning(int(code[0]))} ({int(code[0])})")
+    if progress is not None:
+        progress(1, 1)
+    rows = rows[:count]
+    t = rows[:, 0]
+    bounds = [0, *(int(np.searchsorted(t, seg.t1, side="right")) for seg in segments)]
+    return rows, [slice(a, b) for a, b in itertools.pairwise(bounds)], n_periods, wall
+
+
+def _meaning(code: int) -> str:
+    return next((e.meaning for e in api.ERRORS if e.value == code), "unknown error code")
+
+
+_D = ctypes.POINTER(ctypes.c_double)
+
+
+def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
+    return None if array is None else array.ctypes.data_as(_D)
+
+
+def declare(dll: ctypes.CDLL) -> None:
+    """trackslip_sil_run's ctypes signature."""
+    dll.trackslip_sil_run.restype = ctypes.c_long
+    dll.trackslip_sil_run.argtypes = [_D, _D, ctypes.c_long, ctypes.c_long, ctypes.c_long, _D,
+                                      ctypes.c_double, _D, _D, _D, ctypes.POINTER(ctypes.c_int)]
+
