@@ -126,7 +126,11 @@ def _simulate(args: argparse.Namespace) -> int:
                 print(FIGURES_HINT, file=sys.stderr)
     final = run.summary(result)["final"]
     rejected = f" (+{result.rejected_steps} rejected)" if scenario.sim.integrator != "rk4" else ""
-    print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} steps{rejected} in "
+    steps = "steps"
+    if scenario.controller.period:
+        steps = f"controller steps every {scenario.controller.period:g} s"
+    print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} {steps}"
+          f"{rejected} in "
           f"{result.wall_time_s:.3g} s; at t = {final['t']:g} s max|e| = {max(map(abs, final['e'])):.3g}, "
           f"a_hat = {final['a_hat']:.6g} (a = {final['a_true']:.6g})")
     print(f"wrote {out}/{{{', '.join(p.name for p in written)}}}")

@@ -101,14 +101,26 @@ def test_m4f_controller_size_and_no_heap(build_root, law):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("slip.profile=ramp", "holds the slip constant"),
+    ("measurement.noise_v=0.01", "without measurement noise"),
     ("controller.law=paper", "implements the laws derived, corrected"),
-    ("measurement.velocity=wheel-odometry", "true body velocity"),
-    ("slip.t_on=30.0005", "on the step grid"),
+    ("sim.integrator=dopri5", "runs RK4"),
 ])
 def test_firmware_config_rejects_what_it_cannot_run(override, message):
     with pytest.raises(mcu.McuError, match=message):
         closed_loop.config_context(load(report.SCENARIO, [override]), 9, 0)
+
+
+def test_firmware_config_needs_the_slip_switches_on_the_step_grid():
+    with pytest.raises(ConfigError, match=r"slip switches on the sim\.dt grid"):
+        closed_loop.config_context(load(report.SCENARIO, ["slip.t_on=30.0005"]), 9, 0)
+
+
+@pytest.mark.parametrize("override", ["slip.profile=ramp", "measurement.velocity=wheel-odometry",
+                                      "measurement.delay=0.005", "controller.period=0.005"])
+def test_the_sampled_loop_runs_ramps_odometry_delays_and_periods_on_the_firmware(override):
+    sets = [override] if override.startswith("controller") else ["controller.period=0.001", override]
+    context = closed_loop.config_context(load(report.SCENARIO, sets), 9, 0)
+    assert context["steps"] == round(80 / float(context["period"]))
 
 
 def test_firmware_config_starts_theta_hat_where_the_api_does():

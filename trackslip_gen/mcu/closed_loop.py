@@ -18,9 +18,10 @@ import casadi as ca
 from trackslip_gen import api, layout
 from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
-from trackslip_gen.sim import profile
+from trackslip_gen.sim import profile, sil
+from trackslip_gen.sim.cdriver import fixed_context
 from trackslip_gen.sim.config import Scenario, validate
-from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
+from trackslip_gen.sim.tableau import RK4
 from trackslip_gen.templating import render
 
 from .count import count_instructions
@@ -30,6 +31,7 @@ from .run import parse_metrics, run_firmware
 from .targets import Target, get_target
 
 FIRMWARE = "closed_loop.c"
+SIL_HEADER = "trackslip_sil.h"  # the sampled loop, templates/sim/sil.c.j2
 CONFIG = "closed_loop_config.h"
 CASADI_NAME = "casadi_trackslip_controller"
 GENERATED_F32 = layout.C_FLOAT.directory()
@@ -63,6 +65,7 @@ class Sample:
     theta_hat: float
     e: tuple[float, ...]
     tau: tuple[float, float]
+    q: tuple[float, float, float]  # the plant's pose (X, Y, ψ)
 
 
 @dataclass(frozen=True)
@@ -88,6 +91,12 @@ def casadi_controller(outdir: Path) -> tuple[Path, int, int]:
     return outdir / f"{CASADI_NAME}.c", g.sz_arg(), g.sz_w()
 
 
+def control_period(s: Scenario) -> float:
+    """How often the firmware steps the API: controller.period, or sim.dt for a scenario
+    with a continuous controller."""
+    return s.controller.period or s.sim.dt
+
+
 def _steps(t: float, dt: float, what: str) -> int:
     k = round(t / dt)
     if abs(k * dt - t) > 1e-9 * max(1.0, t):
@@ -100,20 +109,15 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     """The template context of closed_loop_config.h for scenario s: first `validate`d for
     the controller API (ConfigError), then checked for what the firmware runs (McuError)."""
     validate(s, api=True)
-    if s.sim.integrator != "rk4" or s.measurement.velocity != "true" or (
-            s.measurement.noise_v or s.measurement.noise_omega):
-        raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 with the true "
-                       "body velocity and no noise")
+    if s.sim.integrator != "rk4" or s.measurement.noise_v or s.measurement.noise_omega:
+        raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 without "
+                       "measurement noise")
     if s.controller.law not in LAWS:
         raise McuError(f"scenario {s.name}: the controller API implements the laws "
                        f"{', '.join(LAWS)}, not controller.law = {s.controller.law!r}")
     law = LAWS[s.controller.law]
-    t_end, dt = s.sim.t_end, s.sim.dt
-    segments = profile.segments(s.slip, t_end)
-    for seg in segments:
-        if seg.c1 or seg.c2:
-            raise McuError(f"scenario {s.name}: the closed-loop firmware holds the slip constant "
-                           f"between switches; {seg.source} varies on t >= {seg.t0:g} s")
+    t_end, period = s.sim.t_end, control_period(s)
+    segments = sil.segments_array(s, profile.segments(s.slip, t_end))
 
     def f32(values: tuple[float, ...] | list[float]) -> list[str]:
         return [literal(v, "float") for v in values]
@@ -128,9 +132,14 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "law_name": law.name,
         "kernel": law.kernel,
         "casadi": int(law.name == CASADI_LAW),
-        "dt": literal(dt, "float"),
-        "dt_double": literal(dt, "double"),
-        "steps": _steps(t_end, dt, "sim.t_end"),
+        "dt": literal(period, "float"),
+        "period": literal(period, "double"),
+        "substeps": _steps(period, s.sim.dt, "controller.period"),
+        "delay": _steps(s.measurement.delay, period, "measurement.delay"),
+        "odometry": int(s.measurement.velocity == "wheel-odometry"),
+        "plant_p": f32([r.b, r.r, r.m, r.I]),
+        "segments": [[literal(float(v), "double") for v in row] for row in segments],
+        "steps": _steps(t_end, period, "sim.t_end"),
         "params": f32([r.b, r.r, r.m, r.I]),
         "gains": f32([*c.k, c.gamma, c.gamma2]),
         "limits": f32([c.a_min, c.a_max, 0.0]),  # no torque saturation
@@ -139,14 +148,8 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "deta_r": f32([0.0, 0.0]),
         "x0": [literal(v, "double") for v in (*i.q, *i.xi)],
         "a_hat0": literal(i.a_hat, "float"),
-        "segment_start": [_steps(seg.t0, dt, "slip switches") for seg in segments],
-        "segment_slip": f32([seg.c0 for seg in segments]),
-        "samples": [_steps(t, dt, "sample times") for t in SAMPLE_TIMES if t < t_end],
+        "samples": [_steps(t, period, "sample times") for t in SAMPLE_TIMES if t < t_end],
         "count_every": COUNT_EVERY,
-        "rk": {"title": RK4.title,
-               "stages": [literal(float(c), "double") for c in previous_stage_steps(RK4)],
-               "increment": increment(RK4.b, "(h)", lambda m: f"(double)(k)[{m}][(j)]",
-                                      lambda n: literal(float(n), "double"))},
         "casadi_sz_arg": casadi_sz_arg,
         "casadi_sz_w": max(casadi_sz_w, 1),
     }
@@ -162,6 +165,7 @@ def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> 
     casadi, sz_arg, sz_w = casadi_controller(src)
     context = config_context(s, sz_arg, sz_w)
     (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
+    (src / SIL_HEADER).write_text(sil.render_loop(fixed_context(RK4)), encoding="utf-8")
     sources = [layout.mcu_template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
     if context["casadi"]:
         sources.append(casadi)
@@ -181,7 +185,7 @@ def parse(stdout: str, dt: float) -> Outcome:
         if fields[:1] == ["@sample"]:
             k, values = int(fields[1]), [_float(w) for w in fields[2:]]
             samples.append(Sample(k, k * dt, values[0], values[1], tuple(values[2:7]),
-                                  (values[7], values[8])))
+                                  (values[7], values[8]), tuple(values[9:12])))
         elif fields[:1] == ["@final"]:
             final = [_float(w) for w in fields[2:]]
     stack = parse_metrics(stdout).get("stack_step")

@@ -136,7 +136,7 @@ def measure(target: str, scenarios: dict[str, Scenario], hosts: dict[str, Sequen
     for law, s in scenarios.items():
         suffix = SUFFIX[law]
         elf = closed_loop.build(target, s, build_root=build_root)
-        outcome = closed_loop.run(target, elf, s.sim.dt)
+        outcome = closed_loop.run(target, elf, closed_loop.control_period(s))
         for region in closed_loop.regions(law):
             counts = closed_loop.count(target, elf, region)
             result["instructions"][region + suffix] = asdict(summarize(counts))

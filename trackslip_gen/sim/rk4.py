@@ -47,11 +47,11 @@ def has_diverged(z: np.ndarray, bound: float) -> bool:
     return not bool((np.abs(z) <= bound).all())
 
 
-def diverged(t: float, bound: float) -> DivergenceError:
+def diverged(t: float, bound: float, remedy: str = "a smaller sim.dt or milder gains"
+             ) -> DivergenceError:
     """The error for a state that diverged at time t."""
     return DivergenceError(f"the closed loop diverged at t = {t:.6g} s (a state component is not "
-                           f"finite or exceeds sim.state_bound = {bound:g}); try a smaller "
-                           "sim.dt or milder gains")
+                           f"finite or exceeds sim.state_bound = {bound:g}); try {remedy}")
 
 
 class PythonStepper:

@@ -106,7 +106,7 @@ def _count(value: float, step: float, what: str) -> int:
     return n
 
 
-def _segments(s: Scenario, segments: list[Segment]) -> np.ndarray:
+def segments_array(s: Scenario, segments: list[Segment]) -> np.ndarray:
     """The slip segments as rows of sim_slip's coefficients, each switch on the plant's step
     grid (a step never straddles one)."""
     for seg in segments[1:]:
@@ -131,7 +131,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     rows = np.empty((n_periods // every + 2, len(ROW)))
     x = np.array([*s.initial.q, *s.initial.xi], dtype=float)
     t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
-    coefficients = _segments(s, segments)
+    coefficients = segments_array(s, segments)
     start = time.perf_counter()
     count = dll.trackslip_sil_run(
         _ptr(setup), _ptr(coefficients), len(coefficients), n_periods, every,
@@ -139,7 +139,8 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
         _ptr(rows), _ptr(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
     if count == -1:
-        raise diverged(float(t_fail[0]), s.sim.state_bound)
+        raise diverged(float(t_fail[0]), s.sim.state_bound,
+                       "a shorter controller.period or measurement.delay, or milder gains")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
                               f"{_meaning(int(code[0]))} ({int(code[0])})")
