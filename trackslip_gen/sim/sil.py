@@ -122,7 +122,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     """(rows, rows of each segment, control periods, wall time) of the sampled loop."""
     setup = setup_array(s)
     period = s.controller.period
-    n_periods = _count(s.sim.t_end, period, "sim.t_end (with controller.period)")
+    n_periods = int(s.sim.t_end / period * (1 + 1e-12))  # the last sample at or before t_end
     every = max(1, round(s.sim.output_dt / period))
     sigma = np.array([s.measurement.noise_v, s.measurement.noise_omega])
     noise = None
@@ -148,7 +148,10 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
         progress(1, 1)
     rows = rows[:count]
     t = rows[:, 0]
-    bounds = [0, *(int(np.searchsorted(t, seg.t1, side="right")) for seg in segments)]
+    # a segment's rows: the samples from its start to before the next switch (the controller
+    # sampled at a switch already sees the new slip); the last one keeps its end
+    ends = [int(np.searchsorted(t, seg.t1, side="left")) for seg in segments[:-1]]
+    bounds = [0, *ends, len(rows)]
     return rows, [slice(a, b) for a, b in itertools.pairwise(bounds)], n_periods, wall
 
 

@@ -1,0 +1,132 @@
+"""What the control period and the measurement delay cost: the sampled loop of the MCU API
+(controller.period, measurement.delay; trackslip_gen.sim.sil) on both paper scenarios and
+both API laws.
+
+For each period (1, 2, 5, 10, 20 ms) and delay (0, 1, 5 periods): max|e| over the last
+second before each slip switch and â at each segment's end; then, by bisection on the
+sim.dt grid, the largest period (no delay) and the largest delay (at 1 ms) for which the
+Section 4 criteria still hold (trackslip_gen.report.page.outcome), and the distance of the
+1 kHz loop from the continuous one. Run with ``make sampling`` or ``python -m
+trackslip_gen.bench.sampling``; prints Markdown tables and writes
+``build/bench/sampling.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from trackslip_gen import outputs
+from trackslip_gen.layout import BENCH_OUT
+from trackslip_gen.report.page import outcome
+from trackslip_gen.sim import config
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.run import Result, simulate
+
+SCENARIOS = ("paper-linear", "paper-circular")
+LAWS = ("derived", "corrected")
+PERIODS_MS = (1, 2, 5, 10, 20)
+DELAYS = (0, 1, 5)  # periods
+BISECTION_LIMIT_MS = 400  # the search's upper end, in ms of period or delay
+
+
+def run(name: str, law: str, period_ms: int, delay_periods: int) -> Result | None:
+    """The sampled loop, or None when it diverges."""
+    sets = [f"controller.law={law}"]
+    if period_ms:
+        sets += [f"controller.period={period_ms / 1000}",
+                 f"measurement.delay={delay_periods * period_ms / 1000}"]
+    try:
+        return simulate(config.load(name, sets), "c")
+    except DivergenceError:
+        return None
+
+
+def metrics(result: Result | None) -> dict:
+    """Per segment: max|e| over its last second, â and the true a at its end; §4's verdict."""
+    if result is None:
+        return {"diverged": True, "ok": False}
+    t = result.column("t")
+    e = np.abs(result.rows[:, ROW.index("e1"):ROW.index("e5") + 1])
+    segments = []
+    for seg, rows in zip(result.segments, result.segment_rows, strict=True):
+        last = (t >= seg.t1 - 1.0 - 1e-9) & (t <= seg.t1 + 1e-9)
+        segments.append({"t_end": seg.t1, "max_e_last_second": float(e[last].max()),
+                         "a_hat_end": float(result.column("a_hat")[rows.stop - 1]),
+                         "a_true_end": float(result.column("a_true")[rows.stop - 1])})
+    return {"diverged": False, "ok": bool(outcome(result)["ok"]), "segments": segments}
+
+
+def largest(holds, limit_ms: int = BISECTION_LIMIT_MS) -> int:
+    """The largest n in [0, limit] with holds(n), by bisection (holds(0) must be true and
+    holds is taken to be monotone: true up to a threshold, false beyond)."""
+    lo, hi = 0, limit_ms
+    if holds(hi):
+        return hi
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+    return lo
+
+
+def study() -> dict:
+    """Every table of the module docstring, as one JSON-ready dict."""
+    grid, limits = [], []
+    for name in SCENARIOS:
+        for law in LAWS:
+            continuous = run(name, law, 0, 0)
+            base = metrics(continuous)
+            for period in PERIODS_MS:
+                for delay in DELAYS:
+                    grid.append({"scenario": name, "law": law, "period_ms": period,
+                                 "delay_periods": delay, **metrics(run(name, law, period, delay))})
+            one_khz = metrics(run(name, law, 1, 0))
+            distance = max(max(abs(a["max_e_last_second"] - b["max_e_last_second"]),
+                               abs(a["a_hat_end"] - b["a_hat_end"]))
+                           for a, b in zip(base["segments"], one_khz["segments"], strict=True))
+            limits.append({
+                "scenario": name, "law": law,
+                "largest_period_ms": largest(lambda n, nm=name, lw=law:
+                                             n == 0 or metrics(run(nm, lw, n, 0))["ok"]),
+                "largest_delay_ms_at_1ms": largest(lambda n, nm=name, lw=law:
+                                                   metrics(run(nm, lw, 1, n))["ok"]),
+                "one_khz_vs_continuous": distance,
+                "continuous": base})
+    return {"benchmark": "sampled controller (controller.period, measurement.delay)",
+            "grid": grid, "limits": limits}
+
+
+def tables(result: dict) -> str:
+    """The study as the README's Markdown tables."""
+    lines = ["| scenario | law | period | delay | max\\|e\\| last 1 s before 30 / 60 / 80 s "
+             "| â at 30 / 60 / 80 s | §4 |", "|---|---|---|---|---|---|---|"]
+    for row in result["grid"]:
+        if row["diverged"]:
+            cells = "diverged | — | no"
+        else:
+            e = " / ".join(f"{s['max_e_last_second']:.2g}" for s in row["segments"])
+            a = " / ".join(f"{s['a_hat_end']:.4f}" for s in row["segments"])
+            cells = f"{e} | {a} | {'yes' if row['ok'] else 'no'}"
+        lines.append(f"| {row['scenario']} | {row['law']} | {row['period_ms']} ms | "
+                     f"{row['delay_periods']} | {cells} |")
+    lines += ["", "| scenario | law | largest period (no delay) | largest delay at 1 ms | "
+              "1 kHz vs continuous (max\\|Δ\\| of the above) |", "|---|---|---|---|---|"]
+    for row in result["limits"]:
+        lines.append(f"| {row['scenario']} | {row['law']} | {row['largest_period_ms']} ms | "
+                     f"{row['largest_delay_ms_at_1ms']} ms | {row['one_khz_vs_continuous']:.1e} |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.parse_args()
+    result = study()
+    print(tables(result))
+    path = outputs.write_json(BENCH_OUT / "sampling.json", result)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
