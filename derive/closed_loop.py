@@ -40,6 +40,7 @@ class Function(Protocol):
     steps: tuple[tuple[sp.Symbol, sp.Expr], ...]
     outputs: Ports
 
+
 STATE = sp.Matrix([*q, *xi, *q_r, a_hat, theta_hat])
 NOISE = sp.Matrix(sp.symbols("noise_v noise_omega", real=True))
 ODOMETRY = sp.Symbol("odometry", real=True)  # nonzero: η from wheel odometry
@@ -68,6 +69,8 @@ def compose(name: str, controller: Function, plant: Function, reference: Functio
     elif "theta_hat_dot" in outputs:
         raise ValueError(f"{name}: a design that adapts theta_hat needs projected=True")
     steps = [*eta_step, *controller.steps, *zip(TAU, outputs["tau"], strict=True)]
+    if (list(plant.inputs[0][1]), list(reference.inputs[0][1])) != (list(STATE[:5]), list(STATE[5:8])):
+        raise ValueError(f"{name}: z must start with the plant's state and the reference's")
     zdot = sp.Matrix([*plant.outputs[0][1], *reference.outputs[0][1], rate, theta_rate])
     bound = {s for s, _ in steps}
     inputs = dict(LEADING)

@@ -1,23 +1,11 @@
 """The public CasADi Functions, translated from the derived model (derive/model.py).
 
-Names, argument order and meaning are a contract shared by every backend:
-
-- ``trackslip_plant_ode(x[5], tau[2], i, p[4]) -> xdot[5]``: (7)–(8);
-- ``trackslip_plant_ode_slip_rate(x[5], tau[2], i, di, p[4]) -> xdot[5]``: the same for a
-  slip changing at the rate di = di/dt, with the Ṡ term of the reduced Lagrange equations;
-- ``trackslip_controller(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5],
-  p[4]) -> (tau[2], a_hat_dot, e[5])``: update law solved for in §3.2;
-- ``trackslip_controller_paper(...)``: the same with the update law (23) as printed;
-- ``trackslip_controller_corrected(q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat,
-  theta_hat, gains[6], p[4]) -> (tau[2], a_hat_dot, theta_hat_dot, e[5])``: the corrected
-  design of derive/correction.py, gains = (k1, k2, k3, k4, γ, γ2), θ̂ estimating 1 − i;
-- ``trackslip_reference_ode(qr[3], eta_r[2]) -> qr_dot[3]``: (12);
-- ``trackslip_body_velocity(xi[2], i, p[4]) -> eta[2]``: (2), η = T(i)ξ (a velocity
-  sensor at the true slip);
-- ``trackslip_wheel_odometry(xi[2], a_hat, p[4]) -> eta[2]``: η̂ = T(î)ξ at the estimate
-  î = 1 − 1/â, what wheel encoders alone measure.
-
-x = (X, Y, ψ, ω_L, ω_R), p = (b, r, m, I), gains = (k1, k2, k3, k4, γ).
+Names, argument order and meaning are a contract shared by every backend: the plant (with
+and without the slip-rate term), the three controllers, the reference, the two velocity
+measurements and the closed loop of each controller. Each function's meaning is its
+``doc`` in derive/model.py (carried into the generated code's comments); the README's
+"Generated code" table lists the signatures, trackslip_gen/contract.py what every caller
+passes.
 """
 
 from __future__ import annotations
@@ -69,7 +57,7 @@ def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
 
 
 def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]:
-    """The four public Functions by name, in a fixed order."""
+    """The public Functions by name, in a fixed order."""
     if model is None:
         return dict(_default_functions())
     return {fn.name: to_function(fn) for fn in _parts(model)}

@@ -22,7 +22,7 @@ import numpy as np
 
 from trackslip_gen import api_spec as api
 from trackslip_gen.sim import wiring
-from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.config import Scenario, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
 from trackslip_gen.sim.profile import Segment
@@ -73,7 +73,9 @@ def host_context() -> dict:
 
 
 def setup_array(s: Scenario) -> np.ndarray:
-    """The scenario as trackslip_sil_run's setup (`SETUP`)."""
+    """The scenario as trackslip_sil_run's setup (`SETUP`), checked for the controller API
+    first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
+    validate(s, api=True)
     if s.controller.law not in API_LAWS:
         raise ConfigError(f"controller.period > 0 runs the MCU API, which implements the laws "
                           f"{', '.join(API_LAWS)}, not controller.law = {s.controller.law!r}")
