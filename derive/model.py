@@ -236,9 +236,11 @@ def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunctio
             name, controller, plant, reference, body_velocity, wheel_odometry, projected),
         f"The closed loop around {controller.name} (derive/closed_loop.py): ż for "
         "z = (X, Y, ψ, ω_L, ω_R, X_r, Y_r, ψ_r, â, θ̂) from the plant with its slip-rate term "
-        "under the controller's τ, the reference (12) and the update laws, with η measured as "
-        "T(i)ξ (2), or by the wheel odometry T(î)ξ when odometry ≠ 0, plus noise; the other "
-        f"inputs (η_r, η̇_r, gains, p, …) go to the parts; {adapt}. It returns ż, e and τ.")
+        "under the controller's τ, saturated to ±tau_max when tau_max > 0, the reference (12) "
+        "and the update laws, with η measured as T(i)ξ (2), or by the wheel odometry T(î)ξ "
+        "when odometry ≠ 0, plus noise; the plant and the sensor take the true robot p_plant, "
+        "the controller and the odometry the believed p; the other inputs (η_r, η̇_r, gains, "
+        f"…) go to the parts; {adapt}. It returns ż, e and τ (saturated).")
 
 
 @cache

@@ -156,7 +156,7 @@ class CConfig:
 
 # What `ascii_text` writes for the symbols that are not Greek letters, marks, sub- or
 # superscripts.
-_ASCII = {"–": "-", "−": "-", "·": "*", "…": "...", "≠": "!=", "≤": "<=", "≥": ">=",
+_ASCII = {"–": "-", "−": "-", "·": "*", "…": "...", "≠": "!=", "≤": "<=", "≥": ">=", "±": "+-",
           "§": "section "}
 _MARKS = {"\u0302": "_hat", "\u0303": "_tilde", "\u0304": "_bar", "\u0307": "_dot"}
 

@@ -37,6 +37,18 @@ class Robot:
 
 
 @dataclass(frozen=True)
+class Plant:
+    """The true robot the plant and its sensors simulate, p = (b, r, m, I); each key not
+    given is the ``robot`` value, which stays what the controller believes (model mismatch:
+    ``--set plant.m=0.96``)."""
+
+    b: float
+    r: float
+    m: float
+    I: float
+
+
+@dataclass(frozen=True)
 class Controller:
     """Gains k1…k4 of (15), (18), γ of the update law; ``law`` selects the design.
 
@@ -49,7 +61,8 @@ class Controller:
 
     ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
     positive period runs the generated MCU API step itself once per period, its torque
-    held in between (software in the loop, trackslip_gen.sim.sil).
+    held in between (software in the loop, trackslip_gen.sim.sil). ``tau_max`` (N·m)
+    saturates each track's torque to [−tau_max, tau_max]; 0, the default, is none.
     """
 
     k: tuple[float, float, float, float]
@@ -59,6 +72,7 @@ class Controller:
     a_min: float = 1.0
     a_max: float = 10.0
     period: float = 0.0
+    tau_max: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -133,6 +147,7 @@ class Scenario:
 
     name: str
     robot: Robot
+    plant: Plant  # `load` fills each key not given from robot
     controller: Controller
     reference: Reference
     initial: Initial
@@ -175,6 +190,11 @@ def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
     table = binder.apply_overrides(Scenario, read_table(scenario),
                                    [binder.parse_override(s) for s in overrides])
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
+    robot, plant = table.get("robot"), table.setdefault("plant", {})
+    if isinstance(robot, dict) and isinstance(plant, dict):
+        for key in (f.name for f in dataclasses.fields(Plant)):
+            if key in robot:
+                plant.setdefault(key, robot[key])
     return validate(binder.build(Scenario, table))
 
 
@@ -194,6 +214,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
             raise ConfigError(f"{key} must be finite, got {value!r}")
     checks = [
         *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
+        *((f"plant.{n}", getattr(s.plant, n), "> 0") for n in ("b", "r", "m", "I")),
+        ("controller.tau_max", s.controller.tau_max, ">= 0"),
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
         ("controller.gamma", s.controller.gamma, "> 0"),
         ("controller.gamma2", s.controller.gamma2, "> 0"),

@@ -79,13 +79,13 @@ def setup_array(s: Scenario) -> np.ndarray:
     if s.controller.law not in API_LAWS:
         raise ConfigError(f"controller.period > 0 runs the MCU API, which implements the laws "
                           f"{', '.join(API_LAWS)}, not controller.law = {s.controller.law!r}")
-    r, c, i = s.robot, s.controller, s.initial
+    r, c, i, true = s.robot, s.controller, s.initial, s.plant
     if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
                           f"1/initial.a_hat = {1 / i.a_hat!r}, not initial.theta_hat = "
                           f"{i.theta_hat!r}")
-    values = {"plant_p": (r.b, r.r, r.m, r.I), "params": (r.b, r.r, r.m, r.I),
-              "gains": (*c.k, c.gamma, c.gamma2), "limits": (c.a_min, c.a_max, 0.0),
+    values = {"plant_p": (true.b, true.r, true.m, true.I), "params": (r.b, r.r, r.m, r.I),
+              "gains": (*c.k, c.gamma, c.gamma2), "limits": (c.a_min, c.a_max, c.tau_max),
               "qr": i.q_r, "eta_r": (s.reference.v_r, s.reference.omega_r),
               "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (API_LAWS[c.law].value,),
               "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
