@@ -11,6 +11,7 @@ from . import (
     correction,
     dynamics,
     kinematics,
+    observability,
     projection,
     repair,
 )
@@ -28,6 +29,7 @@ class Derivation:
     correction: correction.Correction
     projection: projection.Projection
     repair: repair.Repair
+    observability: observability.Observability
 
 
 @cache
@@ -38,7 +40,8 @@ def derive_all() -> Derivation:
     s = backstepping.derive(k, d)
     ad = adaptation.derive(k, s)
     cor = correction.derive(k, d, s, ad)
-    return Derivation(k, d, s, ad, cor, projection.derive(cor), repair.derive(k, s, ad))
+    return Derivation(k, d, s, ad, cor, projection.derive(cor), repair.derive(k, s, ad),
+                      observability.derive(k))
 
 
 def all_claims(p: Derivation) -> list[Claim]:
@@ -54,4 +57,5 @@ def all_claims(p: Derivation) -> list[Claim]:
         *[c for c in repaired if c.section == "3.2"],
         *correction.claims(p.correction),
         *projection.claims(p.projection),
+        *observability.claims(p.observability),
     ]

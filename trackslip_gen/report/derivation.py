@@ -17,6 +17,7 @@ SECTIONS = {
     "2.2": "§2.2 Dynamic equations of the mobile robot",
     "3.1": "§3.1 Backstepping controller design",
     "3.2": "§3.2 Update law and Lyapunov analysis",
+    "obs": "Beyond the paper: can real sensors tell the slip? (observability)",
 }
 
 
