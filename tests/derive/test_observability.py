@@ -5,11 +5,11 @@ from __future__ import annotations
 import dataclasses
 
 import sympy as sp
-
-from trackslip_gen.claims import check
 from trackslip_gen.derive import observability as ob
 from trackslip_gen.derive.paper import derive_all
 from trackslip_gen.derive.symbols import b, omega_L, omega_R, psi, r
+
+from trackslip_gen.claims import check
 
 POINT = {b: sp.Rational(13, 20), r: sp.Rational(7, 20), psi: sp.Rational(1, 3)}
 
