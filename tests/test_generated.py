@@ -107,7 +107,8 @@ CASADI = model_functions()
 MODEL = derived_model()
 SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
                                    MODEL.controller_paper, MODEL.controller_corrected,
-                                   MODEL.reference_ode, MODEL.body_velocity)}
+                                   MODEL.reference_ode, MODEL.body_velocity, MODEL.closed_loop,
+                                   MODEL.closed_loop_paper, MODEL.closed_loop_corrected)}
 
 
 def _flat(outputs):
@@ -236,3 +237,32 @@ def test_generated_c_runs_clean_under_address_and_undefined_sanitizers():
                           capture_output=True, text=True, env=env, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "clean" and "runtime error" not in done.stderr
+
+
+@st.composite
+def closed_loop_args(draw, corrected: bool):
+    """(z, i, di, noise, odometry, η_r, η̇_r, gains, p, p_plant, tau_max[, bounds]) with
+    the estimates inside, on and beyond their bounds, saturation on or off."""
+    q, xi, _, qr, eta_r, deta_r, a_hat, gains, p = draw(controller_args())
+    a_min, a_max = draw(_floats(1, 2)), draw(_floats(3, 10))
+    a_hat = draw(st.sampled_from([a_min, a_max, a_hat]))
+    theta_hat = draw(st.sampled_from([1 / a_max, 1 / a_min, draw(_floats(0.1, 1))]))
+    z = [*q, *xi, *qr, a_hat, theta_hat]
+    args = [z, draw(_floats(0, 0.9)), draw(_floats(-2, 2)), draw(_floats(-0.1, 0.1, 2)),
+            float(draw(st.booleans())), eta_r, deta_r,
+            [*gains, draw(_floats(0.5, 20))] if corrected else gains, p, draw(PARAMS),
+            draw(st.sampled_from([0.0, draw(_floats(0.5, 10))]))]
+    return (*args, [a_min, a_max, 1 / a_max, 1 / a_min]) if corrected else tuple(args)
+
+
+@pytest.mark.parametrize("name", ["trackslip_closed_loop", "trackslip_closed_loop_paper"])
+@SETTINGS
+@given(data=st.data())
+def test_closed_loop_backends_equal_the_symbolic_model(name, data):
+    _assert_backends_match(name, data.draw(closed_loop_args(False)))
+
+
+@SETTINGS
+@given(args=closed_loop_args(True))
+def test_corrected_closed_loop_backends_equal_the_symbolic_model(args):
+    _assert_backends_match("trackslip_closed_loop_corrected", args)
