@@ -13,7 +13,7 @@ from functools import cache
 
 import sympy as sp
 
-from . import closed_loop, printed
+from . import closed_loop, estimator, printed
 from .adaptation import SLIP_OF_A, eta_c
 from .algebra import simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
@@ -100,6 +100,10 @@ class DerivedModel:
     plant_ode_slip_rate: SymbolicFunction  # the plant for a time-varying slip i(t)
     body_velocity: SymbolicFunction  # η = T(i)ξ: a body-velocity sensor
     wheel_odometry: SymbolicFunction  # η̂ = T(î)ξ at the estimate î = 1 − 1/â
+    estimator_predict: SymbolicFunction  # the slip-aware EKF (derive/estimator.py)
+    estimator_update_gyro: SymbolicFunction
+    estimator_update_pose: SymbolicFunction
+    estimator_output: SymbolicFunction
     reference_ode: SymbolicFunction
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
@@ -153,6 +157,46 @@ def _wheel_odometry(p: Derivation) -> SymbolicFunction:
         (("eta", simplified(eta_hat)),),
         "The wheel odometry η̂ = T(î)ξ of (2) at the estimated slip î = 1 − 1/â: the body "
         "velocity that wheel encoders alone tell; p = (b, r, m, I).")
+
+
+def _estimator(p: Derivation) -> dict[str, SymbolicFunction]:
+    """The EKF of derive/estimator.py: prediction, gyro and pose updates, its outputs."""
+    ek = estimator.derive(p.kinematics)
+    s, P = ("s", estimator.STATE), ("P", estimator.P_FLAT)
+    out = (("s_next", ek.predict[1]), ("P_next", ek.predict[2]))
+    notation = ("s = (X, Y, ψ, θ, b_g) with θ = 1 − i = 1/a and b_g the gyro bias, P its "
+                "covariance as the 15 upper-triangle entries row by row, p = (b, r, m, I)")
+    return {
+        "estimator_predict": SymbolicFunction(
+            "trackslip_estimator_predict",
+            (s, P, ("xi", xi), ("dt", sp.Matrix([estimator.dt])), ("q", estimator.Q),
+             ("p", PARAMETERS)), tuple(ek.predict[0]), out,
+            "EKF prediction over dt from the encoder speeds ξ: the kinematics (1)-(2) at the "
+            "slip 1 − θ with the heading at the step's midpoint, θ and b_g random walks, "
+            f"P⁺ = F P Fᵀ + dt·diag(q), F its Jacobian; {notation}."),
+        "estimator_update_gyro": SymbolicFunction(
+            "trackslip_estimator_update_gyro",
+            (s, P, ("xi", xi), ("z_gyro", sp.Matrix([estimator.Z_GYRO])),
+             ("sigma_gyro", sp.Matrix([estimator.SIGMA_GYRO])), ("p", PARAMETERS)),
+            tuple(ek.update_gyro[0]),
+            (("s_next", ek.update_gyro[1]), ("P_next", ek.update_gyro[2])),
+            "EKF update with a gyro reading z_gyro = ω + b_g + noise of deviation sigma_gyro, "
+            f"ω = θ r(ω_R − ω_L)/b; Joseph form; {notation}."),
+        "estimator_update_pose": SymbolicFunction(
+            "trackslip_estimator_update_pose",
+            (s, P, ("z_pose", estimator.Z_POSE), ("sigma_pose", estimator.SIGMA_POSE)),
+            tuple(ek.update_pose[0]),
+            (("s_next", ek.update_pose[1]), ("P_next", ek.update_pose[2])),
+            "EKF update with a pose fix z_pose = (X, Y, ψ) + noise of deviations sigma_pose, "
+            "the heading innovation wrapped by atan2(sin, cos); Joseph form; "
+            f"{notation}."),
+        "estimator_output": SymbolicFunction(
+            "trackslip_estimator_output", (s, ("xi", xi), ("p", PARAMETERS)), (),
+            (("q", sp.Matrix(estimator.STATE[:3])), ("eta", ek.eta),
+             ("a_hat", sp.Matrix([1 / estimator.theta]))),
+            "What the controller takes from the EKF state: the pose q, the body velocity "
+            f"η = T(1 − θ)ξ of (2) and â = 1/θ; {notation}."),
+    }
 
 
 def _reference(p: Derivation) -> SymbolicFunction:
@@ -259,6 +303,7 @@ def derived_model() -> DerivedModel:
         "controller_paper": _controller(p, "trackslip_controller_paper", paper_law,
                                         "the update law (23) exactly as printed"),
         "controller_corrected": _controller_corrected(p),
+        **_estimator(p),
     }
     return assemble(parts, p.kinematics.S, p.dynamics.M_bar, p.dynamics.B_bar)
 

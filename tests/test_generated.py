@@ -22,7 +22,7 @@ from trackslip_gen.derive.model import derived_model
 
 from trackslip_gen import committed, layout
 from trackslip_gen.emit.c import ascii_text
-from trackslip_gen.functions import PYTHON_NAMES, model_docs, model_functions
+from trackslip_gen.functions import ESTIMATOR_NAMES, PYTHON_NAMES, model_docs, model_functions
 from trackslip_gen.generate import generate
 
 GENERATED_DIRS = [t.folder for t in layout.CODE_TARGETS]
@@ -82,33 +82,41 @@ def test_generation_is_deterministic(fresh, tmp_path):
 
 def test_float_code_has_no_double_anywhere():
     for ext in ("c", "h"):
-        text = (layout.C_FLOAT.directory() / f"{layout.MODEL_BASENAME}.{ext}").read_text()
-        assert "double" not in text, ext
+        for basename in BASENAMES:
+            text = (layout.C_FLOAT.directory() / f"{basename}.{ext}").read_text()
+            assert "double" not in text, (basename, ext)
 
 
 def test_every_function_documented_in_each_language():
     """Each model function's doc: its Python docstring, and in ASCII the comment above its
     C definition and declaration (the C files stay ASCII)."""
-    module = committed.python_module()
     for name, doc in model_docs().items():
         assert doc, name
+        module = PY[_basename(name)]
         assert " ".join(doc.split()) in " ".join(getattr(module, PYTHON_NAMES[name]).__doc__.split())
         for target in layout.C_TARGETS.values():
             for ext in ("c", "h"):
-                text = (target.directory() / f"{layout.MODEL_BASENAME}.{ext}").read_text()
+                text = (target.directory() / f"{_basename(name)}.{ext}").read_text()
                 assert text.isascii()
                 comment = text[text.index(f"/* {name}: "):].split(" */\n", 1)[0]
                 assert " ".join(ascii_text(doc).split()) in " ".join(comment.replace(" * ", " ").split())
 
 
-PY = committed.python_module()
-LIB = {p: committed.c_library(p) for p in ("double", "float")}
+BASENAMES = (layout.MODEL_BASENAME, layout.ESTIMATOR_BASENAME)
+PY = {b: committed.python_module(b) for b in BASENAMES}
+LIB = {(p, b): committed.c_library(p, basename=b) for p in ("double", "float") for b in BASENAMES}
+
+
+def _basename(name: str) -> str:
+    return layout.ESTIMATOR_BASENAME if name in ESTIMATOR_NAMES else layout.MODEL_BASENAME
 CASADI = model_functions()
 MODEL = derived_model()
 SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
                                    MODEL.controller_paper, MODEL.controller_corrected,
                                    MODEL.reference_ode, MODEL.body_velocity, MODEL.closed_loop,
-                                   MODEL.closed_loop_paper, MODEL.closed_loop_corrected)}
+                                   MODEL.closed_loop_paper, MODEL.closed_loop_corrected,
+                                   MODEL.estimator_predict, MODEL.estimator_update_gyro,
+                                   MODEL.estimator_update_pose, MODEL.estimator_output)}
 
 
 def _flat(outputs):
@@ -128,8 +136,8 @@ def _backends(name, args):
     outputs = outputs if isinstance(outputs, tuple) else (outputs,)
     return {
         "casadi": _flat(tuple(np.asarray(o).ravel() for o in outputs)),
-        "python": _flat(getattr(PY, PYTHON_NAMES[name])(*args)),
-        "c": _flat(LIB["double"].function(name)(*args)),
+        "python": _flat(getattr(PY[_basename(name)], PYTHON_NAMES[name])(*args)),
+        "c": _flat(LIB["double", _basename(name)].function(name)(*args)),
     }
 
 
@@ -138,7 +146,7 @@ def _assert_backends_match(name, args):
     exact, scale = _exact(name, args)
     for backend, got in _backends(name, args).items():
         assert np.max(np.abs(got - exact)) <= 1e-12 * scale, (name, backend)
-    f32 = _flat(LIB["float"].function(name)(*args))
+    f32 = _flat(LIB["float", _basename(name)].function(name)(*args))
     assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale, (name, "float32")
 
 
@@ -192,15 +200,15 @@ def test_reference_and_body_velocity_backends_equal_the_symbolic_model(args):
 def test_python_rejects_wrong_shapes_naming_the_argument():
     good = ([0, 0, 0], [1, 1], [0.5, 0], [1, 0, 0], [0.5, 0], [0, 0], 1.0, [6, 8, 6, 10, 10],
             [0.65, 0.35, 0.8, 0.0608])
-    PY.controller(*good)
+    PY[layout.MODEL_BASENAME].controller(*good)
     bad = list(good)
     bad[7] = [6, 8, 6, 10]
     with pytest.raises(ValueError, match="gains"):
-        PY.controller(*bad)
+        PY[layout.MODEL_BASENAME].controller(*bad)
     with pytest.raises(ValueError, match="'x'"):
-        PY.plant_ode([0, 0, 0], [0, 0], 0.1, [1, 1, 1, 1])
+        PY[layout.MODEL_BASENAME].plant_ode([0, 0, 0], [0, 0], 0.1, [1, 1, 1, 1])
     with pytest.raises(ValueError, match="a_hat"):
-        PY.controller(*good[:6], "fast", *good[7:])
+        PY[layout.MODEL_BASENAME].controller(*good[:6], "fast", *good[7:])
 
 
 SANITIZED = """
@@ -266,3 +274,40 @@ def test_closed_loop_backends_equal_the_symbolic_model(name, data):
 @given(args=closed_loop_args(True))
 def test_corrected_closed_loop_backends_equal_the_symbolic_model(args):
     _assert_backends_match("trackslip_closed_loop_corrected", args)
+
+
+@st.composite
+def estimator_state(draw):
+    """s = (X, Y, ψ, θ, b_g) and a covariance P (its 15 upper entries): LLᵀ + 1e-4·I."""
+    state = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi)),
+             draw(_floats(0.5, 1)), draw(_floats(-0.05, 0.05))]
+    lower = np.tril(np.reshape(draw(_floats(-0.3, 0.3, 25)), (5, 5)))
+    cov = lower @ lower.T + 1e-4 * np.eye(5)
+    return state, [cov[r, c] for r in range(5) for c in range(r, 5)]
+
+
+@SETTINGS
+@given(sp=estimator_state(), xi=_floats(-5, 5, 2), dt=_floats(1e-3, 0.1), q=_floats(0, 0.01, 5),
+       p=PARAMS)
+def test_estimator_prediction_backends_equal_the_symbolic_model(sp, xi, dt, q, p):
+    _assert_backends_match("trackslip_estimator_predict", (*sp, xi, dt, q, p))
+
+
+@SETTINGS
+@given(sp=estimator_state(), xi=_floats(-5, 5, 2), z=_floats(-3, 3), sigma=_floats(1e-3, 0.1),
+       p=PARAMS)
+def test_estimator_gyro_update_backends_equal_the_symbolic_model(sp, xi, z, sigma, p):
+    _assert_backends_match("trackslip_estimator_update_gyro", (*sp, xi, z, sigma, p))
+
+
+@SETTINGS
+@given(sp=estimator_state(), z=_floats(-5, 5, 3), sigma=_floats(1e-3, 0.1, 3))
+def test_estimator_pose_update_backends_equal_the_symbolic_model(sp, z, sigma):
+    z[2] = z[2] * np.pi / 5  # a heading anywhere in [-π, π]
+    _assert_backends_match("trackslip_estimator_update_pose", (*sp, z, sigma))
+
+
+@SETTINGS
+@given(sp=estimator_state(), xi=_floats(-5, 5, 2), p=PARAMS)
+def test_estimator_output_backends_equal_the_symbolic_model(sp, xi, p):
+    _assert_backends_match("trackslip_estimator_output", (sp[0], xi, p))

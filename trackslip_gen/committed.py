@@ -10,20 +10,21 @@ from trackslip_gen import layout, native
 
 
 @cache
-def python_module() -> ModuleType:
-    """``generated/python/trackslip_model.py`` of `layout.GENERATED` (the shipped
-    ``trackslip_gen.generated.python.trackslip_model`` unless $TRACKSLIP_GENERATED)."""
-    path = layout.PYTHON.directory() / f"{layout.MODEL_BASENAME}.py"
+def python_module(basename: str = layout.MODEL_BASENAME) -> ModuleType:
+    """``generated/python/<basename>.py`` of `layout.GENERATED` (the shipped
+    ``trackslip_gen.generated.python.<basename>`` unless $TRACKSLIP_GENERATED): the
+    kernels, or the estimator (`layout.ESTIMATOR_BASENAME`)."""
+    path = layout.PYTHON.directory() / f"{basename}.py"
     spec = importlib.util.spec_from_file_location(
-        f"{layout.GENERATED_PACKAGE}.{layout.PYTHON.folder}.{layout.MODEL_BASENAME}", path)
+        f"{layout.GENERATED_PACKAGE}.{layout.PYTHON.folder}.{basename}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-def c_library(precision: str, extra_flags: tuple[str, ...] = ()) -> native.Library:
-    """``generated/c*/trackslip_model.c`` compiled (cached) for ``precision`` double|float."""
+def c_library(precision: str, extra_flags: tuple[str, ...] = (),
+              basename: str = layout.MODEL_BASENAME) -> native.Library:
+    """``generated/c*/<basename>.c`` compiled (cached) for ``precision`` double|float."""
     if precision not in layout.C_TARGETS:
         raise ValueError(f"precision must be one of {sorted(layout.C_TARGETS)}, got {precision!r}")
-    return native.build(layout.C_TARGETS[precision].directory() / f"{layout.MODEL_BASENAME}.c",
-                        extra_flags)
+    return native.build(layout.C_TARGETS[precision].directory() / f"{basename}.c", extra_flags)

@@ -30,6 +30,10 @@ PYTHON_NAMES = {
     "trackslip_closed_loop": "closed_loop",
     "trackslip_closed_loop_paper": "closed_loop_paper",
     "trackslip_closed_loop_corrected": "closed_loop_corrected",
+    "trackslip_estimator_predict": "estimator_predict",
+    "trackslip_estimator_update_gyro": "estimator_update_gyro",
+    "trackslip_estimator_update_pose": "estimator_update_pose",
+    "trackslip_estimator_output": "estimator_output",
 }
 
 
@@ -53,7 +57,14 @@ def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
     return (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
             model.controller_corrected, model.reference_ode, model.body_velocity,
             model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
-            model.closed_loop_corrected)
+            model.closed_loop_corrected, model.estimator_predict, model.estimator_update_gyro,
+            model.estimator_update_pose, model.estimator_output)
+
+
+# The estimator's functions, generated into their own files (layout.ESTIMATOR_BASENAME) so
+# that the controller's kernels stay free of libm.
+ESTIMATOR_NAMES = ("trackslip_estimator_predict", "trackslip_estimator_update_gyro",
+                   "trackslip_estimator_update_pose", "trackslip_estimator_output")
 
 
 def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]:

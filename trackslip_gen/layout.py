@@ -26,6 +26,7 @@ from importlib import resources
 from pathlib import Path
 
 MODEL_BASENAME = "trackslip_model"  # the generated kernels
+ESTIMATOR_BASENAME = "trackslip_estimator"  # the generated EKF, apart (it calls atan2: libm)
 API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
 
