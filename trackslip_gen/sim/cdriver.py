@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import hashlib
 import os
 import time
 from collections.abc import Callable
@@ -153,9 +154,12 @@ def _horner(row: tuple[Fraction, ...]) -> str:
 def library(backend: str) -> ctypes.CDLL:
     """The compiled driver (built on first use, then taken from the cache directory)."""
     source = driver_source(backend)
-    path = layout.cache_dir() / "sim" / f"trackslip_sim_{backend}.c"
+    # named by its content: processes simulating different generated trees
+    # ($TRACKSLIP_GENERATED) never overwrite each other's source before it compiles
+    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
+    path = layout.cache_dir() / "sim" / f"trackslip_sim_{backend}-{digest}.c"
     path.parent.mkdir(parents=True, exist_ok=True)
-    if not path.exists() or path.read_text(encoding="utf-8") != source:
+    if not path.exists():
         partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         partial.write_text(source, encoding="utf-8")
         os.replace(partial, path)
