@@ -53,3 +53,27 @@ def test_missing_toolchain_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
     finally:
         monkeypatch.undo()
         toolchain._probe.cache_clear()
+
+
+def test_the_host_compiler_is_cc_when_set(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    """As for the simulation's native builds (trackslip_gen.native.compiler)."""
+    import shutil
+
+    found = shutil.which("cc") or shutil.which("gcc")
+    if found is None:
+        pytest.skip("no host C compiler")
+    wrapper = tmp_path / "my-cc"
+    wrapper.write_text(f'#!/bin/sh\nexec {found} "$@"\n')
+    wrapper.chmod(0o755)
+    try:
+        for cc, expected in ((str(wrapper), wrapper), (str(tmp_path / "absent-cc"), None)):
+            monkeypatch.setenv("CC", cc)
+            toolchain._probe.cache_clear()
+            chain = mcu.find_toolchain()
+            if expected is None:
+                assert chain is None and "host C compiler (cc/gcc)" in " ".join(mcu.missing_tools())
+            elif chain is not None:  # the rest of the toolchain is installed
+                assert chain.host_cc == expected
+    finally:
+        monkeypatch.undo()
+        toolchain._probe.cache_clear()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import re
 import shutil
 import subprocess
@@ -82,7 +83,9 @@ def qemu_version(qemu: Path) -> tuple[int, int, int]:
 
 @functools.cache
 def _probe() -> tuple[Toolchain | None, tuple[str, ...]]:
-    found = {field: _which(names) for field, names in PROGRAMS.items()}
+    wanted_cc = os.environ.get("CC", "").strip()  # the host compiler as trackslip_gen.native
+    programs = {**PROGRAMS, **({"host_cc": (wanted_cc,)} if wanted_cc else {})}
+    found = {field: _which(names) for field, names in programs.items()}
     missing = [HOST_CC if field == "host_cc" else PROGRAMS[field][0]
                for field, path in found.items() if path is None]
     if found["gcc"] is not None and not _has_newlib(found["gcc"]):
