@@ -127,3 +127,18 @@ def test_float32_on_the_host_matches_the_emulated_cortex_m4f(law, tmp_path):
         row = at(host, sample.t)
         d = np.abs(np.array([*sample.q, sample.a_hat]) - row[POSE_AND_A_HAT])
         assert d.max() <= 1e-5, (sample.t, d)
+
+
+def test_period_and_delay_are_ordinary_scenario_keys(tmp_path):
+    """In a scenario file, in --set and in --show's TOML, like any other key."""
+    from trackslip_gen.sim import binder
+
+    s = config.load("paper-linear", ["controller.period=0.002", "measurement.delay=0.004",
+                                     "sim.t_end=1"])
+    text = binder.dumps(s)
+    assert "period = 0.002" in text and "delay = 0.004" in text
+    path = tmp_path / "sampled.toml"
+    path.write_text(text)
+    again = config.load(str(path))
+    assert again.controller.period == 0.002 and again.measurement.delay == 0.004
+    assert np.array_equal(simulate(again, "c").rows, simulate(s, "c").rows)
