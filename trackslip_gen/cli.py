@@ -1,4 +1,4 @@
-"""The ``trackslip`` command line: ``derive``, ``generate``, ``simulate``, ``report``.
+"""The ``trackslip`` command line: ``derive``, ``generate``, ``simulate``, ``sweep``, ``report``.
 
 Every failure is one line on stderr, never a traceback: exit status 2 for bad input (a
 wrong option, scenario value or output folder), 1 for a run that diverged or a tool that
@@ -137,6 +137,40 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from trackslip_gen.sim.progress import ProgressBar
+    from trackslip_gen.sweep import campaign, spec
+    from trackslip_gen.sweep.report import write_report
+
+    if args.batch <= 0:
+        raise UsageError(f"trackslip sweep: --batch must be > 0, got {args.batch}")
+    if args.workers is not None and args.workers <= 0:
+        raise UsageError(f"trackslip sweep: --workers must be > 0, got {args.workers}")
+    if args.backend not in layout.BACKENDS:
+        raise UsageError(f"trackslip sweep: unknown backend {args.backend!r}; choose one of "
+                         f"{', '.join(layout.BACKENDS)}")
+    campaign_spec = spec.read(args.spec)  # every spec error before any work
+    outputs.target_directory(args.out)  # refuse a bad --out before the work
+    bar = ProgressBar(f"sweep of {campaign_spec.total} runs", quiet=args.quiet)
+    try:
+        results, summary = campaign.execute(campaign_spec, args.out, args.scheduler, args.backend,
+                                            args.batch, args.workers, bar)
+    finally:
+        bar.close()
+    written = [campaign.RESULTS_FILE, campaign.SUMMARY_FILE]
+    written += [p.relative_to(args.out).as_posix()
+                for p in write_report(args.out, campaign_spec, results, summary,
+                                      figures=not args.no_figures)]
+    rate = summary["runs_per_s"]
+    print(f"sweep: {summary['runs']} runs ({summary['runs_computed']} computed, "
+          f"{summary['batches_resumed']} of {summary['batches']} batches resumed) on "
+          f"{summary['workers']} workers" + (f", {rate:.4g} runs/s" if rate else "")
+          + f"; {summary['succeeded']} succeeded, {summary['diverged']} diverged, "
+          f"{summary['failed']} failed")
+    print(f"wrote {args.out}/{{{', '.join(written)}}}")
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     from trackslip_gen.report.page import write_page
 
@@ -186,6 +220,22 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--show", action="store_true",
                           help="print the resolved configuration as TOML and exit")
     simulate.set_defaults(run=_simulate)
+    sweep = sub.add_parser("sweep", help="a campaign of closed loops over sampled scenario keys, "
+                                         "on Dask (see the README's Campaigns section)")
+    sweep.add_argument("spec", type=Path, metavar="SPEC.toml", help="the campaign spec")
+    sweep.add_argument("--out", type=Path, metavar="DIR", required=True,
+                       help="campaign folder: new, empty, or this campaign's (resumes it)")
+    sweep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="an existing Dask scheduler (default: a LocalCluster, one worker per core)")
+    sweep.add_argument("--workers", type=int, metavar="N",
+                       help="workers of the LocalCluster (default: one per core)")
+    sweep.add_argument("--batch", type=int, default=200, metavar="RUNS",
+                       help="runs per Dask task and per batch file (default: %(default)s)")
+    sweep.add_argument("--backend", default="c", metavar="NAME",
+                       help=f"one of {', '.join(layout.BACKENDS)} (default: %(default)s)")
+    sweep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(run=_sweep)
     report = sub.add_parser("report", help="assemble the derivation report and the Section 4 "
                                            "figures into one Markdown page")
     report.add_argument("--out", type=Path, default=layout.REPORT_OUT,

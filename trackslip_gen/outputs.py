@@ -123,6 +123,15 @@ def replace_file(path: Path, text: str) -> Path:
     return path
 
 
+def register(directory: Path, names: list[str]) -> None:
+    """Add ``names`` (relative POSIX paths) to the marker of ``directory``, creating it: an
+    output written in place file by file (a sweep's batches, for resume) lists each file
+    before it is written, so that an interrupted output stays trackslip-gen's."""
+    files = _marker_files(directory) | set(names)
+    with _signals_deferred():
+        _write_marker(directory, sorted(files))
+
+
 def _signed(path: Path) -> bool:
     try:
         return json.loads(path.read_text(encoding="utf-8")).get("written_by") == SIGNATURE
