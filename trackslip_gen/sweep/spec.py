@@ -203,12 +203,13 @@ def _field_type(key: str) -> object:
 def check(spec: Spec) -> None:
     """Load the base scenario with the fixed entries and each axis at each of its extreme
     values (the others at their first): a bad key, type or range is a ConfigError now."""
+    for a in spec.axes:
+        if a.kind == "uniform" and _field_type(a.key) not in (float, None):
+            raise ConfigError(f"axis {a.key}: uniform draws real numbers and {a.key} is not a "
+                              "real-valued key; use choice or grid")
     first = {a.key: a.values[0] for a in spec.axes}
     config.load(spec.base, spec.overrides(first))
     for a in spec.axes:
-        if a.kind == "uniform" and _field_type(a.key) is not float:
-            raise ConfigError(f"axis {a.key}: uniform draws real numbers and {a.key} is not a "
-                              "real-valued key; use choice or grid")
         extremes = a.values if a.kind != "uniform" else (a.values[0], a.values[-1])
         for value in extremes:
             try:

@@ -1,0 +1,121 @@
+"""A tiny campaign on a LocalCluster: every run once, the columns, the same numbers as
+`trackslip simulate`, resume, divergence, the Python API."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from trackslip_gen import sweep
+from trackslip_gen.cli import main
+from trackslip_gen.sim import config
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.run import simulate
+from trackslip_gen.sweep import campaign
+
+SPEC = """\
+base = "paper-linear"
+runs = 4
+seed = 7
+[set]
+"sim.t_end" = 2.0
+"slip.t_on" = 0.5
+"slip.t_off" = 1.5
+[axes]
+"plant.m" = { uniform = [0.64, 0.96] }
+"slip.level" = { uniform = [0.0, 0.5] }
+"controller.law" = { choice = ["derived", "corrected"] }
+"reference.v_r" = { grid = [0.3, 0.5] }
+"""
+AXES = ["plant.m", "slip.level", "controller.law", "reference.v_r"]
+METRICS = (["diverged", "t_diverged", "peak_abs_tau"]
+           + [f"{m}_seg{k}" for m in ("a_hat", "a_true", "max_e") for k in range(3)] + ["error"])
+
+
+@pytest.fixture(scope="module")
+def done(tmp_path_factory):
+    """The campaign run once through the CLI: 8 runs in 2 batches on 2 workers."""
+    root = tmp_path_factory.mktemp("sweep")
+    (root / "spec.toml").write_text(SPEC, encoding="utf-8")
+    out = root / "campaign"
+    argv = ["sweep", str(root / "spec.toml"), "--out", str(out), "--batch", "4", "--workers", "2",
+            "--quiet"]
+    assert main(argv) == 0
+    return root, out, argv
+
+
+def test_every_run_is_in_the_results_once_with_the_specified_columns(done):
+    _, out, _ = done
+    results = pd.read_parquet(out / campaign.RESULTS_FILE)
+    assert list(results.columns) == ["run", *AXES, *METRICS]
+    assert results["run"].tolist() == list(range(8))
+    assert sorted(p.name for p in (out / "batches").iterdir()) == ["batch-00000.parquet",
+                                                                   "batch-00001.parquet"]
+    assert not results["diverged"].any() and (results["error"] == "").all()
+    assert results["t_diverged"].isna().all()
+    assert (results["a_true_seg0"] == 1.0).all() and (results["a_true_seg2"] == 1.0).all()
+    np.testing.assert_allclose(results["a_true_seg1"], 1 / (1 - results["slip.level"]), rtol=1e-12)
+    summary = json.loads((out / campaign.SUMMARY_FILE).read_text())
+    assert summary["runs"] == 8 and summary["workers"] == 2 and summary["wall_time_s"] > 0
+    assert summary["runs_per_s"] == pytest.approx(8 / summary["wall_time_s"])
+    assert summary["spec"]["axes"]["reference.v_r"] == {"grid": [0.3, 0.5]}
+    report = (out / campaign.REPORT_FILE).read_text()
+    assert "success rate" in report and "## plant.m (uniform)" in report
+
+
+@pytest.mark.parametrize("run", [0, 5])
+def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tmp_path):
+    _, out, _ = done
+    results = pd.read_parquet(out / campaign.RESULTS_FILE)
+    row = results.iloc[run]
+    spec = sweep.read(out.parent / "spec.toml")
+    sets = [a for o in spec.overrides(spec.points()[run]) for a in ("--set", o)]
+    assert main(["simulate", "--scenario", "paper-linear", *sets, "--backend", "c", "--no-figures",
+                 "--quiet", "--out", str(tmp_path / "run")]) == 0
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    trajectory = pd.read_csv(tmp_path / "run" / "trajectory.csv")
+    assert row["peak_abs_tau"] == pytest.approx(summary["peak_abs_tau"], abs=1e-9)
+    first = 0
+    for k, seg in enumerate(summary["segments"]):
+        rows = trajectory.iloc[first:first + seg["samples"]]
+        first += seg["samples"]
+        last_second = rows[rows["t"] >= seg["t_end"] - 1.0]
+        max_e = last_second[["e1", "e2", "e3", "e4", "e5"]].abs().to_numpy().max()
+        assert row[f"a_hat_seg{k}"] == pytest.approx(seg["a_hat_end"], abs=1e-9)
+        assert row[f"a_true_seg{k}"] == pytest.approx(seg["a_true_end"], abs=1e-9)
+        assert row[f"max_e_seg{k}"] == pytest.approx(max_e, abs=1e-9)
+    assert first == len(trajectory)
+
+
+def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
+    _, out, argv = done
+    before = pd.read_parquet(out / campaign.RESULTS_FILE)
+    kept = (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns
+    (out / "batches" / "batch-00001.parquet").unlink()
+    assert main(argv) == 0
+    summary = json.loads((out / campaign.SUMMARY_FILE).read_text())
+    assert summary["runs_computed"] == 4 and summary["batches_resumed"] == 1
+    assert (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns == kept
+    pd.testing.assert_frame_equal(pd.read_parquet(out / campaign.RESULTS_FILE), before)
+    capsys.readouterr()
+    # another spec into the same folder is refused, and the folder is left as it was
+    assert main([*argv[:-5], "--batch", "3", "--workers", "2", "--quiet"]) == 2
+    assert "another spec" in capsys.readouterr().err
+    pd.testing.assert_frame_equal(pd.read_parquet(out / campaign.RESULTS_FILE), before)
+
+
+def test_the_python_api_records_a_diverged_run_and_writes_nothing_without_out(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    results = sweep.run({"base": "paper-linear", "runs": 1, "set": {"sim.t_end": 0.5},
+                         "axes": {"controller.gamma": {"grid": [10.0, 1e12]}}}, workers=1)
+    assert list(results["diverged"]) == [False, True]
+    with pytest.raises(DivergenceError, match=r"t = 0\.001 s"):
+        simulate(config.load("paper-linear", ["sim.t_end=0.5", "controller.gamma=1e12"]), "c")
+    assert math.isnan(results["t_diverged"][0]) and results["t_diverged"][1] == 0.001
+    assert "diverged" in results["error"][1] and math.isnan(results["max_e_seg0"][1])
+    assert list(sweep.success(results)) == [False, False]
+    assert not any(tmp_path.iterdir())

@@ -1,0 +1,93 @@
+"""Campaign specs: every bad spec is one line and exit 2 before any work, no folder made;
+the run list is deterministic from the seed."""
+
+from __future__ import annotations
+
+import pytest
+
+from trackslip_gen.cli import main
+from trackslip_gen.sim.errors import ConfigError
+from trackslip_gen.sweep import spec
+
+BASE = {"base": "paper-linear", "runs": 4, "seed": 1, "set": {"sim.t_end": 2.0}}
+
+BAD = {
+    "unknown axis key": ({"axes": {"plant.mass": {"uniform": [0.6, 0.9]}}}, "unknown key 'plant.mass'"),
+    "unknown set key": ({"set": {"sim.t_end": 2.0, "sim.tend": 3.0}}, "unknown key 'sim.tend'"),
+    "empty axis": ({"axes": {"plant.m": {"grid": []}}}, "non-empty list"),
+    "uniform low > high": ({"axes": {"plant.m": {"uniform": [0.9, 0.6]}}}, "low 0.9 > high 0.6"),
+    "runs = 0": ({"runs": 0}, "runs must be an integer > 0, got 0"),
+    "runs < 0": ({"runs": -3}, "runs must be an integer > 0, got -3"),
+    "axis and set": ({"set": {"sim.t_end": 2.0, "plant.m": 0.8},
+                      "axes": {"plant.m": {"grid": [0.7, 0.9]}}}, "both an axis and a [set] entry"),
+    "unknown distribution": ({"axes": {"plant.m": {"normal": [0.8, 0.1]}}}, "unknown distribution 'normal'"),
+    "unknown top-level key": ({"run": 3}, "unknown key 'run'"),
+    "bad choice value": ({"axes": {"controller.law": {"choice": ["derived", "nope"]}}}, "nope"),
+    "out of range": ({"axes": {"slip.level": {"uniform": [0.0, 1.5]}}}, "slip.level"),
+    "uniform on a string key": ({"axes": {"controller.law": {"uniform": [0.0, 1.0]}}}, "real-valued"),
+    "unknown base": ({"base": "no-such-scenario"}, "unknown scenario"),
+}
+
+
+def _toml(table: dict) -> str:
+    def value(v):
+        if isinstance(v, str):
+            return f'"{v}"'
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+        return repr(v)
+
+    lines = [f"{k} = {value(v)}" for k, v in table.items() if not isinstance(v, dict)]
+    for name in ("set", "axes"):
+        if name in table:
+            lines += [f"[{name}]"] + [f'"{k}" = {value(v)}' for k, v in table[name].items()]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_a_bad_spec_is_one_line_and_exit_2_before_any_work(case, tmp_path, capsys):
+    change, words = BAD[case]
+    path = tmp_path / "spec.toml"
+    path.write_text(_toml({**BASE, **change}), encoding="utf-8")
+    out = tmp_path / "campaign"
+    assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: trackslip sweep: "), err
+    assert words in err
+    assert not out.exists()
+
+
+def test_malformed_toml_and_missing_file_are_exit_2(tmp_path, capsys):
+    path = tmp_path / "spec.toml"
+    path.write_text("base = \n", encoding="utf-8")
+    assert main(["sweep", str(path), "--out", str(tmp_path / "a")]) == 2
+    assert main(["sweep", str(tmp_path / "none.toml"), "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and "malformed TOML" in err[0] and "not found" in err[1]
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_the_run_list_is_deterministic_from_the_seed_and_grids_multiply():
+    table = {**BASE, "axes": {"plant.m": {"uniform": [0.64, 0.96]},
+                              "controller.law": {"choice": ["derived", "corrected"]},
+                              "reference.v_r": {"grid": [0.3, 0.5, 0.8]}}}
+    one, two = spec.read(table), spec.read(dict(table))
+    assert one.total == 12 and one.points() == two.points()
+    points = one.points()
+    assert [p["reference.v_r"] for p in points[:3]] == [0.3, 0.5, 0.8]
+    assert len({p["plant.m"] for p in points[:3]}) == 1  # a grid point shares the sample
+    assert all(0.64 <= p["plant.m"] <= 0.96 for p in points)
+    assert spec.read({**table, "seed": 2}).points() != points
+    assert one.overrides(points[0])[0] == "sim.t_end=2.0"
+
+
+def test_values_reach_the_scenario_typed_by_the_schema():
+    s = spec.read({**BASE, "set": {"sim.t_end": 2, "initial.q": [0, -1, 0.5]}})
+    from trackslip_gen.sim import config
+
+    scenario = config.load(s.base, s.overrides({}))
+    assert scenario.sim.t_end == 2.0 and scenario.initial.q == (0.0, -1.0, 0.5)
+    with pytest.raises(ConfigError, match=r"measurement\.seed"):
+        spec.read({**BASE, "axes": {"measurement.seed": {"grid": [1.5]}}})
