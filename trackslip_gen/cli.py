@@ -146,9 +146,6 @@ def _sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"trackslip sweep: --batch must be > 0, got {args.batch}")
     if args.workers is not None and args.workers <= 0:
         raise UsageError(f"trackslip sweep: --workers must be > 0, got {args.workers}")
-    if args.backend not in layout.BACKENDS:
-        raise UsageError(f"trackslip sweep: unknown backend {args.backend!r}; choose one of "
-                         f"{', '.join(layout.BACKENDS)}")
     campaign_spec = spec.read(args.spec)  # every spec error before any work
     outputs.target_directory(args.out)  # refuse a bad --out before the work
     bar = ProgressBar(f"sweep of {campaign_spec.total} runs", quiet=args.quiet)
@@ -158,13 +155,18 @@ def _sweep(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     written = [campaign.RESULTS_FILE, campaign.SUMMARY_FILE]
-    written += [p.relative_to(args.out).as_posix()
+    folder = outputs.target_directory(args.out)
+    written += [p.relative_to(folder).as_posix()
                 for p in write_report(args.out, campaign_spec, results, summary,
                                       figures=not args.no_figures)]
     rate = summary["runs_per_s"]
-    print(f"sweep: {summary['runs']} runs ({summary['runs_computed']} computed, "
-          f"{summary['batches_resumed']} of {summary['batches']} batches resumed) on "
-          f"{summary['workers']} workers" + (f", {rate:.4g} runs/s" if rate else "")
+    if summary["batches_resumed"] == summary["batches"]:
+        how = f"all {summary['batches']} batches were written before"
+    else:
+        how = (f"{summary['runs_computed']} computed on {summary['workers']} workers"
+               + (f", {rate:.4g} runs/s" if rate else "")
+               + f"; {summary['batches_resumed']} of {summary['batches']} batches resumed")
+    print(f"sweep: {summary['runs']} runs ({how})"
           + f"; {summary['succeeded']} succeeded, {summary['diverged']} diverged, "
           f"{summary['failed']} failed")
     print(f"wrote {args.out}/{{{', '.join(written)}}}")
@@ -231,8 +233,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="workers of the LocalCluster (default: one per core)")
     sweep.add_argument("--batch", type=int, default=200, metavar="RUNS",
                        help="runs per Dask task and per batch file (default: %(default)s)")
-    sweep.add_argument("--backend", default="c", metavar="NAME",
-                       help=f"one of {', '.join(layout.BACKENDS)} (default: %(default)s)")
+    sweep.add_argument("--backend", choices=layout.BACKENDS, default="c",
+                       help="the backend of every run, as for simulate (default: %(default)s)")
     sweep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(run=_sweep)
@@ -265,8 +267,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except (outputs.Interrupted, KeyboardInterrupt) as error:
         signum = getattr(error, "signum", signal.SIGINT)
-        print(f"error: interrupted by {signal.Signals(signum).name}; no partial output was kept",
-              file=sys.stderr)
+        kept = ("the batches written so far are kept: rerun with the same --out to resume"
+                if _command(argv) == "sweep" else "no partial output was kept")
+        print(f"error: interrupted by {signal.Signals(signum).name}; {kept}", file=sys.stderr)
         return 128 + signum
     except Exception as error:
         if os.environ.get("TRACKSLIP_DEBUG"):

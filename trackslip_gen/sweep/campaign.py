@@ -207,6 +207,14 @@ def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
                "failed": int((results["error"] != "").sum()),
                "succeeded": int(success(results).sum()),
                "success_max_e": metrics.SUCCESS_MAX_E, "spec": spec.as_dict()}
+    if target is not None and not todo:  # nothing run now: keep the timing of the run that was
+        try:
+            earlier = json.loads((target / SUMMARY_FILE).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            earlier = {}
+        for key in ("runs_computed", "wall_time_s", "workers", "runs_per_s"):
+            if key in earlier:
+                summary[key] = earlier[key]
     if target is not None:
         write_parquet(results, target / RESULTS_FILE)
         outputs.write_json(target / SUMMARY_FILE, summary)
