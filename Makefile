@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim sampling mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim sampling sweep-example mcu clean
 
 all: derive generate sim report
 
@@ -40,6 +40,9 @@ bench: $(STAMP)
 
 bench-sim: $(STAMP)
 	$(BIN)/python -m trackslip_gen.sim.bench
+
+sweep-example: $(STAMP)
+	$(BIN)/trackslip sweep sweeps/example.toml --out build/sweep/example
 
 sampling: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.sampling
