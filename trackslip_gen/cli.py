@@ -147,7 +147,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers <= 0:
         raise UsageError(f"trackslip sweep: --workers must be > 0, got {args.workers}")
     campaign_spec = spec.read(args.spec)  # every spec error before any work
-    outputs.target_directory(args.out)  # refuse a bad --out before the work
+    # campaign.execute checks --out (new, empty or this campaign's) before it starts a cluster
     bar = ProgressBar(f"sweep of {campaign_spec.total} runs", quiet=args.quiet)
     try:
         results, summary = campaign.execute(campaign_spec, args.out, args.scheduler, args.backend,

@@ -96,7 +96,10 @@ def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     before = pd.read_parquet(out / campaign.RESULTS_FILE)
     kept = (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns
     (out / "batches" / "batch-00001.parquet").unlink()
+    stale = out / "batches" / ".batch-00001.parquet.tmp-killed"  # what a SIGKILL leaves
+    stale.write_bytes(b"partial")
     assert main(argv) == 0
+    assert not stale.exists()
     summary = json.loads((out / campaign.SUMMARY_FILE).read_text())
     assert summary["runs_computed"] == 4 and summary["batches_resumed"] == 1
     assert (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns == kept
@@ -106,6 +109,13 @@ def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     assert main([*argv[:-5], "--batch", "3", "--workers", "2", "--quiet"]) == 2
     assert "another spec" in capsys.readouterr().err
     pd.testing.assert_frame_equal(pd.read_parquet(out / campaign.RESULTS_FILE), before)
+    # a folder of foreign files is refused before any work
+    foreign = out.parent / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    assert main([*argv[:3], str(foreign), *argv[4:]]) == 2
+    assert "did not write" in capsys.readouterr().err
+    assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
 
 
 def test_the_python_api_records_a_diverged_run_and_writes_nothing_without_out(tmp_path, monkeypatch):
