@@ -163,7 +163,8 @@ def _sweep(args: argparse.Namespace) -> int:
     if summary["batches_resumed"] == summary["batches"]:
         how = f"all {summary['batches']} batches were written before"
     else:
-        how = (f"{summary['runs_computed']} computed on {summary['workers']} workers"
+        workers = f"{summary['workers']} worker" + ("s" if summary["workers"] != 1 else "")
+        how = (f"{summary['runs_computed']} computed on {workers}"
                + (f", {rate:.4g} runs/s" if rate else "")
                + f"; {summary['batches_resumed']} of {summary['batches']} batches resumed")
     print(f"sweep: {summary['runs']} runs ({how})"

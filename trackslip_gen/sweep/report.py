@@ -78,6 +78,19 @@ def write_report(out: Path, spec: Spec, results: pd.DataFrame, summary: dict,
     return [target / campaign.REPORT_FILE, *written]
 
 
+def value_label(value: object) -> str:
+    """A value of an axis as the report prints it (a list, as read back from Parquet, too)."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(value_label(v) for v in value) + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
 def _rate(value: float | None) -> str:
     return "—" if value is None else f"{value:.4g}"
 
@@ -88,9 +101,8 @@ def _axis_table(axis: Axis, results: pd.DataFrame, ok: pd.Series, error: pd.Seri
         codes, centres = bins(axis, values)
         labels = [f"{c:.4g}" for c in centres]
     else:
-        labels = [json.dumps(v) if not isinstance(v, str) else v for v in axis.values]
-        codes = pd.Series([labels.index(json.dumps(v) if not isinstance(v, str) else v)
-                           for v in values], values.index)
+        labels = list(dict.fromkeys(value_label(v) for v in axis.values))
+        codes = pd.Series([labels.index(value_label(v)) for v in values], values.index)
     lines = [f"## {axis.key} ({axis.kind})", "", "| value | runs | success rate | median |â − a| |",
              "|---|---|---|---|"]
     for k, label in enumerate(labels):
