@@ -6,7 +6,8 @@ largest |e_j| over the five components and over the samples of its last second
 (t ≥ t_end − 1 s; the whole segment when it is shorter); ``peak_abs_tau`` the largest
 |τ_L|, |τ_R| over the recorded samples (as summary.json's); ``diverged`` when the run raised
 `DivergenceError`, ``t_diverged`` the time the error names (its message prints 6
-significant digits; NaN when the run did not diverge), and ``error`` the message of a
+significant digits; for CVODES, which reports the segment that failed, its start; NaN
+when the run did not diverge), and ``error`` the message of a
 failed run (empty otherwise; a configuration that fails validation fails its run only).
 A run that failed has NaN for every other metric.
 
