@@ -13,11 +13,19 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 import typing
 from typing import Literal
 
 from trackslip_gen.sim.errors import ConfigError
+
+
+@functools.cache
+def _hints(cls: type) -> dict[str, object]:
+    """The resolved type hints of a schema dataclass (cached: resolving the string annotations
+    costs ≈ 0.2 ms a class, a few ms a scenario, which a campaign of short runs pays per run)."""
+    return typing.get_type_hints(cls)
 
 
 def parse_override(assignment: str) -> tuple[str, str]:
@@ -41,7 +49,7 @@ def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[st
             if part not in names:
                 where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
                 raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
-            hint, section = typing.get_type_hints(cls)[part], ".".join(parts[: n + 1])
+            hint, section = _hints(cls)[part], ".".join(parts[: n + 1])
             if n + 1 == len(parts):
                 if dataclasses.is_dataclass(hint):
                     raise ConfigError(f"{key} is a table; set one of its keys, e.g. "
@@ -84,7 +92,7 @@ def build(cls: type, table: object, prefix: str = "") -> typing.Any:
     """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
     if not isinstance(table, dict):
         raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
-    hints = typing.get_type_hints(cls)
+    hints = _hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(table) - set(fields))
     if unknown:
