@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pandas as pd
@@ -118,14 +117,26 @@ def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
 
 
-def test_the_python_api_records_a_diverged_run_and_writes_nothing_without_out(tmp_path, monkeypatch):
+def test_the_python_api_records_diverged_and_invalid_runs_and_writes_nothing_without_out(
+        tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    grid = {"controller.gamma": {"grid": [10.0, 1e12]}, "controller.a_min": {"grid": [1.0, 2.0]},
+            "controller.a_max": {"grid": [10.0, 1.5]}}
+    # each axis passes at its extremes with the others at their first value; the one
+    # combination a_min = 2 > a_max = 1.5 fails its runs only
     results = sweep.run({"base": "paper-linear", "runs": 1, "set": {"sim.t_end": 0.5},
-                         "axes": {"controller.gamma": {"grid": [10.0, 1e12]}}}, workers=1)
-    assert list(results["diverged"]) == [False, True]
+                         "axes": grid}, workers=1)
+    assert results["run"].tolist() == list(range(8))
+    invalid = (results["controller.a_min"] == 2.0) & (results["controller.a_max"] == 1.5)
+    assert results["error"][invalid].str.startswith("invalid configuration: controller.a_max").all()
+    diverged = (results["controller.gamma"] == 1e12) & ~invalid
+    assert results["diverged"].tolist() == diverged.tolist()
     with pytest.raises(DivergenceError, match=r"t = 0\.001 s"):
         simulate(config.load("paper-linear", ["sim.t_end=0.5", "controller.gamma=1e12"]), "c")
-    assert math.isnan(results["t_diverged"][0]) and results["t_diverged"][1] == 0.001
-    assert "diverged" in results["error"][1] and math.isnan(results["max_e_seg0"][1])
-    assert list(sweep.success(results)) == [False, False]
+    assert (results["t_diverged"][diverged] == 0.001).all()
+    assert results["t_diverged"][~diverged].isna().all()
+    assert results["error"][diverged].str.contains("diverged").all()
+    assert results["max_e_seg0"][diverged | invalid].isna().all()
+    assert results["max_e_seg0"][~diverged & ~invalid].notna().all()
+    assert not sweep.success(results).any()  # 0.5 s is too short to converge
     assert not any(tmp_path.iterdir())
