@@ -3,10 +3,11 @@
 ```python
 from trackslip_gen import sweep
 
-results = sweep.run({"base": "paper-linear", "runs": 8, "seed": 1,
-                     "set": {"sim.t_end": 2.0},
-                     "axes": {"plant.m": {"uniform": [0.64, 0.96]}}})
-results[["run", "plant.m", "max_e_seg0"]]
+if __name__ == "__main__":  # in a script: the LocalCluster spawns its worker processes
+    results = sweep.run({"base": "paper-linear", "runs": 8, "seed": 1,
+                         "set": {"sim.t_end": 2.0},
+                         "axes": {"plant.m": {"uniform": [0.64, 0.96]}}})
+    print(results[["run", "plant.m", "max_e_seg0"]])
 ```
 
 `run` returns a pandas DataFrame (one row per run: ``run``, one column per axis, the
