@@ -91,3 +91,16 @@ def test_values_reach_the_scenario_typed_by_the_schema():
     assert scenario.sim.t_end == 2.0 and scenario.initial.q == (0.0, -1.0, 0.5)
     with pytest.raises(ConfigError, match=r"measurement\.seed"):
         spec.read({**BASE, "axes": {"measurement.seed": {"grid": [1.5]}}})
+
+
+def test_a_base_scenario_file_is_relative_to_the_spec(tmp_path, monkeypatch):
+    from trackslip_gen.layout import SCENARIOS
+
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "robot.toml").write_text((SCENARIOS / "paper-linear.toml").read_text())
+    (tmp_path / "mine" / "spec.toml").write_text('base = "robot.toml"\nruns = 2\n')
+    monkeypatch.chdir(tmp_path)
+    s = spec.read(tmp_path / "mine" / "spec.toml")
+    assert s.base == str(tmp_path / "mine" / "robot.toml")
+    with pytest.raises(ConfigError, match="not found"):
+        spec.read({"base": "robot.toml", "runs": 2})

@@ -19,7 +19,10 @@ command line. The random axes are drawn in the order of the spec from
 Cartesian product (in spec order, the last varying fastest), and run
 ``n = sample * grid_size + grid_point``: every grid point sees the same random samples.
 Every mistake is a one-line `ConfigError`, found before any run starts: the base scenario
-is loaded with the ``[set]`` entries and each axis at each of its extreme values.
+is loaded with the ``[set]`` entries and each axis at each of its extreme values. A base
+scenario file is read relative to the spec file's folder (to the current directory for a
+dict) and handed to the workers as an absolute path: workers of a remote cluster need it
+at that path.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import os
 import tomllib
 import typing
 from dataclasses import dataclass
@@ -136,6 +140,11 @@ def read(source: str | Path | dict) -> Spec:
         except tomllib.TOMLDecodeError as error:
             raise ConfigError(f"malformed TOML in {source}: {error}") from None
         where = str(source)
+    base = table.get("base")
+    if isinstance(base, str) and base.endswith(".toml"):
+        # a scenario file: relative to the spec's folder, absolute for the workers
+        folder = Path.cwd() if isinstance(source, dict) else Path(source).parent
+        table = {**table, "base": os.path.abspath(folder / base)}
     spec = _parse(table, where)
     check(spec)
     return spec
