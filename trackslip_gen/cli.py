@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import sys
 import sysconfig
@@ -144,6 +145,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
     if args.batch <= 0:
         raise UsageError(f"trackslip sweep: --batch must be > 0, got {args.batch}")
+    if args.scheduler is not None and not re.fullmatch(r"([a-z]+://)?\[?[\w.:-]+\]?:\d+", args.scheduler):
+        raise UsageError(f"trackslip sweep: --scheduler expects an address like tcp://HOST:PORT, "
+                         f"got {args.scheduler!r}")
     if args.workers is not None and args.workers <= 0:
         raise UsageError(f"trackslip sweep: --workers must be > 0, got {args.workers}")
     campaign_spec = spec.read(args.spec)  # every spec error before any work

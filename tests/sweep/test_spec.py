@@ -104,3 +104,13 @@ def test_a_base_scenario_file_is_relative_to_the_spec(tmp_path, monkeypatch):
     assert s.base == str(tmp_path / "mine" / "robot.toml")
     with pytest.raises(ConfigError, match="not found"):
         spec.read({"base": "robot.toml", "runs": 2})
+
+
+@pytest.mark.parametrize("option", [["--batch", "0"], ["--workers", "0"], ["--scheduler", "nonsense"],
+                                    ["--backend", "fortran"]])
+def test_bad_options_are_exit_2_with_no_folder(option, tmp_path, capsys):
+    path = tmp_path / "spec.toml"
+    path.write_text('base = "paper-linear"\nruns = 2\n', encoding="utf-8")
+    assert main(["sweep", str(path), "--out", str(tmp_path / "c"), *option]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert not (tmp_path / "c").exists()
