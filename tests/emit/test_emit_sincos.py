@@ -61,15 +61,18 @@ def test_only_float_pairs_sin_and_cos(paired):
         emit.CConfig("double", sincos=True)
 
 
-def test_generated_float_kernels_use_it():
-    text = (layout.C_FLOAT.directory() / f"{layout.MODEL_BASENAME}.c").read_text()
-    # One sincos call per angle that has both a sine and a cosine (ψ, e3), plus the
-    # definition; no libm sine or cosine anywhere.
-    from trackslip_gen.functions import model_functions
+@pytest.mark.parametrize("basename", [layout.MODEL_BASENAME, layout.ESTIMATOR_BASENAME])
+def test_generated_float_kernels_use_it(basename):
+    text = (layout.C_FLOAT.directory() / f"{basename}.c").read_text()
+    # One sincos call per angle that has both a sine and a cosine (ψ, e3, the estimator's
+    # midpoint heading), plus the definition; no libm sine or cosine anywhere.
+    from trackslip_gen.functions import ESTIMATOR_NAMES, model_functions
 
-    pairs = sum(len(c._sincos_pairs(k)) // 2 for k in emit.kernels(list(model_functions().values())))
-    assert pairs >= 7
-    assert text.count("trackslip_model_sincosf(") == pairs + 1
+    functions = [f for name, f in model_functions().items()
+                 if (name in ESTIMATOR_NAMES) == (basename == layout.ESTIMATOR_BASENAME)]
+    pairs = sum(len(c._sincos_pairs(k)) // 2 for k in emit.kernels(functions))
+    assert pairs >= 1
+    assert text.count(f"{basename}_sincosf(") == pairs + 1
     assert not re.search(r"\b(sinf|cosf)\(", text)
 
 
