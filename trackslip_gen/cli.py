@@ -158,7 +158,7 @@ def _sweep(args: argparse.Namespace) -> int:
                                             args.batch, args.workers, bar)
     finally:
         bar.close()
-    written = [campaign.RESULTS_FILE, campaign.SUMMARY_FILE]
+    written = [layout.RESULTS_FILE, layout.SUMMARY_FILE]
     folder = outputs.target_directory(args.out)
     written += [p.relative_to(folder).as_posix()
                 for p in write_report(args.out, campaign_spec, results, summary,

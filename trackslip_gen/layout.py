@@ -53,7 +53,14 @@ BENCH_OUT = BUILD / "bench"  # one JSON file per benchmark
 MCU_BUILD = BUILD / "mcu"  # firmware per target, the QEMU plugin, report.json
 
 TRAJECTORY_FILE = "trajectory.csv"
-SUMMARY_FILE = "summary.json"
+SUMMARY_FILE = "summary.json"  # also a campaign's (trackslip sweep)
+
+# a campaign's folder (trackslip sweep): its spec and settings, one Parquet file per batch
+# of runs, all the runs, SUMMARY_FILE, the report and its FIGURES_DIR
+CAMPAIGN_FILE = "campaign.json"
+BATCHES_DIR = "batches"
+RESULTS_FILE = "results.parquet"
+CAMPAIGN_REPORT_FILE = "report.md"
 
 
 @dataclass(frozen=True)

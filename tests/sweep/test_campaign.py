@@ -9,12 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from trackslip_gen import sweep
+from trackslip_gen import layout, sweep
 from trackslip_gen.cli import main
 from trackslip_gen.sim import config
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.run import simulate
-from trackslip_gen.sweep import campaign
 
 SPEC = """\
 base = "paper-linear"
@@ -49,7 +48,7 @@ def done(tmp_path_factory):
 
 def test_every_run_is_in_the_results_once_with_the_specified_columns(done):
     _, out, _ = done
-    results = pd.read_parquet(out / campaign.RESULTS_FILE)
+    results = pd.read_parquet(out / layout.RESULTS_FILE)
     assert list(results.columns) == ["run", *AXES, *METRICS]
     assert results["run"].tolist() == list(range(8))
     assert sorted(p.name for p in (out / "batches").iterdir()) == ["batch-00000.parquet",
@@ -58,18 +57,18 @@ def test_every_run_is_in_the_results_once_with_the_specified_columns(done):
     assert results["t_diverged"].isna().all()
     assert (results["a_true_seg0"] == 1.0).all() and (results["a_true_seg2"] == 1.0).all()
     np.testing.assert_allclose(results["a_true_seg1"], 1 / (1 - results["slip.level"]), rtol=1e-12)
-    summary = json.loads((out / campaign.SUMMARY_FILE).read_text())
+    summary = json.loads((out / layout.SUMMARY_FILE).read_text())
     assert summary["runs"] == 8 and summary["workers"] == 2 and summary["wall_time_s"] > 0
     assert summary["runs_per_s"] == pytest.approx(8 / summary["wall_time_s"])
     assert summary["spec"]["axes"]["reference.v_r"] == {"grid": [0.3, 0.5]}
-    report = (out / campaign.REPORT_FILE).read_text()
+    report = (out / layout.CAMPAIGN_REPORT_FILE).read_text()
     assert "success rate" in report and "## plant.m (uniform)" in report
 
 
 @pytest.mark.parametrize("run", [0, 5])
 def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tmp_path):
     _, out, _ = done
-    results = pd.read_parquet(out / campaign.RESULTS_FILE)
+    results = pd.read_parquet(out / layout.RESULTS_FILE)
     row = results.iloc[run]
     spec = sweep.read(out.parent / "spec.toml")
     sets = [a for o in spec.overrides(spec.points()[run]) for a in ("--set", o)]
@@ -92,22 +91,22 @@ def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tm
 
 def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     _, out, argv = done
-    before = pd.read_parquet(out / campaign.RESULTS_FILE)
+    before = pd.read_parquet(out / layout.RESULTS_FILE)
     kept = (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns
     (out / "batches" / "batch-00001.parquet").unlink()
     stale = out / "batches" / ".batch-00001.parquet.tmp-killed"  # what a SIGKILL leaves
     stale.write_bytes(b"partial")
     assert main(argv) == 0
     assert not stale.exists()
-    summary = json.loads((out / campaign.SUMMARY_FILE).read_text())
+    summary = json.loads((out / layout.SUMMARY_FILE).read_text())
     assert summary["runs_computed"] == 4 and summary["batches_resumed"] == 1
     assert (out / "batches" / "batch-00000.parquet").stat().st_mtime_ns == kept
-    pd.testing.assert_frame_equal(pd.read_parquet(out / campaign.RESULTS_FILE), before)
+    pd.testing.assert_frame_equal(pd.read_parquet(out / layout.RESULTS_FILE), before)
     capsys.readouterr()
     # another spec into the same folder is refused, and the folder is left as it was
     assert main([*argv[:-5], "--batch", "3", "--workers", "2", "--quiet"]) == 2
     assert "another spec" in capsys.readouterr().err
-    pd.testing.assert_frame_equal(pd.read_parquet(out / campaign.RESULTS_FILE), before)
+    pd.testing.assert_frame_equal(pd.read_parquet(out / layout.RESULTS_FILE), before)
     # a folder of foreign files is refused before any work
     foreign = out.parent / "foreign"
     foreign.mkdir()

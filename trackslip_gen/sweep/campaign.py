@@ -29,15 +29,18 @@ from pathlib import Path
 import pandas as pd
 
 from trackslip_gen import outputs
+from trackslip_gen.layout import (
+    BATCHES_DIR,
+    CAMPAIGN_FILE,
+    CAMPAIGN_REPORT_FILE,
+    FIGURES_DIR,
+    RESULTS_FILE,
+    SUMMARY_FILE,
+)
 from trackslip_gen.sweep import metrics
 from trackslip_gen.sweep.spec import Spec
 
 BATCH = 200
-BATCHES = "batches"
-CAMPAIGN_FILE = "campaign.json"
-RESULTS_FILE = "results.parquet"
-SUMMARY_FILE = "summary.json"
-REPORT_FILE = "report.md"
 FIXED_METRICS = ("diverged", "t_diverged", "peak_abs_tau")
 SEGMENT_METRICS = ("a_hat_seg", "a_true_seg", "max_e_seg")
 
@@ -45,7 +48,7 @@ Progress = Callable[[int, int], None]
 
 
 def batch_name(b: int) -> str:
-    return f"{BATCHES}/batch-{b:05d}.parquet"
+    return f"{BATCHES_DIR}/batch-{b:05d}.parquet"
 
 
 def run_batch(base: str, runs: list[tuple[int, dict, list[str]]], backend: str) -> list[dict]:
@@ -83,7 +86,7 @@ def prepare(out: Path, identity: dict, n_batches: int) -> Path:
     finished output of the same identity (resume); anything else is an OutputError."""
     target = Path(os.path.abspath(out)).resolve()
     if (target / outputs.MARKER).is_file() and (target / CAMPAIGN_FILE).is_file():
-        for folder in (target, target / BATCHES, target / "figures"):
+        for folder in (target, target / BATCHES_DIR, target / FIGURES_DIR):
             _remove_partials(folder)  # left by a killed run (SIGKILL)
     target = outputs.target_directory(out)
     previous = target / CAMPAIGN_FILE
@@ -99,10 +102,10 @@ def prepare(out: Path, identity: dict, n_batches: int) -> Path:
         raise outputs.OutputError(f"{out} holds another output of trackslip-gen, not a campaign; "
                                   "choose a new or empty folder")
     try:
-        (target / BATCHES).mkdir(parents=True, exist_ok=True)
+        (target / BATCHES_DIR).mkdir(parents=True, exist_ok=True)
     except (FileExistsError, NotADirectoryError):
         raise outputs.OutputError(f"cannot create {out}: a parent folder is a file") from None
-    outputs.register(target, [CAMPAIGN_FILE, RESULTS_FILE, SUMMARY_FILE, REPORT_FILE]
+    outputs.register(target, [CAMPAIGN_FILE, RESULTS_FILE, SUMMARY_FILE, CAMPAIGN_REPORT_FILE]
                      + [batch_name(b) for b in range(n_batches)])
     if not previous.is_file():
         _write_text(previous, json.dumps(identity, indent=1) + "\n")

@@ -18,12 +18,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from trackslip_gen import outputs
+from trackslip_gen import layout, outputs
 from trackslip_gen.sweep import campaign, metrics
 from trackslip_gen.sweep.spec import Axis, Spec
 
 BINS = 10
-FIGURES = "figures"
 HINT = "figures skipped: matplotlib is not installed (pip install 'trackslip-gen[sim]')"
 
 
@@ -73,9 +72,9 @@ def write_report(out: Path, spec: Spec, results: pd.DataFrame, summary: dict,
             print(HINT, file=sys.stderr)
     for path in written:
         lines += [f"![{path.stem}]({path.relative_to(target).as_posix()})", ""]
-    outputs.register(target, [campaign.REPORT_FILE])
-    outputs.replace_file(target / campaign.REPORT_FILE, "\n".join(lines).rstrip() + "\n")
-    return [target / campaign.REPORT_FILE, *written]
+    outputs.register(target, [layout.CAMPAIGN_REPORT_FILE])
+    outputs.replace_file(target / layout.CAMPAIGN_REPORT_FILE, "\n".join(lines).rstrip() + "\n")
+    return [target / layout.CAMPAIGN_REPORT_FILE, *written]
 
 
 def value_label(value: object) -> str:
@@ -121,11 +120,11 @@ def _figures(target: Path, numeric: list[Axis], results: pd.DataFrame, ok: pd.Se
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = [f"{FIGURES}/axis_{_slug(a.key)}.png" for a in numeric]
+    names = [f"{layout.FIGURES_DIR}/axis_{_slug(a.key)}.png" for a in numeric]
     pairs = list(itertools.combinations(numeric, 2))
-    names += [f"{FIGURES}/heat_{_slug(a.key)}__{_slug(b.key)}.png" for a, b in pairs]
+    names += [f"{layout.FIGURES_DIR}/heat_{_slug(a.key)}__{_slug(b.key)}.png" for a, b in pairs]
     outputs.register(target, names)
-    (target / FIGURES).mkdir(exist_ok=True)
+    (target / layout.FIGURES_DIR).mkdir(exist_ok=True)
     written = []
     for axis, name in zip(numeric, names, strict=False):
         codes, centres = bins(axis, results[axis.key])
