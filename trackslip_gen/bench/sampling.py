@@ -14,16 +14,15 @@ trackslip_gen.bench.sampling``; prints Markdown tables and writes
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
+from pathlib import Path
 
 from trackslip_gen import outputs
 from trackslip_gen.layout import BENCH_OUT
 from trackslip_gen.report.page import outcome
 from trackslip_gen.sim import config
 from trackslip_gen.sim.errors import DivergenceError
-from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import Result, simulate
+from trackslip_gen.sweep import metrics as sweep_metrics
 
 SCENARIOS = ("paper-linear", "paper-circular")
 LAWS = ("derived", "corrected")
@@ -45,17 +44,14 @@ def run(name: str, law: str, period_ms: int, delay_periods: int) -> Result | Non
 
 
 def metrics(result: Result | None) -> dict:
-    """Per segment: max|e| over its last second, â and the true a at its end; §4's verdict."""
+    """Per segment: max|e| over its last second, â and the true a at its end (the sweep's
+    metrics, trackslip_gen.sweep.metrics); §4's verdict."""
     if result is None:
         return {"diverged": True, "ok": False}
-    t = result.column("t")
-    e = np.abs(result.rows[:, ROW.index("e1"):ROW.index("e5") + 1])
-    segments = []
-    for seg, rows in zip(result.segments, result.segment_rows, strict=True):
-        last = (t >= seg.t1 - 1.0 - 1e-9) & (t <= seg.t1 + 1e-9)
-        segments.append({"t_end": seg.t1, "max_e_last_second": float(e[last].max()),
-                         "a_hat_end": float(result.column("a_hat")[rows.stop - 1]),
-                         "a_true_end": float(result.column("a_true")[rows.stop - 1])})
+    m = sweep_metrics.of_result(result)
+    segments = [{"t_end": seg.t1, "max_e_last_second": m[f"max_e_seg{k}"],
+                 "a_hat_end": m[f"a_hat_seg{k}"], "a_true_end": m[f"a_true_seg{k}"]}
+                for k, seg in enumerate(result.segments)]
     return {"diverged": False, "ok": bool(outcome(result)["ok"]), "segments": segments}
 
 
@@ -121,11 +117,15 @@ def tables(result: dict) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.parse_args()
+    parser.add_argument("--out", type=Path, default=BENCH_OUT / "sampling.json")
+    args = parser.parse_args()
+    try:
+        outputs.json_target(args.out)  # refuse a bad --out before the work
+    except outputs.OutputError as error:
+        parser.exit(2, f"error: {error}\n")
     result = study()
     print(tables(result))
-    path = outputs.write_json(BENCH_OUT / "sampling.json", result)
-    print(f"wrote {path}")
+    print(f"wrote {outputs.write_json(args.out, result)}")
 
 
 if __name__ == "__main__":
