@@ -230,7 +230,8 @@ class CStepper:
             steps.ctypes.data_as(_L), _ptr(t_fail))
         if count < 0:
             reason = ADAPTIVE_FAILURES[count][1].format(**dataclasses.asdict(self.sim))
-            raise DivergenceError(f"the run stopped at t = {t_fail[0]:.6g} s: {reason}")
+            raise DivergenceError(f"the run stopped at t = {t_fail[0]:.6g} s: {reason}",
+                                  float(t_fail[0]))
         return int(steps[0]), int(steps[1])
 
 

@@ -50,7 +50,7 @@ def integrate(s: Scenario, segments: list[Segment], progress: Callable[[int, int
             xf = np.array(integrator(x0=state)["xf"])
         except RuntimeError as error:
             raise DivergenceError(f"CVODES failed between t = {seg.t0:g} s and {seg.t1:g} s: "
-                                  f"{str(error).splitlines()[-1]}") from None
+                                  f"{str(error).splitlines()[-1]}", seg.t0) from None
         wall += time.perf_counter() - start
         stats = integrator.stats()
         steps, rejected = steps + int(stats["nsteps"]), rejected + int(stats["netfails"])

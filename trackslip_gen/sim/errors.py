@@ -6,4 +6,9 @@ class ConfigError(ValueError):
 
 
 class DivergenceError(RuntimeError):
-    """The closed loop left the finite numbers; the message names the time."""
+    """The closed loop left the finite numbers (or its controller failed) at time ``t``, s;
+    the message names it too."""
+
+    def __init__(self, message: str, t: float) -> None:
+        super().__init__(message)
+        self.t = t

@@ -51,7 +51,7 @@ def diverged(t: float, bound: float, remedy: str = "a smaller sim.dt or milder g
              ) -> DivergenceError:
     """The error for a state that diverged at time t."""
     return DivergenceError(f"the closed loop diverged at t = {t:.6g} s (a state component is not "
-                           f"finite or exceeds sim.state_bound = {bound:g}); try {remedy}")
+                           f"finite or exceeds sim.state_bound = {bound:g}); try {remedy}", t)
 
 
 class PythonStepper:

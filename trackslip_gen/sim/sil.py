@@ -145,7 +145,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
                        "a shorter controller.period or measurement.delay, or milder gains")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
-                              f"{_meaning(int(code[0]))} ({int(code[0])})")
+                              f"{_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
     if progress is not None:
         progress(1, 1)
     rows = rows[:count]

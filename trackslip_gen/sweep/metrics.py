@@ -5,9 +5,8 @@ Per slip segment k (0, 1, …, in time order, as `Result.segments`): ``a_hat_seg
 largest |e_j| over the five components and over the samples of its last second
 (t ≥ t_end − 1 s; the whole segment when it is shorter); ``peak_abs_tau`` the largest
 |τ_L|, |τ_R| over the recorded samples (as summary.json's); ``diverged`` when the run raised
-`DivergenceError`, ``t_diverged`` the time the error names (its message prints 6
-significant digits; for CVODES, which reports the segment that failed, its start; NaN
-when the run did not diverge), and ``error`` the message of a
+`DivergenceError`, ``t_diverged`` its time (for CVODES, which reports the segment that
+failed, the segment's start; NaN when the run did not diverge), and ``error`` the message of a
 failed run (empty otherwise; a configuration that fails validation fails its run only).
 A run that failed has NaN for every other metric.
 
@@ -19,7 +18,6 @@ second before a slip step), applied at the end of the run.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
@@ -29,7 +27,6 @@ from trackslip_gen.sim.run import TAU, E, Result, simulate
 
 LAST_SECOND = 1.0
 SUCCESS_MAX_E = 1e-3
-_TIME = re.compile(r"\bt = ([-+]?(?:\d+\.?\d*(?:e[-+]?\d+)?|inf|nan))", re.IGNORECASE)
 
 
 def of_result(result: Result) -> dict[str, object]:
@@ -49,18 +46,12 @@ def of_result(result: Result) -> dict[str, object]:
     return metrics
 
 
-def divergence_time(error: DivergenceError) -> float:
-    """The time a DivergenceError's message names (NaN if it names none)."""
-    found = _TIME.search(str(error))
-    return float(found.group(1)) if found else math.nan
-
-
 def of_run(base: str, overrides: list[str], backend: str) -> dict[str, object]:
     """Load, simulate and measure one run; a diverged or invalid run is recorded, not raised."""
     try:
         return of_result(simulate(config.load(base, overrides), backend))
     except DivergenceError as error:
-        return {"diverged": True, "t_diverged": divergence_time(error), "peak_abs_tau": math.nan,
+        return {"diverged": True, "t_diverged": error.t, "peak_abs_tau": math.nan,
                 "error": str(error).splitlines()[0]}
     except ConfigError as error:
         return {"diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
