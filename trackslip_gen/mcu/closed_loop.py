@@ -20,7 +20,7 @@ from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile, sil
 from trackslip_gen.sim.cdriver import fixed_context
-from trackslip_gen.sim.config import Scenario, validate
+from trackslip_gen.sim.config import Scenario, multiple, validate
 from trackslip_gen.sim.tableau import RK4
 from trackslip_gen.templating import render
 
@@ -98,8 +98,8 @@ def control_period(s: Scenario) -> float:
 
 
 def _steps(t: float, dt: float, what: str) -> int:
-    k = round(t / dt)
-    if abs(k * dt - t) > 1e-9 * max(1.0, t):
+    k = multiple(t, dt)
+    if k is None:
         raise McuError(f"the closed-loop firmware needs {what} on the step grid: t = {t!r} is "
                        f"not a multiple of sim.dt = {dt!r}")
     return k

@@ -262,8 +262,9 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
     return s
 
 
-def _multiple(value: float, of: float) -> int | None:
-    """value / of when it is a whole number (to 1e-9 relative), else None."""
+def multiple(value: float, of: float) -> int | None:
+    """value / of when it is a whole number (to 1e-9 relative), else None: the one rule for
+    periods, delays and step grids."""
     n = round(value / of)
     return n if abs(n * of - value) <= 1e-9 * max(value, of) else None
 
@@ -283,10 +284,10 @@ def _check_sampling(s: Scenario) -> None:
     if period > s.sim.t_end:
         raise ConfigError(f"controller.period must not exceed sim.t_end = {s.sim.t_end!r}, "
                           f"got {period!r}")
-    if _multiple(period, s.sim.dt) is None:
+    if multiple(period, s.sim.dt) is None:
         raise ConfigError(f"controller.period = {period!r} must be a multiple of sim.dt = "
                           f"{s.sim.dt!r} (the plant's RK4 steps between samples)")
-    if _multiple(delay, period) is None:
+    if multiple(delay, period) is None:
         raise ConfigError(f"measurement.delay = {delay!r} must be a multiple of "
                           f"controller.period = {period!r}")
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from trackslip_gen import api_spec as api
 from trackslip_gen.sim import wiring
-from trackslip_gen.sim.config import Scenario, validate
+from trackslip_gen.sim.config import Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
 from trackslip_gen.sim.profile import Segment
@@ -101,9 +101,9 @@ def _sized(values: tuple[float, ...], size: int, name: str) -> tuple[float, ...]
 
 
 def _count(value: float, step: float, what: str) -> int:
-    """value / step as a whole number (config.validate has checked it is one)."""
-    n = round(value / step)
-    if abs(n * step - value) > 1e-9 * max(value, step):
+    """value / step as a whole number (`config.multiple`; validate has checked it is one)."""
+    n = multiple(value, step)
+    if n is None:
         raise ConfigError(f"{what} = {value!r} must be a multiple of {step!r}")
     return n
 
