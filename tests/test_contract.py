@@ -138,3 +138,20 @@ def test_an_input_missing_from_the_contract_is_named(monkeypatch):
     with pytest.raises(ValueError, match="input gains of trackslip_controller has no controller "
                                          "API source"):
         api.render_kernel_calls(model_functions())
+
+
+def test_the_harness_state_layout_is_the_derived_one():
+    """loop.STATE, loop.ESTIMATES and the contract's bounds are typed in the harness (it
+    does not import SymPy); they must be the derived closed loop's z and bounds."""
+    from trackslip_gen.derive import closed_loop
+    from trackslip_gen.sim import loop
+
+    assert tuple(s.name for s in closed_loop.STATE) == loop.STATE
+    names = [s.name for s in closed_loop.BOUNDS]
+    for index, at in loop.ESTIMATES:
+        estimate = loop.STATE[index]
+        lo, hi = names[at], names[at + 1]
+        assert (lo, hi) == (("a_min", "a_max") if estimate == "a_hat" else ("theta_min", "theta_max"))
+    s = config.load("paper-linear")
+    c = s.controller
+    assert contract.SOURCES["bounds"].scenario(s) == (c.a_min, c.a_max, 1 / c.a_max, 1 / c.a_min)
