@@ -144,6 +144,7 @@ def test_the_harness_state_layout_is_the_derived_one():
     """loop.STATE, loop.ESTIMATES and the contract's bounds are typed in the harness (it
     does not import SymPy); they must be the derived closed loop's z and bounds."""
     from trackslip_gen.derive import closed_loop
+
     from trackslip_gen.sim import loop
 
     assert tuple(s.name for s in closed_loop.STATE) == loop.STATE
