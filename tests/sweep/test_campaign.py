@@ -1,5 +1,6 @@
 """A tiny campaign on a LocalCluster: every run once, the columns, the same numbers as
-`trackslip simulate`, resume, divergence, the Python API."""
+`trackslip simulate` (the batched DOPRI5 path), resume, divergence and invalid runs (the
+per-run RK4 path), the Python API."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 
 from trackslip_gen import layout, sweep
 from trackslip_gen.cli import main
-from trackslip_gen.sim import config
+from trackslip_gen.sim import batch, config
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.run import simulate
 
@@ -20,6 +21,7 @@ base = "paper-linear"
 runs = 4
 seed = 7
 [set]
+"sim.integrator" = "dopri5"  # the batched path (trackslip_gen.sim.batch)
 "sim.t_end" = 2.0
 "slip.t_on" = 0.5
 "slip.t_off" = 1.5
@@ -71,7 +73,9 @@ def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tm
     results = pd.read_parquet(out / layout.RESULTS_FILE)
     row = results.iloc[run]
     spec = sweep.read(out.parent / "spec.toml")
-    sets = [a for o in spec.overrides(spec.points()[run]) for a in ("--set", o)]
+    overrides = spec.overrides(spec.points()[run])
+    assert batch.batchable(config.load(spec.base, overrides), "c")  # measured in C
+    sets = [a for o in overrides for a in ("--set", o)]
     assert main(["simulate", "--scenario", "paper-linear", *sets, "--backend", "c", "--no-figures",
                  "--quiet", "--out", str(tmp_path / "run")]) == 0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
@@ -116,23 +120,26 @@ def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
 
 
+# rk4: one simulate() a run; dopri5: the batch in C, where the invalid runs are left out
+@pytest.mark.parametrize(("integrator", "t_diverged"), [("rk4", 0.001), ("dopri5", 0.0)])
 def test_the_python_api_records_diverged_and_invalid_runs_and_writes_nothing_without_out(
-        tmp_path, monkeypatch):
+        tmp_path, monkeypatch, integrator, t_diverged):
     monkeypatch.chdir(tmp_path)
     grid = {"controller.gamma": {"grid": [10.0, 1e12]}, "controller.a_min": {"grid": [1.0, 2.0]},
             "controller.a_max": {"grid": [10.0, 1.5]}}
     # each axis passes at its extremes with the others at their first value; the one
     # combination a_min = 2 > a_max = 1.5 fails its runs only
-    results = sweep.run({"base": "paper-linear", "runs": 1, "set": {"sim.t_end": 0.5},
-                         "axes": grid}, workers=1)
+    fixed = {"sim.t_end": 0.5, "sim.integrator": integrator}
+    results = sweep.run({"base": "paper-linear", "runs": 1, "set": fixed, "axes": grid}, workers=1)
     assert results["run"].tolist() == list(range(8))
     invalid = (results["controller.a_min"] == 2.0) & (results["controller.a_max"] == 1.5)
     assert results["error"][invalid].str.startswith("invalid configuration: controller.a_max").all()
     diverged = (results["controller.gamma"] == 1e12) & ~invalid
     assert results["diverged"].tolist() == diverged.tolist()
-    with pytest.raises(DivergenceError, match=r"t = 0\.001 s"):
-        simulate(config.load("paper-linear", ["sim.t_end=0.5", "controller.gamma=1e12"]), "c")
-    assert (results["t_diverged"][diverged] == 0.001).all()
+    with pytest.raises(DivergenceError, match=rf"t = {t_diverged:g} s"):
+        simulate(config.load("paper-linear", ["sim.t_end=0.5", f"sim.integrator={integrator}",
+                                              "controller.gamma=1e12"]), "c")
+    assert (results["t_diverged"][diverged] == t_diverged).all()
     assert results["t_diverged"][~diverged].isna().all()
     assert results["error"][diverged].str.contains("diverged").all()
     assert results["max_e_seg0"][diverged | invalid].isna().all()

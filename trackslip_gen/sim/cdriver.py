@@ -22,8 +22,8 @@ from functools import cache
 import numpy as np
 
 from trackslip_gen import contract, layout, native
-from trackslip_gen.sim import profile, sil, wiring
-from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim import batch, profile, sil, wiring
+from trackslip_gen.sim.config import Scenario, Sim
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state, ports
 from trackslip_gen.sim.profile import Segment
@@ -72,7 +72,7 @@ def driver_source(backend: str) -> str:
                   n_noise=_driven_size(kernels[0], "noise"),
                   n_constants=max(law["n_constants"] for law in laws),
                   work=wiring.work_sizes(kernels, "SIM"),
-                  row=row_context(), estimates=ESTIMATES,
+                  row=row_context(), estimates=ESTIMATES, batch=batch.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
@@ -100,7 +100,8 @@ def row_context() -> dict:
     """The recorded row's layout (`loop.ROW`) as the driver's sim_row writes it."""
     e = [n for n in ROW if n.startswith("e")]
     tau = [n for n in ROW if n.startswith("tau_")]
-    return {"size": len(ROW), "names": ROW, "i": ROW.index("i"), "e": ROW.index(e[0]),
+    return {"size": len(ROW), "names": ROW, "i": ROW.index("i"), "a_hat": ROW.index("a_hat"),
+            "e": ROW.index(e[0]),
             "n_e": len(e), "tau": ROW.index(tau[0]), "n_tau": len(tau)}
 
 
@@ -178,6 +179,8 @@ def library(backend: str) -> ctypes.CDLL:
     dll.trackslip_sim_dopri5.restype = ctypes.c_long
     dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, _D, _D, ctypes.c_long, _D, _D, _D, _D,
                                          _D, _L, _D]
+    dll.trackslip_sim_batch.restype = ctypes.c_long
+    dll.trackslip_sim_batch.argtypes = [ctypes.c_long, ctypes.c_long, _D, _D, _D, _D]
     return dll
 
 
@@ -229,10 +232,14 @@ class CStepper:
             _ptr(rtol), _ptr(atol), _ptr(self.limits), _ptr(z), _ptr(rows),
             steps.ctypes.data_as(_L), _ptr(t_fail))
         if count < 0:
-            reason = ADAPTIVE_FAILURES[count][1].format(**dataclasses.asdict(self.sim))
-            raise DivergenceError(f"the run stopped at t = {t_fail[0]:.6g} s: {reason}",
-                                  float(t_fail[0]))
+            raise failure(count, float(t_fail[0]), self.sim)
         return int(steps[0]), int(steps[1])
+
+
+def failure(code: int, t_fail: float, sim: Sim) -> DivergenceError:
+    """The error of trackslip_sim_dopri5's failure ``code`` at ``t_fail`` (ADAPTIVE_FAILURES)."""
+    reason = ADAPTIVE_FAILURES[code][1].format(**dataclasses.asdict(sim))
+    return DivergenceError(f"the run stopped at t = {t_fail:.6g} s: {reason}", t_fail)
 
 
 def integrate(s: Scenario, backend: str, segments: list[Segment],

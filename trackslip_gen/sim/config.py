@@ -187,8 +187,13 @@ def read_table(scenario: str) -> dict:
 
 def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
     """Read, override, build and validate a scenario (the one entry point for callers)."""
-    table = binder.apply_overrides(Scenario, read_table(scenario),
-                                   [binder.parse_override(s) for s in overrides])
+    return from_table(read_table(scenario), scenario, overrides)
+
+
+def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
+    """`load` of the scenario's table already read (`read_table`; a campaign reads its base
+    once per batch of runs); ``table`` is not modified."""
+    table = binder.apply_overrides(Scenario, table, [binder.parse_override(s) for s in overrides])
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
     robot, plant = table.get("robot"), table.setdefault("plant", {})
     if isinstance(robot, dict) and isinstance(plant, dict):

@@ -183,4 +183,7 @@ def sample_times(seg: Segment, dt: float, output_dt: float) -> np.ndarray:
     """The times after seg.t0 at which RK4 records a row (what the adaptive integrators
     sample too, so rows compare one to one); the last is seg.t1 up to rounding."""
     n, h, every = steps(seg, dt, output_dt)
-    return seg.t0 + np.array(recorded(n, every), dtype=float) * h
+    counts = np.arange(every, n + 1, every, dtype=float)  # `recorded`, without a list
+    if n % every:
+        counts = np.append(counts, float(n))
+    return seg.t0 + counts * h

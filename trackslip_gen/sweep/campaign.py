@@ -53,8 +53,8 @@ def batch_name(b: int) -> str:
 
 def run_batch(base: str, runs: list[tuple[int, dict, list[str]]], backend: str) -> list[dict]:
     """One Dask task: the rows (run, axis values, metrics) of a batch of runs."""
-    return [{"run": n, **point, **metrics.of_run(base, overrides, backend)}
-            for n, point, overrides in runs]
+    measured = metrics.of_runs(base, [overrides for _, _, overrides in runs], backend)
+    return [{"run": n, **point, **m} for (n, point, _), m in zip(runs, measured, strict=True)]
 
 
 def columns(spec: Spec, names: set[str]) -> list[str]:

@@ -1,4 +1,5 @@
-"""The metrics of one run, computed from its `Result` and nothing of the trajectory kept.
+"""The metrics of a run, computed on the fly in the C driver (`of_runs`, through
+trackslip_gen.sim.batch) or from its `Result` (`of_result`); no trajectory is kept.
 
 Per slip segment k (0, 1, …, in time order, as `Result.segments`): ``a_hat_seg{k}`` and
 ``a_true_seg{k}`` at the segment's last recorded sample (its end), ``max_e_seg{k}`` the
@@ -18,10 +19,12 @@ second before a slip step), applied at the end of the run.
 from __future__ import annotations
 
 import math
+import typing
+from collections.abc import Sequence
 
 import numpy as np
 
-from trackslip_gen.sim import config
+from trackslip_gen.sim import batch, config
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.run import TAU, E, Result, simulate
 
@@ -46,16 +49,63 @@ def of_result(result: Result) -> dict[str, object]:
     return metrics
 
 
-def of_run(base: str, overrides: list[str], backend: str) -> dict[str, object]:
-    """Load, simulate and measure one run; a diverged or invalid run is recorded, not raised."""
+def of_runs(base: str, runs: Sequence[Sequence[str]], backend: str) -> list[dict[str, object]]:
+    """Load, simulate and measure the runs (each the overrides of ``base``), in order; a
+    diverged or invalid run is recorded, not raised.
+
+    The base scenario is read once. The runs that `batch.batchable` takes (DOPRI5 on a C
+    backend, continuous controller) are integrated in one call of the C driver, which
+    measures them as it goes (`batch.run`); every other run is `simulate`d and measured
+    from its `Result` (`of_result`): the same numbers either way."""
     try:
-        return of_result(simulate(config.load(base, overrides), backend))
-    except DivergenceError as error:
-        return {"diverged": True, "t_diverged": error.t, "peak_abs_tau": math.nan,
-                "error": str(error).splitlines()[0]}
+        table = config.read_table(base)
     except ConfigError as error:
-        return {"diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
-                "error": f"invalid configuration: {error}"}
+        return [_invalid(error) for _ in runs]
+    measured: list[dict[str, object] | None] = [None] * len(runs)
+    batched: list[tuple[int, config.Scenario]] = []
+    for n, overrides in enumerate(runs):
+        try:
+            s = config.from_table(table, base, overrides)
+        except ConfigError as error:
+            measured[n] = _invalid(error)
+            continue
+        if batch.batchable(s, backend):
+            batched.append((n, s))
+            continue
+        try:
+            measured[n] = of_result(simulate(s, backend))
+        except DivergenceError as error:
+            measured[n] = _diverged(error)
+        except ConfigError as error:
+            measured[n] = _invalid(error)
+    outcomes = batch.run([s for _, s in batched], backend, LAST_SECOND) if batched else []
+    for (n, _), outcome in zip(batched, outcomes, strict=True):
+        measured[n] = of_outcome(outcome)
+    return typing.cast(list[dict[str, object]], measured)
+
+
+def of_outcome(outcome: batch.Outcome) -> dict[str, object]:
+    """The metrics of a run measured in the C driver (`batch.run`)."""
+    if outcome.failure is not None:
+        return _diverged(outcome.failure)
+    metrics: dict[str, object] = {"diverged": False, "t_diverged": math.nan,
+                                  "peak_abs_tau": outcome.peak_abs_tau}
+    for k, (a_hat, a_true, max_e) in enumerate(outcome.segments):
+        metrics[f"a_hat_seg{k}"] = a_hat
+        metrics[f"a_true_seg{k}"] = a_true
+        metrics[f"max_e_seg{k}"] = max_e
+    metrics["error"] = ""
+    return metrics
+
+
+def _diverged(error: DivergenceError) -> dict[str, object]:
+    return {"diverged": True, "t_diverged": error.t, "peak_abs_tau": math.nan,
+            "error": str(error).splitlines()[0]}
+
+
+def _invalid(error: ConfigError) -> dict[str, object]:
+    return {"diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
+            "error": f"invalid configuration: {error}"}
 
 
 def last_segment(columns: list[str]) -> int | None:

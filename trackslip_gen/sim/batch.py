@@ -1,0 +1,166 @@
+"""Many DOPRI5 runs in one call of the C driver, measured on the fly, no trajectory kept.
+
+``trackslip_sim_batch`` (templates/sim/driver.c.j2) integrates each run of a batch by the
+same segment integrator as ``trackslip_sim_dopri5`` (the same steps, the same rows at the
+same sample times, `profile.sample_times`), but hands each row to an accumulator instead
+of storing it: per run the largest |τ_L|, |τ_R| over every row (the t = 0 row included),
+and per slip segment the row at its end (â and i, hence a = 1/(1 − i)) and the largest
+|e_j| over its rows at t ≥ ``window`` (the caller's; the campaign's last second). What
+crosses the line is four flat arrays of doubles whose records are `RUN`, `SEGMENT`,
+`RESULT` and `SEGMENT_RESULT`: the driver is rendered with their offsets (`context`), so
+each layout is defined here only.
+
+`batchable` says which scenarios take this path: the C backends' DOPRI5 with a continuous
+controller (``controller.period`` = 0; DOPRI5 has no noise). Every other configuration is
+run by `run.simulate`, one call per run.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from trackslip_gen.layout import C_BACKENDS
+from trackslip_gen.sim import profile
+from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.loop import CLOSED_LOOPS, LAWS, NZ, Loop, initial_state, ports
+
+# the slip formula of a segment as the driver reads it (`profile.Segment.coefficients`)
+N_COEFFICIENTS = len(profile.Segment(0.0, 0.0, 0.0).coefficients())
+
+
+def _n_constants() -> int:
+    """The most constant inputs of a law's closed loop (the driver's SIM_NC)."""
+    from trackslip_gen import contract
+
+    return max(sum(size for name, size in ports(kernel)[0] if name not in contract.DRIVEN)
+               for kernel in CLOSED_LOOPS.values())
+
+
+@dataclass(frozen=True)
+class Layout:
+    """A record of doubles: named fields of fixed sizes, in order."""
+
+    prefix: str  # the driver's names: SIM_<PREFIX> (the size), SIM_<PREFIX>_<FIELD> (offsets)
+    fields: tuple[tuple[str, int], ...]
+
+    @property
+    def size(self) -> int:
+        return sum(n for _, n in self.fields)
+
+    def at(self, name: str) -> slice:
+        """The field ``name``'s place in one record."""
+        start = 0
+        for field, n in self.fields:
+            if field == name:
+                return slice(start, start + n)
+            start += n
+        raise KeyError(f"{self.prefix} has no field {name!r}; it has {', '.join(f for f, _ in self.fields)}")
+
+    def defines(self) -> list[tuple[str, int]]:
+        """(C name, value): the record's size and each field's offset."""
+        return [(f"SIM_{self.prefix}", self.size),
+                *((f"SIM_{self.prefix}_{name.upper()}", self.at(name).start) for name, _ in self.fields)]
+
+
+# One run: its law (an index of loop.LAWS), its number of segments, (h_min, max_steps,
+# state_bound) as trackslip_sim_dopri5's limits, the tolerances per component, z(0), and
+# the closed loop's constant inputs (loop.Loop.array; a law with fewer leaves the rest).
+RUN = Layout("RUN", (("law", 1), ("n_segments", 1), ("limits", 3), ("rtol", NZ), ("atol", NZ),
+                     ("z0", NZ), ("constants", _n_constants())))
+# One slip segment of a run: its formula, where its sample times start in the times array
+# and how many there are, and the start of the window of max_e.
+SEGMENT = Layout("SEGMENT", (("coefficients", N_COEFFICIENTS), ("times_at", 1), ("n_times", 1),
+                             ("window", 1)))
+# What a run returns: 0 or trackslip_sim_dopri5's failure code (cdriver.ADAPTIVE_FAILURES)
+# with its time, and the largest |tau| over its rows; then one SEGMENT_RESULT a segment.
+RESULT = Layout("RESULT", (("status", 1), ("t_fail", 1), ("peak_abs_tau", 1)))
+SEGMENT_RESULT = Layout("SEGMENT_RESULT", (("a_hat", 1), ("a_true", 1), ("max_e", 1)))
+LAYOUTS = (RUN, SEGMENT, RESULT, SEGMENT_RESULT)
+
+
+def context() -> list[tuple[str, int]]:
+    """The layouts as the driver's #defines."""
+    return [d for layout in LAYOUTS for d in layout.defines()]
+
+
+def batchable(s: Scenario, backend: str) -> bool:
+    """Whether `run` can take the scenario: DOPRI5 in the C driver, continuous controller."""
+    return backend in C_BACKENDS and s.sim.integrator == "dopri5" and not s.controller.period
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One run's measures: ``failure`` (the DivergenceError `run.simulate` would raise) or
+    None, the largest |τ| over its rows and per segment (â, a, max|e| from ``window``)
+    at its end. A failed run has no measures (NaN, and no segments)."""
+
+    failure: DivergenceError | None
+    peak_abs_tau: float
+    segments: tuple[tuple[float, float, float], ...]
+
+
+def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcome]:
+    """Integrate every scenario (each `batchable`) in one call of the driver; ``last``:
+    max|e| of a segment is taken over its rows at t ≥ its end − ``last``."""
+    from trackslip_gen.sim import cdriver
+
+    for s in scenarios:
+        if not batchable(s, backend):
+            raise ValueError(f"scenario {s.name!r} cannot run batched on {backend}: it needs a C "
+                             "backend, sim.integrator = dopri5 and controller.period = 0")
+    plans = [profile.segments(s.slip, s.sim.t_end) for s in scenarios]
+    width = max((len(p) for p in plans), default=0)
+    runs = np.zeros((len(scenarios), RUN.size))
+    segments = np.zeros((len(scenarios), width, SEGMENT.size))
+    times: list[np.ndarray] = []
+    at = 0
+    for n, (s, plan) in enumerate(zip(scenarios, plans, strict=True)):
+        record, constants = runs[n], Loop.of(s).array()
+        record[RUN.at("law")] = LAWS.index(s.controller.law)
+        record[RUN.at("n_segments")] = len(plan)
+        record[RUN.at("limits")] = (s.sim.min_step, float(s.sim.max_steps), s.sim.state_bound)
+        record[RUN.at("rtol")] = s.sim.rtol
+        record[RUN.at("atol")] = s.sim.atol
+        record[RUN.at("z0")] = initial_state(s)
+        record[RUN.at("constants").start:RUN.at("constants").start + len(constants)] = constants
+        for k, seg in enumerate(plan):
+            seg_times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt)
+            entry = segments[n, k]
+            entry[SEGMENT.at("coefficients")] = seg.coefficients()
+            entry[SEGMENT.at("times_at")] = at
+            entry[SEGMENT.at("n_times")] = len(seg_times)
+            entry[SEGMENT.at("window")] = seg.t1 - last
+            times.append(seg_times)
+            at += len(seg_times)
+    stride = RESULT.size + width * SEGMENT_RESULT.size
+    results = np.full((len(scenarios), stride), math.nan)
+    flat_times = np.concatenate(times) if times else np.zeros(1)
+    code = cdriver.library(backend).trackslip_sim_batch(
+        len(scenarios), width, _ptr(runs), _ptr(segments), _ptr(flat_times), _ptr(results))
+    if code != 0:
+        raise RuntimeError(f"trackslip_sim_batch returned {code}")
+    return [_outcome(s, len(plan), results[n])
+            for n, (s, plan) in enumerate(zip(scenarios, plans, strict=True))]
+
+
+def _outcome(s: Scenario, n_segments: int, result: np.ndarray) -> Outcome:
+    from trackslip_gen.sim import cdriver
+
+    status = int(result[RESULT.at("status")][0])
+    if status != 0:
+        return Outcome(cdriver.failure(status, float(result[RESULT.at("t_fail")][0]), s.sim),
+                       math.nan, ())
+    per = result[RESULT.size:].reshape(-1, SEGMENT_RESULT.size)[:n_segments]
+    fields = [SEGMENT_RESULT.at(name).start for name in ("a_hat", "a_true", "max_e")]
+    return Outcome(None, float(result[RESULT.at("peak_abs_tau")][0]),
+                   tuple(tuple(float(v) for v in row[fields]) for row in per))
+
+
+def _ptr(array: np.ndarray) -> ctypes.c_void_p:
+    return array.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
