@@ -1,0 +1,85 @@
+"""The generated closed loops as JAX functions, for the diffrax side of `bench.sweep`.
+
+Nothing is retyped: each closed loop's CasADi Function (trackslip_gen.functions, from the
+derived model) is lowered and optimised into the `emit.ir.Kernel` that every emitter
+prints (`emit.kernels`), and `evaluator` runs those nodes, in their order, on
+``jax.numpy`` values — the Python emitter's operation table with ``jnp`` in place of
+``math`` (a comparison yields 1.0 or 0.0, an operand is true when non-zero, ``select`` is
+``jnp.where``), so that ``jit`` and ``vmap`` trace it. The slip i(t) of a segment is
+`profile.Segment`'s formula with its coefficients as arrays (`slip`).
+
+Needs the optional ``bench`` extra (jax, diffrax).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import jax.numpy as jnp
+
+from trackslip_gen.emit.ir import Kernel
+
+
+def _truth(x):
+    return x != 0.0
+
+
+def _bool(x):
+    return jnp.where(x, 1.0, 0.0)
+
+
+OPS: dict[str, Callable] = {
+    "add": lambda a, b: a + b,
+    "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b,
+    "div": lambda a, b: a / b,
+    "neg": lambda a: -a,
+    "pow": jnp.power,
+    "sqrt": jnp.sqrt,
+    "exp": jnp.exp,
+    "log": jnp.log,
+    "sin": jnp.sin,
+    "cos": jnp.cos,
+    "tan": jnp.tan,
+    "atan": jnp.arctan,
+    "atan2": jnp.arctan2,
+    "fabs": jnp.abs,
+    "sign": jnp.sign,
+    "fmin": jnp.fmin,
+    "fmax": jnp.fmax,
+    "lt": lambda a, b: _bool(a < b),
+    "le": lambda a, b: _bool(a <= b),
+    "eq": lambda a, b: _bool(a == b),
+    "ne": lambda a, b: _bool(a != b),
+    "not": lambda a: _bool(~_truth(a)),
+    "and": lambda a, b: _bool(_truth(a) & _truth(b)),
+    "or": lambda a, b: _bool(_truth(a) | _truth(b)),
+    "select": lambda c, a, b: jnp.where(_truth(c), a, b),
+}
+
+
+def evaluator(kernel: Kernel) -> Callable[[Sequence], list]:
+    """inputs (one array per input port, in order) → outputs (one array per output port):
+    ``kernel``'s nodes evaluated with `OPS`."""
+    missing = sorted({n.op for n in kernel.nodes} - set(OPS) - {"const", "input"})
+    if missing:
+        raise ValueError(f"{kernel.name}: no JAX operation for {', '.join(missing)}")
+
+    def call(inputs: Sequence) -> list:
+        values: list = []
+        for node in kernel.nodes:
+            if node.op == "const":
+                values.append(jnp.asarray(node.value))
+            elif node.op == "input":
+                values.append(jnp.reshape(inputs[node.slot[0]], (-1,))[node.slot[1]])
+            else:
+                values.append(OPS[node.op](*(values[a] for a in node.args)))
+        return [jnp.stack([values[n] for n in result]) for result in kernel.results]
+    return call
+
+
+def slip(coefficients, t):
+    """(i, di/dt) at t of a segment (t0, c0, …, c4): `profile.Segment.slip`, `slip_rate`."""
+    t0, c0, c1, c2, c3, c4 = (coefficients[n] for n in range(6))
+    phase = c3 * (t - t0) + c4
+    return c0 + c1 * (t - t0) + c2 * jnp.sin(phase), c1 + c2 * c3 * jnp.cos(phase)

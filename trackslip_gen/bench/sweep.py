@@ -1,0 +1,264 @@
+"""Campaign throughput: ``trackslip sweep`` (the batched C driver on Dask) against JAX +
+diffrax on the same runs, with the same metrics, and a 10^5-run campaign.
+
+The spec is issue 11's (`SPEC`: paper-linear, 80 s, DOPRI5 at rtol = atol = 1e-8; slip
+level, plant mass, law and three speeds; ``--runs`` random samples times the 3 speeds).
+The sweep runs it on a LocalCluster with one worker per core (`campaign.execute`; its
+runs/s is the campaign's own, from the first task submitted to the last result, cluster
+start-up excluded; the whole call is timed too). The diffrax side integrates the same
+scenarios (each loaded by `config.load` from the same overrides, outside the timing) by
+``diffrax.Dopri5`` with a ``PIDController`` at the same tolerances, restarted at every
+slip switch, ``jax.pmap(jax.vmap(...))`` over one host device per core (``vmap`` alone on
+one core) in x64, with the closed loop of each law evaluated from the same optimised
+kernel the C driver compiles (`bench.jax_loop`), the metrics computed inside the solve
+from the same 10 ms samples (``SaveAt(ts, fn)``): runs/s of the compiled solve, its compile
+time apart. Then the largest deviations of â, a and max|e| per segment and of the peak
+torque between the two, and the time of a ``--campaign-runs`` campaign (issue 11's goals:
+at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations ≤ 1e-6).
+
+The C driver clamps the projected estimates after each step (loop.Loop.clamp); diffrax
+cannot, so under the corrected law its estimates may stand outside their bounds by up to
+a step's error. Run: ``make bench-sweep`` (installs the ``bench`` extra: jax, diffrax);
+prints a table and writes build/bench/sweep.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from trackslip_gen import contract, layout, outputs
+from trackslip_gen.sim import config, profile
+from trackslip_gen.sim.loop import CLOSED_LOOPS, Loop, initial_state, ports
+from trackslip_gen.sweep import campaign, metrics
+from trackslip_gen.sweep.spec import Spec, read
+
+SPEC = {
+    "description": "issue 11: paper-linear under slip, mass mismatch, both laws, three speeds",
+    "base": "paper-linear", "runs": 10000, "seed": 1,
+    "set": {"sim.integrator": "dopri5", "sim.rtol": 1e-8, "sim.atol": 1e-8},
+    "axes": {"slip.level": {"uniform": [0.0, 0.5]}, "plant.m": {"uniform": [0.64, 0.96]},
+             "controller.law": {"choice": ["derived", "corrected"]},
+             "reference.v_r": {"grid": [0.3, 0.5, 0.8]}},
+}
+GOAL_RATIO, GOAL_CAMPAIGN_S, GOAL_DEVIATION = 3.0, 120.0, 1e-6
+COMPARED = ("a_hat_seg", "a_true_seg", "max_e_seg")
+
+
+def spec_of(runs: int) -> Spec:
+    return read({**SPEC, "runs": runs})
+
+
+def run_sweep(spec: Spec, workers: int) -> tuple:
+    """The campaign in memory: (results, summary, seconds of the whole call)."""
+    start = time.perf_counter()
+    results, summary = campaign.execute(spec, workers=workers)
+    return results, summary, time.perf_counter() - start
+
+
+# -- diffrax --------------------------------------------------------------------------------
+
+def _group_key(s: config.Scenario) -> tuple:
+    """Runs that one compiled solve can take: the same law, segments and sampling."""
+    segs = profile.segments(s.slip, s.sim.t_end)
+    return (s.controller.law, tuple((g.t0, g.t1) for g in segs), s.sim.dt, s.sim.output_dt,
+            s.sim.rtol, s.sim.atol, s.sim.max_steps)
+
+
+def _solver(kernel, sizes, segs, times, windows, rtol, atol, max_steps):
+    """One run's metrics from (z0, segment coefficients, constants): diffrax per segment."""
+    import diffrax
+    import jax.numpy as jnp
+
+    from trackslip_gen.bench.jax_loop import evaluator, slip
+
+    loop = evaluator(kernel)
+    cuts = np.cumsum(sizes)[:-1].tolist()
+
+    def evaluate(t, z, coefficients, constants):
+        i, di = slip(coefficients, t)
+        return loop([z, i, di, jnp.zeros(2), *jnp.split(constants, cuts)])
+
+    def field(t, z, args):
+        return evaluate(t, z, *args)[0]
+
+    def measure(t, z, args):
+        _, e, tau = evaluate(t, z, *args)
+        return jnp.stack([jnp.max(jnp.abs(tau)), jnp.max(jnp.abs(e))])
+
+    def solve(z0, coefficients, constants):
+        first = measure(0.0, z0, (coefficients[0], constants))
+        peak, z, ok, out = first[0], z0, jnp.asarray(True), []
+        for k, ((t0, _), ts) in enumerate(zip(segs, times, strict=True)):
+            args = (coefficients[k], constants)
+            save = diffrax.SaveAt(subs=[diffrax.SubSaveAt(ts=jnp.asarray(ts), fn=measure),
+                                        diffrax.SubSaveAt(t1=True)])
+            sol = diffrax.diffeqsolve(
+                diffrax.ODETerm(field), diffrax.Dopri5(), t0=t0, t1=float(ts[-1]), dt0=None,
+                y0=z, args=args, saveat=save, max_steps=max_steps, throw=False,
+                stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol))
+            measured, final = sol.ys
+            z = final[0]
+            window = ts >= windows[k]
+            max_e = jnp.max(jnp.where(window, measured[:, 1], -jnp.inf))
+            if k == 0 and windows[0] <= 0.0:  # the t = 0 row is in the first window
+                max_e = jnp.maximum(max_e, first[1])
+            i_end = slip(coefficients[k], float(ts[-1]))[0]
+            peak = jnp.maximum(peak, jnp.max(measured[:, 0]))
+            ok = ok & (sol.result == diffrax.RESULTS.successful)
+            out.append(jnp.stack([z[8], 1.0 / (1.0 - i_end), max_e]))
+        return ok, peak, jnp.stack(out)
+    return solve
+
+
+def run_diffrax(spec: Spec, lanes: int) -> dict:
+    """The spec's runs by diffrax: metrics by run, and the timings."""
+    import jax
+
+    start = time.perf_counter()
+    points = spec.points()
+    scenarios = [config.load(spec.base, spec.overrides(p)) for p in points]
+    groups: dict[tuple, list[int]] = {}
+    for n, s in enumerate(scenarios):
+        groups.setdefault(_group_key(s), []).append(n)
+    prepared = time.perf_counter() - start
+    from trackslip_gen.emit import kernels
+    from trackslip_gen.functions import model_functions
+
+    functions = model_functions()
+    devices = jax.local_device_count()
+    per_call = lanes * devices
+    rows: dict[int, dict] = {}
+    compile_s = solve_s = 0.0
+    for key, members in groups.items():
+        law, s = key[0], scenarios[members[0]]
+        kernel_name = CLOSED_LOOPS[law]
+        kernel, = kernels([functions[kernel_name]])
+        sizes = [size for name, size in ports(kernel_name)[0] if name not in contract.DRIVEN]
+        segs = profile.segments(s.slip, s.sim.t_end)
+        times = [profile.sample_times(g, s.sim.dt, s.sim.output_dt) for g in segs]
+        windows = [g.t1 - metrics.LAST_SECOND for g in segs]
+        solve = _solver(kernel, sizes, [(g.t0, g.t1) for g in segs], times, windows, s.sim.rtol,
+                        s.sim.atol, s.sim.max_steps)
+        z0 = np.array([initial_state(scenarios[n]) for n in members])
+        coefficients = np.array([[g.coefficients() for g in profile.segments(scenarios[n].slip,
+                                                                             scenarios[n].sim.t_end)]
+                                 for n in members])
+        constants = np.array([Loop.of(scenarios[n]).array() for n in members])
+        mapped = jax.pmap(jax.vmap(solve)) if devices > 1 else jax.jit(jax.vmap(solve))
+
+        def chunk(array, begin):
+            part = array[begin:begin + per_call]
+            part = np.concatenate([part, np.repeat(part[:1], per_call - len(part), axis=0)])
+            return part.reshape(devices, lanes, *part.shape[1:]) if devices > 1 else part
+        t0 = time.perf_counter()
+        compiled = mapped.lower(chunk(z0, 0), chunk(coefficients, 0), chunk(constants, 0)).compile()
+        compile_s += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for begin in range(0, len(members), per_call):
+            ok, peak, per = (np.asarray(v).reshape(per_call, *np.shape(v)[2 if devices > 1 else 1:])
+                             for v in compiled(chunk(z0, begin), chunk(coefficients, begin),
+                                               chunk(constants, begin)))
+            for j, n in enumerate(members[begin:begin + per_call]):
+                row = {"diverged": not bool(ok[j]), "peak_abs_tau": float(peak[j])}
+                for k, (a_hat, a_true, max_e) in enumerate(per[j]):
+                    row.update({f"a_hat_seg{k}": float(a_hat), f"a_true_seg{k}": float(a_true),
+                                f"max_e_seg{k}": float(max_e)})
+                rows[n] = row
+        solve_s += time.perf_counter() - t0
+    return {"rows": rows, "runs": len(points), "devices": devices, "lanes_per_device": lanes,
+            "groups": len(groups), "prepare_s": prepared, "compile_s": compile_s,
+            "solve_s": solve_s, "runs_per_s": len(points) / solve_s}
+
+
+def deviations(results, rows: dict[int, dict]) -> dict:
+    """The largest |sweep − diffrax| of each compared metric over the runs both finished."""
+    out: dict[str, float] = {}
+    both = [r for r in results.to_dict("records")
+            if not r["diverged"] and r["error"] == "" and not rows[r["run"]]["diverged"]]
+    for column in [c for c in results.columns if c.startswith(COMPARED)] + ["peak_abs_tau"]:
+        values = [abs(r[column] - rows[r["run"]][column]) for r in both
+                  if not math.isnan(r[column])]
+        out[column] = max(values) if values else math.nan
+    out["runs_compared"] = len(both)
+    return out
+
+
+# -- the report -----------------------------------------------------------------------------
+
+def table(data: dict) -> str:
+    s, d, dev = data["sweep"], data["diffrax"], data["deviation"]
+    lines = ["| | runs | runs/s | time |", "|---|---|---|---|",
+             f"| sweep (batched C, {s['workers']} Dask workers) | {s['runs']} | {s['runs_per_s']:.0f} | "
+             f"{s['wall_time_s']:.1f} s campaign, {s['call_s']:.1f} s with cluster start-up |",
+             f"| JAX + diffrax Dopri5 ({d['devices']} devices × {d['lanes_per_device']} lanes) | "
+             f"{d['runs']} | {d['runs_per_s']:.0f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
+             f"compile, {d['prepare_s']:.1f} s inputs |", ""]
+    ratio = data["ratio"]
+    lines.append(f"sweep / diffrax runs/s: {ratio:.2f} (goal ≥ {GOAL_RATIO:g}: "
+                 f"{'met' if ratio >= GOAL_RATIO else 'not met'})")
+    worst = max(v for k, v in dev.items() if k.startswith(("a_hat", "max_e")) and not math.isnan(v))
+    met = "met" if worst <= GOAL_DEVIATION else "not met"
+    lines.append(f"largest deviation of â and max|e| per segment over {dev['runs_compared']} runs: "
+                 f"{worst:.2e} (goal ≤ {GOAL_DEVIATION:g}: {met})")
+    lines += [f"  {k}: {v:.2e}" for k, v in dev.items() if k != "runs_compared"]
+    if data.get("campaign"):
+        c = data["campaign"]
+        lines.append(f"{c['runs']}-run campaign: {c['wall_time_s']:.1f} s ({c['runs_per_s']:.0f} runs/s; "
+                     f"{c['call_s']:.1f} s with cluster start-up and the results table; goal < "
+                     f"{GOAL_CAMPAIGN_S:g} s: {'met' if c['wall_time_s'] < GOAL_CAMPAIGN_S else 'not met'})")
+    return "\n".join(lines)
+
+
+def _timing(results, summary: dict, call_s: float) -> dict:
+    keys = ("runs", "wall_time_s", "runs_per_s", "workers", "diverged", "failed", "succeeded")
+    return {**{k: summary[k] for k in keys}, "call_s": call_s}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=10000, help="random samples (× 3 speeds)")
+    parser.add_argument("--campaign-runs", type=int, default=100000,
+                        help="runs of the timed large campaign (0: skip it)")
+    parser.add_argument("--lanes", type=int, default=250, help="vmap lanes per device and call")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--out", type=Path, default=layout.BENCH_OUT / "sweep.json")
+    args = parser.parse_args()
+    try:
+        outputs.json_target(args.out)  # refuse a bad --out before minutes of work
+    except outputs.OutputError as error:
+        parser.exit(2, f"error: {error}\n")
+    # one host device per core for pmap; set before jax is imported
+    os.environ.setdefault("XLA_FLAGS", f"--xla_force_host_platform_device_count={args.workers}")
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    spec = spec_of(args.runs)
+    print(f"sweep: {spec.total} runs on {args.workers} workers …", flush=True)
+    results, summary, call_s = run_sweep(spec, args.workers)
+    print(f"diffrax: the same {spec.total} runs …", flush=True)
+    jaxed = run_diffrax(spec, args.lanes)
+    data = {"spec": spec.as_dict(), "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+                                                "jax": jax.__version__},
+            "sweep": _timing(results, summary, call_s),
+            "diffrax": {k: v for k, v in jaxed.items() if k != "rows"},
+            "diffrax_diverged": sum(r["diverged"] for r in jaxed["rows"].values()),
+            "deviation": deviations(results, jaxed["rows"])}
+    data["ratio"] = data["sweep"]["runs_per_s"] / data["diffrax"]["runs_per_s"]
+    if args.campaign_runs > 0:
+        grid = math.prod(len(a.values) for a in spec.axes if a.kind == "grid")
+        big = spec_of(math.ceil(args.campaign_runs / grid))
+        print(f"campaign: {big.total} runs …", flush=True)
+        data["campaign"] = _timing(*run_sweep(big, args.workers))
+    print(table(data))
+    print(f"wrote {outputs.write_json(args.out, data)}")
+
+
+if __name__ == "__main__":
+    main()
