@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim sampling sweep-example mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling sweep-example mcu clean
 
 all: derive generate sim report
 
@@ -40,6 +40,11 @@ bench: $(STAMP)
 
 bench-sim: $(STAMP)
 	$(BIN)/python -m trackslip_gen.sim.bench
+
+# the sweep against JAX + diffrax (the optional [bench] extra), and a 10^5-run campaign
+bench-sweep: $(STAMP)
+	$(BIN)/python -m pip install -q -e '.[bench]'
+	$(BIN)/python -m trackslip_gen.bench.sweep
 
 sweep-example: $(STAMP)
 	$(BIN)/trackslip sweep sweeps/example.toml --out build/sweep/example

@@ -5,7 +5,7 @@ The spec is issue 11's (`SPEC`: paper-linear, 80 s, DOPRI5 at rtol = atol = 1e-8
 level, plant mass, law and three speeds; ``--runs`` random samples times the 3 speeds).
 The sweep runs it on a LocalCluster with one worker per core (`campaign.execute`; its
 runs/s is the campaign's own, from the first task submitted to the last result, cluster
-start-up excluded; the whole call is timed too). The diffrax side integrates the same
+start-up excluded; the whole call, with the results table, is timed too). The diffrax side integrates the same
 scenarios (each loaded by `config.load` from the same overrides, outside the timing) by
 ``diffrax.Dopri5`` with a ``PIDController`` at the same tolerances, restarted at every
 slip switch, ``jax.pmap(jax.vmap(...))`` over one host device per core (``vmap`` alone on
@@ -14,7 +14,10 @@ kernel the C driver compiles (`bench.jax_loop`), the metrics computed inside the
 from the same 10 ms samples (``SaveAt(ts, fn)``): runs/s of the compiled solve, its compile
 time apart. Then the largest deviations of â, a and max|e| per segment and of the peak
 torque between the two, and the time of a ``--campaign-runs`` campaign (issue 11's goals:
-at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations ≤ 1e-6).
+at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations ≤ 1e-6). The
+machine may be shared: each side also reports the CPU time it took per run (the workers'
+and the client's for the sweep, the process's for diffrax) and the load average, so that a
+slow wall clock can be told from a busy machine.
 
 The C driver clamps the projected estimates after each step (loop.Loop.clamp); diffrax
 cannot, so under the corrected law its estimates may stand outside their bounds by up to
@@ -56,10 +59,25 @@ def spec_of(runs: int) -> Spec:
 
 
 def run_sweep(spec: Spec, workers: int) -> tuple:
-    """The campaign in memory: (results, summary, seconds of the whole call)."""
-    start = time.perf_counter()
-    results, summary = campaign.execute(spec, workers=workers)
-    return results, summary, time.perf_counter() - start
+    """The campaign in memory on a LocalCluster as `campaign.client` makes it: (results,
+    summary, timing): the seconds of the call, the CPU seconds of the workers and of this
+    process (client and scheduler) over it, the load average at its end (the machine is
+    shared: CPU seconds tell the cost whatever else runs)."""
+    dask_client, cluster = campaign.client(None, workers)
+    try:
+        dask_client.wait_for_workers(workers)
+        before, own = dask_client.run(time.process_time), time.process_time()
+        start = time.perf_counter()
+        results, summary = campaign.execute(spec, scheduler=cluster.scheduler_address)
+        call_s = time.perf_counter() - start
+        after, own = dask_client.run(time.process_time), time.process_time() - own
+    finally:
+        dask_client.close()
+        cluster.close()
+    workers_cpu = sum(after[w] - before[w] for w in after)
+    return results, summary, {"call_s": call_s, "workers_cpu_s": workers_cpu, "client_cpu_s": own,
+                              "cpu_ms_per_run": 1e3 * (workers_cpu + own) / len(results),
+                              "load_average_1min": os.getloadavg()[0]}
 
 
 # -- diffrax --------------------------------------------------------------------------------
@@ -135,7 +153,7 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
     devices = jax.local_device_count()
     per_call = lanes * devices
     rows: dict[int, dict] = {}
-    compile_s = solve_s = 0.0
+    compile_s = solve_s = solve_cpu = 0.0
     for key, members in groups.items():
         law, s = key[0], scenarios[members[0]]
         kernel_name = CLOSED_LOOPS[law]
@@ -160,7 +178,7 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
         t0 = time.perf_counter()
         compiled = mapped.lower(chunk(z0, 0), chunk(coefficients, 0), chunk(constants, 0)).compile()
         compile_s += time.perf_counter() - t0
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         for begin in range(0, len(members), per_call):
             ok, peak, per = (np.asarray(v).reshape(per_call, *np.shape(v)[2 if devices > 1 else 1:])
                              for v in compiled(chunk(z0, begin), chunk(coefficients, begin),
@@ -172,9 +190,11 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
                                 f"max_e_seg{k}": float(max_e)})
                 rows[n] = row
         solve_s += time.perf_counter() - t0
+        solve_cpu += time.process_time() - cpu0
     return {"rows": rows, "runs": len(points), "devices": devices, "lanes_per_device": lanes,
             "groups": len(groups), "prepare_s": prepared, "compile_s": compile_s,
-            "solve_s": solve_s, "runs_per_s": len(points) / solve_s}
+            "solve_s": solve_s, "runs_per_s": len(points) / solve_s,
+            "cpu_ms_per_run": 1e3 * solve_cpu / len(points), "load_average_1min": os.getloadavg()[0]}
 
 
 def deviations(results, rows: dict[int, dict]) -> dict:
@@ -194,11 +214,13 @@ def deviations(results, rows: dict[int, dict]) -> dict:
 
 def table(data: dict) -> str:
     s, d, dev = data["sweep"], data["diffrax"], data["deviation"]
-    lines = ["| | runs | runs/s | time |", "|---|---|---|---|",
+    lines = ["| | runs | runs/s | CPU ms/run | load (1 min) | time |", "|---|---|---|---|---|---|",
              f"| sweep (batched C, {s['workers']} Dask workers) | {s['runs']} | {s['runs_per_s']:.0f} | "
-             f"{s['wall_time_s']:.1f} s campaign, {s['call_s']:.1f} s with cluster start-up |",
+             f"{s['cpu_ms_per_run']:.2f} | {s['load_average_1min']:.2f} | {s['wall_time_s']:.1f} s "
+             f"campaign, {s['call_s']:.1f} s with the results table |",
              f"| JAX + diffrax Dopri5 ({d['devices']} devices × {d['lanes_per_device']} lanes) | "
-             f"{d['runs']} | {d['runs_per_s']:.0f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
+             f"{d['runs']} | {d['runs_per_s']:.0f} | {d['cpu_ms_per_run']:.2f} | "
+             f"{d['load_average_1min']:.2f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
              f"compile, {d['prepare_s']:.1f} s inputs |", ""]
     ratio = data["ratio"]
     lines.append(f"sweep / diffrax runs/s: {ratio:.2f} (goal ≥ {GOAL_RATIO:g}: "
@@ -210,15 +232,16 @@ def table(data: dict) -> str:
     lines += [f"  {k}: {v:.2e}" for k, v in dev.items() if k != "runs_compared"]
     if data.get("campaign"):
         c = data["campaign"]
-        lines.append(f"{c['runs']}-run campaign: {c['wall_time_s']:.1f} s ({c['runs_per_s']:.0f} runs/s; "
-                     f"{c['call_s']:.1f} s with cluster start-up and the results table; goal < "
-                     f"{GOAL_CAMPAIGN_S:g} s: {'met' if c['wall_time_s'] < GOAL_CAMPAIGN_S else 'not met'})")
+        lines.append(f"{c['runs']}-run campaign: {c['wall_time_s']:.1f} s ({c['runs_per_s']:.0f} runs/s, "
+                     f"{c['cpu_ms_per_run']:.2f} CPU ms/run, load {c['load_average_1min']:.2f}; "
+                     f"{c['call_s']:.1f} s with the results table; goal < {GOAL_CAMPAIGN_S:g} s: "
+                     f"{'met' if c['wall_time_s'] < GOAL_CAMPAIGN_S else 'not met'})")
     return "\n".join(lines)
 
 
-def _timing(results, summary: dict, call_s: float) -> dict:
+def _timing(results, summary: dict, timing: dict) -> dict:
     keys = ("runs", "wall_time_s", "runs_per_s", "workers", "diverged", "failed", "succeeded")
-    return {**{k: summary[k] for k in keys}, "call_s": call_s}
+    return {**{k: summary[k] for k in keys}, **timing}
 
 
 def main() -> None:
@@ -226,7 +249,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=10000, help="random samples (× 3 speeds)")
     parser.add_argument("--campaign-runs", type=int, default=100000,
                         help="runs of the timed large campaign (0: skip it)")
-    parser.add_argument("--lanes", type=int, default=250, help="vmap lanes per device and call")
+    parser.add_argument("--lanes", type=int, default=64, help="vmap lanes per device and call")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=layout.BENCH_OUT / "sweep.json")
     args = parser.parse_args()
@@ -241,12 +264,12 @@ def main() -> None:
     jax.config.update("jax_enable_x64", True)
     spec = spec_of(args.runs)
     print(f"sweep: {spec.total} runs on {args.workers} workers …", flush=True)
-    results, summary, call_s = run_sweep(spec, args.workers)
+    results, summary, timing = run_sweep(spec, args.workers)
     print(f"diffrax: the same {spec.total} runs …", flush=True)
     jaxed = run_diffrax(spec, args.lanes)
     data = {"spec": spec.as_dict(), "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                                                 "jax": jax.__version__},
-            "sweep": _timing(results, summary, call_s),
+            "sweep": _timing(results, summary, timing),
             "diffrax": {k: v for k, v in jaxed.items() if k != "rows"},
             "diffrax_diverged": sum(r["diverged"] for r in jaxed["rows"].values()),
             "deviation": deviations(results, jaxed["rows"])}

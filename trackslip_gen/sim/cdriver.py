@@ -5,7 +5,9 @@ templates/sim/driver.c.j2 is rendered with the generated header and source paste
 call of each law's closed loop wired from the generated layout (`loop.ports`, the
 contract's `DRIVEN` inputs from the driver's locals, the others from the loop's constants)
 and the tableaux (`tableau.RK4`, `tableau.DOPRI5`) written out as C; compiled once by
-trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment.
+trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment,
+or many DOPRI5 runs per call with only their measures returned (trackslip_gen.sim.batch,
+whose record layouts the driver is rendered with).
 """
 
 from __future__ import annotations

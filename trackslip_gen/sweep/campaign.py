@@ -1,8 +1,12 @@
 """A campaign on Dask: one task per batch of runs, results written per batch, resumable.
 
 The runs (`spec.Spec.points`) are cut into batches of ``batch`` runs; each batch is one
-Dask task (`run_batch`: ``simulate()`` per run on the worker, which compiles the C driver
-on first use into its cache) returning one table. The client gathers them with
+Dask task (`run_batch` → `metrics.of_runs` on the worker, which compiles the C driver on
+first use into its cache) returning one table: the base scenario is read once per batch,
+the runs that DOPRI5 integrates on a C backend with a continuous controller go through one
+call of the driver's batched entry point, which measures them on the fly
+(trackslip_gen.sim.batch), and any other run (RK4, controller.period > 0, the python and
+casadi backends) through ``simulate()`` one by one. The client gathers them with
 ``as_completed`` and writes each as ``DIR/batches/batch-NNNNN.parquet`` through a temporary
 file and ``os.replace``: a task that Dask reruns (its worker died) yields one result, and a
 file is either whole or absent, so no run is written twice. A rerun with the same ``--out``
