@@ -16,6 +16,7 @@ from trackslip_gen import __version__, contract
 from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Law
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
+from trackslip_gen.est_api import render_est_api
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
 from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
@@ -196,9 +197,10 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
 
 
 def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[str, dict[str, str]]:
-    """The API for ``c_f32/`` (float) and ``c/`` (double), each with the test rigs' kernel
-    calls (KERNEL_CALLS, so that a rig builds against the tree it tests): folder → file →
-    text."""
+    """The controller and estimator APIs for ``c_f32/`` (float) and ``c/`` (double), each
+    with the test rigs' kernel calls (KERNEL_CALLS, so that a rig builds against the tree it
+    tests): folder → file → text."""
     calls = render_kernel_calls(functions)
-    return {t.folder: {**render_api(functions, t.precision, model), KERNEL_CALLS: calls}
+    return {t.folder: {**render_api(functions, t.precision, model),
+                       **render_est_api(functions, t.precision), KERNEL_CALLS: calls}
             for t in (C_FLOAT, C_DOUBLE)}

@@ -1,5 +1,6 @@
-"""The MCU controller API's tables: its laws, the fields trackslip_ctl_init validates, its
-error codes. Plain data (no CasADi), read by the API's renderer (trackslip_gen.api), the
+"""The MCU API's tables: its laws, the fields trackslip_ctl_init validates, its error codes
+(shared by the controller and the slip estimator, trackslip_est), the estimator's noise
+fields. Plain data (no CasADi), read by the APIs' renderers (trackslip_gen.api), the
 sampled loop of the simulation (trackslip_gen.sim.sil) and the firmware rigs.
 """
 
@@ -73,7 +74,8 @@ def _errors() -> tuple[Error, ...]:
     listed = [
         ("TRACKSLIP_OK", "success"),
         ("TRACKSLIP_E_NULL", "a required pointer argument is NULL"),
-        ("TRACKSLIP_E_NOT_INIT", "the controller was not initialised by a successful trackslip_ctl_init"),
+        ("TRACKSLIP_E_NOT_INIT", "the controller or estimator was not initialised by a successful "
+                                 "trackslip_ctl_init or trackslip_est_init"),
         ("TRACKSLIP_E_LAW", "law is not a TRACKSLIP_LAW_ value compiled into this build"),
         *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
         *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0"
@@ -81,13 +83,20 @@ def _errors() -> tuple[Error, ...]:
         ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
         ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
-        ("TRACKSLIP_E_A_HAT", "the initial a_hat must be finite and in [a_min, a_max]"),
+        ("TRACKSLIP_E_A_HAT", "a_hat (initial or set) must be finite and in [a_min, a_max]"),
         ("TRACKSLIP_E_DT", "dt must be finite and > 0"),
         ("TRACKSLIP_E_Q", "the pose q has a NaN or an infinity"),
         ("TRACKSLIP_E_XI", "the wheel speeds xi have a NaN or an infinity"),
         ("TRACKSLIP_E_ETA", "the body velocity eta has a NaN or an infinity"),
         ("TRACKSLIP_E_REF", "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity"),
         ("TRACKSLIP_E_OUTPUT", "the result is not finite: inputs too large for the precision"),
+        ("TRACKSLIP_E_EST_Q", "noise->q (process noise) must be finite and >= 0"),
+        ("TRACKSLIP_E_SIGMA", "noise->sigma_gyro and noise->sigma_pose must be finite and > 0"),
+        ("TRACKSLIP_E_EST_STATE", "the estimator's initial state s0 must be finite, with theta > 0"),
+        ("TRACKSLIP_E_EST_P", "the initial covariance P0 must be finite with a positive diagonal"),
+        ("TRACKSLIP_E_GYRO", "the gyro reading has a NaN or an infinity"),
+        ("TRACKSLIP_E_FIX", "the pose fix has a NaN or an infinity"),
+        ("TRACKSLIP_E_FIX_STAMP", "the pose fix is not newer than the last one accepted"),
     ]
     return tuple(Error(name, -n, meaning) for n, (name, meaning) in enumerate(listed))
 

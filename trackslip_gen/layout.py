@@ -3,7 +3,8 @@ location of trackslip-gen, each stated once.
 
 The generated tree has one folder per code target (`CODE_TARGETS`: C double, C float32,
 Python), holding the kernels ``MODEL_BASENAME`` (``.c``/``.h`` or ``.py``) and, in the C
-folders, the controller API ``API_BASENAME`` (``.c``/``.h``); beside them the derivation's
+folders, the controller API ``API_BASENAME`` and the estimator's ``EST_API_BASENAME``
+(``.c``/``.h``) over the EKF's kernels ``ESTIMATOR_BASENAME``; beside them the derivation's
 audit (`DERIVATION`) and the report page (`REPORT`). A target's folder is also the name of
 the simulation backend that runs its code (`BACKENDS`).
 
@@ -28,6 +29,7 @@ from pathlib import Path
 MODEL_BASENAME = "trackslip_model"  # the generated kernels
 ESTIMATOR_BASENAME = "trackslip_estimator"  # the generated EKF, apart (it calls atan2: libm)
 API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
+EST_API_BASENAME = "trackslip_est"  # the MCU-facing estimator API, beside it
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
 
 

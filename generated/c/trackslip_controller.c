@@ -37,6 +37,8 @@ typedef char trackslip_check_trackslip_controller[trackslip_controller_SZ_ARG >=
 typedef char trackslip_check_trackslip_controller_corrected[trackslip_controller_corrected_SZ_ARG >= 10 && trackslip_controller_corrected_SZ_RES >= 4 ? 1 : -1];
 typedef char trackslip_check_trackslip_reference_ode[trackslip_reference_ode_SZ_ARG >= 2 && trackslip_reference_ode_SZ_RES >= 1 ? 1 : -1];
 
+/* The tests of finiteness of the controller API and the estimator API (one text, included
+ * by both templates). */
 #define TRACKSLIP_ZERO 0.0
 
 /* x * 0 is +-0 for finite x and NaN for NaN and +-Inf. */
@@ -104,6 +106,18 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
   ctl->theta_hat_dot = TRACKSLIP_ZERO;
   ctl->law = law;
   ctl->magic = TRACKSLIP_CTL_MAGIC;
+  return ctl->status = TRACKSLIP_OK;
+}
+
+int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat)
+{
+  if (ctl == 0) return TRACKSLIP_E_NULL;
+  if (ctl->magic != TRACKSLIP_CTL_MAGIC) return TRACKSLIP_E_NOT_INIT;
+  if (!(trackslip_finite(a_hat) && a_hat >= ctl->a_min && a_hat <= ctl->a_max)) {
+    return ctl->status = TRACKSLIP_E_A_HAT;
+  }
+  ctl->a_hat = a_hat;
+  ctl->theta_hat = 1.0 / a_hat;
   return ctl->status = TRACKSLIP_OK;
 }
 
@@ -317,7 +331,7 @@ const char* trackslip_strerror(int code)
   switch (code) {
     case TRACKSLIP_OK: return "success";
     case TRACKSLIP_E_NULL: return "a required pointer argument is NULL";
-    case TRACKSLIP_E_NOT_INIT: return "the controller was not initialised by a successful trackslip_ctl_init";
+    case TRACKSLIP_E_NOT_INIT: return "the controller or estimator was not initialised by a successful trackslip_ctl_init or trackslip_est_init";
     case TRACKSLIP_E_LAW: return "law is not a TRACKSLIP_LAW_ value compiled into this build";
     case TRACKSLIP_E_B: return "p->b (track separation) must be finite and > 0";
     case TRACKSLIP_E_R: return "p->r (sprocket radius) must be finite and > 0";
@@ -332,13 +346,20 @@ const char* trackslip_strerror(int code)
     case TRACKSLIP_E_A_MIN: return "limits->a_min must be finite and >= 1";
     case TRACKSLIP_E_A_MAX: return "limits->a_max must be finite and > a_min";
     case TRACKSLIP_E_TAU_MAX: return "limits->tau_max must be finite and >= 0";
-    case TRACKSLIP_E_A_HAT: return "the initial a_hat must be finite and in [a_min, a_max]";
+    case TRACKSLIP_E_A_HAT: return "a_hat (initial or set) must be finite and in [a_min, a_max]";
     case TRACKSLIP_E_DT: return "dt must be finite and > 0";
     case TRACKSLIP_E_Q: return "the pose q has a NaN or an infinity";
     case TRACKSLIP_E_XI: return "the wheel speeds xi have a NaN or an infinity";
     case TRACKSLIP_E_ETA: return "the body velocity eta has a NaN or an infinity";
     case TRACKSLIP_E_REF: return "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity";
     case TRACKSLIP_E_OUTPUT: return "the result is not finite: inputs too large for the precision";
+    case TRACKSLIP_E_EST_Q: return "noise->q (process noise) must be finite and >= 0";
+    case TRACKSLIP_E_SIGMA: return "noise->sigma_gyro and noise->sigma_pose must be finite and > 0";
+    case TRACKSLIP_E_EST_STATE: return "the estimator's initial state s0 must be finite, with theta > 0";
+    case TRACKSLIP_E_EST_P: return "the initial covariance P0 must be finite with a positive diagonal";
+    case TRACKSLIP_E_GYRO: return "the gyro reading has a NaN or an infinity";
+    case TRACKSLIP_E_FIX: return "the pose fix has a NaN or an infinity";
+    case TRACKSLIP_E_FIX_STAMP: return "the pose fix is not newer than the last one accepted";
     default: return "unknown error code";
   }
 }

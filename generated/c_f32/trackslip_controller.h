@@ -47,7 +47,7 @@ typedef float trackslip_real;
 /* Return values: TRACKSLIP_OK or one of the negative error codes below. */
 #define TRACKSLIP_OK (0) /* success */
 #define TRACKSLIP_E_NULL (-1) /* a required pointer argument is NULL */
-#define TRACKSLIP_E_NOT_INIT (-2) /* the controller was not initialised by a successful trackslip_ctl_init */
+#define TRACKSLIP_E_NOT_INIT (-2) /* the controller or estimator was not initialised by a successful trackslip_ctl_init or trackslip_est_init */
 #define TRACKSLIP_E_LAW (-3) /* law is not a TRACKSLIP_LAW_ value compiled into this build */
 #define TRACKSLIP_E_B (-4) /* p->b (track separation) must be finite and > 0 */
 #define TRACKSLIP_E_R (-5) /* p->r (sprocket radius) must be finite and > 0 */
@@ -62,13 +62,20 @@ typedef float trackslip_real;
 #define TRACKSLIP_E_A_MIN (-14) /* limits->a_min must be finite and >= 1 */
 #define TRACKSLIP_E_A_MAX (-15) /* limits->a_max must be finite and > a_min */
 #define TRACKSLIP_E_TAU_MAX (-16) /* limits->tau_max must be finite and >= 0 */
-#define TRACKSLIP_E_A_HAT (-17) /* the initial a_hat must be finite and in [a_min, a_max] */
+#define TRACKSLIP_E_A_HAT (-17) /* a_hat (initial or set) must be finite and in [a_min, a_max] */
 #define TRACKSLIP_E_DT (-18) /* dt must be finite and > 0 */
 #define TRACKSLIP_E_Q (-19) /* the pose q has a NaN or an infinity */
 #define TRACKSLIP_E_XI (-20) /* the wheel speeds xi have a NaN or an infinity */
 #define TRACKSLIP_E_ETA (-21) /* the body velocity eta has a NaN or an infinity */
 #define TRACKSLIP_E_REF (-22) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
 #define TRACKSLIP_E_OUTPUT (-23) /* the result is not finite: inputs too large for the precision */
+#define TRACKSLIP_E_EST_Q (-24) /* noise->q (process noise) must be finite and >= 0 */
+#define TRACKSLIP_E_SIGMA (-25) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
+#define TRACKSLIP_E_EST_STATE (-26) /* the estimator's initial state s0 must be finite, with theta > 0 */
+#define TRACKSLIP_E_EST_P (-27) /* the initial covariance P0 must be finite with a positive diagonal */
+#define TRACKSLIP_E_GYRO (-28) /* the gyro reading has a NaN or an infinity */
+#define TRACKSLIP_E_FIX (-29) /* the pose fix has a NaN or an infinity */
+#define TRACKSLIP_E_FIX_STAMP (-30) /* the pose fix is not newer than the last one accepted */
 
 /* The control laws, the law argument of trackslip_ctl_init. */
 #define TRACKSLIP_LAW_DERIVED 0 /* the paper's design (9) with the update law solved for in its section 3.2 */
@@ -148,6 +155,14 @@ typedef struct {
 int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* p,
                        const trackslip_gains* gains, const trackslip_limits* limits,
                        trackslip_real a_hat0);
+
+/* Set the slip estimate from outside (certainty equivalence: a slip estimator's a, e.g.
+ * trackslip_est_output's): a_hat <- a_hat and theta_hat <- 1/a_hat, the next step's torque
+ * computed at them.  The step still integrates its update law from there; set the estimate
+ * before every step to use the outside one alone.  Returns TRACKSLIP_OK,
+ * TRACKSLIP_E_NULL, TRACKSLIP_E_NOT_INIT or TRACKSLIP_E_A_HAT (a_hat not finite or outside
+ * [a_min, a_max]: clamp it first); on error ctl is untouched, except status. */
+int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat);
 
 /* One control period: the torque tau of the law for pose q, wheel speeds xi, measured body
  * velocity eta and reference ref, then each estimate integrated over dt by explicit Euler

@@ -15,7 +15,10 @@ UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
      "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
-     "E_XI", "E_ETA", "E_REF", "E_OUTPUT"])}
+     "E_XI", "E_ETA", "E_REF", "E_OUTPUT", "E_EST_Q", "E_SIGMA", "E_EST_STATE", "E_EST_P",
+     "E_GYRO", "E_FIX", "E_FIX_STAMP"])}
+# the codes trackslip_ctl_init and _step return (the estimator's follow E_OUTPUT)
+CONTROLLER_CODES = {v for v in CODES.values() if v >= CODES["E_OUTPUT"]}
 LAWS = {"derived": 0, "corrected": 1}  # TRACKSLIP_LAW_*
 KERNELS = {"derived": "trackslip_controller", "corrected": "trackslip_controller_corrected"}
 

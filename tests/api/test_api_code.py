@@ -9,7 +9,7 @@ from pathlib import Path
 
 import casadi as ca
 import pytest
-from api_host import CODES
+from api_host import CODES, CONTROLLER_CODES
 
 from trackslip_gen import api, emit, layout, native
 from trackslip_gen.functions import model_functions
@@ -179,7 +179,7 @@ def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     steps = [int(fields.pop(f"law{law.value}")) for law in api.LAWS]
     assert all(n > 50_000 for n in steps), steps  # valid steps of each law, checked value by value
     counts = {int(code): int(n) for code, n in fields.items()}
-    assert set(counts) == set(CODES.values()) and all(n > 100 for n in counts.values()), counts
+    assert set(counts) == CONTROLLER_CODES and all(n > 100 for n in counts.values()), counts
     assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS
 
 

@@ -12,10 +12,17 @@ from collections.abc import Mapping
 
 from trackslip_gen.sim.loop import ports
 
+Ports = tuple[tuple[str, int], ...]
+
 
 def call(kernel: str, arguments: Mapping[str, str], results: Mapping[str, str]) -> list[str]:
-    """The argument and result lines of a call of ``kernel``."""
-    inputs, outputs = ports(kernel)
+    """The argument and result lines of a call of the committed ``kernel``."""
+    return lines(kernel, *ports(kernel), arguments, results)
+
+
+def lines(kernel: str, inputs: Ports, outputs: Ports, arguments: Mapping[str, str],
+          results: Mapping[str, str]) -> list[str]:
+    """The argument and result lines of a call of ``kernel`` with these (name, size) ports."""
     for what, names, given in (("input", inputs, arguments), ("output", outputs, results)):
         missing = [name for name, _ in names if name not in given]
         if missing:
