@@ -105,6 +105,7 @@ class DerivedModel:
     estimator_update_pose: SymbolicFunction
     estimator_output: SymbolicFunction
     reference_ode: SymbolicFunction
+    tracking_error: SymbolicFunction  # (13) of a pose: the true error when q is estimated
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
     controller_corrected: SymbolicFunction  # the corrected design (derive/correction.py)
@@ -207,6 +208,15 @@ def _reference(p: Derivation) -> SymbolicFunction:
         "reference velocity η_r = (v_r, ω_r).")
 
 
+def _tracking_error(p: Derivation) -> SymbolicFunction:
+    return SymbolicFunction(
+        "trackslip_tracking_error", (("q", q), ("qr", q_r)), (),
+        (("e", tracking_error(q, q_r)),),
+        "(13): the pose error e = (e1, e2, e3) = Rᵀ(ψ)(q_r − q) in the robot frame, of the pose "
+        "q against the reference q_r (the true error of a loop that feeds the controller an "
+        "estimated pose).")
+
+
 def _desired_velocity_steps(p: Derivation, update_law: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
     """(13), (15), the update law, ξ_d with â, (17), and ξ̇_d by the chain rule with ė from
     (14) at the measured body velocity η: the steps both designs share."""
@@ -298,6 +308,7 @@ def derived_model() -> DerivedModel:
         "body_velocity": _body_velocity(p),
         "wheel_odometry": _wheel_odometry(p),
         "reference_ode": _reference(p),
+        "tracking_error": _tracking_error(p),
         "controller": _controller(p, "trackslip_controller", p.adaptation.update_law,
                                   "the update law that §3.2's derivation solves for"),
         "controller_paper": _controller(p, "trackslip_controller_paper", paper_law,

@@ -25,6 +25,7 @@ PYTHON_NAMES = {
     "trackslip_controller_paper": "controller_paper",
     "trackslip_controller_corrected": "controller_corrected",
     "trackslip_reference_ode": "reference_ode",
+    "trackslip_tracking_error": "tracking_error",
     "trackslip_body_velocity": "body_velocity",
     "trackslip_wheel_odometry": "wheel_odometry",
     "trackslip_closed_loop": "closed_loop",
@@ -55,7 +56,8 @@ def to_function(fn: SymbolicFunction) -> ca.Function:
 def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
     """The model's public functions, in a fixed order."""
     return (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-            model.controller_corrected, model.reference_ode, model.body_velocity,
+            model.controller_corrected, model.reference_ode, model.tracking_error,
+            model.body_velocity,
             model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
             model.closed_loop_corrected, model.estimator_predict, model.estimator_update_gyro,
             model.estimator_update_pose, model.estimator_output)

@@ -12,10 +12,12 @@
 #endif
 
 #define TRACKSLIP_WORK(n) ((n) > 0 ? (n) : 1)
-typedef char trackslip_check_real[sizeof(casadi_real) == sizeof(trackslip_real) ? 1 : -1];
+typedef char trackslip_est_check_real[sizeof(casadi_real) == sizeof(trackslip_real) ? 1 : -1];
 
 /* The tests of finiteness of the controller API and the estimator API (one text, included
- * by both templates). */
+ * by both templates; defined once where both are compiled as one unit). */
+#ifndef TRACKSLIP_FINITE_DEFINED
+#define TRACKSLIP_FINITE_DEFINED
 #define TRACKSLIP_ZERO 0.0
 
 /* x * 0 is +-0 for finite x and NaN for NaN and +-Inf. */
@@ -31,6 +33,7 @@ static int trackslip_all_finite(const trackslip_real* x, int n)
   }
   return 1;
 }
+#endif
 
 /* The work arrays of one call of kernel k. */
 #define TRACKSLIP_EST_WORK(k)                     \

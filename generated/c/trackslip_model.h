@@ -15,6 +15,8 @@
  *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
+ *   trackslip_tracking_error: 11 operations
+ *     add 1, cos 1, mul 4, sin 1, sub 4
  *   trackslip_body_velocity: 15 operations
  *     add 2, div 2, mul 8, sub 3
  *   trackslip_wheel_odometry: 9 operations
@@ -208,6 +210,31 @@ int trackslip_reference_ode_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define trackslip_reference_ode_SZ_RES 1
 #define trackslip_reference_ode_SZ_IW 0
 #define trackslip_reference_ode_SZ_W 0
+
+/* trackslip_tracking_error: (q[3], qr[3]) -> (e[3]); 11 operations
+ *
+ * (13): the pose error e = (e1, e2, e3) = R^T(psi)(q_r - q) in the robot frame, of the
+ * pose q against the reference q_r (the true error of a loop that feeds the controller an
+ * estimated pose).
+ */
+int trackslip_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int trackslip_tracking_error_checkout(void);
+void trackslip_tracking_error_release(int mem);
+void trackslip_tracking_error_incref(void);
+void trackslip_tracking_error_decref(void);
+casadi_int trackslip_tracking_error_n_in(void);
+casadi_int trackslip_tracking_error_n_out(void);
+casadi_real trackslip_tracking_error_default_in(casadi_int i);
+const char* trackslip_tracking_error_name_in(casadi_int i);
+const char* trackslip_tracking_error_name_out(casadi_int i);
+const casadi_int* trackslip_tracking_error_sparsity_in(casadi_int i);
+const casadi_int* trackslip_tracking_error_sparsity_out(casadi_int i);
+int trackslip_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int trackslip_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define trackslip_tracking_error_SZ_ARG 2
+#define trackslip_tracking_error_SZ_RES 1
+#define trackslip_tracking_error_SZ_IW 0
+#define trackslip_tracking_error_SZ_W 0
 
 /* trackslip_body_velocity: (xi[2], i, p[4]) -> (eta[2]); 15 operations
  *

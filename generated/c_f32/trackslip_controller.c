@@ -38,7 +38,9 @@ typedef char trackslip_check_trackslip_controller_corrected[trackslip_controller
 typedef char trackslip_check_trackslip_reference_ode[trackslip_reference_ode_SZ_ARG >= 2 && trackslip_reference_ode_SZ_RES >= 1 ? 1 : -1];
 
 /* The tests of finiteness of the controller API and the estimator API (one text, included
- * by both templates). */
+ * by both templates; defined once where both are compiled as one unit). */
+#ifndef TRACKSLIP_FINITE_DEFINED
+#define TRACKSLIP_FINITE_DEFINED
 #define TRACKSLIP_ZERO 0.0F
 
 /* x * 0 is +-0 for finite x and NaN for NaN and +-Inf. */
@@ -54,6 +56,7 @@ static int trackslip_all_finite(const trackslip_real* x, int n)
   }
   return 1;
 }
+#endif
 
 /* Whether law names a law compiled into this build. */
 static int trackslip_law_known(int32_t law)

@@ -15,6 +15,8 @@
  *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
+ *   trackslip_tracking_error: 11 operations
+ *     add 1, cos 1, mul 4, sin 1, sub 4
  *   trackslip_body_velocity: 15 operations
  *     add 2, div 2, mul 8, sub 3
  *   trackslip_wheel_odometry: 9 operations
@@ -1409,6 +1411,114 @@ CASADI_SYMBOL_EXPORT int trackslip_reference_ode_work(casadi_int *sz_arg, casadi
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_reference_ode_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = (casadi_int) (2*sizeof(const casadi_real*));
+  if (sz_res) *sz_res = (casadi_int) (1*sizeof(casadi_real*));
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+/* trackslip_tracking_error: (q[3], qr[3]) -> (e[3]); 11 operations
+ *
+ * (13): the pose error e = (e1, e2, e3) = R^T(psi)(q_r - q) in the robot frame, of the
+ * pose q against the reference q_r (the true error of a loop that feeds the controller an
+ * estimated pose).
+ */
+CASADI_SYMBOL_EXPORT int trackslip_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real* a1 = arg[1] ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_0 = a1[0];
+  const casadi_real* a0 = arg[0] ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_0 = a0[0];
+  const casadi_real t0 = x1_0 - x0_0;
+  const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t1 = sc0.c;
+  const casadi_real t2 = t0 * t1;
+  const casadi_real x1_1 = a1[1];
+  const casadi_real x0_1 = a0[1];
+  const casadi_real t3 = x1_1 - x0_1;
+  const casadi_real t4 = sc0.s;
+  const casadi_real t5 = t3 * t4;
+  const casadi_real t6 = t2 + t5;
+  const casadi_real t7 = t3 * t1;
+  const casadi_real t8 = t0 * t4;
+  const casadi_real t9 = t7 - t8;
+  const casadi_real x1_2 = a1[2];
+  const casadi_real t10 = x1_2 - x0_2;
+  if (res[0] != 0) {
+    res[0][0] = t6;
+    res[0][1] = t9;
+    res[0][2] = t10;
+  }
+  (void)iw;
+  (void)w;
+  (void)mem;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_tracking_error_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_tracking_error_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_tracking_error_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_tracking_error_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_tracking_error_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_tracking_error_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real trackslip_tracking_error_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0.0F;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_tracking_error_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qr";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_tracking_error_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "e";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_tracking_error_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s4;
+    case 1: return trackslip_model_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_tracking_error_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return trackslip_model_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = (casadi_int) (2*sizeof(const casadi_real*));
   if (sz_res) *sz_res = (casadi_int) (1*sizeof(casadi_real*));
   if (sz_iw) *sz_iw = 0;

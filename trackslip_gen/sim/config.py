@@ -61,8 +61,13 @@ class Controller:
 
     ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
     positive period runs the generated MCU API step itself once per period, its torque
-    held in between (software in the loop, trackslip_gen.sim.sil). ``tau_max`` (N·m)
-    saturates each track's torque to [−tau_max, tau_max]; 0, the default, is none.
+    held in between (software in the loop, trackslip_gen.sim.sil); with
+    ``measurement.velocity = estimated`` the loop is sampled, at ``sim.dt`` when the period
+    is not given. ``tau_max`` (N·m) saturates each track's torque to [−tau_max, tau_max];
+    0, the default, is none. ``slip_source`` (with the estimated velocity): ``adaptive``
+    runs the law's update of â on the estimated pose and velocity; ``estimator`` sets â to
+    the filter's 1/θ (clamped onto [a_min, a_max]) before every step (certainty equivalence,
+    ``trackslip_ctl_set_slip``).
     """
 
     k: tuple[float, float, float, float]
@@ -73,6 +78,7 @@ class Controller:
     a_max: float = 10.0
     period: float = 0.0
     tau_max: float = 0.0
+    slip_source: Literal["adaptive", "estimator"] = "adaptive"
 
 
 @dataclass(frozen=True)
@@ -103,13 +109,35 @@ class Measurement:
     m/s and rad/s) is drawn once per integration step (per control period in the loop with
     ``controller.period``) from ``seed``. ``delay`` (s, a multiple of ``controller.period``)
     hands the controller the pose, wheel speeds and body velocity of that long ago.
+
+    ``estimated``: no body-velocity sensor; the slip estimator (trackslip_est, the EKF of
+    derive/estimator.py) gives the controller its pose and η, from the wheel speeds, a gyro
+    every period (ω + ``gyro_bias`` + noise of ``gyro_sigma``, rad/s) and a pose fix at
+    ``pose_rate`` Hz (the pose + noise of ``pose_sigma`` = (σ_X, σ_Y, σ_ψ) in m, m, rad),
+    the noise drawn in the loop from ``seed``; the filter's tuning is ``[estimator]``.
     """
 
-    velocity: Literal["true", "wheel-odometry"] = "true"
+    velocity: Literal["true", "wheel-odometry", "estimated"] = "true"
     noise_v: float = 0.0
     noise_omega: float = 0.0
     seed: int = 0
     delay: float = 0.0
+    pose_rate: float = 10.0
+    pose_sigma: tuple[float, float, float] = (0.01, 0.01, 0.01)
+    gyro_sigma: float = 0.005
+    gyro_bias: float = 0.002
+
+
+@dataclass(frozen=True)
+class Estimator:
+    """The slip estimator's tuning (``measurement.velocity = estimated``): the process noise
+    densities ``q`` of (X, Y, ψ, θ, b_g) (its variance grows by dt·q per step: m²/s, m²/s,
+    rad²/s, 1/s, rad²/s³) and the initial standard deviations ``sigma0`` of the same; the
+    filter starts at the initial pose, θ = 1/â(0) and no bias.
+    """
+
+    q: tuple[float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-3, 1e-8)
+    sigma0: tuple[float, float, float, float, float] = (0.01, 0.01, 0.01, 0.2, 0.01)
 
 
 @dataclass(frozen=True)
@@ -154,6 +182,7 @@ class Scenario:
     sim: Sim
     slip: Slip = field(default_factory=Slip)
     measurement: Measurement = field(default_factory=Measurement)
+    estimator: Estimator = field(default_factory=Estimator)
     description: str = ""
 
 
@@ -195,7 +224,10 @@ def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
         for key in (f.name for f in dataclasses.fields(Plant)):
             if key in robot:
                 plant.setdefault(key, robot[key])
-    return validate(binder.build(Scenario, table))
+    s = binder.build(Scenario, table)
+    if s.measurement.velocity == "estimated" and not s.controller.period:
+        s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
+    return validate(s)
 
 
 # -- validation ---------------------------------------------------------------------------
@@ -259,6 +291,7 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         raise ConfigError(f"sim.integrator = {s.sim.integrator} needs a deterministic loop: "
                           "measurement noise is only simulated with rk4")
     _check_sampling(s)
+    _check_estimated(s)
     return s
 
 
@@ -290,6 +323,34 @@ def _check_sampling(s: Scenario) -> None:
     if multiple(delay, period) is None:
         raise ConfigError(f"measurement.delay = {delay!r} must be a multiple of "
                           f"controller.period = {period!r}")
+
+
+def _check_estimated(s: Scenario) -> None:
+    """The estimated loop's sensors and filter (measurement.velocity = estimated)."""
+    m, c = s.measurement, s.controller
+    if m.velocity != "estimated":
+        if c.slip_source != "adaptive":
+            raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
+                              "estimator: set measurement.velocity = estimated")
+        return
+    positive = [("measurement.pose_rate", m.pose_rate), ("measurement.gyro_sigma", m.gyro_sigma),
+                *((f"measurement.pose_sigma[{n}]", v) for n, v in enumerate(m.pose_sigma)),
+                *((f"estimator.sigma0[{n}]", v) for n, v in enumerate(s.estimator.sigma0))]
+    for key, value in positive:
+        if not value > 0:
+            raise ConfigError(f"{key} must be positive, got {value!r}")
+    for n, value in enumerate(s.estimator.q):
+        if not value >= 0:
+            raise ConfigError(f"estimator.q[{n}] must be non-negative, got {value!r}")
+    if not c.period:
+        raise ConfigError("measurement.velocity = estimated runs a sampled loop: set "
+                          "controller.period > 0 (config.load sets it to sim.dt)")
+    if m.noise_v or m.noise_omega:
+        raise ConfigError("measurement.noise_v and noise_omega are a body-velocity sensor's; "
+                          "measurement.velocity = estimated has none (see gyro_sigma, pose_sigma)")
+    if multiple(1 / m.pose_rate, c.period) is None:
+        raise ConfigError(f"measurement.pose_rate = {m.pose_rate!r} Hz must give a whole number "
+                          f"of controller periods of {c.period!r} s between fixes")
 
 
 def check_name(name: str) -> str:

@@ -21,6 +21,7 @@ from collections.abc import Callable
 import numpy as np
 
 from trackslip_gen import api_spec as api
+from trackslip_gen import est_api
 from trackslip_gen.sim import wiring
 from trackslip_gen.sim.config import Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
@@ -32,11 +33,16 @@ from trackslip_gen.templating import render
 PLANT = "trackslip_plant_ode_slip_rate"
 VELOCITY = "trackslip_body_velocity"
 ODOMETRY = "trackslip_wheel_odometry"
+TRACKING_ERROR = "trackslip_tracking_error"
+# measurement.velocity → sil.c.j2's SIL_TRUE, SIL_ODOMETRY, SIL_ESTIMATED
+VELOCITY_MODES = {"true": 0, "wheel-odometry": 1, "estimated": 2}
 API_LAWS = {law.name: law for law in api.LAWS}
 # The host run's setup array (trackslip_sil_run's first argument), in order.
 SETUP = (("plant_p", 4), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)), ("limits", 3),
          ("qr", 3), ("eta_r", 2), ("deta_r", 2), ("a_hat0", 1), ("law", 1), ("period", 1),
-         ("substeps", 1), ("delay", 1), ("odometry", 1))
+         ("substeps", 1), ("delay", 1), ("velocity", 1), ("pose_every", 1), ("pose_sigma", 3),
+         ("gyro_sigma", 1), ("gyro_bias", 1), ("certainty", 1), ("est_q", 5),
+         ("est_sigma0", 5), ("seed", 1))
 # Where the recorded row's state comes from in the host run (loop.STATE order).
 STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
                  "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
@@ -46,7 +52,11 @@ STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "s
 def loop_context(fixed: dict) -> dict:
     """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver)."""
     plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
-    return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes([PLANT, VELOCITY, ODOMETRY], "SIL"),
+    kernels = [PLANT, VELOCITY, ODOMETRY, TRACKING_ERROR]
+    return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
+            "tracking_error_kernel": TRACKING_ERROR,
+            "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
+                                          {"e": "e"}),
             "plant_kernel": PLANT, "plant": wiring.call(PLANT, plant_args, {"xdot": "dxc"}),
             "velocity_kernel": VELOCITY,
             "velocity": wiring.call(VELOCITY, {"xi": "xi", "i": "&slip", "p": "pl->p"},
@@ -69,7 +79,7 @@ def host_context() -> dict:
         at += size
     return {"setup": offsets, "params": [f.name for f in api.PARAMS],
             "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
-            "state": [STATE_SOURCES[name] for name in STATE]}
+            "state": [STATE_SOURCES[name] for name in STATE], "diagonal": est_api.DIAGONAL}
 
 
 def setup_array(s: Scenario) -> np.ndarray:
@@ -79,7 +89,7 @@ def setup_array(s: Scenario) -> np.ndarray:
     if s.controller.law not in API_LAWS:
         raise ConfigError(f"controller.period > 0 runs the MCU API, which implements the laws "
                           f"{', '.join(API_LAWS)}, not controller.law = {s.controller.law!r}")
-    r, c, i, true = s.robot, s.controller, s.initial, s.plant
+    r, c, i, true, m = s.robot, s.controller, s.initial, s.plant, s.measurement
     if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
                           f"1/initial.a_hat = {1 / i.a_hat!r}, not initial.theta_hat = "
@@ -90,7 +100,11 @@ def setup_array(s: Scenario) -> np.ndarray:
               "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (API_LAWS[c.law].value,),
               "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
               "delay": (_count(s.measurement.delay, c.period, "measurement.delay"),),
-              "odometry": (float(s.measurement.velocity == "wheel-odometry"),)}
+              "velocity": (VELOCITY_MODES[m.velocity],), "pose_sigma": m.pose_sigma,
+              "pose_every": (_count(1 / m.pose_rate, c.period, "1/measurement.pose_rate"),),
+              "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
+              "certainty": (float(c.slip_source == "estimator"),), "est_q": s.estimator.q,
+              "est_sigma0": s.estimator.sigma0, "seed": (m.seed,)}
     return np.array([v for name, size in SETUP for v in _sized(values[name], size, name)])
 
 
