@@ -1,4 +1,5 @@
-"""The generated controller API compiled for the host and bound with ctypes (test helper)."""
+"""The generated controller and estimator APIs compiled for the host and bound with ctypes
+(test helper)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import numpy as np
 from trackslip_gen import layout, native
 
 UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
-                   for name in (layout.MODEL_BASENAME, layout.API_BASENAME))
+                   for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
+                                layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME))
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
      "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
@@ -60,11 +62,27 @@ class Api:
         dll.trackslip_ctl_step.argtypes = [ptr(self.Ctl), ptr(real), ptr(real), ptr(real),
                                            ptr(self.Reference), real, ptr(real), ptr(real)]
         dll.trackslip_ref_step.argtypes = [ptr(self.Reference), real]
+        dll.trackslip_ctl_set_slip.argtypes = [ptr(self.Ctl), real]
+        self.EstNoise = struct("EstNoise", [("q", real * 5), ("sigma_gyro", real),
+                                            ("sigma_pose", real * 3)])
+        self.Est = struct("Est", [("s", real * 5), ("P", real * 15), ("p", real * 4),
+                                  ("q", real * 5), ("sigma_gyro", real), ("sigma_pose", real * 3),
+                                  ("stamp", ctypes.c_uint32), ("has_fix", ctypes.c_int32),
+                                  ("status", ctypes.c_int32), ("magic", ctypes.c_uint32)])
+        dll.trackslip_est_init.argtypes = [ptr(self.Est), ptr(self.Params), ptr(self.EstNoise),
+                                           ptr(real), ptr(real)]
+        dll.trackslip_est_predict.argtypes = [ptr(self.Est), ptr(real), real]
+        dll.trackslip_est_update_gyro.argtypes = [ptr(self.Est), ptr(real), real]
+        dll.trackslip_est_update_pose.argtypes = [ptr(self.Est), ptr(real), ctypes.c_uint32]
+        dll.trackslip_est_output.argtypes = [ptr(self.Est), ptr(real), ptr(real), ptr(real),
+                                             ptr(real)]
         dll.trackslip_strerror.argtypes = [ctypes.c_int]
         dll.trackslip_strerror.restype = ctypes.c_char_p
         self.dll = dll
         self.kernels = {law: self.library.function(name) for law, name in KERNELS.items()}
         self.kernel = self.kernels["derived"]
+        self.estimator = {name: self.library.function(f"{layout.ESTIMATOR_BASENAME}_{name}")
+                          for name in ("predict", "update_gyro", "update_pose", "output")}
 
     def array(self, values: Sequence[float]) -> ctypes.Array:
         return (self.real * len(values))(*values)
@@ -92,6 +110,22 @@ class Api:
 
     def ref_step(self, ref: ctypes.Structure, dt: float) -> int:
         return self.dll.trackslip_ref_step(ref, dt)
+
+    def est_init(self, p: Sequence[float], q: Sequence[float], sigma_gyro: float,
+                 sigma_pose: Sequence[float], s0: Sequence[float], P0: Sequence[float]
+                 ) -> tuple[int, ctypes.Structure]:
+        """trackslip_est_init."""
+        est = self.Est()
+        noise = self.EstNoise(self.array(q), sigma_gyro, self.array(sigma_pose))
+        rc = self.dll.trackslip_est_init(est, self.Params(*p), noise, self.array(s0),
+                                         self.array(P0))
+        return rc, est
+
+    def est_output(self, est: ctypes.Structure, xi: Sequence[float]
+                   ) -> tuple[int, np.ndarray, np.ndarray, float]:
+        q, eta, a = self.array([np.nan] * 3), self.array([np.nan] * 2), self.real(np.nan)
+        rc = self.dll.trackslip_est_output(est, self.array(xi), q, eta, ctypes.byref(a))
+        return rc, np.array(q[:]), np.array(eta[:]), a.value
 
     def strerror(self, code: int) -> str:
         return self.dll.trackslip_strerror(code).decode()

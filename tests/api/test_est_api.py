@@ -1,0 +1,151 @@
+"""The estimator API (trackslip_est) on the host: validation, each call against its generated
+kernel, bad sensor input rejected with its code and the estimator untouched, and
+trackslip_ctl_set_slip."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from api_host import CODES, snapshot
+
+P = (0.65, 0.35, 0.8, 0.0608)
+Q_NOISE = (1e-6, 1e-6, 1e-6, 1e-3, 1e-8)
+SIGMA_GYRO, SIGMA_POSE = 0.005, (0.01, 0.01, 0.01)
+S0 = (0.1, -0.9, 0.4, 0.8, 0.001)
+P0 = tuple(v if r == c else 1e-5 * (r + c) for r in range(5) for c in range(r, 5)
+           for v in [0.01 * (1 + r)])
+XI, DT = (1.2, 1.5), 1e-3
+
+
+def ready(api):
+    rc, est = api.est_init(P, Q_NOISE, SIGMA_GYRO, SIGMA_POSE, S0, P0)
+    assert rc == CODES["OK"] == est.status
+    return est
+
+
+def state(api, est) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(est.s[:], dtype=api.dtype), np.array(est.P[:], dtype=api.dtype)
+
+
+def test_init_copies_every_value(api):
+    est = ready(api)
+    dtype = api.dtype
+    assert list(est.s) == list(np.array(S0, dtype)) and list(est.P) == list(np.array(P0, dtype))
+    assert list(est.p) == list(np.array(P, dtype)) and list(est.q) == list(np.array(Q_NOISE, dtype))
+    assert est.sigma_gyro == dtype(SIGMA_GYRO) and est.has_fix == 0
+
+
+@pytest.mark.parametrize("change, code", [
+    (lambda a: a.update(p=(0.0, *P[1:])), "E_B"),
+    (lambda a: a.update(p=(*P[:3], math.nan)), "E_I"),
+    (lambda a: a.update(q=(*Q_NOISE[:3], -1e-3, Q_NOISE[4])), "E_EST_Q"),
+    (lambda a: a.update(q=(math.inf, *Q_NOISE[1:])), "E_EST_Q"),
+    (lambda a: a.update(sigma_gyro=-0.005), "E_SIGMA"),
+    (lambda a: a.update(sigma_gyro=0.0), "E_SIGMA"),
+    (lambda a: a.update(sigma_pose=(0.01, -0.01, 0.01)), "E_SIGMA"),
+    (lambda a: a.update(s0=(*S0[:3], 0.0, S0[4])), "E_EST_STATE"),
+    (lambda a: a.update(s0=(math.nan, *S0[1:])), "E_EST_STATE"),
+    (lambda a: a.update(P0=(0.0, *P0[1:])), "E_EST_P"),
+    (lambda a: a.update(P0=(*P0[:7], math.inf, *P0[8:])), "E_EST_P"),
+])
+def test_init_rejects_each_invalid_value(api, change, code):
+    args = {"p": P, "q": Q_NOISE, "sigma_gyro": SIGMA_GYRO, "sigma_pose": SIGMA_POSE,
+            "s0": S0, "P0": P0}
+    change(args)
+    rc, est = api.est_init(**args)
+    assert rc == CODES[code] == est.status and est.magic == 0
+    assert api.dll.trackslip_est_predict(est, api.array(XI), DT) == CODES["E_NOT_INIT"]
+
+
+def test_each_call_is_its_kernel(api):
+    """The API hands each generated kernel its state, inputs and configuration."""
+    est, k = ready(api), api.estimator
+    s, P_ = state(api, est)
+    assert api.dll.trackslip_est_predict(est, api.array(XI), DT) == CODES["OK"]
+    s, P_ = k["predict"](s, P_, np.array(XI), DT, np.array(Q_NOISE), np.array(P))
+    assert np.array_equal(state(api, est)[0], s) and np.array_equal(state(api, est)[1], P_)
+    assert api.dll.trackslip_est_update_gyro(est, api.array(XI), 0.31) == CODES["OK"]
+    s, P_ = k["update_gyro"](s, P_, np.array(XI), 0.31, SIGMA_GYRO, np.array(P))
+    assert np.array_equal(state(api, est)[0], s) and np.array_equal(state(api, est)[1], P_)
+    z = (0.11, -0.91, 0.41)
+    assert api.dll.trackslip_est_update_pose(est, api.array(z), 7) == CODES["OK"]
+    s, P_ = k["update_pose"](s, P_, np.array(z), np.array(SIGMA_POSE))
+    assert np.array_equal(state(api, est)[0], s) and np.array_equal(state(api, est)[1], P_)
+    assert est.stamp == 7 and est.has_fix == 1
+    rc, q, eta, a = api.est_output(est, XI)
+    q_k, eta_k, a_k = k["output"](s, np.array(XI), np.array(P))
+    assert rc == CODES["OK"] and np.array_equal(q, q_k) and np.array_equal(eta, eta_k)
+    assert a == a_k
+
+
+def big(api) -> float:
+    return float(np.finfo(api.dtype).max) / 16
+
+
+BAD = [
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, api.array([math.nan, 1.0]), DT), "E_XI"),
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, api.array(XI), 0.0), "E_DT"),
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, api.array(XI), -DT), "E_DT"),
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, api.array(XI), math.inf), "E_DT"),
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, None, DT), "E_NULL"),
+    ("predict", lambda api, est: api.dll.trackslip_est_predict(est, api.array([big(api), 0.0]), big(api)),
+     "E_OUTPUT"),  # finite inputs, a result too large for the precision
+    ("gyro", lambda api, est: api.dll.trackslip_est_update_gyro(est, api.array(XI), math.nan), "E_GYRO"),
+    ("gyro", lambda api, est: api.dll.trackslip_est_update_gyro(est, api.array([1.0, math.inf]), 0.1),
+     "E_XI"),
+    ("pose", lambda api, est: api.dll.trackslip_est_update_pose(est, api.array([0.1, math.nan, 0.4]), 9),
+     "E_FIX"),
+    ("pose", lambda api, est: api.dll.trackslip_est_update_pose(est, api.array([0.1, -0.9, 0.4]), 5),
+     "E_FIX_STAMP"),  # older than the last (stamp 5 < 7)
+    ("pose", lambda api, est: api.dll.trackslip_est_update_pose(est, api.array([0.1, -0.9, 0.4]), 7),
+     "E_FIX_STAMP"),  # the same fix again
+    ("pose", lambda api, est: api.dll.trackslip_est_update_pose(est, None, 9), "E_NULL"),
+]
+
+
+@pytest.mark.parametrize("call, bad, code", BAD, ids=[f"{c}-{k}" for c, _, k in BAD])
+def test_bad_input_is_rejected_and_the_estimator_untouched(api, call, bad, code):
+    est = ready(api)
+    assert api.dll.trackslip_est_update_pose(est, api.array([0.1, -0.9, 0.4]), 7) == CODES["OK"]
+    est.status = CODES[code]  # the only field a rejected call writes
+    before = snapshot(est)
+    assert bad(api, est) == CODES[code]
+    assert snapshot(est) == before
+
+
+def test_fix_stamps_wrap_around(api):
+    """Stamps are a modular tick count: 2^32 − 1 then 0 is newer; 2^31 ticks later is not."""
+    est, z = ready(api), api.array([0.1, -0.9, 0.4])
+    assert api.dll.trackslip_est_update_pose(est, z, 2**32 - 1) == CODES["OK"]
+    assert api.dll.trackslip_est_update_pose(est, z, 0) == CODES["OK"]
+    assert api.dll.trackslip_est_update_pose(est, z, 2**31) == CODES["E_FIX_STAMP"]
+    assert api.dll.trackslip_est_update_pose(est, z, 2**31 - 1) == CODES["OK"]
+
+
+def test_an_uninitialised_estimator_does_nothing(api):
+    est = api.Est()
+    before = snapshot(est)
+    for call in (lambda: api.dll.trackslip_est_predict(est, api.array(XI), DT),
+                 lambda: api.dll.trackslip_est_update_gyro(est, api.array(XI), 0.1),
+                 lambda: api.dll.trackslip_est_update_pose(est, api.array([0.0] * 3), 1)):
+        assert call() == CODES["E_NOT_INIT"]
+    assert api.est_output(est, XI)[0] == CODES["E_NOT_INIT"]
+    assert snapshot(est)[:-8] == before[:-8]  # status and magic aside
+    assert api.dll.trackslip_est_predict(None, api.array(XI), DT) == CODES["E_NULL"]
+
+
+@pytest.mark.parametrize("a_hat, code", [(1.25, "OK"), (1.0, "OK"), (10.0, "OK"),
+                                         (0.99, "E_A_HAT"), (10.5, "E_A_HAT"),
+                                         (math.nan, "E_A_HAT")])
+def test_set_slip(api, a_hat, code):
+    rc, ctl = api.init(P, (6.0, 8.0, 6.0, 10.0, 10.0, 10.0), (1.0, 10.0, 0.0), 1.5, "corrected")
+    assert rc == CODES["OK"]
+    before = snapshot(ctl)
+    assert api.dll.trackslip_ctl_set_slip(ctl, a_hat) == CODES[code] == ctl.status
+    if code == "OK":
+        assert ctl.a_hat == api.dtype(a_hat) and ctl.theta_hat == api.dtype(1) / api.dtype(a_hat)
+    else:
+        ctl.status = CODES["OK"]
+        assert snapshot(ctl) == before
