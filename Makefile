@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim sampling sweep-example mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim sampling estimation sweep-example mcu clean
 
 all: derive generate sim report
 
@@ -46,6 +46,9 @@ sweep-example: $(STAMP)
 
 sampling: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.sampling
+
+estimation: $(STAMP)
+	$(BIN)/python -m trackslip_gen.bench.estimation
 
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu

@@ -136,7 +136,7 @@ class Estimator:
     filter starts at the initial pose, θ = 1/â(0) and no bias.
     """
 
-    q: tuple[float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-3, 1e-8)
+    q: tuple[float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-4, 1e-8)
     sigma0: tuple[float, float, float, float, float] = (0.01, 0.01, 0.01, 0.2, 0.01)
 
 
