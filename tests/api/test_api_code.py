@@ -206,3 +206,21 @@ def test_readme_control_loop_example_compiles(tmp_path):
                            str(source), "-o", str(tmp_path / "example.o")],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
+
+
+def test_readme_estimator_example_compiles(tmp_path):
+    """The README's estimator loop uses the estimator API as generated."""
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = readme.split("**Without a velocity sensor: the slip estimator.**", 1)[1]
+    example = section.split("```c\n", 1)[1].split("```", 1)[0]
+    stubs = ("#include <stddef.h>\nint estimator_setup(const trackslip_params* p, const float q0[3]);\n"
+             "int estimator_tick(const float xi[2], float gyro, const float* fix, uint32_t stamp,\n"
+             "                   float q[3], float eta[2]);\n")
+    source = tmp_path / "estimator.c"
+    source.write_text(example.replace('#include "trackslip_est.h"\n',
+                                      '#include "trackslip_est.h"\n' + stubs, 1))
+    folder = layout.C_FLOAT.directory()
+    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
+                           str(source), "-o", str(tmp_path / "estimator.o")],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
