@@ -101,7 +101,8 @@ def setup_array(s: Scenario) -> np.ndarray:
               "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
               "delay": (_count(s.measurement.delay, c.period, "measurement.delay"),),
               "velocity": (VELOCITY_MODES[m.velocity],), "pose_sigma": m.pose_sigma,
-              "pose_every": (_count(1 / m.pose_rate, c.period, "1/measurement.pose_rate"),),
+              "pose_every": (_count(1 / m.pose_rate, c.period, "1/measurement.pose_rate")
+                             if m.velocity == "estimated" else 1,),
               "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
               "certainty": (float(c.slip_source == "estimator"),), "est_q": s.estimator.q,
               "est_sigma0": s.estimator.sigma0, "seed": (m.seed,)}
