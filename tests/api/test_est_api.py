@@ -149,3 +149,30 @@ def test_set_slip(api, a_hat, code):
     else:
         ctl.status = CODES["OK"]
         assert snapshot(ctl) == before
+
+
+def test_float32_covariance_stays_symmetric_positive_definite_over_80_s(api_float):
+    """The Joseph form in float32: 80 s at 1 kHz of a robot on the paper's circle (ξ from
+    v = 0.5 m/s, ω = 0.3 rad/s at i = 0.25), fixes at 10 Hz; P (symmetric by storage) has a
+    Cholesky factor at every fix, and θ is found."""
+    api, rng = api_float, np.random.default_rng(1)
+    est = ready(api)
+    b, r = P[0], P[1]
+    theta, v, w = 0.75, 0.5, 0.3
+    xi = ((v - w * b / 2) / (theta * r), (v + w * b / 2) / (theta * r))
+    pose = np.array(S0[:3])
+    for n in range(80_000):
+        if n:
+            assert api.dll.trackslip_est_predict(est, api.array(xi), DT) == CODES["OK"]
+            pose += DT * np.array([v * math.cos(pose[2] + DT * w / 2),
+                                   v * math.sin(pose[2] + DT * w / 2), w])
+        gyro = w + 0.002 + 0.005 * rng.standard_normal()
+        assert api.dll.trackslip_est_update_gyro(est, api.array(xi), gyro) == CODES["OK"]
+        if n % 100 == 0:
+            fix = pose + 0.01 * rng.standard_normal(3)
+            assert api.dll.trackslip_est_update_pose(est, api.array(fix), n) == CODES["OK"]
+            full = np.zeros((5, 5))
+            full[np.triu_indices(5)] = est.P[:]
+            full = full + np.triu(full, 1).T
+            np.linalg.cholesky(full.astype(np.float64))
+    assert abs(est.s[3] - theta) < 0.01 and abs(est.s[4] - 0.002) < 0.001
