@@ -9,6 +9,8 @@ import math
 import numpy as np
 import pytest
 from api_host import CODES, snapshot
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 P = (0.65, 0.35, 0.8, 0.0608)
 Q_NOISE = (1e-6, 1e-6, 1e-6, 1e-3, 1e-8)
@@ -176,3 +178,50 @@ def test_float32_covariance_stays_symmetric_positive_definite_over_80_s(api_floa
             full = full + np.triu(full, 1).T
             np.linalg.cholesky(full.astype(np.float64))
     assert abs(est.s[3] - theta) < 0.01 and abs(est.s[4] - 0.002) < 0.001
+
+ANY_FLOAT = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
+                      st.sampled_from([0.0, -0.0, 1e-40, -1e30, 1e30, math.nan, math.inf]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(call=st.sampled_from(["predict", "gyro", "pose"]),
+       values=st.lists(ANY_FLOAT, min_size=3, max_size=3), stamp=st.integers(0, 2**32 - 1))
+def test_any_input_is_the_kernel_or_an_error_with_the_state_untouched(api_float, call, values,
+                                                                     stamp):
+    """Whatever a call gets: either TRACKSLIP_OK and the kernel's result, or an error code,
+    the estimator's bytes unchanged but for its status, and the result would not have been
+    finite or an input is invalid."""
+    api = api_float
+    est = ready(api)
+    assert api.dll.trackslip_est_update_pose(est, api.array([0.1, -0.9, 0.4]), 7) == CODES["OK"]
+    s, P_ = state(api, est)
+    before = snapshot(est)
+    a, b, c = values
+    if call == "predict":
+        rc = api.dll.trackslip_est_predict(est, api.array([a, b]), c)
+        valid = math.isfinite(a) and math.isfinite(b) and c > 0 and math.isfinite(c)
+        expected = lambda: api.estimator["predict"](s, P_, np.array([a, b]), c,  # noqa: E731
+                                                    np.array(Q_NOISE), np.array(P))
+    elif call == "gyro":
+        rc = api.dll.trackslip_est_update_gyro(est, api.array([a, b]), c)
+        valid = all(math.isfinite(v) for v in values)
+        expected = lambda: api.estimator["update_gyro"](s, P_, np.array([a, b]), c,  # noqa: E731
+                                                        SIGMA_GYRO, np.array(P))
+    else:
+        rc = api.dll.trackslip_est_update_pose(est, api.array(values), stamp)
+        newer = stamp != 7 and (stamp - 7) % 2**32 < 2**31
+        valid = all(math.isfinite(v) for v in values) and newer
+        expected = lambda: api.estimator["update_pose"](s, P_, np.array(values),  # noqa: E731
+                                                        np.array(SIGMA_POSE))
+    if rc == CODES["OK"]:
+        assert valid
+        s_k, P_k = expected()
+        assert np.array_equal(state(api, est)[0], s_k) and np.array_equal(state(api, est)[1], P_k)
+    else:
+        assert rc < 0 and est.status == rc
+        est.status = CODES["OK"]
+        assert snapshot(est) == before
+        if valid:  # a valid input is refused only for a result that is not finite
+            assert rc == CODES["E_OUTPUT"]
+            s_k, P_k = expected()
+            assert not (np.isfinite(s_k).all() and np.isfinite(P_k).all())
