@@ -104,3 +104,8 @@ def test_bad_sensor_settings_are_one_line_and_exit_2(sets, message, tmp_path):
 def test_the_estimator_as_slip_source_needs_the_estimated_velocity(tmp_path):
     done = _cli("--out", str(tmp_path / "run"), "--set", "controller.slip_source=estimator")
     assert done.returncode == 2 and "needs the slip estimator" in done.stderr
+
+
+def test_the_python_backend_refuses_the_estimated_loop_saying_why(tmp_path):
+    done = _cli("--out", str(tmp_path / "run"), "--backend", "python", "--set", ESTIMATED[0])
+    assert done.returncode == 2 and "measurement.velocity = estimated runs the sampled" in done.stderr

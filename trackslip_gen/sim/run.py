@@ -93,8 +93,11 @@ def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progr
              ) -> Result:
     """The MCU API's step at controller.period (trackslip_gen.sim.sil), in the C driver."""
     if backend not in C_BACKENDS:
-        raise ConfigError(f"controller.period > 0 runs the generated MCU API, which is C: use "
-                          f"--backend {' or '.join(C_BACKENDS)} (got {backend})")
+        why = ("measurement.velocity = estimated runs the sampled loop of the generated MCU "
+               "APIs" if s.measurement.velocity == "estimated" else
+               "controller.period > 0 runs the generated MCU API")
+        raise ConfigError(f"{why}, which is C: use --backend {' or '.join(C_BACKENDS)} "
+                          f"(got {backend})")
     from trackslip_gen.sim import cdriver, sil
 
     rows, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend), segments, progress)
