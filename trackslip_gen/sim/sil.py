@@ -49,11 +49,17 @@ STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "s
                  "psi_r": "ref.qr[2]", "a_hat": "a_hat", "theta_hat": "theta_hat"}
 
 
+def velocity_macro(velocity: str) -> str:
+    """The C name of a measurement.velocity mode: SIL_TRUE, SIL_ODOMETRY, SIL_ESTIMATED."""
+    return "SIL_" + velocity.removeprefix("wheel-").upper()
+
+
 def loop_context(fixed: dict) -> dict:
     """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver)."""
     plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
     kernels = [PLANT, VELOCITY, ODOMETRY, TRACKING_ERROR]
     return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
+            "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "tracking_error_kernel": TRACKING_ERROR,
             "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
                                           {"e": "e"}),
