@@ -2,8 +2,10 @@
 and the step grid aligned to them.
 
 Each segment carries i(t) = c0 + c1·(t − t0) + c2·sin(c3·(t − t0) + c4), one formula
-that every backend evaluates the same way (`Segment.slip`, the C driver's ``sim_slip``), with
-its rate di/dt (`Segment.slip_rate`, ``sim_slip_rate``) for the plant's Ṡ term.
+that every backend evaluates the same way, with its rate di/dt for the plant's Ṡ term:
+`SLIP` and `SLIP_RATE` are its text, valid both in C and in Python, rendered into the C
+loop's ``sim_slip``/``sim_slip_rate`` (`c_formula`) and compiled into `Segment.slip` and
+`Segment.slip_rate`.
 RK4 steps never straddle a segment boundary: each segment gets its own whole number of
 equal steps (`steps`).
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,6 +51,37 @@ class Slip:
     interpolation: Literal["hold", "linear"] = "hold"
 
 
+# (t0, c0, …, c4): a segment's coefficients, in the order the C loop reads them
+COEFFICIENTS = ("t0", "c0", "c1", "c2", "c3", "c4")
+# i and di/dt at u = t − t0 as (the polynomial part, the sine part); the sine part is added
+# only when c2 ≠ 0 (a step or a ramp computes no sine)
+SLIP = ("c0 + c1 * u", "c2 * sin(c3 * u + c4)")
+SLIP_RATE = ("c1", "c2 * c3 * cos(c3 * u + c4)")
+
+
+def c_formula(text: str) -> str:
+    """A formula in C over ``segment`` (the coefficients) and ``t``."""
+    names = {name: f"segment[{k}]" for k, name in enumerate(COEFFICIENTS)}
+    names["u"] = f"(t - {names['t0']})"
+    return re.sub(r"\b(c[0-4]|t0|u)\b", lambda m: names[m[1]], text)
+
+
+def _python_formula(formula: tuple[str, str], function: str) -> Callable:
+    """``f(segment, t, {function})``: the formula in Python."""
+    source = (f"def f(seg, t, {function}):\n"
+              f"    c0, c1, c2, c3, c4, u = seg.c0, seg.c1, seg.c2, seg.c3, seg.c4, t - seg.t0\n"
+              f"    value = {formula[0]}\n"
+              f"    if c2 != 0.0:\n"
+              f"        value = value + {formula[1]}\n"
+              f"    return value\n")
+    namespace: dict = {}
+    exec(compile(source, f"<slip formula {formula[0]}>", "exec"), namespace)
+    return namespace["f"]
+
+
+_SLIP, _SLIP_RATE = _python_formula(SLIP, "sin"), _python_formula(SLIP_RATE, "cos")
+
+
 @dataclass(frozen=True)
 class Segment:
     """i(t) on t0 ≤ t ≤ t1; ``source`` names the configuration it came from (for errors)."""
@@ -62,22 +96,16 @@ class Segment:
     source: str = ""
 
     def slip(self, t: float, sin: Callable = math.sin) -> float:
-        """i(t); ``sin`` may be a symbolic sine (CasADi) for the reference integrator."""
-        value = self.c0 + self.c1 * (t - self.t0)
-        if self.c2 != 0.0:
-            value = value + self.c2 * sin(self.c3 * (t - self.t0) + self.c4)
-        return value
+        """i(t) (`SLIP`); ``sin`` may be a symbolic sine (CasADi) for the reference integrator."""
+        return _SLIP(self, t, sin)
 
     def slip_rate(self, t: float, cos: Callable = math.cos) -> float:
-        """di/dt, for the plant with a time-varying slip (its Ṡ term)."""
-        rate = self.c1
-        if self.c2 != 0.0:
-            rate = rate + self.c2 * self.c3 * cos(self.c3 * (t - self.t0) + self.c4)
-        return rate
+        """di/dt (`SLIP_RATE`), for the plant with a time-varying slip (its Ṡ term)."""
+        return _SLIP_RATE(self, t, cos)
 
     def coefficients(self) -> list[float]:
-        """(t0, c0, …, c4), the layout the C driver reads after the step size."""
-        return [self.t0, self.c0, self.c1, self.c2, self.c3, self.c4]
+        """`COEFFICIENTS`, the layout the C loop reads."""
+        return [getattr(self, name) for name in COEFFICIENTS]
 
     def bounds(self) -> tuple[float, float]:
         """The least and greatest slip on the segment (the sine counted at its extremes)."""

@@ -22,7 +22,7 @@ import numpy as np
 
 from trackslip_gen import api_spec as api
 from trackslip_gen import est_api
-from trackslip_gen.sim import wiring
+from trackslip_gen.sim import profile, wiring
 from trackslip_gen.sim.config import Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
@@ -58,7 +58,11 @@ def loop_context(fixed: dict) -> dict:
     """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver)."""
     plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
     kernels = [PLANT, VELOCITY, ODOMETRY, TRACKING_ERROR]
+    slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
+            "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
+    slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
     return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
+            "slip": slip, "slip_rate": slip_rate,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "tracking_error_kernel": TRACKING_ERROR,
             "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
