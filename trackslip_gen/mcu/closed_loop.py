@@ -9,11 +9,14 @@ returns what the firmware printed and `count` the instructions of one of its `RE
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import struct
 from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from trackslip_gen import api, layout
 from trackslip_gen.emit.c import literal
@@ -36,22 +39,32 @@ CONFIG = "closed_loop_config.h"
 CASADI_NAME = "casadi_trackslip_controller"
 GENERATED_F32 = layout.C_FLOAT.directory()
 API_SOURCES = (f"{layout.API_BASENAME}.c", f"{layout.MODEL_BASENAME}.c")
+# The estimator API and its kernels: the sampled loop's text calls them (SIL_ESTIMATED).
+EST_SOURCES = (f"{layout.EST_API_BASENAME}.c", f"{layout.ESTIMATOR_BASENAME}.c")
 SAMPLE_TIMES = (29.0, 59.0, 79.0)
 COUNT_EVERY = 100
 # Counted regions: the API step (every step), the kernel alone and CasADi's controller
-# (every COUNT_EVERY-th step, on the step's inputs; CasADi's for the derived law only).
+# (every COUNT_EVERY-th step, on the step's inputs; CasADi's for the derived law only), and
+# with measurement.velocity = estimated each of sil_estimate's ESTIMATOR_CALLS
+# (SIL_ESTIMATOR_BEGIN/END; "output" includes certainty equivalence's trackslip_ctl_set_slip).
+ESTIMATOR_CALLS = ("predict", "update_gyro", "update_pose", "output")
 REGIONS = {
     "step": ("trackslip_bench_begin", "trackslip_bench_end"),
     "kernel": ("trackslip_kernel_begin", "trackslip_kernel_end"),
     "casadi": ("trackslip_casadi_begin", "trackslip_casadi_end"),
+    **{f"estimator_{call}": (f"cl_estimator_{call}_begin", f"cl_estimator_{call}_end")
+       for call in ESTIMATOR_CALLS},
 }
 LAWS = {law.name: law for law in api.LAWS}
 CASADI_LAW = "derived"
 
 
-def regions(law: str) -> tuple[str, ...]:
-    """The REGIONS the firmware of a law brackets."""
-    return tuple(r for r in REGIONS if r != "casadi" or law == CASADI_LAW)
+def regions(s: Scenario) -> tuple[str, ...]:
+    """The REGIONS the firmware of scenario s brackets: CasADi's under its law only, the
+    estimator's with the estimated velocity only."""
+    return tuple(r for r in REGIONS
+                 if (r != "casadi" or s.controller.law == CASADI_LAW)
+                 and (not r.startswith("estimator_") or s.measurement.velocity == "estimated"))
 
 
 @dataclass(frozen=True)
@@ -97,6 +110,15 @@ def control_period(s: Scenario) -> float:
     return s.controller.period or s.sim.dt
 
 
+def host_setup(s: Scenario, period: float) -> dict[str, np.ndarray]:
+    """What the host run of s at the firmware's period passes its loop (`sil.setup_array`),
+    by `sil.SETUP` name: the firmware takes the sensors' and the filter's values from it."""
+    sampled = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=period))
+    values = sil.setup_array(sampled)
+    ends = itertools.accumulate(size for _, size in sil.SETUP)
+    return {name: values[end - size:end] for (name, size), end in zip(sil.SETUP, ends, strict=True)}
+
+
 def _steps(t: float, dt: float, what: str) -> int:
     k = multiple(t, dt)
     if k is None:
@@ -122,6 +144,11 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     def f32(values: tuple[float, ...] | list[float]) -> list[str]:
         return [literal(v, "float") for v in values]
 
+    def f64(values: np.ndarray) -> list[str]:
+        return [literal(float(v), "double") for v in values]
+
+    setup = host_setup(s, period)
+
     r, i, c = s.robot, s.initial, s.controller
     if law.name == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise McuError(f"scenario {s.name}: the controller API starts theta_hat at 1/a_hat0 = "
@@ -136,7 +163,16 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "period": literal(period, "double"),
         "substeps": _steps(period, s.sim.dt, "controller.period"),
         "delay": _steps(s.measurement.delay, period, "measurement.delay"),
-        "odometry": int(s.measurement.velocity == "wheel-odometry"),
+        "velocity": int(setup["velocity"][0]),
+        "pose_every": int(setup["pose_every"][0]),
+        "pose_sigma": f64(setup["pose_sigma"]),
+        "gyro_sigma": literal(float(setup["gyro_sigma"][0]), "double"),
+        "gyro_bias": literal(float(setup["gyro_bias"][0]), "double"),
+        "certainty": int(setup["certainty"][0]),
+        "est_q": f64(setup["est_q"]),
+        "est_sigma0": f64(setup["est_sigma0"]),
+        "est_a_hat0": literal(float(setup["a_hat0"][0]), "double"),
+        "seed": int(setup["seed"][0]),
         "plant_p": f32([s.plant.b, s.plant.r, s.plant.m, s.plant.I]),
         "segments": [[literal(float(v), "double") for v in row] for row in segments],
         "steps": _steps(t_end, period, "sim.t_end"),
@@ -166,7 +202,8 @@ def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> 
     context = config_context(s, sz_arg, sz_w)
     (src / CONFIG).write_text(render(f"mcu/{CONFIG}.j2", **context), encoding="utf-8")
     (src / SIL_HEADER).write_text(sil.render_loop(fixed_context(RK4)), encoding="utf-8")
-    sources = [layout.mcu_template(FIRMWARE), *(GENERATED_F32 / n for n in API_SOURCES)]
+    sources = [layout.mcu_template(FIRMWARE),
+               *(GENERATED_F32 / n for n in (*API_SOURCES, *EST_SOURCES))]
     if context["casadi"]:
         sources.append(casadi)
     return build_firmware(get_target(target), sources, include_dirs=[GENERATED_F32, src],

@@ -62,7 +62,7 @@ def loop_context(fixed: dict) -> dict:
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
     return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
-            "slip": slip, "slip_rate": slip_rate,
+            "slip": slip, "slip_rate": slip_rate, "diagonal": est_api.DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "tracking_error_kernel": TRACKING_ERROR,
             "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
@@ -89,7 +89,7 @@ def host_context() -> dict:
         at += size
     return {"setup": offsets, "params": [f.name for f in api.PARAMS],
             "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
-            "state": [STATE_SOURCES[name] for name in STATE], "diagonal": est_api.DIAGONAL}
+            "state": [STATE_SOURCES[name] for name in STATE]}
 
 
 def setup_array(s: Scenario) -> np.ndarray:
