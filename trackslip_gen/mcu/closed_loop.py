@@ -3,8 +3,10 @@
 `build` renders the scenario (its controller.law, derived or corrected, is the API's law)
 into ``closed_loop_config.h``, writes CasADi's own C for the derived controller
 (``casadi_real = float``, for comparison) and links them with the controller API, the
-kernels and the kernel calls (``trackslip_kernel_calls.h``) of generated/c_f32/; `run`
-returns what the firmware printed and `count` the instructions of one of its `REGIONS`.
+kernels and the kernel calls (``trackslip_kernel_calls.h``) and the estimator API and its
+kernels of generated/c_f32/; `run` returns what the firmware printed, `count` the
+instructions of one of its `REGIONS` and `step_instructions` those of a whole control period
+of the estimated loop.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import struct
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -193,10 +196,13 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
 
 def build(target: Target | str, s: Scenario, build_root: Path | None = None) -> Path:
     """The firmware ELF for scenario s (and its law) on target, under build_root (default
-    build/mcu/): closed_loop_<law>.elf."""
+    build/mcu/): closed_loop_<law>.elf, or closed_loop_<law>_<velocity>_<slip_source>.elf
+    when measurement.velocity is not true."""
     validate(s, api=True)  # before CasADi's C is generated and anything is cross-compiled
     root = build_root or layout.MCU_BUILD
-    name = f"closed_loop_{s.controller.law}"
+    m, c = s.measurement, s.controller
+    name = f"closed_loop_{c.law}" + ("" if m.velocity == "true" else
+                                     f"_{m.velocity}_{c.slip_source}".replace("-", "_"))
     src = root / "src" / name
     casadi, sz_arg, sz_w = casadi_controller(src)
     context = config_context(s, sz_arg, sz_w)
@@ -237,6 +243,31 @@ def run(target: Target | str, elf: Path, dt: float, timeout: float = 120.0) -> O
     if code != 0:
         raise McuError(f"{elf} on {get_target(target).board} exited {code}:\n{stdout}")
     return parse(stdout, dt)
+
+
+def step_instructions(s: Scenario, counts: Mapping[str, Sequence[int]]
+                      ) -> tuple[list[int], list[int]]:
+    """The instructions of one control period's estimator calls and API step added, period
+    by period, for scenario s (estimated velocity) from the `count`s of its regions: (the
+    periods with a pose fix, those without). The prediction runs from the second period
+    on, a pose update every pose_every-th period from the first."""
+    steps = len(counts["step"])
+    pose_every = int(host_setup(s, control_period(s))["pose_every"][0])
+    expected = {"step": steps, "estimator_predict": steps - 1, "estimator_update_gyro": steps,
+                "estimator_update_pose": -(-steps // pose_every), "estimator_output": steps}
+    wrong = {r: len(counts[r]) for r, n in expected.items() if len(counts[r]) != n}
+    if wrong:
+        raise McuError(f"scenario {s.name}: expected {expected} counted calls, got {wrong}")
+    predict, pose = [0, *counts["estimator_predict"]], iter(counts["estimator_update_pose"])
+    fix, no_fix = [], []
+    for k in range(steps):
+        total = (counts["step"][k] + predict[k] + counts["estimator_update_gyro"][k]
+                 + counts["estimator_output"][k])
+        if k % pose_every == 0:
+            fix.append(total + next(pose))
+        else:
+            no_fix.append(total)
+    return fix, no_fix
 
 
 def count(target: Target | str, elf: Path, region: str, timeout: float = 300.0) -> list[int]:

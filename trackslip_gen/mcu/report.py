@@ -7,8 +7,11 @@ the QEMU plugin counts the instructions of every API step and, every 100th step,
 kernel alone and (derived law) of CasADi's own ``casadi_real = float`` code on the same
 inputs; a probe firmware per law (templates/mcu/size_probe.c, TRACKSLIP_LAW_ONLY) gives
 what the API with that law costs in flash and RAM; -fstack-usage and the call graph give
-the worst-case stack.  Prints a table, writes build/mcu/report.json, and exits 1 when a
-check fails (2 without toolchain).
+the worst-case stack.  On the M4F the estimated loop (ESTIMATED_SCENARIO with
+measurement.velocity = estimated, for each controller.slip_source) runs too: the float32
+estimator beside the controller, compared with the host's c_f32 run of the same sampled loop,
+each estimator call counted and added up per control period against STEP_GOAL.  Prints a
+table, writes build/mcu/report.json, and exits 1 when a check fails (2 without toolchain).
 """
 
 from __future__ import annotations
@@ -40,6 +43,12 @@ from .toolchain import find_toolchain, missing_tools
 SCENARIO = "paper-linear"
 TOLERANCE = 1e-3  # |â − â_host|, |θ̂ − θ̂_host| and |e1..e3 − host| at closed_loop.SAMPLE_TIMES
 BUDGET_TARGET = "cortex-m4f"
+ESTIMATED_SCENARIO = "paper-circular"
+SLIP_SOURCES = ("estimator", "adaptive")  # instructions.estimator_* are the first's
+# |pose − host| (m, rad), |â − host| and |e1..e3 − host| of the estimated loop at
+# closed_loop.SAMPLE_TIMES against the host's c_f32 run of the same loop; measured ≤ 1.1e-5
+ESTIMATED_TOLERANCE = 1e-4
+STEP_GOAL = 2000  # instructions per 1 ms control period, estimator and controller (issue 12)
 BUDGETS = {  # on BUDGET_TARGET
     "kernel instructions per call": 290,  # max, derived law
     "API step instructions per call": STEP_BUDGET_M4F,  # max, derived law; also in the header
@@ -47,6 +56,11 @@ BUDGETS = {  # on BUDGET_TARGET
     "corrected API step instructions per call": STEP_BUDGET_M4F_CORRECTED,  # max; header
     "controller text bytes": 4096,  # one law (TRACKSLIP_LAW_ONLY), each
     "worst-case stack bytes": 512,
+    # estimated loop, slip_source = estimator: the estimator's calls and the API step per period
+    "estimator + controller instructions per period without a pose fix (max)": STEP_GOAL,
+    "estimator + controller instructions per period (mean)": STEP_GOAL,
+    # over STEP_GOAL (the pose update alone is ~980): a regression bound, not the goal
+    "estimator + controller instructions per period with a pose fix (max)": 2800,
 }
 # The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
 SUFFIX = {law.name: "" if law.name == "derived" else f"_{law.name}" for law in LAWS}
@@ -57,12 +71,13 @@ REPORT = MCU_BUILD / "report.json"
 
 @dataclass(frozen=True)
 class HostSample:
-    """The host run at time t: â, θ̂ and the tracking error e."""
+    """The host run at time t: â, θ̂, the tracking error e and the plant's pose q."""
 
     t: float
     a_hat: float
     theta_hat: float
     e: tuple[float, ...]
+    q: tuple[float, ...]
 
 
 def scenario(law: str) -> Scenario:
@@ -70,22 +85,30 @@ def scenario(law: str) -> Scenario:
     return load(SCENARIO, [f"controller.law={law}"])
 
 
-def host_reference(s: Scenario, times: Sequence[float]) -> list[HostSample]:
-    """â, θ̂ and e at each time from the host double-precision run of trackslip_gen.sim
-    (RK4 at sim.dt, the controller at every stage, the estimates projected in continuous
-    time under the corrected law; C backend, generated/c/)."""
+def estimated_scenario(slip_source: str) -> Scenario:
+    """ESTIMATED_SCENARIO closed through the estimator, â from `slip_source`."""
+    return load(ESTIMATED_SCENARIO, ["measurement.velocity=estimated",
+                                     f"controller.slip_source={slip_source}"])
+
+
+def host_reference(s: Scenario, times: Sequence[float], backend: str = "c") -> list[HostSample]:
+    """â, θ̂, e and q at each time from the host run of trackslip_gen.sim: by default its
+    double-precision run (C backend, generated/c/: RK4 at sim.dt, the controller at every
+    stage, the estimates projected in continuous time under the corrected law); with
+    ``backend="c_f32"`` and a sampled scenario, the firmware's own loop in float32."""
     from trackslip_gen.sim.run import simulate
 
-    result = simulate(s, "c")
+    result = simulate(s, backend)
     t, a_hat, theta_hat = result.column("t"), result.column("a_hat"), result.column("theta_hat")
     e = np.column_stack([result.column(f"e{n}") for n in range(1, 6)])
+    q = np.column_stack([result.column(n) for n in ("X", "Y", "psi")])
     samples = []
     for when in times:
         row = int(np.argmin(np.abs(t - when)))
         if abs(t[row] - when) > 1e-9:
             raise ValueError(f"the host run recorded no sample at t = {when} s")
         samples.append(HostSample(when, float(a_hat[row]), float(theta_hat[row]),
-                                  tuple(float(v) for v in e[row])))
+                                  tuple(float(v) for v in e[row]), tuple(float(v) for v in q[row])))
     return samples
 
 
@@ -104,6 +127,39 @@ def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]
             "max_d_a_hat": max(r["d_a_hat"] for r in rows),
             "max_d_theta_hat": max(r["d_theta_hat"] for r in rows),
             "max_d_posture": max(r["d_posture"] for r in rows)}
+
+
+def estimated_deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]
+                        ) -> dict:
+    """|firmware − host| of the plant's pose, â and the true posture error (e1, e2, e3) of
+    the estimated loop."""
+    rows = []
+    for fw, ref in zip(firmware, host, strict=True):
+        rows.append({"t": ref.t, "q": list(fw.q), "q_host": list(ref.q), "a_hat": fw.a_hat,
+                     "a_hat_host": ref.a_hat,
+                     "d_pose": float(np.abs(np.array(fw.q) - np.array(ref.q)).max()),
+                     "d_a_hat": abs(fw.a_hat - ref.a_hat),
+                     "d_posture": float(np.abs(np.array(fw.e[:3]) - np.array(ref.e[:3])).max())})
+    return {"samples": rows, **{f"max_{key}": max(r[key] for r in rows)
+                                for key in ("d_pose", "d_a_hat", "d_posture")}}
+
+
+def measure_estimated(target: str, s: Scenario, host: Sequence[HostSample], build_root: Path
+                      ) -> dict:
+    """The estimated loop of scenario s on target: every region's instructions, the whole
+    period's (`closed_loop.step_instructions`), the deviation from the host's c_f32 run."""
+    elf = closed_loop.build(target, s, build_root=build_root)
+    outcome = closed_loop.run(target, elf, closed_loop.control_period(s))
+    counts = {region: closed_loop.count(target, elf, region) for region in closed_loop.regions(s)}
+    fix, no_fix = closed_loop.step_instructions(s, counts)
+    instructions = {region: asdict(summarize(c)) for region, c in counts.items()}
+    instructions["period_with_fix"] = asdict(summarize(fix))
+    instructions["period_without_fix"] = asdict(summarize(no_fix))
+    instructions["period_mean"] = float(np.mean(fix + no_fix))
+    return {"scenario": s.name, "slip_source": s.controller.slip_source,
+            "pose_rate": s.measurement.pose_rate, "instructions": instructions,
+            "deviation": estimated_deviation(outcome.samples, host),
+            "final": {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat}}
 
 
 def controller_size(target: str, build_root: Path, law: Law = LAWS[0]) -> dict:
@@ -128,16 +184,20 @@ def controller_size(target: str, build_root: Path, law: Law = LAWS[0]) -> dict:
 
 
 def measure(target: str, scenarios: dict[str, Scenario], hosts: dict[str, Sequence[HostSample]],
-            build_root: Path) -> dict:
+            build_root: Path, estimated: dict[str, tuple[Scenario, Sequence[HostSample]]] | None = None
+            ) -> dict:
     """Everything report.json records for one target, every law of `scenarios`: the derived
-    law's entries under their plain names, the others' with their SUFFIX."""
+    law's entries under their plain names, the others' with their SUFFIX; and with
+    `estimated` (slip source → scenario and host run) the estimated loops under "estimated",
+    the first one's estimator calls and periods also in "instructions" (estimator_predict,
+    …, estimated_period_with_fix, …)."""
     result: dict = {"board": get_target(target).board, "description": get_target(target).description,
                     "instructions": {}, "stack": {}}
     for law, s in scenarios.items():
         suffix = SUFFIX[law]
         elf = closed_loop.build(target, s, build_root=build_root)
         outcome = closed_loop.run(target, elf, closed_loop.control_period(s))
-        for region in closed_loop.regions(law):
+        for region in closed_loop.regions(s):
             counts = closed_loop.count(target, elf, region)
             result["instructions"][region + suffix] = asdict(summarize(counts))
         if "static" not in result["stack"]:  # the API's step, both laws compiled in
@@ -153,6 +213,13 @@ def measure(target: str, scenarios: dict[str, Scenario], hosts: dict[str, Sequen
         result["final" + suffix] = {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat,
                                     "theta_hat": outcome.final_theta_hat}
     result["size"] = {law.name: controller_size(target, build_root, law) for law in LAWS}
+    if estimated:
+        result["estimated"] = {source: measure_estimated(target, s, host, build_root)
+                               for source, (s, host) in estimated.items()}
+        first = result["estimated"][next(iter(estimated))]["instructions"]
+        result["instructions"].update(
+            {k if k.startswith("estimator_") else f"estimated_{k}": v for k, v in first.items()
+             if k.startswith(("estimator_", "period_"))})
     return result
 
 
@@ -171,10 +238,25 @@ def checks(results: dict[str, dict]) -> list[dict]:
                               d["max_d_theta_hat"], TOLERANCE))
             lines.append((target, f"{law}: max |e1..e3 - host| at t = 29, 59, 79 s",
                           d["max_d_posture"], TOLERANCE))
+        for source, est in r.get("estimated", {}).items():
+            d = est["deviation"]
+            for key, what in (("d_pose", "pose"), ("d_a_hat", "a_hat"), ("d_posture", "e1..e3")):
+                lines.append((target, f"estimated, slip_source = {source}: max |{what} - host "
+                              "c_f32| at t = 29, 59, 79 s", d[f"max_{key}"], ESTIMATED_TOLERANCE))
     if BUDGET_TARGET in results:
         r = results[BUDGET_TARGET]
         n = r["instructions"]
+        periods = {name: None for name in BUDGETS if name.startswith("estimator + controller")}
+        if "estimated_period_mean" in n:
+            periods = {
+                "estimator + controller instructions per period without a pose fix (max)":
+                    n["estimated_period_without_fix"]["max"],
+                "estimator + controller instructions per period (mean)": n["estimated_period_mean"],
+                "estimator + controller instructions per period with a pose fix (max)":
+                    n["estimated_period_with_fix"]["max"],
+            }
         values = {
+            **periods,
             "kernel instructions per call": n["kernel"]["max"],
             "API step instructions per call": n["step"]["max"],
             "corrected kernel instructions per call (median)": n["kernel_corrected"]["median"],
@@ -213,6 +295,17 @@ def table(results: dict[str, dict]) -> str:
                 f" {kern['median']:>7g}  {casadi} {size['linked_text']:>6} {size['linked_ram']:>4}"
                 f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
                 f" {d['max_d_a_hat']:>8.1e} {d['max_d_theta_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
+    for target, r in results.items():
+        for source, est in r.get("estimated", {}).items():
+            n, d = est["instructions"], est["deviation"]
+            lines.append(
+                f"{target:<11} estimated {est['scenario']}, slip_source = {source}: predict "
+                f"{n['estimator_predict']['median']:g}, gyro {n['estimator_update_gyro']['median']:g}, "
+                f"pose fix {n['estimator_update_pose']['median']:g}, output "
+                f"{n['estimator_output']['median']:g}, step {n['step']['median']:g} (medians); per "
+                f"period max {n['period_without_fix']['max']} / with a fix "
+                f"{n['period_with_fix']['max']}, mean {n['period_mean']:.0f} (goal {STEP_GOAL}); "
+                f"|dq| {d['max_d_pose']:.1e} |da| {d['max_d_a_hat']:.1e} |de| {d['max_d_posture']:.1e}")
     return "\n".join(lines)
 
 
@@ -240,19 +333,29 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     scenarios = {law.name: scenario(law.name) for law in LAWS}
     hosts = {law: host_reference(s, closed_loop.SAMPLE_TIMES) for law, s in scenarios.items()}
+    estimated = {}
+    for source in SLIP_SOURCES:
+        s = estimated_scenario(source)
+        estimated[source] = (s, host_reference(s, closed_loop.SAMPLE_TIMES, "c_f32"))
     results = {}
     for target in args.targets:
-        print(f"{target}: build, run, count, size, stack, laws {', '.join(scenarios)} ...", flush=True)
-        results[target] = measure(target, scenarios, hosts, MCU_BUILD)
+        print(f"{target}: build, run, count, size, stack, laws {', '.join(scenarios)}"
+              f"{', the estimated loop' if target == BUDGET_TARGET else ''} ...", flush=True)
+        results[target] = measure(target, scenarios, hosts, MCU_BUILD,
+                                  estimated if target == BUDGET_TARGET else None)
     verdicts = checks(results)
     report = {"scenario": SCENARIO, "tolerance": TOLERANCE, "sample_times": list(closed_loop.SAMPLE_TIMES),
+              "estimated_scenario": ESTIMATED_SCENARIO, "estimated_tolerance": ESTIMATED_TOLERANCE,
+              "step_goal": STEP_GOAL,
               "count_every": closed_loop.COUNT_EVERY, "targets": results, "checks": verdicts,
               "ok": all(c["ok"] for c in verdicts)}
     outputs.write_json(args.out, report)
     print(table(results))
     print("instructions: QEMU TCG plugin, per call over the closed loop (kernel and CasADi every "
           f"{closed_loop.COUNT_EVERY}th step); text/ram: the API with one law as linked (size "
-          "probe, TRACKSLIP_LAW_ONLY); stack: static worst case of trackslip_ctl_step (both laws)")
+          "probe, TRACKSLIP_LAW_ONLY); stack: static worst case of trackslip_ctl_step (both laws); "
+          "estimated: each trackslip_est call (output with certainty equivalence's set_slip) and "
+          "the API step, added per control period")
     for c in verdicts:
         print(f"{'ok  ' if c['ok'] else 'FAIL'} {c['target']:<11} {c['check']}: {c['value']} "
               f"(limit {c['limit']})")
