@@ -10,6 +10,7 @@ import pytest
 
 from trackslip_gen import api, mcu
 from trackslip_gen.mcu import BOARD_TARGETS, closed_loop, report
+from trackslip_gen.sim import sil
 from trackslip_gen.sim.config import load
 from trackslip_gen.sim.errors import ConfigError
 
@@ -78,7 +79,7 @@ def test_m4f_corrected_step_and_kernel_counts_are_within_budget(elf):
     assert kernel.median <= report.BUDGETS["corrected kernel instructions per call (median)"]
     assert step.max <= report.BUDGETS["corrected API step instructions per call"]
     assert derived.median < kernel.median < step.median  # it is the corrected kernel counted
-    assert closed_loop.regions("corrected") == ("step", "kernel")
+    assert closed_loop.regions(report.scenario("corrected")) == ("step", "kernel")
 
 
 def test_m4f_stack_bound_covers_the_painted_stack(elf):
@@ -144,3 +145,88 @@ def test_an_initial_a_hat_outside_its_bounds_fails_before_anything_is_built(law,
     with pytest.raises(ConfigError, match=message):
         closed_loop.build(report.BUDGET_TARGET, s, build_root=tmp_path)
     assert list(tmp_path.iterdir()) == []
+
+
+# -- the estimated loop (measurement.velocity = estimated) ------------------------------------
+
+@pytest.fixture(scope="module")
+def estimated_elf(build_root: Path):
+    cache: dict[str, Path] = {}
+
+    def _elf(source: str) -> Path:
+        if source not in cache:
+            cache[source] = closed_loop.build(report.BUDGET_TARGET, report.estimated_scenario(source),
+                                              build_root=build_root)
+        return cache[source]
+
+    return _elf
+
+
+@pytest.mark.parametrize("source", report.SLIP_SOURCES)
+def test_the_estimated_loop_on_the_m4f_matches_the_host_c_f32_run(estimated_elf, source):
+    """The same sampled loop, estimator, sensors and noise stream on both: what remains is the
+    compilers' (FMA contraction on the M4F, libm's log/sin/cos under the noise)."""
+    s = report.estimated_scenario(source)
+    outcome = closed_loop.run(report.BUDGET_TARGET, estimated_elf(source), closed_loop.control_period(s))
+    host = report.host_reference(s, closed_loop.SAMPLE_TIMES, "c_f32")
+    d = report.estimated_deviation(outcome.samples, host)
+    assert max(d["max_d_pose"], d["max_d_a_hat"], d["max_d_posture"]) <= report.ESTIMATED_TOLERANCE, d
+    assert abs(outcome.samples[1].a_hat - 4 / 3) < 0.02 * 4 / 3  # the slip segment's a, found
+    # another noise stream on the host is further off than the tolerance: the firmware's
+    # sensors are the host's, sample for sample
+    other = report.host_reference(load(s.name, ["measurement.velocity=estimated",
+                                                f"controller.slip_source={source}",
+                                                "measurement.seed=1"]),
+                                  closed_loop.SAMPLE_TIMES, "c_f32")
+    assert report.estimated_deviation(outcome.samples, other)["max_d_pose"] > report.ESTIMATED_TOLERANCE
+
+
+def test_m4f_estimator_calls_and_the_whole_period_are_counted(estimated_elf):
+    s = report.estimated_scenario(report.SLIP_SOURCES[0])
+    elf = estimated_elf(report.SLIP_SOURCES[0])
+    counts = {r: closed_loop.count(report.BUDGET_TARGET, elf, r) for r in closed_loop.regions(s)}
+    steps = round(s.sim.t_end / s.sim.dt)
+    assert len(counts["estimator_predict"]) == steps - 1  # none before the first period
+    assert len(counts["estimator_update_pose"]) == steps // 100  # 10 Hz fixes at 1 kHz
+    fix, no_fix = closed_loop.step_instructions(s, counts)
+    assert len(fix) + len(no_fix) == steps
+    predict, pose = (mcu.summarize(counts[f"estimator_{c}"]) for c in ("predict", "update_pose"))
+    assert 0 < predict.median < pose.median  # the fix's update is the costly call
+    assert max(no_fix) <= report.BUDGETS[
+        "estimator + controller instructions per period without a pose fix (max)"]
+    assert max(fix) <= report.BUDGETS["estimator + controller instructions per period with a pose fix (max)"]
+    assert min(fix) >= max(no_fix) and max(no_fix) > max(counts["step"])
+
+
+def test_the_period_count_adds_each_periods_calls():
+    s = load(report.ESTIMATED_SCENARIO, ["measurement.velocity=estimated", "measurement.pose_rate=500",
+                                         "sim.t_end=0.005"])  # a fix every 2nd period
+    counts = {"step": [10, 11, 12, 13, 14], "estimator_predict": [100, 200, 300, 400],
+              "estimator_update_gyro": [1, 1, 1, 1, 1], "estimator_output": [0, 0, 0, 0, 0],
+              "estimator_update_pose": [1000, 2000, 3000]}
+    assert closed_loop.step_instructions(s, counts) == ([1011, 2213, 3415], [112, 314])
+    counts["estimator_update_pose"] = [1000, 2000]
+    with pytest.raises(mcu.McuError, match=r"got \{'estimator_update_pose': 2\}"):
+        closed_loop.step_instructions(s, counts)
+
+
+@pytest.mark.parametrize("source", report.SLIP_SOURCES)
+def test_the_firmware_takes_the_sensors_and_the_filter_from_the_host_setup(source):
+    s = load(report.ESTIMATED_SCENARIO, ["measurement.velocity=estimated", "measurement.pose_rate=50",
+                                         f"controller.slip_source={source}", "measurement.seed=7",
+                                         "measurement.gyro_bias=0.003", "estimator.q=[0,0,0,1e-4,0]"])
+    context = closed_loop.config_context(s, 9, 0)
+    assert context["velocity"] == sil.VELOCITY_MODES["estimated"]
+    assert context["pose_every"] == 20 and context["seed"] == 7 and context["gyro_bias"] == "0.003"
+    assert context["certainty"] == (source == "estimator")
+    assert context["est_q"] == ["0.0", "0.0", "0.0", "0.0001", "0.0"]
+    assert context["est_sigma0"] == ["0.01", "0.01", "0.01", "0.2", "0.01"]
+    assert closed_loop.regions(s)[-4:] == tuple(f"estimator_{c}" for c in closed_loop.ESTIMATOR_CALLS)
+
+
+def test_a_true_velocity_period_need_not_divide_the_pose_rate():
+    """No pose fixes without the estimator: 1/pose_rate = 0.1 s need not be a whole number
+    of periods of 3 ms."""
+    s = load(report.SCENARIO, ["controller.period=0.003", "sim.t_end=0.03"])
+    context = closed_loop.config_context(s, 9, 0)
+    assert context["velocity"] == sil.VELOCITY_MODES["true"] and context["steps"] == 10
