@@ -150,12 +150,11 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     def f64(values: np.ndarray) -> list[str]:
         return [literal(float(v), "double") for v in values]
 
-    setup = host_setup(s, period)
-
     r, i, c = s.robot, s.initial, s.controller
     if law.name == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise McuError(f"scenario {s.name}: the controller API starts theta_hat at 1/a_hat0 = "
                        f"{1 / i.a_hat!r}, not initial.theta_hat = {i.theta_hat!r}")
+    setup = host_setup(s, period)  # after the firmware's own checks, for their errors
     return {
         "scenario": s.name,
         "law": law.macro,

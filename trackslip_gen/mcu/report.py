@@ -27,7 +27,14 @@ import numpy as np
 
 from trackslip_gen import outputs
 from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, STEP_BUDGET_M4F_CORRECTED, Law
-from trackslip_gen.layout import API_BASENAME, MCU_BUILD, MODEL_BASENAME, mcu_template
+from trackslip_gen.layout import (
+    API_BASENAME,
+    EST_API_BASENAME,
+    ESTIMATOR_BASENAME,
+    MCU_BUILD,
+    MODEL_BASENAME,
+    mcu_template,
+)
 from trackslip_gen.sim.config import Scenario, load
 
 from . import closed_loop
@@ -61,11 +68,14 @@ BUDGETS = {  # on BUDGET_TARGET
     "estimator + controller instructions per period (mean)": STEP_GOAL,
     # over STEP_GOAL (the pose update alone is ~980): a regression bound, not the goal
     "estimator + controller instructions per period with a pose fix (max)": 2800,
+    "estimator worst-case stack bytes": 512,  # the deepest trackslip_est call
 }
 # The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
 SUFFIX = {law.name: "" if law.name == "derived" else f"_{law.name}" for law in LAWS}
 CONTROLLER_OBJECTS = (API_BASENAME, MODEL_BASENAME)
 API_ENTRIES = ("trackslip_ctl_init", "trackslip_ctl_step", "trackslip_ref_step")
+EST_OBJECTS = (EST_API_BASENAME, ESTIMATOR_BASENAME)
+EST_ENTRIES = tuple(f"trackslip_est_{call}" for call in closed_loop.ESTIMATOR_CALLS)
 REPORT = MCU_BUILD / "report.json"
 
 
@@ -147,7 +157,9 @@ def estimated_deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[H
 def measure_estimated(target: str, s: Scenario, host: Sequence[HostSample], build_root: Path
                       ) -> dict:
     """The estimated loop of scenario s on target: every region's instructions, the whole
-    period's (`closed_loop.step_instructions`), the deviation from the host's c_f32 run."""
+    period's (`closed_loop.step_instructions`), the deviation from the host's c_f32 run, the
+    estimator's code as linked (its API and kernels; libm's atan2f apart) and the static
+    worst-case stack of each of its calls."""
     elf = closed_loop.build(target, s, build_root=build_root)
     outcome = closed_loop.run(target, elf, closed_loop.control_period(s))
     counts = {region: closed_loop.count(target, elf, region) for region in closed_loop.regions(s)}
@@ -156,8 +168,12 @@ def measure_estimated(target: str, s: Scenario, host: Sequence[HostSample], buil
     instructions["period_with_fix"] = asdict(summarize(fix))
     instructions["period_without_fix"] = asdict(summarize(no_fix))
     instructions["period_mean"] = float(np.mean(fix + no_fix))
+    objects = [o for o in firmware_objects(elf) if o.stem in EST_OBJECTS]
+    linked = linked_sizes(elf.with_suffix(".map"), objects)
     return {"scenario": s.name, "slip_source": s.controller.slip_source,
             "pose_rate": s.measurement.pose_rate, "instructions": instructions,
+            "text": {o.name: v.text for o, v in linked.items()},
+            "stack": {entry: worst_stack(elf, entry).bytes for entry in EST_ENTRIES},
             "deviation": estimated_deviation(outcome.samples, host),
             "final": {"x": list(outcome.final_x), "a_hat": outcome.final_a_hat}}
 
@@ -246,9 +262,11 @@ def checks(results: dict[str, dict]) -> list[dict]:
     if BUDGET_TARGET in results:
         r = results[BUDGET_TARGET]
         n = r["instructions"]
-        periods = {name: None for name in BUDGETS if name.startswith("estimator + controller")}
-        if "estimated_period_mean" in n:
-            periods = {
+        estimated = {name: None for name in BUDGETS if name.startswith("estimator")}
+        if "estimated" in r:
+            estimated = {
+                "estimator worst-case stack bytes":
+                    max(max(est["stack"].values()) for est in r["estimated"].values()),
                 "estimator + controller instructions per period without a pose fix (max)":
                     n["estimated_period_without_fix"]["max"],
                 "estimator + controller instructions per period (mean)": n["estimated_period_mean"],
@@ -256,7 +274,7 @@ def checks(results: dict[str, dict]) -> list[dict]:
                     n["estimated_period_with_fix"]["max"],
             }
         values = {
-            **periods,
+            **estimated,
             "kernel instructions per call": n["kernel"]["max"],
             "API step instructions per call": n["step"]["max"],
             "corrected kernel instructions per call (median)": n["kernel_corrected"]["median"],
