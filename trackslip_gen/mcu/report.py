@@ -53,7 +53,7 @@ BUDGET_TARGET = "cortex-m4f"
 ESTIMATED_SCENARIO = "paper-circular"
 SLIP_SOURCES = ("estimator", "adaptive")  # instructions.estimator_* are the first's
 # |pose − host| (m, rad), |â − host| and |e1..e3 − host| of the estimated loop at
-# closed_loop.SAMPLE_TIMES against the host's c_f32 run of the same loop; measured ≤ 1.1e-5
+# closed_loop.SAMPLE_TIMES against the host's c_f32 run of the same loop; measured ≤ 1.2e-5
 ESTIMATED_TOLERANCE = 1e-4
 STEP_GOAL = 2000  # instructions per 1 ms control period, estimator and controller (issue 12)
 BUDGETS = {  # on BUDGET_TARGET
