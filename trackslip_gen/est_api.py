@@ -28,17 +28,17 @@ DIAGONAL = [k for k, (r, c) in enumerate(estimator.UPPER) if r == c]  # P's diag
 # kernel → (what each input is given, where each output goes), by port name
 CALLS = {
     "predict": (f"{ESTIMATOR_BASENAME}_predict",
-                {"s": "est->s", "P": "est->P", "xi": "xi", "dt": "&dt", "q": "est->q",
+                {"s": "est->state.s", "P": "est->state.P", "xi": "xi", "dt": "&dt", "q": "est->q",
                  "p": "est->p"},
-                {"s_next": "s", "P_next": "P"}),
+                {"s_next": "next.s", "P_next": "next.P"}),
     "gyro": (f"{ESTIMATOR_BASENAME}_update_gyro",
-             {"s": "est->s", "P": "est->P", "xi": "xi", "z_gyro": "&z_gyro",
+             {"s": "est->state.s", "P": "est->state.P", "xi": "xi", "z_gyro": "&z_gyro",
               "sigma_gyro": "&est->sigma_gyro", "p": "est->p"},
-             {"s_next": "s", "P_next": "P"}),
+             {"s_next": "next.s", "P_next": "next.P"}),
     "pose": (f"{ESTIMATOR_BASENAME}_update_pose",
-             {"s": "est->s", "P": "est->P", "z_pose": "z", "sigma_pose": "est->sigma_pose"},
-             {"s_next": "s", "P_next": "P"}),
-    "output": (f"{ESTIMATOR_BASENAME}_output", {"s": "est->s", "xi": "xi", "p": "est->p"},
+             {"s": "est->state.s", "P": "est->state.P", "z_pose": "z", "sigma_pose": "est->sigma_pose"},
+             {"s_next": "next.s", "P_next": "next.P"}),
+    "output": (f"{ESTIMATOR_BASENAME}_output", {"s": "est->state.s", "xi": "xi", "p": "est->p"},
                {"q": "q_out", "eta": "eta_out", "a_hat": "&a_out"}),
 }
 
@@ -59,6 +59,12 @@ def _call(functions: Mapping[str, ca.Function], kernel: str, arguments: dict[str
             "lines": lines(kernel, _ports(f, "in"), _ports(f, "out"), arguments, results)}
 
 
+def _zero_sum(entries: list[str], per_line: int = 3) -> list[str]:
+    """Lines of the sum of entry × zero (finite iff every entry is), a few terms a line."""
+    terms = [f"{e} * TRACKSLIP_ZERO" for e in entries]
+    return [" + ".join(terms[k:k + per_line]) for k in range(0, len(terms), per_line)]
+
+
 def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict[str, str]:
     """``{trackslip_est.h: text, trackslip_est.c: text}`` in ``precision``."""
     header = [
@@ -70,6 +76,8 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
     context = {"header": header, "api": API_BASENAME, "kernels_file": ESTIMATOR_BASENAME,
                "real": precision, "params": PARAMS, "magic": f"0x{MAGIC:08X}", "theta": THETA,
                "diagonal": DIAGONAL, "zero": literal(0.0, precision),
+               "commit_test": _zero_sum([f"next->s[{j}]" for j in range(len(estimator.STATE))]
+                                        + [f"next->P[{j}]" for j in range(len(estimator.UPPER))]),
                **{key: _call(functions, *call) for key, call in CALLS.items()}}
     return {f"{EST_API_BASENAME}.{ext}": render(f"api/{EST_API_BASENAME}.{ext}.j2", **context)
             for ext in ("h", "c")}

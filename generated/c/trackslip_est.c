@@ -49,13 +49,20 @@ static int trackslip_est_ready(const trackslip_est* est)
   return est->magic == TRACKSLIP_EST_MAGIC ? TRACKSLIP_OK : TRACKSLIP_E_NOT_INIT;
 }
 
-/* Take the kernel's s and P when every entry is finite; TRACKSLIP_E_OUTPUT otherwise. */
-static int trackslip_est_commit(trackslip_est* est, const trackslip_real s[5], const trackslip_real P[15])
+/* Take the kernel's state when every entry is finite (one test of the sum of each entry
+ * times zero, NaN for a NaN or an infinity), else TRACKSLIP_E_OUTPUT and est untouched. */
+static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* next)
 {
-  int j;
-  if (!(trackslip_all_finite(s, 5) && trackslip_all_finite(P, 15))) return est->status = TRACKSLIP_E_OUTPUT;
-  for (j = 0; j < 5; ++j) est->s[j] = s[j];
-  for (j = 0; j < 15; ++j) est->P[j] = P[j];
+  if (!(next->s[0] * TRACKSLIP_ZERO + next->s[1] * TRACKSLIP_ZERO + next->s[2] * TRACKSLIP_ZERO +
+        next->s[3] * TRACKSLIP_ZERO + next->s[4] * TRACKSLIP_ZERO + next->P[0] * TRACKSLIP_ZERO +
+        next->P[1] * TRACKSLIP_ZERO + next->P[2] * TRACKSLIP_ZERO + next->P[3] * TRACKSLIP_ZERO +
+        next->P[4] * TRACKSLIP_ZERO + next->P[5] * TRACKSLIP_ZERO + next->P[6] * TRACKSLIP_ZERO +
+        next->P[7] * TRACKSLIP_ZERO + next->P[8] * TRACKSLIP_ZERO + next->P[9] * TRACKSLIP_ZERO +
+        next->P[10] * TRACKSLIP_ZERO + next->P[11] * TRACKSLIP_ZERO + next->P[12] * TRACKSLIP_ZERO +
+        next->P[13] * TRACKSLIP_ZERO + next->P[14] * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
+    return est->status = TRACKSLIP_E_OUTPUT;
+  }
+  est->state = *next;
   return est->status = TRACKSLIP_OK;
 }
 
@@ -85,8 +92,8 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
   if (!(P0[9] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
   if (!(P0[12] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
   if (!(P0[14] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
-  for (j = 0; j < 5; ++j) est->s[j] = s0[j];
-  for (j = 0; j < 15; ++j) est->P[j] = P0[j];
+  for (j = 0; j < 5; ++j) est->state.s[j] = s0[j];
+  for (j = 0; j < 15; ++j) est->state.P[j] = P0[j];
   est->p[0] = p->b;
   est->p[1] = p->r;
   est->p[2] = p->m;
@@ -103,50 +110,50 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
 int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], trackslip_real dt)
 {
   TRACKSLIP_EST_WORK(trackslip_estimator_predict);
-  trackslip_real s[5], P[15];
+  trackslip_est_state next;
   const int rc = trackslip_est_ready(est);
   if (rc != TRACKSLIP_OK) return est != 0 ? est->status = rc : rc;
   if (xi == 0) return est->status = TRACKSLIP_E_NULL;
   if (!trackslip_positive(dt)) return est->status = TRACKSLIP_E_DT;
   if (!trackslip_all_finite(xi, 2)) return est->status = TRACKSLIP_E_XI;
-  arg[0] = est->s;
-  arg[1] = est->P;
+  arg[0] = est->state.s;
+  arg[1] = est->state.P;
   arg[2] = xi;
   arg[3] = &dt;
   arg[4] = est->q;
   arg[5] = est->p;
-  res[0] = s;
-  res[1] = P;
+  res[0] = next.s;
+  res[1] = next.P;
   if (trackslip_estimator_predict(arg, res, iw, w, 0) != 0) return est->status = TRACKSLIP_E_OUTPUT;
-  return trackslip_est_commit(est, s, P);
+  return trackslip_est_commit(est, &next);
 }
 
 int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
                               trackslip_real z_gyro)
 {
   TRACKSLIP_EST_WORK(trackslip_estimator_update_gyro);
-  trackslip_real s[5], P[15];
+  trackslip_est_state next;
   const int rc = trackslip_est_ready(est);
   if (rc != TRACKSLIP_OK) return est != 0 ? est->status = rc : rc;
   if (xi == 0) return est->status = TRACKSLIP_E_NULL;
   if (!trackslip_all_finite(xi, 2)) return est->status = TRACKSLIP_E_XI;
   if (!trackslip_finite(z_gyro)) return est->status = TRACKSLIP_E_GYRO;
-  arg[0] = est->s;
-  arg[1] = est->P;
+  arg[0] = est->state.s;
+  arg[1] = est->state.P;
   arg[2] = xi;
   arg[3] = &z_gyro;
   arg[4] = &est->sigma_gyro;
   arg[5] = est->p;
-  res[0] = s;
-  res[1] = P;
+  res[0] = next.s;
+  res[1] = next.P;
   if (trackslip_estimator_update_gyro(arg, res, iw, w, 0) != 0) return est->status = TRACKSLIP_E_OUTPUT;
-  return trackslip_est_commit(est, s, P);
+  return trackslip_est_commit(est, &next);
 }
 
 int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uint32_t stamp)
 {
   TRACKSLIP_EST_WORK(trackslip_estimator_update_pose);
-  trackslip_real s[5], P[15];
+  trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc != TRACKSLIP_OK) return est != 0 ? est->status = rc : rc;
   if (z == 0) return est->status = TRACKSLIP_E_NULL;
@@ -155,14 +162,14 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
   if (est->has_fix && !(stamp != est->stamp && stamp - est->stamp < 0x80000000u)) {
     return est->status = TRACKSLIP_E_FIX_STAMP;
   }
-  arg[0] = est->s;
-  arg[1] = est->P;
+  arg[0] = est->state.s;
+  arg[1] = est->state.P;
   arg[2] = z;
   arg[3] = est->sigma_pose;
-  res[0] = s;
-  res[1] = P;
+  res[0] = next.s;
+  res[1] = next.P;
   if (trackslip_estimator_update_pose(arg, res, iw, w, 0) != 0) return est->status = TRACKSLIP_E_OUTPUT;
-  rc = trackslip_est_commit(est, s, P);
+  rc = trackslip_est_commit(est, &next);
   if (rc == TRACKSLIP_OK) {
     est->stamp = stamp;
     est->has_fix = 1;
@@ -180,14 +187,15 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
   if (rc != TRACKSLIP_OK) return rc;
   if (xi == 0 || q == 0 || eta == 0) return TRACKSLIP_E_NULL;
   if (!trackslip_all_finite(xi, 2)) return TRACKSLIP_E_XI;
-  arg[0] = est->s;
+  arg[0] = est->state.s;
   arg[1] = xi;
   arg[2] = est->p;
   res[0] = q_out;
   res[1] = eta_out;
   res[2] = &a_out;
-  if (trackslip_estimator_output(arg, res, iw, w, 0) != 0 || !(trackslip_all_finite(q_out, 3) &&
-      trackslip_all_finite(eta_out, 2) && trackslip_finite(a_out))) {
+  if (trackslip_estimator_output(arg, res, iw, w, 0) != 0 ||
+      !(q_out[0] * TRACKSLIP_ZERO + q_out[1] * TRACKSLIP_ZERO + q_out[2] * TRACKSLIP_ZERO +
+        eta_out[0] * TRACKSLIP_ZERO + eta_out[1] * TRACKSLIP_ZERO + a_out * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
     return TRACKSLIP_E_OUTPUT;
   }
   for (j = 0; j < 3; ++j) q[j] = q_out[j];

@@ -41,11 +41,16 @@ typedef struct {
   trackslip_real sigma_pose[3]; /* of a pose fix: X, Y in m, psi in rad */
 } trackslip_est_noise;
 
-/* The estimator: configuration (validated by trackslip_est_init) and state.  Read s and P
- * freely but write nothing: to change a value, call trackslip_est_init again. */
+/* The filter's state: the estimate and its covariance. */
 typedef struct {
   trackslip_real s[5];  /* X, Y, psi, theta, b_g: m, m, rad, 1, rad/s */
   trackslip_real P[15]; /* the covariance of s, its upper triangle row by row */
+} trackslip_est_state;
+
+/* The estimator: configuration (validated by trackslip_est_init) and state.  Read state
+ * freely but write nothing: to change a value, call trackslip_est_init again. */
+typedef struct {
+  trackslip_est_state state;
   trackslip_real p[4];  /* b, r, m, I (the kinematics use b and r) */
   trackslip_real q[5];
   trackslip_real sigma_gyro;

@@ -65,7 +65,8 @@ class Api:
         dll.trackslip_ctl_set_slip.argtypes = [ptr(self.Ctl), real]
         self.EstNoise = struct("EstNoise", [("q", real * 5), ("sigma_gyro", real),
                                             ("sigma_pose", real * 3)])
-        self.Est = struct("Est", [("s", real * 5), ("P", real * 15), ("p", real * 4),
+        self.EstState = struct("EstState", [("s", real * 5), ("P", real * 15)])
+        self.Est = struct("Est", [("state", self.EstState), ("p", real * 4),
                                   ("q", real * 5), ("sigma_gyro", real), ("sigma_pose", real * 3),
                                   ("stamp", ctypes.c_uint32), ("has_fix", ctypes.c_int32),
                                   ("status", ctypes.c_int32), ("magic", ctypes.c_uint32)])

@@ -28,13 +28,13 @@ def ready(api):
 
 
 def state(api, est) -> tuple[np.ndarray, np.ndarray]:
-    return np.array(est.s[:], dtype=api.dtype), np.array(est.P[:], dtype=api.dtype)
+    return np.array(est.state.s[:], dtype=api.dtype), np.array(est.state.P[:], dtype=api.dtype)
 
 
 def test_init_copies_every_value(api):
     est = ready(api)
     dtype = api.dtype
-    assert list(est.s) == list(np.array(S0, dtype)) and list(est.P) == list(np.array(P0, dtype))
+    assert list(est.state.s) == list(np.array(S0, dtype)) and list(est.state.P) == list(np.array(P0, dtype))
     assert list(est.p) == list(np.array(P, dtype)) and list(est.q) == list(np.array(Q_NOISE, dtype))
     assert est.sigma_gyro == dtype(SIGMA_GYRO) and est.has_fix == 0
 
@@ -174,10 +174,10 @@ def test_float32_covariance_stays_symmetric_positive_definite_over_80_s(api_floa
             fix = pose + 0.01 * rng.standard_normal(3)
             assert api.dll.trackslip_est_update_pose(est, api.array(fix), n) == CODES["OK"]
             full = np.zeros((5, 5))
-            full[np.triu_indices(5)] = est.P[:]
+            full[np.triu_indices(5)] = est.state.P[:]
             full = full + np.triu(full, 1).T
             np.linalg.cholesky(full.astype(np.float64))
-    assert abs(est.s[3] - theta) < 0.01 and abs(est.s[4] - 0.002) < 0.001
+    assert abs(est.state.s[3] - theta) < 0.01 and abs(est.state.s[4] - 0.002) < 0.001
 
 ANY_FLOAT = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                       st.sampled_from([0.0, -0.0, 1e-40, -1e30, 1e30, math.nan, math.inf]))

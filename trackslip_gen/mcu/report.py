@@ -67,7 +67,7 @@ BUDGETS = {  # on BUDGET_TARGET
     "estimator + controller instructions per period without a pose fix (max)": STEP_GOAL,
     "estimator + controller instructions per period (mean)": STEP_GOAL,
     # over STEP_GOAL (the pose update alone is ~980): a regression bound, not the goal
-    "estimator + controller instructions per period with a pose fix (max)": 2800,
+    "estimator + controller instructions per period with a pose fix (max)": 2400,
     "estimator worst-case stack bytes": 512,  # the deepest trackslip_est call
 }
 # The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
