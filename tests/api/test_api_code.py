@@ -9,7 +9,7 @@ from pathlib import Path
 
 import casadi as ca
 import pytest
-from api_host import CODES
+from api_host import CODES, CONTROLLER_CODES
 
 from trackslip_gen import api, emit, layout, native
 from trackslip_gen.functions import model_functions
@@ -179,7 +179,7 @@ def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     steps = [int(fields.pop(f"law{law.value}")) for law in api.LAWS]
     assert all(n > 50_000 for n in steps), steps  # valid steps of each law, checked value by value
     counts = {int(code): int(n) for code, n in fields.items()}
-    assert set(counts) == set(CODES.values()) and all(n > 100 for n in counts.values()), counts
+    assert set(counts) == CONTROLLER_CODES and all(n > 100 for n in counts.values()), counts
     assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS
 
 
@@ -204,5 +204,23 @@ def test_readme_control_loop_example_compiles(tmp_path):
     folder = layout.C_FLOAT.directory()
     done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
                            str(source), "-o", str(tmp_path / "example.o")],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+
+
+def test_readme_estimator_example_compiles(tmp_path):
+    """The README's estimator loop uses the estimator API as generated."""
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = readme.split("**Without a velocity sensor: the slip estimator.**", 1)[1]
+    example = section.split("```c\n", 1)[1].split("```", 1)[0]
+    stubs = ("#include <stddef.h>\nint estimator_setup(const trackslip_params* p, const float q0[3]);\n"
+             "int estimator_tick(const float xi[2], float gyro, const float* fix, uint32_t stamp,\n"
+             "                   float q[3], float eta[2]);\n")
+    source = tmp_path / "estimator.c"
+    source.write_text(example.replace('#include "trackslip_est.h"\n',
+                                      '#include "trackslip_est.h"\n' + stubs, 1))
+    folder = layout.C_FLOAT.directory()
+    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
+                           str(source), "-o", str(tmp_path / "estimator.o")],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr

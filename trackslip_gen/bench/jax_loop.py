@@ -5,8 +5,8 @@ derived model) is lowered and optimised into the `emit.ir.Kernel` that every emi
 prints (`emit.kernels`), and `evaluator` runs those nodes, in their order, on
 ``jax.numpy`` values — the Python emitter's operation table with ``jnp`` in place of
 ``math`` (a comparison yields 1.0 or 0.0, an operand is true when non-zero, ``select`` is
-``jnp.where``), so that ``jit`` and ``vmap`` trace it. The slip i(t) of a segment is
-`profile.Segment`'s formula with its coefficients as arrays (`slip`).
+``jnp.where``), so that ``jit`` and ``vmap`` trace it. The slip i(t) of a segment and its
+rate are the text `profile.SLIP`, `profile.SLIP_RATE` evaluated on arrays (`slip`).
 
 Needs the optional ``bench`` extra (jax, diffrax).
 """
@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 import jax.numpy as jnp
 
 from trackslip_gen.emit.ir import Kernel
+from trackslip_gen.sim import profile
 
 
 def _truth(x):
@@ -78,8 +79,14 @@ def evaluator(kernel: Kernel) -> Callable[[Sequence], list]:
     return call
 
 
+# profile.SLIP and SLIP_RATE, the text the C loop and `profile.Segment` are made from; the
+# sine part is always added (it is exactly 0 when c2 = 0: a traced c2 cannot pick a branch)
+_SLIP, _SLIP_RATE = (compile(" + ".join(f"({part})" for part in formula), "<slip formula>", "eval")
+                     for formula in (profile.SLIP, profile.SLIP_RATE))
+
+
 def slip(coefficients, t):
-    """(i, di/dt) at t of a segment (t0, c0, …, c4): `profile.Segment.slip`, `slip_rate`."""
-    t0, c0, c1, c2, c3, c4 = (coefficients[n] for n in range(6))
-    phase = c3 * (t - t0) + c4
-    return c0 + c1 * (t - t0) + c2 * jnp.sin(phase), c1 + c2 * c3 * jnp.cos(phase)
+    """(i, di/dt) at t of a segment whose coefficients are `profile.COEFFICIENTS`."""
+    names = {name: coefficients[n] for n, name in enumerate(profile.COEFFICIENTS)}
+    names.update(u=t - names["t0"], sin=jnp.sin, cos=jnp.cos)
+    return tuple(eval(code, {"__builtins__": {}}, names) for code in (_SLIP, _SLIP_RATE))

@@ -30,9 +30,6 @@ from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, LAWS, NZ, Loop, initial_state, ports
 
-# the slip formula of a segment as the driver reads it (`profile.Segment.coefficients`)
-N_COEFFICIENTS = len(profile.Segment(0.0, 0.0, 0.0).coefficients())
-
 
 def _n_constants() -> int:
     """The most constant inputs of a law's closed loop (the driver's SIM_NC)."""
@@ -73,9 +70,10 @@ class Layout:
 # the closed loop's constant inputs (loop.Loop.array; a law with fewer leaves the rest).
 RUN = Layout("RUN", (("law", 1), ("n_segments", 1), ("limits", 3), ("rtol", NZ), ("atol", NZ),
                      ("z0", NZ), ("constants", _n_constants())))
-# One slip segment of a run: its formula, where its sample times start in the times array
-# and how many there are, and the start of the window of max_e.
-SEGMENT = Layout("SEGMENT", (("coefficients", N_COEFFICIENTS), ("times_at", 1), ("n_times", 1),
+# One slip segment of a run: its formula's coefficients (`profile.COEFFICIENTS`), where its
+# sample times start in the times array and how many there are, and the start of the
+# window of max_e.
+SEGMENT = Layout("SEGMENT", (("coefficients", len(profile.COEFFICIENTS)), ("times_at", 1), ("n_times", 1),
                              ("window", 1)))
 # What a run returns: 0 or trackslip_sim_dopri5's failure code (cdriver.ADAPTIVE_FAILURES)
 # with its time, and the largest |tau| over its rows; then one SEGMENT_RESULT a segment.
