@@ -139,10 +139,8 @@ def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcom
     stride = RESULT.size + width * SEGMENT_RESULT.size
     results = np.full((len(scenarios), stride), math.nan)
     flat_times = np.concatenate(times) if times else np.zeros(1)
-    code = cdriver.library(backend).trackslip_sim_batch(
+    cdriver.library(backend).trackslip_sim_batch(
         len(scenarios), width, _ptr(runs), _ptr(segments), _ptr(flat_times), _ptr(results))
-    if code != 0:
-        raise RuntimeError(f"trackslip_sim_batch returned {code}")
     return [_outcome(s, len(plan), results[n])
             for n, (s, plan) in enumerate(zip(scenarios, plans, strict=True))]
 

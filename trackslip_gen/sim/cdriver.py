@@ -183,7 +183,7 @@ def library(backend: str) -> ctypes.CDLL:
     dll.trackslip_sim_dopri5.restype = ctypes.c_long
     dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, _D, _D, ctypes.c_long, _D, _D, _D, _D,
                                          _D, _L, _D]
-    dll.trackslip_sim_batch.restype = ctypes.c_long
+    dll.trackslip_sim_batch.restype = None
     dll.trackslip_sim_batch.argtypes = [ctypes.c_long, ctypes.c_long, _D, _D, _D, _D]
     return dll
 
