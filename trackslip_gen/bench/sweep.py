@@ -13,8 +13,10 @@ one core) in x64, with the closed loop of each law evaluated from the same optim
 kernel the C driver compiles (`bench.jax_loop`), the metrics computed inside the solve
 from the same 10 ms samples (``SaveAt(ts, fn)``): runs/s of the compiled solve, its compile
 time apart. Then the largest deviations of â, a and max|e| per segment and of the peak
-torque between the two, and the time of a ``--campaign-runs`` campaign (issue 11's goals:
-at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations ≤ 1e-6). The
+torque between the two, the distances of both from DOPRI5 at 1e-12 for the run where â
+deviates most (whose the deviation is), and the time of a ``--campaign-runs`` campaign
+(issue 11's goals: at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations
+≤ 1e-6). The
 machine may be shared: each side also reports the CPU time it took per run (the workers'
 and the client's for the sweep, the process's for diffrax) and the load average, so that a
 slow wall clock can be told from a busy machine.
@@ -210,6 +212,25 @@ def deviations(results, rows: dict[int, dict]) -> dict:
     return out
 
 
+def reference_check(spec: Spec, results, rows: dict[int, dict], tolerance: float = 1e-12) -> dict:
+    """For the run whose â deviates most between the two: each side's distance from the C
+    driver's DOPRI5 at ``tolerance`` (which of the two the deviation is)."""
+    from trackslip_gen.sim.run import simulate
+
+    hat = [c for c in results.columns if c.startswith("a_hat_seg")]
+    done = results[~results["diverged"] & (results["error"] == "")]
+    done = done[[not rows[n]["diverged"] for n in done["run"]]]
+    gap = done.apply(lambda r: max(abs(r[c] - rows[r["run"]][c]) for c in hat), axis=1)
+    run = int(done.loc[gap.idxmax(), "run"])
+    overrides = [*spec.overrides(spec.points()[run]), f"sim.rtol={tolerance!r}", f"sim.atol={tolerance!r}"]
+    reference = metrics.of_result(simulate(config.load(spec.base, overrides), "c"))
+    sweep_row = results.set_index("run").loc[run]
+    columns = [c for c in results.columns if c.startswith(("a_hat_seg", "max_e_seg"))]
+    return {"run": run, "tolerance": tolerance,
+            "sweep": max(abs(sweep_row[c] - reference[c]) for c in columns),
+            "diffrax": max(abs(rows[run][c] - reference[c]) for c in columns)}
+
+
 # -- the report -----------------------------------------------------------------------------
 
 def table(data: dict) -> str:
@@ -230,6 +251,9 @@ def table(data: dict) -> str:
     lines.append(f"largest deviation of â and max|e| per segment over {dev['runs_compared']} runs: "
                  f"{worst:.2e} (goal ≤ {GOAL_DEVIATION:g}: {met})")
     lines += [f"  {k}: {v:.2e}" for k, v in dev.items() if k != "runs_compared"]
+    ref = data["reference"]
+    lines.append(f"run {ref['run']} (the largest â deviation) against DOPRI5 at {ref['tolerance']:g}: "
+                 f"sweep {ref['sweep']:.2e}, diffrax {ref['diffrax']:.2e} (â and max|e| per segment)")
     if data.get("campaign"):
         c = data["campaign"]
         lines.append(f"{c['runs']}-run campaign: {c['wall_time_s']:.1f} s ({c['runs_per_s']:.0f} runs/s, "
@@ -272,7 +296,8 @@ def main() -> None:
             "sweep": _timing(results, summary, timing),
             "diffrax": {k: v for k, v in jaxed.items() if k != "rows"},
             "diffrax_diverged": sum(r["diverged"] for r in jaxed["rows"].values()),
-            "deviation": deviations(results, jaxed["rows"])}
+            "deviation": deviations(results, jaxed["rows"]),
+            "reference": reference_check(spec, results, jaxed["rows"])}
     data["ratio"] = data["sweep"]["runs_per_s"] / data["diffrax"]["runs_per_s"]
     if args.campaign_runs > 0:
         grid = math.prod(len(a.values) for a in spec.axes if a.kind == "grid")
