@@ -102,3 +102,12 @@ def _errors() -> tuple[Error, ...]:
 
 
 ERRORS = _errors()
+
+
+# The estimator's state s and the storage of its covariance P (derive/estimator.py's STATE
+# and UPPER, as plain data for the renderers; tests/derive/test_estimator.py checks them):
+# P travels as its upper triangle, row by row.
+EST_STATE = ("X", "Y", "psi", "theta", "b_g")
+EST_UPPER = tuple((r, c) for r in range(len(EST_STATE)) for c in range(r, len(EST_STATE)))
+EST_DIAGONAL = tuple(k for k, (r, c) in enumerate(EST_UPPER) if r == c)  # P's diagonal entries
+EST_THETA = EST_STATE.index("theta")

@@ -4,8 +4,9 @@ angle wrap, and the observability claims seen in the filter."""
 from __future__ import annotations
 
 import numpy as np
+from trackslip_gen.derive import estimator
 
-from trackslip_gen import committed, layout
+from trackslip_gen import api_spec, committed, layout
 
 M = committed.python_module(layout.ESTIMATOR_BASENAME)
 P_ROBOT = np.array([0.65, 0.35, 0.8, 0.0608])
@@ -62,3 +63,10 @@ def test_prediction_drives_the_pose_and_grows_the_covariance_by_the_process_nois
     np.testing.assert_allclose(full(P1), 0.01 * 1e-3 * np.eye(5), rtol=1e-15)
     _, eta, a_hat = M.estimator_output(s, [2.0, 2.0], P_ROBOT)
     assert eta[0] == 0.8 * 0.35 * 2.0 and a_hat == 1 / 0.8
+
+
+def test_the_renderers_plain_layout_is_the_derived_one():
+    """api_spec's copy of the state order and of P's storage (what the C APIs and the
+    sampled loop are rendered with, without SymPy) is derive/estimator.py's."""
+    assert api_spec.EST_STATE == tuple(str(x) for x in estimator.STATE)
+    assert api_spec.EST_UPPER == tuple(estimator.UPPER)

@@ -21,7 +21,6 @@ from collections.abc import Callable
 import numpy as np
 
 from trackslip_gen import api_spec as api
-from trackslip_gen import est_api
 from trackslip_gen.sim import profile, wiring
 from trackslip_gen.sim.config import Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
@@ -62,7 +61,7 @@ def loop_context(fixed: dict) -> dict:
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
     return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
-            "slip": slip, "slip_rate": slip_rate, "diagonal": est_api.DIAGONAL,
+            "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "tracking_error_kernel": TRACKING_ERROR,
             "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
