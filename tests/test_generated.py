@@ -10,13 +10,14 @@ relative to a result near zero).
 """
 
 import difflib
+import math
 import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from trackslip_gen.derive.model import derived_model
 
@@ -304,6 +305,10 @@ def test_estimator_gyro_update_backends_equal_the_symbolic_model(sp, xi, z, sigm
 @given(sp=estimator_state(), z=_floats(-5, 5, 3), sigma=_floats(1e-3, 0.1, 3))
 def test_estimator_pose_update_backends_equal_the_symbolic_model(sp, z, sigma):
     z[2] = z[2] * np.pi / 5  # a heading anywhere in [-π, π]
+    # at a heading innovation of ±π the wrap is a branch cut: both sides are right, and a
+    # float32 rounding of sin picks one (the update then differs by K·2π); keep clear of it
+    d = z[2] - sp[0][2]
+    assume(abs(abs(math.atan2(math.sin(d), math.cos(d))) - math.pi) > 1e-3)
     _assert_backends_match("trackslip_estimator_update_pose", (*sp, z, sigma))
 
 
