@@ -56,6 +56,15 @@ def _call(functions: Mapping[str, ca.Function], kernel: str, arguments: dict[str
             "lines": lines(kernel, _ports(f, "in"), _ports(f, "out"), arguments, results)}
 
 
+def _upper_table() -> str:
+    """The C initializer of ``upper[r][c]``: where entry (r, c) of P is among its stored
+    upper entries (either triangle)."""
+    n = len(EST_STATE)
+    where = {rc: k for k, rc in enumerate(EST_UPPER)}
+    rows = [", ".join(str(where[min(r, c), max(r, c)]) for c in range(n)) for r in range(n)]
+    return "{" + ", ".join("{" + row + "}" for row in rows) + "}"
+
+
 def _zero_sum(entries: list[str], per_line: int = 3) -> list[str]:
     """Lines of the sum of entry × zero (finite iff every entry is), a few terms a line."""
     terms = [f"{e} * TRACKSLIP_ZERO" for e in entries]
@@ -72,7 +81,9 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
     ]
     context = {"header": header, "api": API_BASENAME, "kernels_file": ESTIMATOR_BASENAME,
                "real": precision, "params": PARAMS, "magic": f"0x{MAGIC:08X}", "theta": EST_THETA,
-               "diagonal": EST_DIAGONAL, "zero": literal(0.0, precision),
+               "upper_table": _upper_table(),
+               "variance_test": " || ".join(f"next->P[{k}] < TRACKSLIP_ZERO" for k in EST_DIAGONAL),
+               "zero": literal(0.0, precision),
                "commit_test": _zero_sum([f"next->s[{j}]" for j in range(len(EST_STATE))]
                                         + [f"next->P[{j}]" for j in range(len(EST_UPPER))]),
                **{key: _call(functions, *call) for key, call in CALLS.items()}}

@@ -65,11 +65,11 @@ typedef double trackslip_real;
 #define TRACKSLIP_E_XI (-20) /* the wheel speeds xi have a NaN or an infinity */
 #define TRACKSLIP_E_ETA (-21) /* the body velocity eta has a NaN or an infinity */
 #define TRACKSLIP_E_REF (-22) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
-#define TRACKSLIP_E_OUTPUT (-23) /* the result is not finite: inputs too large for the precision */
+#define TRACKSLIP_E_OUTPUT (-23) /* the result is not finite (or a variance negative): inputs too large for the precision */
 #define TRACKSLIP_E_EST_Q (-24) /* noise->q (process noise) must be finite and >= 0 */
 #define TRACKSLIP_E_SIGMA (-25) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
 #define TRACKSLIP_E_EST_STATE (-26) /* the estimator's initial state s0 must be finite, with theta > 0 */
-#define TRACKSLIP_E_EST_P (-27) /* the initial covariance P0 must be finite with a positive diagonal */
+#define TRACKSLIP_E_EST_P (-27) /* the initial covariance P0 must be finite and positive definite */
 #define TRACKSLIP_E_GYRO (-28) /* the gyro reading has a NaN or an infinity */
 #define TRACKSLIP_E_FIX (-29) /* the pose fix has a NaN or an infinity */
 #define TRACKSLIP_E_FIX_STAMP (-30) /* the pose fix is not newer than the last one accepted */

@@ -355,11 +355,11 @@ const char* trackslip_strerror(int code)
     case TRACKSLIP_E_XI: return "the wheel speeds xi have a NaN or an infinity";
     case TRACKSLIP_E_ETA: return "the body velocity eta has a NaN or an infinity";
     case TRACKSLIP_E_REF: return "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity";
-    case TRACKSLIP_E_OUTPUT: return "the result is not finite: inputs too large for the precision";
+    case TRACKSLIP_E_OUTPUT: return "the result is not finite (or a variance negative): inputs too large for the precision";
     case TRACKSLIP_E_EST_Q: return "noise->q (process noise) must be finite and >= 0";
     case TRACKSLIP_E_SIGMA: return "noise->sigma_gyro and noise->sigma_pose must be finite and > 0";
     case TRACKSLIP_E_EST_STATE: return "the estimator's initial state s0 must be finite, with theta > 0";
-    case TRACKSLIP_E_EST_P: return "the initial covariance P0 must be finite with a positive diagonal";
+    case TRACKSLIP_E_EST_P: return "the initial covariance P0 must be finite and positive definite";
     case TRACKSLIP_E_GYRO: return "the gyro reading has a NaN or an infinity";
     case TRACKSLIP_E_FIX: return "the pose fix has a NaN or an infinity";
     case TRACKSLIP_E_FIX_STAMP: return "the pose fix is not newer than the last one accepted";

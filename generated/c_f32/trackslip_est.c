@@ -50,7 +50,8 @@ static int trackslip_est_ready(const trackslip_est* est)
 }
 
 /* Take the kernel's state when every entry is finite (one test of the sum of each entry
- * times zero, NaN for a NaN or an infinity), else TRACKSLIP_E_OUTPUT and est untouched. */
+ * times zero, NaN for a NaN or an infinity) and no variance is negative (rounding at
+ * magnitudes far beyond a robot's), else TRACKSLIP_E_OUTPUT and est untouched. */
 static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* next)
 {
   if (!(next->s[0] * TRACKSLIP_ZERO + next->s[1] * TRACKSLIP_ZERO + next->s[2] * TRACKSLIP_ZERO +
@@ -59,11 +60,35 @@ static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* n
         next->P[4] * TRACKSLIP_ZERO + next->P[5] * TRACKSLIP_ZERO + next->P[6] * TRACKSLIP_ZERO +
         next->P[7] * TRACKSLIP_ZERO + next->P[8] * TRACKSLIP_ZERO + next->P[9] * TRACKSLIP_ZERO +
         next->P[10] * TRACKSLIP_ZERO + next->P[11] * TRACKSLIP_ZERO + next->P[12] * TRACKSLIP_ZERO +
-        next->P[13] * TRACKSLIP_ZERO + next->P[14] * TRACKSLIP_ZERO == TRACKSLIP_ZERO)) {
+        next->P[13] * TRACKSLIP_ZERO + next->P[14] * TRACKSLIP_ZERO == TRACKSLIP_ZERO) ||
+      next->P[0] < TRACKSLIP_ZERO || next->P[5] < TRACKSLIP_ZERO || next->P[9] < TRACKSLIP_ZERO || next->P[12] < TRACKSLIP_ZERO || next->P[14] < TRACKSLIP_ZERO) {
     return est->status = TRACKSLIP_E_OUTPUT;
   }
   est->state = *next;
   return est->status = TRACKSLIP_OK;
+}
+
+/* Whether the symmetric matrix of P's upper entries is positive definite: its LDL^T
+ * factorisation (no square roots) has a positive D; P[upper[r][c]] is entry (r, c). */
+static int trackslip_est_positive_definite(const trackslip_real P[15])
+{
+  static const signed char upper[5][5] = {{0, 1, 2, 3, 4}, {1, 5, 6, 7, 8}, {2, 6, 9, 10, 11}, {3, 7, 10, 12, 13}, {4, 8, 11, 13, 14}};
+  trackslip_real L[5][5], D[5];
+  int r, c, k;
+  for (r = 0; r < 5; ++r) {
+    for (c = 0; c <= r; ++c) {
+      trackslip_real sum = P[upper[c][r]];
+      for (k = 0; k < c; ++k) sum -= L[r][k] * L[c][k] * D[k];
+      if (c < r) {
+        L[r][c] = sum / D[c];
+      } else if (sum > TRACKSLIP_ZERO && trackslip_finite(sum)) {
+        D[r] = sum;
+      } else {
+        return 0;
+      }
+    }
+  }
+  return 1;
 }
 
 int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
@@ -86,12 +111,7 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
     if (!trackslip_positive(noise->sigma_pose[j])) return est->status = TRACKSLIP_E_SIGMA;
   }
   if (!(trackslip_all_finite(s0, 5) && s0[3] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_STATE;
-  if (!trackslip_all_finite(P0, 15)) return est->status = TRACKSLIP_E_EST_P;
-  if (!(P0[0] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
-  if (!(P0[5] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
-  if (!(P0[9] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
-  if (!(P0[12] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
-  if (!(P0[14] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_P;
+  if (!(trackslip_all_finite(P0, 15) && trackslip_est_positive_definite(P0))) return est->status = TRACKSLIP_E_EST_P;
   for (j = 0; j < 5; ++j) est->state.s[j] = s0[j];
   for (j = 0; j < 15; ++j) est->state.P[j] = P0[j];
   est->p[0] = p->b;

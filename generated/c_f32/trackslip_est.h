@@ -64,7 +64,7 @@ typedef struct {
 #define TRACKSLIP_EST_MAGIC 0x7C5C0E57u
 
 /* Validate p, noise, the initial state s0 (finite, theta > 0: theta = 1 when the slip is
- * unknown) and covariance P0 (15 upper-triangle entries, finite, positive diagonal) and
+ * unknown) and covariance P0 (15 upper-triangle entries, finite, positive definite) and
  * initialise est.  Returns TRACKSLIP_OK or the code of the first invalid value
  * (TRACKSLIP_E_B..TRACKSLIP_E_I, TRACKSLIP_E_EST_Q, TRACKSLIP_E_SIGMA,
  * TRACKSLIP_E_EST_STATE, TRACKSLIP_E_EST_P); on failure est cannot be used. */

@@ -224,3 +224,29 @@ def test_readme_estimator_example_compiles(tmp_path):
                            str(source), "-o", str(tmp_path / "estimator.o")],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
+                    reason="gcc has no sanitizer runtimes")
+def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, tmp_path):
+    """tests/api/fuzz_est.c: random and adversarial inputs to every trackslip_est call; a
+    failed call leaves the estimator as it was, a success a finite covariance with no
+    negative variance, init refuses exactly the invalid inputs (P0 not positive definite
+    among them); every error code of the estimator is reached."""
+    program = tmp_path / "fuzz_est"
+    subprocess.run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined",
+                    "-fno-sanitize-recover=all", "-Wall", "-Wextra", "-Werror", f"-I{folder}",
+                    str(Path(__file__).with_name("fuzz_est.c")),
+                    str(folder / f"{layout.EST_API_BASENAME}.c"),
+                    str(folder / f"{layout.ESTIMATOR_BASENAME}.c"), "-lm", "-o", str(program)],
+                   check=True)
+    done = subprocess.run([str(program), "20000", "1"], capture_output=True, text=True,
+                          check=False, env={**os.environ, "ASAN_OPTIONS": "detect_leaks=0"})
+    assert done.returncode == 0 and done.stderr == "", (done.stdout[-2000:], done.stderr[-3000:])
+    fields = dict(item.split("=") for item in done.stdout.split()[1:])
+    assert int(fields.pop("iterations")) == 20000 and fields.pop("mismatches") == "0"
+    assert int(fields.pop("ok")) > 50_000
+    estimator_codes = {"E_EST_Q", "E_SIGMA", "E_EST_STATE", "E_EST_P", "E_GYRO", "E_FIX",
+                       "E_FIX_STAMP", "E_OUTPUT", "E_DT", "E_XI", "E_NULL"}
+    reached = {int(code) for code in fields}
+    assert {CODES[name] for name in estimator_codes} <= reached, fields

@@ -51,6 +51,7 @@ def test_init_copies_every_value(api):
     (lambda a: a.update(s0=(math.nan, *S0[1:])), "E_EST_STATE"),
     (lambda a: a.update(P0=(0.0, *P0[1:])), "E_EST_P"),
     (lambda a: a.update(P0=(*P0[:7], math.inf, *P0[8:])), "E_EST_P"),
+    (lambda a: a.update(P0=(P0[0], 1.0, *P0[2:])), "E_EST_P"),  # a positive diagonal, not PD
 ])
 def test_init_rejects_each_invalid_value(api, change, code):
     args = {"p": P, "q": Q_NOISE, "sigma_gyro": SIGMA_GYRO, "sigma_pose": SIGMA_POSE,
