@@ -33,18 +33,23 @@
 extern "C" {
 #endif
 
+/* The filter's state s = (X, Y, psi, theta, b_g) and its covariance P, stored as its
+ * TRACKSLIP_EST_NP upper-triangle entries row by row (derive/estimator.py). */
+#define TRACKSLIP_EST_NS 5
+#define TRACKSLIP_EST_NP 15
+
 /* The filter's noise: the process noise densities q (the state's variance grows by
  * dt * q per prediction) and the sensors' standard deviations. */
 typedef struct {
-  trackslip_real q[5];          /* of X, Y (m^2/s), psi (rad^2/s), theta (1/s), b_g (rad^2/s^3) */
+  trackslip_real q[TRACKSLIP_EST_NS];          /* of X, Y (m^2/s), psi (rad^2/s), theta (1/s), b_g (rad^2/s^3) */
   trackslip_real sigma_gyro;    /* of a gyro reading, rad/s */
   trackslip_real sigma_pose[3]; /* of a pose fix: X, Y in m, psi in rad */
 } trackslip_est_noise;
 
 /* The filter's state: the estimate and its covariance. */
 typedef struct {
-  trackslip_real s[5];  /* X, Y, psi, theta, b_g: m, m, rad, 1, rad/s */
-  trackslip_real P[15]; /* the covariance of s, its upper triangle row by row */
+  trackslip_real s[TRACKSLIP_EST_NS];  /* X, Y, psi, theta, b_g: m, m, rad, 1, rad/s */
+  trackslip_real P[TRACKSLIP_EST_NP]; /* the covariance of s, its upper triangle row by row */
 } trackslip_est_state;
 
 /* The estimator: configuration (validated by trackslip_est_init) and state.  Read state
@@ -52,7 +57,7 @@ typedef struct {
 typedef struct {
   trackslip_est_state state;
   trackslip_real p[4];  /* b, r, m, I (the kinematics use b and r) */
-  trackslip_real q[5];
+  trackslip_real q[TRACKSLIP_EST_NS];
   trackslip_real sigma_gyro;
   trackslip_real sigma_pose[3];
   uint32_t stamp;       /* the stamp of the last pose fix accepted (has_fix) */
@@ -64,13 +69,13 @@ typedef struct {
 #define TRACKSLIP_EST_MAGIC 0x7C5C0E57u
 
 /* Validate p, noise, the initial state s0 (finite, theta > 0: theta = 1 when the slip is
- * unknown) and covariance P0 (15 upper-triangle entries, finite, positive definite) and
+ * unknown) and covariance P0 (its upper-triangle entries, finite, positive definite) and
  * initialise est.  Returns TRACKSLIP_OK or the code of the first invalid value
  * (TRACKSLIP_E_B..TRACKSLIP_E_I, TRACKSLIP_E_EST_Q, TRACKSLIP_E_SIGMA,
  * TRACKSLIP_E_EST_STATE, TRACKSLIP_E_EST_P); on failure est cannot be used. */
 int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
-                       const trackslip_est_noise* noise, const trackslip_real s0[5],
-                       const trackslip_real P0[15]);
+                       const trackslip_est_noise* noise, const trackslip_real s0[TRACKSLIP_EST_NS],
+                       const trackslip_real P0[TRACKSLIP_EST_NP]);
 
 /* The prediction over dt (> 0) with the wheel speeds xi held over it: the kinematics (1)-(2)
  * at the slip 1 - theta, theta and b_g random walks.  TRACKSLIP_E_DT, TRACKSLIP_E_XI,

@@ -70,12 +70,12 @@ static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* n
 
 /* Whether the symmetric matrix of P's upper entries is positive definite: its LDL^T
  * factorisation (no square roots) has a positive D; P[upper[r][c]] is entry (r, c). */
-static int trackslip_est_positive_definite(const trackslip_real P[15])
+static int trackslip_est_positive_definite(const trackslip_real P[TRACKSLIP_EST_NP])
 {
-  static const signed char upper[5][5] = {{0, 1, 2, 3, 4}, {1, 5, 6, 7, 8}, {2, 6, 9, 10, 11}, {3, 7, 10, 12, 13}, {4, 8, 11, 13, 14}};
-  trackslip_real L[5][5], D[5];
+  static const signed char upper[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS] = {{0, 1, 2, 3, 4}, {1, 5, 6, 7, 8}, {2, 6, 9, 10, 11}, {3, 7, 10, 12, 13}, {4, 8, 11, 13, 14}};
+  trackslip_real L[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS], D[TRACKSLIP_EST_NS];
   int r, c, k;
-  for (r = 0; r < 5; ++r) {
+  for (r = 0; r < TRACKSLIP_EST_NS; ++r) {
     for (c = 0; c <= r; ++c) {
       trackslip_real sum = P[upper[c][r]];
       for (k = 0; k < c; ++k) sum -= L[r][k] * L[c][k] * D[k];
@@ -92,8 +92,8 @@ static int trackslip_est_positive_definite(const trackslip_real P[15])
 }
 
 int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
-                       const trackslip_est_noise* noise, const trackslip_real s0[5],
-                       const trackslip_real P0[15])
+                       const trackslip_est_noise* noise, const trackslip_real s0[TRACKSLIP_EST_NS],
+                       const trackslip_real P0[TRACKSLIP_EST_NP])
 {
   int j;
   if (est == 0) return TRACKSLIP_E_NULL;
@@ -103,22 +103,22 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
   if (!trackslip_positive(p->r)) return est->status = TRACKSLIP_E_R;
   if (!trackslip_positive(p->m)) return est->status = TRACKSLIP_E_M;
   if (!trackslip_positive(p->I)) return est->status = TRACKSLIP_E_I;
-  for (j = 0; j < 5; ++j) {
+  for (j = 0; j < TRACKSLIP_EST_NS; ++j) {
     if (!(trackslip_finite(noise->q[j]) && noise->q[j] >= TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_Q;
   }
   if (!trackslip_positive(noise->sigma_gyro)) return est->status = TRACKSLIP_E_SIGMA;
   for (j = 0; j < 3; ++j) {
     if (!trackslip_positive(noise->sigma_pose[j])) return est->status = TRACKSLIP_E_SIGMA;
   }
-  if (!(trackslip_all_finite(s0, 5) && s0[3] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_STATE;
-  if (!(trackslip_all_finite(P0, 15) && trackslip_est_positive_definite(P0))) return est->status = TRACKSLIP_E_EST_P;
-  for (j = 0; j < 5; ++j) est->state.s[j] = s0[j];
-  for (j = 0; j < 15; ++j) est->state.P[j] = P0[j];
+  if (!(trackslip_all_finite(s0, TRACKSLIP_EST_NS) && s0[3] > TRACKSLIP_ZERO)) return est->status = TRACKSLIP_E_EST_STATE;
+  if (!(trackslip_all_finite(P0, TRACKSLIP_EST_NP) && trackslip_est_positive_definite(P0))) return est->status = TRACKSLIP_E_EST_P;
+  for (j = 0; j < TRACKSLIP_EST_NS; ++j) est->state.s[j] = s0[j];
+  for (j = 0; j < TRACKSLIP_EST_NP; ++j) est->state.P[j] = P0[j];
   est->p[0] = p->b;
   est->p[1] = p->r;
   est->p[2] = p->m;
   est->p[3] = p->I;
-  for (j = 0; j < 5; ++j) est->q[j] = noise->q[j];
+  for (j = 0; j < TRACKSLIP_EST_NS; ++j) est->q[j] = noise->q[j];
   est->sigma_gyro = noise->sigma_gyro;
   for (j = 0; j < 3; ++j) est->sigma_pose[j] = noise->sigma_pose[j];
   est->stamp = 0u;

@@ -250,3 +250,18 @@ def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, tmp
                        "E_FIX_STAMP", "E_OUTPUT", "E_DT", "E_XI", "E_NULL"}
     reached = {int(code) for code in fields}
     assert {CODES[name] for name in estimator_codes} <= reached, fields
+
+
+def test_the_estimator_api_refuses_a_kernel_whose_state_size_differs():
+    """The estimator API's arrays are sized by api_spec's layout (TRACKSLIP_EST_NS, _NP); a
+    kernel with another covariance size fails at rendering, naming the port."""
+    from trackslip_gen import est_api
+
+    functions = dict(model_functions())
+    name = f"{layout.ESTIMATOR_BASENAME}_predict"
+    f = functions[name]
+    inputs = [ca.SX.sym(f.name_in(k), f.numel_in(k) + (f.name_in(k) == "P")) for k in range(f.n_in())]
+    functions[name] = ca.Function(name, inputs, [ca.SX.zeros(f.numel_out(k)) for k in range(f.n_out())],
+                                  f.name_in(), f.name_out())
+    with pytest.raises(ValueError, match=r"_predict P\[16\]: the estimator API's est->state.P holds 15"):
+        est_api.render_est_api(functions, "float")
