@@ -14,13 +14,9 @@ trackslip_gen.bench.estimation``; prints a Markdown table and writes
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
-
 import numpy as np
 
-from trackslip_gen import outputs
-from trackslip_gen.layout import BENCH_OUT
+from trackslip_gen import bench
 from trackslip_gen.sim import config
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
@@ -94,18 +90,5 @@ def table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=BENCH_OUT / "estimation.json")
-    args = parser.parse_args()
-    try:
-        outputs.json_target(args.out)  # refuse a bad --out before the work
-    except outputs.OutputError as error:
-        parser.exit(2, f"error: {error}\n")
-    result = study()
-    print(table(result))
-    print(f"wrote {outputs.write_json(args.out, result)}")
-
-
 if __name__ == "__main__":
-    main()
+    bench.main(__doc__, "estimation.json", study, table)

@@ -13,11 +13,7 @@ trackslip_gen.bench.sampling``; prints Markdown tables and writes
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
-
-from trackslip_gen import outputs
-from trackslip_gen.layout import BENCH_OUT
+from trackslip_gen import bench
 from trackslip_gen.report.page import outcome
 from trackslip_gen.sim import config
 from trackslip_gen.sim.errors import DivergenceError
@@ -115,18 +111,5 @@ def tables(result: dict) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=BENCH_OUT / "sampling.json")
-    args = parser.parse_args()
-    try:
-        outputs.json_target(args.out)  # refuse a bad --out before the work
-    except outputs.OutputError as error:
-        parser.exit(2, f"error: {error}\n")
-    result = study()
-    print(tables(result))
-    print(f"wrote {outputs.write_json(args.out, result)}")
-
-
 if __name__ == "__main__":
-    main()
+    bench.main(__doc__, "sampling.json", study, tables)
