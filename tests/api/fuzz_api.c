@@ -20,6 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_rng.h"
+
 #include "trackslip_controller.h"
 #include "trackslip_model.h"
 #include "trackslip_kernel_calls.h"
@@ -32,20 +34,10 @@
 #define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
 #define REAL_TINY (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)1e-40f : (trackslip_real)4e-320)
 
-static unsigned long long rng_state;
 static long mismatches;
 static long counts[N_CODES];
 static long law_steps[TRACKSLIP_N_LAWS]; /* valid steps per law */
 
-static unsigned rnd(void)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (unsigned)(rng_state >> 32);
-}
-
-static int chance(unsigned percent) { return rnd() % 100u < percent; }
 
 static trackslip_real uniform(double lo, double hi)
 {

@@ -19,23 +19,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_rng.h"
+
 #include "trackslip_est.h"
 
 #define N_CODES 31
 #define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
 
-static unsigned long long rng_state;
 static long mismatches, successes, counts[N_CODES];
 
-static unsigned rnd(void)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (unsigned)(rng_state >> 32);
-}
-
-static int chance(unsigned percent) { return rnd() % 100u < percent; }
 
 static trackslip_real value(double lo, double hi, unsigned percent_special)
 {
