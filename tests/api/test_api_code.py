@@ -189,41 +189,41 @@ def test_readme_documents_every_error_code():
         assert f"| `{e.name}` | {e.value} |" in readme, e.name
 
 
+def _readme_example(marker: str) -> str:
+    """The first C block of the README after ``marker``."""
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    return readme.split(marker, 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
+
+
+def _compiles(example: str, header: str, stubs: str, tmp_path: Path) -> None:
+    """``example`` with ``stubs`` declared after its #include of ``header`` compiles against
+    generated/c_f32 without a warning."""
+    include = f'#include "{header}"\n'
+    source = tmp_path / "example.c"
+    source.write_text(example.replace(include, include + stubs, 1))
+    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror",
+                           f"-I{layout.C_FLOAT.directory()}", "-c", str(source), "-o",
+                           str(tmp_path / "example.o")], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+
+
 def test_readme_control_loop_example_compiles(tmp_path):
     """The README's control loop uses the API as generated (the corrected law)."""
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = readme.split("**A control loop.**", 1)[1]
-    example = section.split("```c\n", 1)[1].split("```", 1)[0]
+    example = _readme_example("**A control loop.**")
     assert "TRACKSLIP_LAW_CORRECTED" in example
-    stubs = ("void motors_set_torque(float l, float r);\nvoid log_error(const char* text);\n"
-             "int controller_setup(void);\n"
-             "void control_tick(const float q[3], const float xi[2], const float eta[2]);\n")
-    source = tmp_path / "example.c"
-    source.write_text(example.replace('#include "trackslip_controller.h"\n',
-                                      '#include "trackslip_controller.h"\n' + stubs, 1))
-    folder = layout.C_FLOAT.directory()
-    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
-                           str(source), "-o", str(tmp_path / "example.o")],
-                          capture_output=True, text=True, check=False)
-    assert done.returncode == 0, done.stderr
+    _compiles(example, "trackslip_controller.h",
+              "void motors_set_torque(float l, float r);\nvoid log_error(const char* text);\n"
+              "int controller_setup(void);\n"
+              "void control_tick(const float q[3], const float xi[2], const float eta[2]);\n",
+              tmp_path)
 
 
 def test_readme_estimator_example_compiles(tmp_path):
     """The README's estimator loop uses the estimator API as generated."""
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = readme.split("**Without a velocity sensor: the slip estimator.**", 1)[1]
-    example = section.split("```c\n", 1)[1].split("```", 1)[0]
-    stubs = ("#include <stddef.h>\nint estimator_setup(const trackslip_params* p, const float q0[3]);\n"
-             "int estimator_tick(const float xi[2], float gyro, const float* fix, uint32_t stamp,\n"
-             "                   float q[3], float eta[2]);\n")
-    source = tmp_path / "estimator.c"
-    source.write_text(example.replace('#include "trackslip_est.h"\n',
-                                      '#include "trackslip_est.h"\n' + stubs, 1))
-    folder = layout.C_FLOAT.directory()
-    done = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-c",
-                           str(source), "-o", str(tmp_path / "estimator.o")],
-                          capture_output=True, text=True, check=False)
-    assert done.returncode == 0, done.stderr
+    _compiles(_readme_example("**Without a velocity sensor: the slip estimator.**"), "trackslip_est.h",
+              "#include <stddef.h>\nint estimator_setup(const trackslip_params* p, const float q0[3]);\n"
+              "int estimator_tick(const float xi[2], float gyro, const float* fix, uint32_t stamp,\n"
+              "                   float q[3], float eta[2]);\n", tmp_path)
 
 
 @pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
