@@ -9,6 +9,7 @@ intact). ``TRACKSLIP_DEBUG=1`` shows the traceback of an unexpected error.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import re
 import signal
@@ -138,7 +139,18 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _require(command: str, modules: tuple[str, ...], extra: str, purpose: str) -> None:
+    """A UsageError naming the extra to install when one of ``modules`` is missing."""
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError:
+            raise UsageError(f"trackslip {command} needs {name} {purpose}, which is not installed: "
+                             f"pip install 'trackslip-gen[{extra}]'") from None
+
+
 def _sweep(args: argparse.Namespace) -> int:
+    _require("sweep", ("pandas", "pyarrow", "dask.distributed"), "sweep", "for campaigns")
     from trackslip_gen.sim.progress import ProgressBar
     from trackslip_gen.sweep import campaign, spec
     from trackslip_gen.sweep.report import write_report
@@ -183,6 +195,7 @@ def _report(args: argparse.Namespace) -> int:
 
     if not args.derivation.is_file():
         raise UsageError(f"trackslip report: {args.derivation} not found; run `trackslip derive` first")
+    _require("report", ("matplotlib",), "sim", "for the page's figures")
     outputs.target_directory(args.out)  # refuse a bad --out before the work
     for path in write_page(args.out, args.derivation):
         print(f"wrote {path}")

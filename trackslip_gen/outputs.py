@@ -58,6 +58,7 @@ def signals_raised() -> Iterator[None]:
 
 def target_directory(out: Path) -> Path:
     """The real directory ``out`` names, checked to be writable by trackslip-gen."""
+    _refuse_dangling(out)
     target = Path(os.path.abspath(out)).resolve()
     if target.parent == target:
         raise OutputError(f"{out} is the root of the file system; choose a new or empty folder")
@@ -72,6 +73,34 @@ def target_directory(out: Path) -> Path:
     return target
 
 
+def _refuse_dangling(out: Path) -> None:
+    """A symlink in ``out`` whose target does not exist is refused: following it would
+    create folders wherever the link points (e.g. at the root of the file system)."""
+    path = Path(os.path.abspath(out))
+    for part in (path, *path.parents):
+        if part.is_symlink() and not part.exists():
+            raise OutputError(f"{out}: {part} is a symlink to {os.readlink(part)}, which does not "
+                              "exist; choose a real folder")
+
+
+def _umask() -> int:
+    """The process's umask: read from /proc where it can be (setting it to read it, as
+    ``os.umask`` must, would race with the threads of a Dask client)."""
+    try:
+        status = Path("/proc/self/status").read_text(encoding="ascii")
+        return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Umask:")), 8)
+    except (OSError, StopIteration, ValueError, IndexError):
+        mask = os.umask(0o022)
+        os.umask(mask)
+        return mask
+
+
+def _as_umask_allows(path: Path | str, directory: bool) -> None:
+    """Give ``path`` (made by tempfile, mode 700 or 600) the mode the user's umask gives a
+    new folder or file, as ``mkdir`` and ``open`` would."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 @contextmanager
 def staged_directory(out: Path) -> Iterator[Path]:
     """A temporary sibling of ``out`` to write into, renamed to ``out`` (replacing an
@@ -80,6 +109,7 @@ def staged_directory(out: Path) -> Iterator[Path]:
     _make_parents(target, out)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
     try:
+        _as_umask_allows(staging, directory=True)
         yield staging
         _write_marker(staging, _listing(staging))
         with _signals_deferred():
@@ -113,6 +143,7 @@ def replace_file(path: Path, text: str) -> Path:
     target = Path(os.path.abspath(path)).resolve()
     handle, partial = tempfile.mkstemp(prefix=f".{target.name}.tmp-", dir=target.parent)
     try:
+        _as_umask_allows(partial, directory=False)
         with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
             stream.write(text)
         with _signals_deferred():

@@ -174,7 +174,7 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "est_q": f64(setup["est_q"]),
         "est_sigma0": f64(setup["est_sigma0"]),
         "est_a_hat0": literal(float(setup["a_hat0"][0]), "double"),
-        "seed": int(setup["seed"][0]),
+        "seed": sil.seed_of(setup["seed"]),
         "plant_p": f32([s.plant.b, s.plant.r, s.plant.m, s.plant.I]),
         "segments": [[literal(float(v), "double") for v in row] for row in segments],
         "steps": _steps(t_end, period, "sim.t_end"),

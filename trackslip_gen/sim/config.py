@@ -24,6 +24,7 @@ from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sim.profile import Slip
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
+SEED_LIMIT = 2**64  # measurement.seed is a uint64_t in the loop's noise generator
 
 
 @dataclass(frozen=True)
@@ -147,7 +148,8 @@ class Sim:
     ``rk4``: fixed step ``dt`` (steps never straddle a slip switch); ``dopri5``: the
     error-controlled Dormand–Prince 5(4) pair in the C driver (c and c_f32 backends) and
     ``cvodes``: CasADi's CVODES (casadi backend), both at ``rtol``/``atol``, restarted at
-    every switch and sampled on RK4's grid (every ``output_dt`` on the ``dt`` grid). On
+    every switch and sampled on RK4's grid (every ``output_dt`` on the ``dt`` grid; an
+    ``output_dt`` below ``dt`` is raised to ``dt``, a row a step, as summary.json says). On
     c_f32 the float32 kernels' rounding (~1e-7 relative) floors DOPRI5's error estimate:
     tighter tolerances cost rejected steps, not accuracy.
 
@@ -230,6 +232,8 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ())
             if key in robot:
                 plant.setdefault(key, robot[key])
     s = binder.build(Scenario, table)
+    if 0 < s.sim.output_dt < s.sim.dt:  # a row is recorded at most once a step: say so in the config
+        s = dataclasses.replace(s, sim=dataclasses.replace(s.sim, output_dt=s.sim.dt))
     if s.measurement.velocity == "estimated" and not s.controller.period:
         s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
     return validate(s)
@@ -268,7 +272,6 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         ("sim.state_bound", s.sim.state_bound, "> 0"),
         ("measurement.noise_v", s.measurement.noise_v, ">= 0"),
         ("measurement.noise_omega", s.measurement.noise_omega, ">= 0"),
-        ("measurement.seed", s.measurement.seed, ">= 0"),
         ("controller.period", s.controller.period, ">= 0"),
         ("measurement.delay", s.measurement.delay, ">= 0"),
         ("slip.rise", s.slip.rise, "> 0"),
@@ -279,6 +282,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         if not (value > 0 if rule == "> 0" else value >= 0):
             raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
                               f"got {value!r}")
+    if not 0 <= s.measurement.seed < SEED_LIMIT:
+        raise ConfigError(f"measurement.seed must be an integer in [0, 2**64), got {s.measurement.seed!r}")
     _check_bounds(s, api)
     if s.slip.t_off < s.slip.t_on:
         raise ConfigError(f"slip.t_off must be at least slip.t_on = {s.slip.t_on!r}, "
@@ -328,6 +333,17 @@ def _check_sampling(s: Scenario) -> None:
     if multiple(delay, period) is None:
         raise ConfigError(f"measurement.delay = {delay!r} must be a multiple of "
                           f"controller.period = {period!r}")
+    if multiple(s.sim.t_end, period) is None:
+        raise ConfigError(f"sim.t_end = {s.sim.t_end!r} must be a multiple of controller.period = "
+                          f"{period!r} (the run ends on a controller sample)")
+    if delay >= s.sim.t_end:
+        raise ConfigError(f"measurement.delay must be shorter than sim.t_end = {s.sim.t_end!r}, "
+                          f"got {delay!r}")
+    for seg in profile.segments(s.slip, s.sim.t_end):
+        if seg.t1 - seg.t0 < period * (1 - 1e-9):
+            raise ConfigError(f"controller.period = {period!r} is longer than the slip segment "
+                              f"[{seg.t0:g}, {seg.t1:g}] s ({seg.source}): every segment needs a "
+                              "controller sample")
 
 
 def _check_estimated(s: Scenario) -> None:

@@ -41,7 +41,11 @@ SETUP = (("plant_p", 4), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)),
          ("qr", 3), ("eta_r", 2), ("deta_r", 2), ("a_hat0", 1), ("law", 1), ("period", 1),
          ("substeps", 1), ("delay", 1), ("velocity", 1), ("pose_every", 1), ("pose_sigma", 3),
          ("gyro_sigma", 1), ("gyro_bias", 1), ("certainty", 1), ("est_q", 5),
-         ("est_sigma0", 5), ("seed", 1))
+         ("est_sigma0", 5), ("seed", 2))
+# measurement.seed (a uint64_t) crosses in two exact 32-bit halves, high first: a double
+# holds only 53 bits.
+SEED_HALF = 2**32
+OFFSETS = {name: sum(size for _, size in SETUP[:k]) for k, (name, _) in enumerate(SETUP)}
 # Where the recorded row's state comes from in the host run (loop.STATE order).
 STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
                  "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
@@ -82,11 +86,7 @@ def render_loop(fixed: dict) -> str:
 
 def host_context() -> dict:
     """The context of the driver's trackslip_sil_run."""
-    offsets, at = {}, 0
-    for name, size in SETUP:
-        offsets[name] = at
-        at += size
-    return {"setup": offsets, "params": [f.name for f in api.PARAMS],
+    return {"setup": OFFSETS, "params": [f.name for f in api.PARAMS],
             "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
             "state": [STATE_SOURCES[name] for name in STATE]}
 
@@ -114,7 +114,7 @@ def setup_array(s: Scenario) -> np.ndarray:
                              if m.velocity == "estimated" else 1,),
               "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
               "certainty": (float(c.slip_source == "estimator"),), "est_q": s.estimator.q,
-              "est_sigma0": s.estimator.sigma0, "seed": (m.seed,)}
+              "est_sigma0": s.estimator.sigma0, "seed": divmod(m.seed, SEED_HALF)}
     return np.array([v for name, size in SETUP for v in _sized(values[name], size, name)])
 
 
@@ -164,6 +164,9 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
         _ptr(None if noise is None else np.ascontiguousarray(noise)), s.sim.state_bound, _ptr(x),
         _ptr(rows), _ptr(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
+    if count == -3:
+        raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
+                          f"of {int(setup[OFFSETS['delay']]) + 1} samples")
     if count == -1:
         raise diverged(float(t_fail[0]), s.sim.state_bound,
                        "a shorter controller.period or measurement.delay, or milder gains")
@@ -179,6 +182,11 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     ends = [int(np.searchsorted(t, seg.t1, side="left")) for seg in segments[:-1]]
     bounds = [0, *ends, len(rows)]
     return rows, [slice(a, b) for a, b in itertools.pairwise(bounds)], n_periods, wall
+
+
+def seed_of(halves: np.ndarray) -> int:
+    """measurement.seed from its two halves in the setup array."""
+    return int(halves[0]) * SEED_HALF + int(halves[1])
 
 
 def _meaning(code: int) -> str:
