@@ -26,12 +26,20 @@ RUNS = {
         "slip.amplitude=0.1", "slip.period=0.5", "sim.output_dt=0.003", "controller.law=paper",
         "measurement.velocity=wheel-odometry", "controller.tau_max=2", "plant.I=0.07"]),
     "one segment": ("paper-linear", [*FAST, "slip.level=0", "slip.t_on=0", "slip.t_off=0"]),
+    # starting on the reference at its speed: the largest torque answers the slip step at
+    # 60 s, between the 10 ms rows, where the accepted steps are denser
+    "peak mid-run": ("paper-linear", ["sim.integrator=dopri5", "sim.rtol=1e-8", "sim.atol=1e-8",
+                                      "initial.q=[0,0,0]", "initial.xi=[1.4285714,1.4285714]",
+                                      "slip.level=0.4", "slip.rise=0.05"]),
 }
 FAILING = {
     "min step": ("paper-linear", [*FAST, "controller.gamma=1e12"]),
     "max steps": ("paper-linear", [*FAST, "sim.max_steps=20"]),
     "diverged": ("paper-linear", [*FAST, "sim.state_bound=3"]),
 }
+
+
+PEAK_REL = 1e-2
 
 
 def expected(s: config.Scenario, backend: str) -> dict:
@@ -57,7 +65,13 @@ def test_a_batch_measures_each_run_as_the_rows_of_simulate(backend):
         got = metrics.of_outcome(outcome)
         assert got.keys() == want.keys(), name
         for key, value in want.items():  # the same rows, the same arithmetic: equal
-            assert got[key] == value or (value != value and got[key] != got[key]), (name, key)
+            if key != "peak_abs_tau":
+                assert got[key] == value or (value != value and got[key] != got[key]), (name, key)
+        # the peak over the accepted steps (and the window rows) against the peak over all
+        # of simulate's rows: the two sample one torque at different times
+        assert got["peak_abs_tau"] == pytest.approx(want["peak_abs_tau"], rel=PEAK_REL), name
+        if name == "peak mid-run":
+            assert got["peak_abs_tau"] > want["peak_abs_tau"]
 
 
 def test_the_failures_are_each_of_the_drivers_codes():

@@ -1,11 +1,15 @@
 """Many DOPRI5 runs in one call of the C driver, measured on the fly, no trajectory kept.
 
 ``trackslip_sim_batch`` (templates/sim/driver.c.j2) integrates each run of a batch by the
-same segment integrator as ``trackslip_sim_dopri5`` (the same steps, the same rows at the
-same sample times, `profile.sample_times`), but hands each row to an accumulator instead
-of storing it: per run the largest |τ_L|, |τ_R| over every row (the t = 0 row included),
-and per slip segment the row at its end (â and i, hence a = 1/(1 − i)) and the largest
-|e_j| over its rows at t ≥ ``window`` (the caller's; the campaign's last second). What
+same segment integrator as ``trackslip_sim_dopri5`` (the same steps: the step sequence does
+not depend on the sample times, which the dense output serves), but measures only what the
+campaign's metrics need, at the cost they need: rows (dense output and one closed-loop
+evaluation each) only at the sample times of `profile.sample_times` in the last ``last``
+seconds of each segment, where max|e| is taken, and the torque at every accepted step's end
+for free (the FSAL stage's). It hands them to an accumulator instead of storing them: per
+run the largest |τ_L|, |τ_R| over the t = 0 row, the accepted steps and those rows, and per
+slip segment the row at its end (â and i, hence a = 1/(1 − i)) and the largest |e_j| over
+its rows at t ≥ its end − ``last``. What
 crosses the line is four flat arrays of doubles whose records are `RUN`, `SEGMENT`,
 `RESULT` and `SEGMENT_RESULT`: the driver is rendered with their offsets (`context`), so
 each layout is defined here only.
@@ -117,6 +121,7 @@ def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcom
     runs = np.zeros((len(scenarios), RUN.size))
     segments = np.zeros((len(scenarios), width, SEGMENT.size))
     times: list[np.ndarray] = []
+    placed: dict[tuple[float, float, float, float], tuple[int, int]] = {}  # a window's times, once
     at = 0
     for n, (s, plan) in enumerate(zip(scenarios, plans, strict=True)):
         record, constants = runs[n], Loop.of(s).array()
@@ -128,14 +133,17 @@ def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcom
         record[RUN.at("z0")] = initial_state(s)
         record[RUN.at("constants").start:RUN.at("constants").start + len(constants)] = constants
         for k, seg in enumerate(plan):
-            seg_times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt)
+            key = (seg.t0, seg.t1, s.sim.dt, s.sim.output_dt)
+            if key not in placed:
+                seg_times = profile.sample_times(seg, s.sim.dt, s.sim.output_dt)
+                seg_times = seg_times[seg_times >= seg.t1 - last]
+                placed[key] = (at, len(seg_times))
+                times.append(seg_times)
+                at += len(seg_times)
             entry = segments[n, k]
             entry[SEGMENT.at("coefficients")] = seg.coefficients()
-            entry[SEGMENT.at("times_at")] = at
-            entry[SEGMENT.at("n_times")] = len(seg_times)
+            entry[SEGMENT.at("times_at")], entry[SEGMENT.at("n_times")] = placed[key]
             entry[SEGMENT.at("window")] = seg.t1 - last
-            times.append(seg_times)
-            at += len(seg_times)
     stride = RESULT.size + width * SEGMENT_RESULT.size
     results = np.full((len(scenarios), stride), math.nan)
     flat_times = np.concatenate(times) if times else np.zeros(1)
