@@ -94,11 +94,13 @@ def test_out_on_the_current_directory_its_parents_or_the_root_is_one_line_exit_2
 
 
 def test_a_symlinked_out_is_resolved_never_moved(tmp_path, capsys):
-    """Before: a symlinked --out ended in a traceback."""
+    """Before: a symlinked --out ended in a traceback. (A dangling link is refused:
+    tests/sim/test_cli_edges.py.)"""
     real = tmp_path / "real"
+    real.mkdir()
     link = tmp_path / "link"
     link.symlink_to(real, target_is_directory=True)
-    assert main(["simulate", *QUICK, "--out", str(link)]) == 0  # the link's target is created
+    assert main(["simulate", *QUICK, "--out", str(link)]) == 0  # the link's target is written
     assert link.is_symlink() and (real / "summary.json").is_file()
     assert main(["simulate", *QUICK, "--out", str(link)]) == 0  # and replaced, the link kept
     assert link.is_symlink() and os.readlink(link) == str(real)

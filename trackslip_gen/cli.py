@@ -162,30 +162,39 @@ def _sweep(args: argparse.Namespace) -> int:
                          f"got {args.scheduler!r}")
     if args.workers is not None and args.workers <= 0:
         raise UsageError(f"trackslip sweep: --workers must be > 0, got {args.workers}")
+    if args.max_runs <= 0:
+        raise UsageError(f"trackslip sweep: --max-runs must be > 0, got {args.max_runs}")
     campaign_spec = spec.read(args.spec)  # every spec error before any work
+    workers, notice = campaign.worker_count(args.workers)
+    if notice and args.scheduler is None:
+        print(notice, file=sys.stderr)
+    campaign.check_size(campaign_spec, args.backend, workers, args.max_runs)
     # campaign.execute checks --out (new, empty or this campaign's) before it starts a cluster
     bar = ProgressBar(f"sweep of {campaign_spec.total} runs", quiet=args.quiet)
+    def dashboard(address: str) -> None:
+        print(f"Dask dashboard: {address}", file=sys.stderr)
+
     try:
-        results, summary = campaign.execute(campaign_spec, args.out, args.scheduler, args.backend,
-                                            args.batch, args.workers, bar)
+        summary = campaign.execute(campaign_spec, args.out, args.scheduler, args.backend,
+                                   args.batch, workers, bar, dashboard if args.dashboard else None)
     finally:
         bar.close()
     written = [layout.RESULTS_FILE, layout.SUMMARY_FILE]
     folder = outputs.target_directory(args.out)
     written += [p.relative_to(folder).as_posix()
-                for p in write_report(args.out, campaign_spec, results, summary,
+                for p in write_report(args.out, campaign_spec, campaign.read_results(args.out), summary,
                                       figures=not args.no_figures)]
     rate = summary["runs_per_s"]
     if summary["batches_resumed"] == summary["batches"]:
         how = f"all {summary['batches']} batches were written before"
     else:
-        workers = f"{summary['workers']} worker" + ("s" if summary["workers"] != 1 else "")
-        how = (f"{summary['runs_computed']} computed on {workers}"
+        workers_text = f"{summary['workers']} worker" + ("s" if summary["workers"] != 1 else "")
+        how = (f"{summary['runs_computed']} computed on {workers_text}"
                + (f", {rate:.4g} runs/s" if rate else "")
                + f"; {summary['batches_resumed']} of {summary['batches']} batches resumed")
-    print(f"sweep: {summary['runs']} runs ({how})"
-          + f"; {summary['succeeded']} succeeded, {summary['diverged']} diverged, "
-          f"{summary['failed']} failed")
+    print(f"sweep: {summary['runs']} runs ({how}): " + ", ".join(
+        f"{summary[status]} {status}" for status in campaign.metrics.STATUSES)
+        + f"; {summary['tracked']} tracked to max|e| < {summary['tracking_max_e']:g}")
     print(f"wrote {args.out}/{{{', '.join(written)}}}")
     return 0
 
@@ -248,7 +257,13 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                        help="an existing Dask scheduler (default: a LocalCluster, one worker per core)")
     sweep.add_argument("--workers", type=int, metavar="N",
-                       help="workers of the LocalCluster (default: one per core)")
+                       help="workers of the LocalCluster (default and most: one per core)")
+    sweep.add_argument("--max-runs", type=int, default=10**7, metavar="N",
+                       help="refuse a larger campaign before any work, with its estimated time "
+                            "(default: %(default)s)")
+    sweep.add_argument("--dashboard", action="store_true",
+                       help="serve Dask's dashboard on 127.0.0.1 and print its address "
+                            "(default: no dashboard)")
     sweep.add_argument("--batch", type=int, default=200, metavar="RUNS",
                        help="runs per Dask task and per batch file (default: %(default)s)")
     sweep.add_argument("--backend", choices=layout.BACKENDS, default="c",

@@ -32,7 +32,7 @@ seed = 7
 "reference.v_r" = { grid = [0.3, 0.5] }
 """
 AXES = ["plant.m", "slip.level", "controller.law", "reference.v_r"]
-METRICS = (["diverged", "t_diverged", "peak_abs_tau"]
+METRICS = (["status", "diverged", "t_diverged", "peak_abs_tau"]
            + [f"{m}_seg{k}" for m in ("a_hat", "a_true", "max_e") for k in range(3)] + ["error"])
 
 
@@ -64,7 +64,8 @@ def test_every_run_is_in_the_results_once_with_the_specified_columns(done):
     assert summary["runs_per_s"] == pytest.approx(8 / summary["wall_time_s"])
     assert summary["spec"]["axes"]["reference.v_r"] == {"grid": [0.3, 0.5]}
     report = (out / layout.CAMPAIGN_REPORT_FILE).read_text()
-    assert "success rate" in report and "## plant.m (uniform)" in report
+    assert "tracking rate" in report and "## plant.m (uniform)" in report
+    assert (results["status"] == "succeeded").all() and summary["succeeded"] == 8
 
 
 @pytest.mark.parametrize("run", [0, 5])
@@ -80,7 +81,9 @@ def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tm
                  "--quiet", "--out", str(tmp_path / "run")]) == 0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     trajectory = pd.read_csv(tmp_path / "run" / "trajectory.csv")
-    assert row["peak_abs_tau"] == pytest.approx(summary["peak_abs_tau"], abs=1e-9)
+    # the batch takes the peak over the accepted steps as well as the rows (tests/sim/test_batch.py)
+    assert row["peak_abs_tau"] >= summary["peak_abs_tau"] * (1 - 1e-12)
+    assert row["peak_abs_tau"] == pytest.approx(summary["peak_abs_tau"], rel=1e-2)
     first = 0
     for k, seg in enumerate(summary["segments"]):
         rows = trajectory.iloc[first:first + seg["samples"]]
@@ -144,5 +147,8 @@ def test_the_python_api_records_diverged_and_invalid_runs_and_writes_nothing_wit
     assert results["error"][diverged].str.contains("diverged").all()
     assert results["max_e_seg0"][diverged | invalid].isna().all()
     assert results["max_e_seg0"][~diverged & ~invalid].notna().all()
-    assert not sweep.success(results).any()  # 0.5 s is too short to converge
+    status = np.where(invalid, "invalid", np.where(diverged, "diverged", "succeeded"))
+    assert results["status"].tolist() == status.tolist()
+    assert sweep.succeeded(results).tolist() == (status == "succeeded").tolist()
+    assert not sweep.tracked(results).any()  # 0.5 s is too short to converge
     assert not any(tmp_path.iterdir())

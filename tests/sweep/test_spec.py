@@ -3,6 +3,9 @@ the run list is deterministic from the seed."""
 
 from __future__ import annotations
 
+import itertools
+
+import numpy as np
 import pytest
 
 from trackslip_gen.cli import main
@@ -114,3 +117,41 @@ def test_bad_options_are_exit_2_with_no_folder(option, tmp_path, capsys):
     assert main(["sweep", str(path), "--out", str(tmp_path / "c"), *option]) == 2
     assert capsys.readouterr().err.count("\n") == 1
     assert not (tmp_path / "c").exists()
+
+
+def _eager_points(s: spec.Spec) -> list[dict]:
+    """The documented scheme drawn the direct way (what `points` did before it drew lazily):
+    each random axis in spec order, ``runs`` values in one call, then the grid product."""
+    rng = np.random.default_rng(s.seed)
+    drawn = {}
+    for a in s.axes:
+        if a.kind == "uniform":
+            drawn[a.key] = rng.uniform(a.values[0], a.values[1], s.runs).tolist()
+        elif a.kind == "choice":
+            drawn[a.key] = [a.values[k] for k in rng.integers(len(a.values), size=s.runs)]
+    grid = [a for a in s.axes if a.kind == "grid"]
+    points = []
+    for n in range(s.runs):
+        for combo in itertools.product(*(g.values for g in grid)):
+            values = {**{k: v[n] for k, v in drawn.items()},
+                      **dict(zip([g.key for g in grid], combo, strict=True))}
+            points.append({a.key: values[a.key] for a in s.axes})
+    return points
+
+
+def test_points_drawn_per_range_are_those_of_the_documented_scheme(monkeypatch):
+    """Choice axes between uniform ones (a choice leaves half a 64-bit draw buffered in the
+    generator, which a uniform's advance must keep), chunks smaller than the axis, and any
+    range of runs: the same values as one eager draw."""
+    monkeypatch.setattr(spec, "CHUNK", 7)
+    table = {**BASE, "runs": 50, "seed": 11,
+             "axes": {"controller.law": {"choice": ["derived", "corrected", "paper"]},
+                      "plant.m": {"uniform": [0.64, 0.96]},
+                      "controller.gamma": {"choice": [1.0, 2.0, 3.0, 4.0, 5.0]},
+                      "reference.v_r": {"grid": [0.3, 0.5]},
+                      "plant.I": {"uniform": [0.01, 0.02]}}}
+    s = spec.read(table)
+    eager = _eager_points(s)
+    assert s.points() == eager
+    for start, stop in [(0, 1), (3, 4), (17, 61), (99, 100), (0, 100), (40, 1000)]:
+        assert s.points(start, stop) == eager[start:stop], (start, stop)

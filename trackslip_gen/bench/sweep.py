@@ -70,7 +70,8 @@ def run_sweep(spec: Spec, workers: int) -> tuple:
         dask_client.wait_for_workers(workers)
         before, own = dask_client.run(time.process_time), time.process_time()
         start = time.perf_counter()
-        results, summary = campaign.execute(spec, scheduler=cluster.scheduler_address)
+        summary = campaign.execute(spec, scheduler=cluster.scheduler_address)
+        results = summary.pop("results")
         call_s = time.perf_counter() - start
         after, own = dask_client.run(time.process_time), time.process_time() - own
     finally:
@@ -264,7 +265,7 @@ def table(data: dict) -> str:
 
 
 def _timing(results, summary: dict, timing: dict) -> dict:
-    keys = ("runs", "wall_time_s", "runs_per_s", "workers", "diverged", "failed", "succeeded")
+    keys = ("runs", "wall_time_s", "runs_per_s", "workers", *metrics.STATUSES, "tracked")
     return {**{k: summary[k] for k in keys}, **timing}
 
 

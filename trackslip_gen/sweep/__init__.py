@@ -21,7 +21,7 @@ from pathlib import Path
 
 from trackslip_gen.sweep.spec import Spec, read
 
-__all__ = ["Spec", "read", "run", "success"]
+__all__ = ["Spec", "read", "run", "succeeded", "tracked"]
 
 
 def run(spec: str | Path | dict | Spec, out: str | Path | None = None, scheduler: str | None = None,
@@ -34,17 +34,28 @@ def run(spec: str | Path | dict | Spec, out: str | Path | None = None, scheduler
     from trackslip_gen.sweep import campaign
 
     spec = spec if isinstance(spec, Spec) else read(spec)
-    results, summary = campaign.execute(spec, None if out is None else Path(out), scheduler,
-                                        backend, batch or campaign.BATCH, workers)
-    if out is not None and report:
+    summary = campaign.execute(spec, None if out is None else Path(out), scheduler,
+                               backend, batch or campaign.BATCH, workers)
+    if out is None:
+        return summary["results"]
+    results = campaign.read_results(Path(out))
+    if report:
         from trackslip_gen.sweep.report import write_report
 
         write_report(Path(out), spec, results, summary)
     return results
 
 
-def success(results):
-    """The runs that succeeded (see trackslip_gen.sweep.metrics.SUCCESS_MAX_E)."""
-    from trackslip_gen.sweep.campaign import success as of
+def succeeded(results):
+    """The runs that ran to their end (neither diverged, invalid nor failed)."""
+    from trackslip_gen.sweep.campaign import succeeded as of
+
+    return of(results)
+
+
+def tracked(results):
+    """The runs that succeeded and met the paper's §4 criterion at the end
+    (trackslip_gen.sweep.metrics.TRACKING_MAX_E)."""
+    from trackslip_gen.sweep.campaign import tracked as of
 
     return of(results)

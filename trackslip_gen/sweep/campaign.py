@@ -1,36 +1,47 @@
-"""A campaign on Dask: one task per batch of runs, results written per batch, resumable.
+"""A campaign on Dask: one task per batch of runs, results streamed to a file per batch,
+resumable, in bounded memory.
 
-The runs (`spec.Spec.points`) are cut into batches of ``batch`` runs; each batch is one
-Dask task (`run_batch` → `metrics.of_runs` on the worker, which compiles the C driver on
-first use into its cache) returning one table: the base scenario is read once per batch,
+The runs are cut into batches of ``batch`` consecutive run numbers; the client makes a
+batch's points only when it submits the batch (`spec.Spec.points` over its range: no
+list of all runs is ever built) and keeps at most `IN_FLIGHT` tasks a worker in flight.
+Each task (`run_batch` → `metrics.of_runs` on the worker, which compiles the C driver on
+first use into its cache) returns one table: the base scenario is read once per batch,
 the runs that DOPRI5 integrates on a C backend with a continuous controller go through one
 call of the driver's batched entry point, which measures them on the fly
 (trackslip_gen.sim.batch), and any other run (RK4, controller.period > 0, the python and
-casadi backends) through ``simulate()`` one by one. The client gathers them with
-``as_completed`` and writes each as ``DIR/batches/batch-NNNNN.parquet`` through a temporary
-file and ``os.replace``: a task that Dask reruns (its worker died) yields one result, and a
-file is either whole or absent, so no run is written twice. A rerun with the same ``--out``
-and the same spec, backend and batch size (``campaign.json``) skips the batches whose file
-exists. At the end: ``results.parquet`` (one row per run, sorted by ``run``),
-``summary.json``, ``report.md`` and its figures.
+casadi backends) through ``simulate()`` one by one. The client writes each table as
+``DIR/batches/batch-NNNNN.parquet`` through a temporary file and ``os.replace``: a task
+that Dask reruns (its worker died) yields one result, and a file is either whole or
+absent, so no run is written twice. A rerun with the same ``--out`` and the same spec,
+backend and batch size (``campaign.json``) skips the batches whose file exists. At the end
+``results.parquet`` (one row per run, in run order) is streamed from the batch files one
+at a time, and the counts of `metrics.STATUSES` are taken on the way: the client's memory
+does not grow with the number of runs (a choice axis keeps a byte a sample).
 
 The folder follows trackslip_gen.outputs: it must be new, empty or hold only
 trackslip-gen's files; every file is listed in its marker before it is written, so that an
-interrupted campaign's partial output is the tool's own and may be resumed.
+interrupted campaign's partial output is the tool's own and may be resumed. The cluster's
+logs go to ``DIR/dask.log`` (`LOG_FILE`), not to the terminal.
 """
 
 from __future__ import annotations
 
+import contextlib
+import importlib.util
 import json
 import logging
 import math
 import os
+import re
+import signal
+import socket
 import time
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pandas as pd
+from distributed.diagnostics.plugin import WorkerPlugin
 
 from trackslip_gen import outputs
 from trackslip_gen.layout import (
@@ -41,24 +52,38 @@ from trackslip_gen.layout import (
     RESULTS_FILE,
     SUMMARY_FILE,
 )
+from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sweep import metrics
-from trackslip_gen.sweep.spec import Spec
+from trackslip_gen.sweep.spec import Spec, override
 
 BATCH = 200
-FIXED_METRICS = ("diverged", "t_diverged", "peak_abs_tau")
+MAX_RUNS = 10**7
+IN_FLIGHT = 2  # tasks a worker: one running, one queued
+LOG_FILE = "dask.log"
+CONNECT_TIMEOUT_S = 10
+FIXED_METRICS = ("status", "diverged", "t_diverged", "peak_abs_tau")
 SEGMENT_METRICS = ("a_hat_seg", "a_true_seg", "max_e_seg")
+CALIBRATION_RUNS = 8
 
 Progress = Callable[[int, int], None]
+Notice = Callable[[str], None]
+
+
+class SchedulerError(ConfigError):
+    """The Dask scheduler named by --scheduler cannot be reached (bad input: exit 2)."""
 
 
 def batch_name(b: int) -> str:
     return f"{BATCHES_DIR}/batch-{b:05d}.parquet"
 
 
-def run_batch(base: str, runs: list[tuple[int, dict, list[str]]], backend: str) -> list[dict]:
-    """One Dask task: the rows (run, axis values, metrics) of a batch of runs."""
-    measured = metrics.of_runs(base, [overrides for _, _, overrides in runs], backend)
-    return [{"run": n, **point, **m} for (n, point, _), m in zip(runs, measured, strict=True)]
+def run_batch(base: str, fixed: list[str], first: int, points: list[dict], backend: str) -> list[dict]:
+    """One Dask task: the rows (run, axis values, metrics) of runs ``first``, ``first`` + 1, …
+    (their axis values ``points``; ``fixed`` the spec's [set] overrides)."""
+    runs = [[*fixed, *(override(k, v) for k, v in point.items())] for point in points]
+    measured = metrics.of_runs(base, runs, backend)
+    return [{"run": first + j, **point, **m}
+            for j, (point, m) in enumerate(zip(points, measured, strict=True))]
 
 
 def columns(spec: Spec, names: set[str]) -> list[str]:
@@ -69,25 +94,172 @@ def columns(spec: Spec, names: set[str]) -> list[str]:
             + [f"{p}{k}" for p in SEGMENT_METRICS for k in segments] + ["error"])
 
 
-def table(spec: Spec, rows: list[dict]) -> pd.DataFrame:
-    """Rows as a DataFrame in the canonical column order (NaN for a segment a run lacks)."""
+def table(spec: Spec, rows: list[dict] | pd.DataFrame, names: list[str] | None = None) -> pd.DataFrame:
+    """Rows as a DataFrame in the canonical column order (``names``, default from the rows;
+    NaN for a segment a run lacks)."""
     frame = pd.DataFrame(rows)
-    frame = frame.reindex(columns=columns(spec, set(frame.columns)))
+    frame = frame.reindex(columns=names or columns(spec, set(frame.columns)))
     frame["diverged"] = frame["diverged"].astype(bool)
+    frame["status"] = frame["status"].astype(str)
     frame["error"] = frame["error"].fillna("").astype(str)
     return frame.sort_values("run").reset_index(drop=True)
 
 
-def plan(spec: Spec, batch: int) -> list[list[tuple[int, dict, list[str]]]]:
-    """The batches: lists of (run, axis values, overrides)."""
-    points = spec.points()
-    runs = [(n, point, spec.overrides(point)) for n, point in enumerate(points)]
-    return [runs[i:i + batch] for i in range(0, len(runs), batch)]
+def worker_count(requested: int | None) -> tuple[int, str | None]:
+    """The LocalCluster's workers: ``requested`` (default one per core), at most one per
+    core (more only contend for them); the notice when it was clamped."""
+    cores = os.cpu_count() or 1
+    if requested is None or requested <= cores:
+        return requested or cores, None
+    return cores, f"notice: --workers {requested} clamped to the {cores} cores of this machine"
+
+
+def calibrate(spec: Spec, backend: str) -> float:
+    """Seconds a run of ``spec`` takes on one core, measured on `CALIBRATION_RUNS` runs of the
+    base scenario at each axis's first value (no draw is made: a campaign too large to run
+    is refused before its samples are)."""
+    point = {a.key: a.values[0] for a in spec.axes}
+    run_batch(spec.base, spec.overrides({}), 0, [point], backend)  # compiles the driver
+    start = time.perf_counter()
+    run_batch(spec.base, spec.overrides({}), 0, [point] * CALIBRATION_RUNS, backend)
+    return (time.perf_counter() - start) / CALIBRATION_RUNS
+
+
+def check_size(spec: Spec, backend: str, workers: int, max_runs: int = MAX_RUNS) -> None:
+    """A ConfigError naming the campaign's size and its estimated time when it has more than
+    ``max_runs`` runs."""
+    if spec.total <= max_runs:
+        return
+    seconds = spec.total * calibrate(spec, backend) / workers
+    raise ConfigError(f"the campaign has {spec.total:.3g} runs, more than --max-runs {max_runs:.3g}: "
+                      f"about {_duration(seconds)} on {workers} workers at the measured "
+                      f"{1e3 * seconds * workers / spec.total:.2g} ms a run; raise --max-runs or "
+                      "shrink the spec")
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400), ("hours", 3600), ("minutes", 60)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.3g} s"
 
 
 def prepare(out: Path, identity: dict, n_batches: int) -> Path:
-    """The campaign folder, checked and marked: new, or an earlier campaign's partial or
-    finished output of the same identity (resume); anything else is an OutputError."""
+    """The campaign folder, checked (`check_folder`), made and marked: every file the
+    campaign may write is listed in the marker before any is written."""
+    check_folder(out, identity)
+    target = outputs.target_directory(out)
+    try:
+        (target / BATCHES_DIR).mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise outputs.OutputError(f"cannot create {out}: a parent folder is a file") from None
+    outputs.register(target, [CAMPAIGN_FILE, RESULTS_FILE, SUMMARY_FILE, CAMPAIGN_REPORT_FILE, LOG_FILE]
+                     + [batch_name(b) for b in range(n_batches)])
+    if not (target / CAMPAIGN_FILE).is_file():
+        _write_text(target / CAMPAIGN_FILE, json.dumps(identity, indent=1) + "\n")
+    return target
+
+
+def _remove_partials(folder: Path) -> None:
+    """Remove the temporary files (``.NAME.tmp-XXXX``) a killed campaign left in ``folder``."""
+    if folder.is_dir() and not folder.is_symlink():
+        for path in folder.iterdir():
+            if path.name.startswith(".") and ".tmp-" in path.name and path.is_file():
+                path.unlink(missing_ok=True)
+
+
+def _partial(path: Path) -> Path:
+    return path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
+
+
+def _write_text(path: Path, text: str) -> None:
+    partial = _partial(path)
+    try:
+        partial.write_text(text, encoding="utf-8")
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+def write_parquet(frame: pd.DataFrame, path: Path) -> None:
+    """``frame`` to ``path`` atomically (a temporary sibling renamed onto it)."""
+    partial = _partial(path)
+    try:
+        frame.to_parquet(partial, index=False)
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def logs_to(path: Path | None) -> Iterator[None]:
+    """Dask's log records of this process into ``path`` (appended; None: dropped), none on
+    the terminal, for the duration; the handlers come back after."""
+    logger = logging.getLogger("distributed")
+    saved = logger.handlers[:], logger.propagate
+    handler = _route(logger, path)
+    try:
+        yield
+    finally:
+        logger.handlers[:], logger.propagate = saved
+        handler.close()
+
+
+def _route(logger: logging.Logger, path: Path | str | None) -> logging.Handler:
+    """``logger``'s records into the file ``path`` (appended; None: dropped) and nowhere
+    else; the handler."""
+    handler = logging.NullHandler() if path is None else logging.FileHandler(path)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(process)d %(name)s %(levelname)s %(message)s"))
+    logger.handlers[:] = [handler]
+    logger.propagate = False
+    return handler
+
+
+class _LogToFile(WorkerPlugin):
+    """The worker process's Dask logs into the campaign's log file (None: dropped)."""
+
+    def __init__(self, path: str | None) -> None:
+        self.path = path
+
+    def setup(self, worker: object) -> None:
+        _route(logging.getLogger("distributed"), self.path)
+
+
+def client(scheduler: str | None, workers: int | None, dashboard: bool = False):
+    """A Dask client: of the cluster at ``scheduler`` (a `SchedulerError` when it cannot be
+    reached within `CONNECT_TIMEOUT_S`), or of a new LocalCluster with ``workers``
+    single-threaded worker processes (default: one per core) listening on 127.0.0.1 only,
+    its dashboard off unless ``dashboard`` (then on 127.0.0.1 too). The worker processes
+    are started with SIGINT ignored (a disposition they keep across exec, and which spares
+    them asyncio's handler): a Ctrl-C at the terminal reaches the whole process group, and
+    only this process should answer it, by stopping the cluster. A Ctrl-C during the
+    cluster's start-up (about 2 s) is ignored with them."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            _probe(scheduler)  # a refused connection fails now, not after Dask's retries
+            return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s"), None
+        except (OSError, TimeoutError) as error:
+            reason = (error.strerror or type(error).__name__) if isinstance(error, OSError) else "timed out"
+            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {reason}") from None
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0",  # its HTTP server (health) too
+                               scheduler_kwargs={"dashboard": dashboard},
+                               silence_logs=logging.WARNING)
+        dask_client = Client(cluster)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    return dask_client, cluster
+
+
+def check_folder(out: Path, identity: dict) -> None:
+    """An OutputError unless ``out`` is new, empty, or a campaign of this ``identity`` (to
+    resume); nothing is written but the removal of the temporary files a killed run of a
+    campaign left in its own folder."""
     target = Path(os.path.abspath(out)).resolve()
     if (target / outputs.MARKER).is_file() and (target / CAMPAIGN_FILE).is_file():
         for folder in (target, target / BATCHES_DIR, target / FIGURES_DIR):
@@ -105,127 +277,178 @@ def prepare(out: Path, identity: dict, n_batches: int) -> Path:
     elif target.is_dir() and any(target.iterdir()):
         raise outputs.OutputError(f"{out} holds another output of trackslip-gen, not a campaign; "
                                   "choose a new or empty folder")
-    try:
-        (target / BATCHES_DIR).mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):
-        raise outputs.OutputError(f"cannot create {out}: a parent folder is a file") from None
-    outputs.register(target, [CAMPAIGN_FILE, RESULTS_FILE, SUMMARY_FILE, CAMPAIGN_REPORT_FILE]
-                     + [batch_name(b) for b in range(n_batches)])
-    if not previous.is_file():
-        _write_text(previous, json.dumps(identity, indent=1) + "\n")
-    return target
 
 
-def _remove_partials(folder: Path) -> None:
-    """Remove the temporary files (``.NAME.tmp-XXXX``) a killed campaign left in ``folder``."""
-    if folder.is_dir() and not folder.is_symlink():
-        for path in folder.iterdir():
-            if path.name.startswith(".") and ".tmp-" in path.name and path.is_file():
-                path.unlink(missing_ok=True)
-
-
-def _write_text(path: Path, text: str) -> None:
-    partial = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
-    try:
-        partial.write_text(text, encoding="utf-8")
-        os.replace(partial, path)
-    finally:
-        partial.unlink(missing_ok=True)
-
-
-def write_parquet(frame: pd.DataFrame, path: Path) -> None:
-    """``frame`` to ``path`` atomically (a temporary sibling renamed onto it)."""
-    partial = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
-    try:
-        frame.to_parquet(partial, index=False)
-        os.replace(partial, path)
-    finally:
-        partial.unlink(missing_ok=True)
-
-
-def client(scheduler: str | None, workers: int | None):
-    """A Dask client: of the cluster at ``scheduler``, or of a new LocalCluster with
-    ``workers`` single-threaded worker processes (default: one per core)."""
-    from dask.distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        return Client(scheduler, timeout="30s"), None
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+def _probe(address: str) -> None:
+    """Open and close a TCP connection to the scheduler's host and port (an OSError when it
+    is refused or times out)."""
+    match = re.fullmatch(r"(?:(?:tcp|tls)://)?\[?([^\]/]+?)\]?:(\d+)", address)
+    if match:
+        with socket.create_connection((match[1], int(match[2])), timeout=CONNECT_TIMEOUT_S):
+            pass
 
 
 def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
             backend: str = "c", batch: int = BATCH, workers: int | None = None,
-            progress: Progress | None = None) -> tuple[pd.DataFrame, dict]:
-    """Run the campaign (resuming into ``out`` if given); the results and the summary."""
+            progress: Progress | None = None, dashboard: Notice | None = None) -> dict:
+    """Run the campaign (resuming into ``out`` if given) and return its summary; with
+    ``out`` None the results too, as a DataFrame under ``"results"`` (else `read_results`).
+    The folder is checked before the cluster starts and made only once the cluster (or the
+    scheduler at ``scheduler``) answers. ``dashboard``: serve Dask's dashboard on 127.0.0.1
+    and call this with its address."""
     if batch <= 0:
-        from trackslip_gen.sim.errors import ConfigError
-
         raise ConfigError(f"batch must be an integer > 0, got {batch!r}")
-    batches = plan(spec, batch)
+    n_batches = math.ceil(spec.total / batch)
     identity = {"spec": spec.as_dict(), "backend": backend, "batch": batch}
-    target = prepare(out, identity, len(batches)) if out is not None else None
-    done: dict[int, pd.DataFrame] = {}
-    todo = [b for b in range(len(batches))
-            if target is None or not (target / batch_name(b)).is_file()]
-    finished = sum(len(batches[b]) for b in range(len(batches)) if b not in todo)
-    n_workers, wall, computed = 0, 0.0, 0
+    folder = None
+    if out is not None:
+        check_folder(out, identity)
+        folder = outputs.target_directory(out)
+    todo = [b for b in range(n_batches) if folder is None or not (folder / batch_name(b)).is_file()]
+    frames: dict[int, pd.DataFrame] = {}
+    n_workers, computed, wall = 0, 0, 0.0
+    with contextlib.ExitStack() as stack:
+        if todo:
+            stack.enter_context(logs_to(None))  # nothing of Dask on the terminal, ever
+            dask_client, cluster = client(scheduler, workers, dashboard is not None)
+            stack.callback(_close, dask_client, cluster)
+        target = prepare(out, identity, n_batches) if out is not None else None
+        if todo:
+            log = None if target is None else target / LOG_FILE
+            if log is not None:
+                stack.enter_context(logs_to(log))
+            if cluster is not None:  # a remote cluster's workers keep their own logs
+                dask_client.register_plugin(_LogToFile(None if log is None else str(log)),
+                                            name="trackslip-logs")
+            if dashboard is not None:
+                has_bokeh = importlib.util.find_spec("bokeh") is not None
+                dashboard(dask_client.dashboard_link if has_bokeh else "none: Dask's dashboard needs "
+                          "bokeh (pip install bokeh)")
+            n_workers, computed, wall = _stream(spec, dask_client, cluster, todo, batch, backend,
+                                                target, frames, progress)
+        elif progress is not None:
+            progress(spec.total, spec.total)
+    summary = {"runs": spec.total, "runs_computed": computed, "wall_time_s": wall,
+               "workers": n_workers, "runs_per_s": computed / wall if wall > 0 else None,
+               "backend": backend, "batch": batch, "batches": n_batches,
+               "batches_resumed": n_batches - len(todo)}
+    if target is None:
+        results = table(spec, pd.concat([frames[b] for b in range(n_batches)], ignore_index=True),
+                        columns(spec, {c for f in frames.values() for c in f.columns}))
+        summary.update(counts(results))
+    else:
+        summary.update(assemble(spec, target, n_batches))
+        if not todo:  # nothing run now: keep the timing of the run that was
+            _keep_earlier_timing(target, summary)
+    summary.update({"tracking_max_e": metrics.TRACKING_MAX_E, "spec": spec.as_dict()})
+    if target is not None:
+        outputs.write_json(target / SUMMARY_FILE, summary)
+    else:
+        summary["results"] = results
+    return summary
+
+
+def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backend: str,
+            target: Path | None, frames: dict[int, pd.DataFrame],
+            progress: Progress | None) -> tuple[int, int, float]:
+    """Submit the batches ``todo`` (at most `IN_FLIGHT` a worker at a time, each batch's
+    points made as it is submitted) and write each result as it arrives; (workers, runs
+    computed, seconds from the first task submitted to the last result)."""
+    from dask.distributed import as_completed
+
+    if cluster is not None:
+        dask_client.wait_for_workers(len(cluster.workers))
+    n_workers = len(dask_client.scheduler_info()["workers"])
+    finished = spec.total - sum(min(batch, spec.total - b * batch) for b in todo)
     if progress is not None:
         progress(finished, spec.total)
-    if todo:
-        from dask.distributed import as_completed
+    fixed, queue, futures, running = spec.overrides({}), iter(todo), {}, as_completed()
 
-        dask_client, cluster = client(scheduler, workers)
-        try:
-            if cluster is not None:
-                dask_client.wait_for_workers(len(cluster.workers))
-            n_workers = len(dask_client.scheduler_info()["workers"])
-            start = time.perf_counter()
-            futures = {dask_client.submit(run_batch, spec.base, batches[b], backend, pure=False,
-                                          key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}"): b
-                       for b in todo}
-            for future in as_completed(futures):
-                b = futures[future]
-                frame = table(spec, future.result())
-                if target is not None:
-                    write_parquet(frame, target / batch_name(b))
-                else:
-                    done[b] = frame
-                computed += len(frame)
-                finished += len(frame)
-                if progress is not None:
-                    progress(finished, spec.total)
-            wall = time.perf_counter() - start
-        finally:
-            dask_client.close()
-            if cluster is not None:
-                cluster.close()
-    if target is not None:
-        frames = [pd.read_parquet(target / batch_name(b)) for b in range(len(batches))]
-    else:
-        frames = [done[b] for b in range(len(batches))]
-    results = table(spec, [row for f in frames for row in f.to_dict("records")])
-    summary = {"runs": len(results), "runs_computed": computed, "wall_time_s": wall,
-               "workers": n_workers, "runs_per_s": computed / wall if wall > 0 else None,
-               "backend": backend, "batch": batch, "batches": len(batches),
-               "batches_resumed": len(batches) - len(todo),
-               "diverged": int(results["diverged"].sum()),
-               "failed": int((results["error"] != "").sum()),
-               "succeeded": int(success(results).sum()),
-               "success_max_e": metrics.SUCCESS_MAX_E, "spec": spec.as_dict()}
-    if target is not None and not todo:  # nothing run now: keep the timing of the run that was
-        try:
-            earlier = json.loads((target / SUMMARY_FILE).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            earlier = {}
-        for key in ("runs_computed", "wall_time_s", "workers", "runs_per_s"):
-            if key in earlier:
-                summary[key] = earlier[key]
-    if target is not None:
-        write_parquet(results, target / RESULTS_FILE)
-        outputs.write_json(target / SUMMARY_FILE, summary)
-    return results, summary
+    def submit() -> None:
+        b = next(queue, None)
+        if b is not None:
+            first = b * batch
+            future = dask_client.submit(run_batch, spec.base, fixed, first,
+                                        spec.points(first, first + batch), backend, pure=False,
+                                        key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}")
+            futures[future] = b
+            running.add(future)
+
+    start = time.perf_counter()
+    for _ in range(max(1, n_workers) * IN_FLIGHT):
+        submit()
+    computed = 0
+    for future in running:
+        b = futures.pop(future)
+        frame = table(spec, future.result())
+        submit()
+        if target is not None:
+            write_parquet(frame, target / batch_name(b))
+        else:
+            frames[b] = frame
+        computed += len(frame)
+        finished += len(frame)
+        if progress is not None:
+            progress(finished, spec.total)
+    return n_workers, computed, time.perf_counter() - start
+
+
+def _close(dask_client, cluster) -> None:
+    dask_client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def assemble(spec: Spec, target: Path, n_batches: int) -> dict[str, int]:
+    """``results.parquet`` from the batch files, one batch in memory at a time, in run order
+    (written to a temporary sibling and renamed); the counts of its runs (`counts`)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    paths = [target / batch_name(b) for b in range(n_batches)]
+    names = columns(spec, {name for path in paths for name in pq.read_schema(path).names})
+    total = dict.fromkeys([*metrics.STATUSES, "tracked"], 0)
+    partial, writer = _partial(target / RESULTS_FILE), None
+    try:
+        for path in paths:
+            frame = table(spec, pd.read_parquet(path), names)
+            for key, n in counts(frame).items():
+                total[key] += n
+            chunk = pa.Table.from_pandas(frame, preserve_index=False)
+            writer = writer or pq.ParquetWriter(partial, chunk.schema)
+            writer.write_table(chunk.cast(writer.schema))
+        if writer is not None:
+            writer.close()
+            writer = None
+            os.replace(partial, target / RESULTS_FILE)
+    finally:
+        if writer is not None:
+            writer.close()
+        partial.unlink(missing_ok=True)
+    return total
+
+
+def counts(results: pd.DataFrame) -> dict[str, int]:
+    """How many runs have each of `metrics.STATUSES` (they add up to the runs), and how many
+    of those that succeeded tracked (`tracked`)."""
+    by_status = results["status"].value_counts()
+    return {**{status: int(by_status.get(status, 0)) for status in metrics.STATUSES},
+            "tracked": int(tracked(results).sum())}
+
+
+def read_results(out: Path, columns: list[str] | None = None) -> pd.DataFrame:
+    """The results of the campaign in ``out`` (``columns`` only, when given)."""
+    return pd.read_parquet(outputs.target_directory(out) / RESULTS_FILE, columns=columns)
+
+
+def _keep_earlier_timing(target: Path, summary: dict) -> None:
+    try:
+        earlier = json.loads((target / SUMMARY_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        earlier = {}
+    for key in ("runs_computed", "wall_time_s", "workers", "runs_per_s"):
+        if key in earlier:
+            summary[key] = earlier[key]
 
 
 def final_max_e(results: pd.DataFrame) -> pd.Series:
@@ -245,7 +468,12 @@ def final_a_error(results: pd.DataFrame) -> pd.Series:
     return (a_hat - a_true).abs()
 
 
-def success(results: pd.DataFrame) -> pd.Series:
-    """Not diverged, no error, and the last segment's max|e| below `metrics.SUCCESS_MAX_E`."""
-    return (~results["diverged"].astype(bool)) & (results["error"] == "") \
-        & (final_max_e(results) < metrics.SUCCESS_MAX_E)
+def succeeded(results: pd.DataFrame) -> pd.Series:
+    """The runs that ran to their end (status ``succeeded``)."""
+    return results["status"] == "succeeded"
+
+
+def tracked(results: pd.DataFrame) -> pd.Series:
+    """The runs that succeeded with the last segment's max|e| below `metrics.TRACKING_MAX_E`
+    (the paper's §4 criterion at the end of the run)."""
+    return succeeded(results) & (final_max_e(results) < metrics.TRACKING_MAX_E)

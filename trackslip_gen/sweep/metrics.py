@@ -29,7 +29,8 @@ from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.run import TAU, E, Result, simulate
 
 LAST_SECOND = 1.0
-SUCCESS_MAX_E = 1e-3
+TRACKING_MAX_E = 1e-3
+STATUSES = ("succeeded", "diverged", "invalid", "failed")
 
 
 def of_result(result: Result) -> dict[str, object]:
@@ -37,7 +38,7 @@ def of_result(result: Result) -> dict[str, object]:
     t = result.column("t")
     a_hat, a_true = result.column("a_hat"), result.column("a_true")
     e = np.abs(result.rows[:, E]).max(axis=1)
-    metrics: dict[str, object] = {"diverged": False, "t_diverged": math.nan,
+    metrics: dict[str, object] = {"status": "succeeded", "diverged": False, "t_diverged": math.nan,
                                   "peak_abs_tau": float(np.abs(result.rows[:, TAU]).max())}
     for k, (seg, rows) in enumerate(zip(result.segments, result.segment_rows, strict=True)):
         last = rows.stop - 1
@@ -78,9 +79,16 @@ def of_runs(base: str, runs: Sequence[Sequence[str]], backend: str) -> list[dict
             measured[n] = _diverged(error)
         except ConfigError as error:
             measured[n] = _invalid(error)
-    outcomes = batch.run([s for _, s in batched], backend, LAST_SECOND) if batched else []
-    for (n, _), outcome in zip(batched, outcomes, strict=True):
-        measured[n] = of_outcome(outcome)
+        except Exception as error:  # recorded as the tool's own failure of this run
+            measured[n] = _failed(error)
+    if batched:
+        try:
+            for (n, _), outcome in zip(batched, batch.run([s for _, s in batched], backend, LAST_SECOND),
+                                       strict=True):
+                measured[n] = of_outcome(outcome)
+        except Exception as error:  # every run of the call failed with it
+            for n, _ in batched:
+                measured[n] = _failed(error)
     return typing.cast(list[dict[str, object]], measured)
 
 
@@ -88,7 +96,7 @@ def of_outcome(outcome: batch.Outcome) -> dict[str, object]:
     """The metrics of a run measured in the C driver (`batch.run`)."""
     if outcome.failure is not None:
         return _diverged(outcome.failure)
-    metrics: dict[str, object] = {"diverged": False, "t_diverged": math.nan,
+    metrics: dict[str, object] = {"status": "succeeded", "diverged": False, "t_diverged": math.nan,
                                   "peak_abs_tau": outcome.peak_abs_tau}
     for k, (a_hat, a_true, max_e) in enumerate(outcome.segments):
         metrics[f"a_hat_seg{k}"] = a_hat
@@ -99,13 +107,19 @@ def of_outcome(outcome: batch.Outcome) -> dict[str, object]:
 
 
 def _diverged(error: DivergenceError) -> dict[str, object]:
-    return {"diverged": True, "t_diverged": error.t, "peak_abs_tau": math.nan,
+    return {"status": "diverged", "diverged": True, "t_diverged": error.t, "peak_abs_tau": math.nan,
             "error": str(error).splitlines()[0]}
 
 
 def _invalid(error: ConfigError) -> dict[str, object]:
-    return {"diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
+    return {"status": "invalid", "diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
             "error": f"invalid configuration: {error}"}
+
+
+def _failed(error: Exception) -> dict[str, object]:
+    text = (str(error).strip().splitlines() or [""])[0]
+    return {"status": "failed", "diverged": False, "t_diverged": math.nan, "peak_abs_tau": math.nan,
+            "error": f"failed: {type(error).__name__}: {text}"}
 
 
 def last_segment(columns: list[str]) -> int | None:

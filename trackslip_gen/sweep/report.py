@@ -1,11 +1,13 @@
 """DIR/report.md of a campaign and its figures (matplotlib optional, as for `simulate`).
 
-Success (trackslip_gen.sweep.campaign.success): the run did not diverge or fail, and the
-max|e| over the last second of its last slip segment is below 1e-3 (`metrics.SUCCESS_MAX_E`).
-For each numeric axis: the success rate and |â − a_true| at the end of the last segment
-against the axis (uniform axes in `BINS` equal bins, grid and choice axes per value); for
-each pair of numeric axes a heat map of the success rate. A categorical axis (a choice of
-strings) gets a table of its success rate per value.
+The counts of the four outcomes of a run (trackslip_gen.sweep.metrics.STATUSES: succeeded,
+diverged, invalid, failed; they add up to the runs) and of the runs that tracked
+(trackslip_gen.sweep.campaign.tracked: succeeded, and max|e| over the last second of the
+last slip segment below 1e-3, `metrics.TRACKING_MAX_E`). For each numeric axis: the
+tracking rate and |â − a_true| at the end of the last segment against the axis (uniform
+axes in `BINS` equal bins, grid and choice axes per value); for each pair of numeric axes a
+heat map of the tracking rate. A categorical axis (a choice of strings) gets a table of its
+tracking rate per value.
 """
 
 from __future__ import annotations
@@ -47,18 +49,21 @@ def write_report(out: Path, spec: Spec, results: pd.DataFrame, summary: dict,
                  figures: bool = True) -> list[Path]:
     """report.md (and the figures under figures/) in the campaign folder ``out``; the paths."""
     target = outputs.target_directory(out)
-    ok = campaign.success(results)
+    ok = campaign.tracked(results)
     error = campaign.final_a_error(results)
     numeric = [a for a in spec.axes if a.numeric]
+    outcomes = [*metrics.STATUSES, "tracked"]
     lines = [f"# Campaign on {spec.base}", "", *([spec.description, ""] if spec.description else []),
-             "| runs | computed here | workers | wall time (s) | runs/s | succeeded | diverged | failed |",
-             "|---|---|---|---|---|---|---|---|",
+             "| runs | computed here | workers | wall time (s) | runs/s | " + " | ".join(outcomes) + " |",
+             "|---" * (5 + len(outcomes)) + "|",
              f"| {summary['runs']} | {summary['runs_computed']} | {summary['workers']} | "
-             f"{summary['wall_time_s']:.3g} | {_rate(summary['runs_per_s'])} | {int(ok.sum())} | "
-             f"{summary['diverged']} | {summary['failed']} |", "",
-             f"A run succeeds when it neither diverged nor failed and max|e| over the last second "
-             f"of its last slip segment is below {metrics.SUCCESS_MAX_E:g} (the paper's §4 "
-             "criterion, at the end of the run). |â − a| is taken at the end of the last segment.",
+             f"{summary['wall_time_s']:.3g} | {_rate(summary['runs_per_s'])} | "
+             + " | ".join(str(summary[k]) for k in outcomes) + " |", "",
+             "Every run is one of succeeded (it ran to its end), diverged (its state left the "
+             "bounds or its controller refused a step), invalid (its configuration) or failed (the "
+             "tool's own error). A run that succeeded tracked when max|e| over the last second of "
+             f"its last slip segment is below {metrics.TRACKING_MAX_E:g} (the paper's §4 criterion, "
+             "at the end of the run). |â − a| is taken at the end of the last segment.",
              "", "```json", json.dumps(spec.as_dict(), indent=1), "```", ""]
     for axis in spec.axes:
         lines += _axis_table(axis, results, ok, error)
@@ -102,7 +107,7 @@ def _axis_table(axis: Axis, results: pd.DataFrame, ok: pd.Series, error: pd.Seri
     else:
         labels = list(dict.fromkeys(value_label(v) for v in axis.values))
         codes = pd.Series([labels.index(value_label(v)) for v in values], values.index)
-    lines = [f"## {axis.key} ({axis.kind})", "", "| value | runs | success rate | median |â − a| |",
+    lines = [f"## {axis.key} ({axis.kind})", "", "| value | runs | tracking rate | median |â − a| |",
              "|---|---|---|---|"]
     for k, label in enumerate(labels):
         chosen = codes == k
@@ -131,12 +136,12 @@ def _figures(target: Path, numeric: list[Axis], results: pd.DataFrame, ok: pd.Se
         rate = [ok[codes == k].mean() if (codes == k).any() else np.nan for k in range(len(centres))]
         fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
         left.plot(centres, rate, "o-")
-        left.set(xlabel=axis.key, ylabel="success rate", ylim=(-0.05, 1.05),
-                 title=f"success (max|e| < {metrics.SUCCESS_MAX_E:g} at the end)")
+        left.set(xlabel=axis.key, ylabel="tracking rate", ylim=(-0.05, 1.05),
+                 title=f"tracked (max|e| < {metrics.TRACKING_MAX_E:g} at the end)")
         shown = error > 0
         right.scatter(results[axis.key][shown], error[shown], s=6, c=np.where(ok[shown], "C0", "C3"))
         right.set(xlabel=axis.key, ylabel="|â − a| at the end", yscale="log" if shown.any() else "linear",
-                  title="estimate error (red: not a success)")
+                  title="estimate error (red: did not track)")
         fig.tight_layout()
         written.append(_save(fig, target / name))
         plt.close(fig)
@@ -152,7 +157,7 @@ def _figures(target: Path, numeric: list[Axis], results: pd.DataFrame, ok: pd.Se
         image = ax.imshow(grid, origin="lower", aspect="auto", vmin=0, vmax=1, cmap="viridis")
         ax.set_xticks(range(len(xa)), [f"{x:.3g}" for x in xa], rotation=45)
         ax.set_yticks(range(len(xb)), [f"{x:.3g}" for x in xb])
-        ax.set(xlabel=a.key, ylabel=b.key, title="success rate")
+        ax.set(xlabel=a.key, ylabel=b.key, title="tracking rate")
         fig.colorbar(image, ax=ax)
         fig.tight_layout()
         written.append(_save(fig, target / name))
