@@ -9,10 +9,12 @@ from typing import TextIO
 
 class ProgressBar:
     """Call with (done, total); draws on ``stream`` only once ``delay`` seconds have passed,
-    and only when ``stream`` is a terminal (never into a log) unless ``quiet``."""
+    and only when ``stream`` is a terminal (never into a log) unless ``quiet``. ``stream``
+    defaults to the ``sys.stderr`` of the moment (not of the import: it may be redirected)."""
 
-    def __init__(self, label: str, stream: TextIO = sys.stderr, delay: float = 1.0,
+    def __init__(self, label: str, stream: TextIO | None = None, delay: float = 1.0,
                  width: int = 30, quiet: bool = False) -> None:
+        stream = sys.stderr if stream is None else stream
         self.label, self.stream, self.delay, self.width = label, stream, delay, width
         self.enabled = not quiet and _is_terminal(stream)
         self.start = time.perf_counter()
