@@ -166,7 +166,7 @@ from pathlib import Path
 from dask.distributed import Client, LocalCluster
 from trackslip_gen.sweep import campaign, metrics, spec
 
-def fake_runs(base, runs, backend):  # the client's side is measured, not the runs
+def fake_runs(base, runs, backend, fixed=()):  # the client's side is measured, not the runs
     return [{"status": "succeeded", "diverged": False, "t_diverged": float("nan"),
              "peak_abs_tau": 1.0, "a_hat_seg0": 1.0, "a_true_seg0": 1.0, "max_e_seg0": 1e-4,
              "error": ""} for _ in runs]

@@ -11,7 +11,6 @@ Ranges and cross-field rules are the schema's (trackslip_gen.sim.config.validate
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import functools
 import json
@@ -39,13 +38,16 @@ def parse_override(assignment: str) -> tuple[str, str]:
 
 def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[str, str]]) -> dict:
     """A copy of ``table`` with each dotted key set to its text read as the field's type
-    (`parse_text`); the key must name a field of the dataclass ``root`` (or of its tables)."""
-    result = copy.deepcopy(table)
+    (`parse_text`); the key must name a field of the dataclass ``root`` (or of its tables).
+    Copied on write: the tables on an overridden key's path are new, the rest shared with
+    ``table`` (which is never modified)."""
+    result = dict(table)
+    copied = {id(result)}  # the tables of this result, written to without another copy
     for key, text in overrides:
         parts = key.split(".")
         node, cls = result, root
         for n, part in enumerate(parts):
-            names = [f.name for f in dataclasses.fields(cls)]
+            names = _names(cls)
             if part not in names:
                 where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
                 raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
@@ -58,10 +60,20 @@ def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[st
                 continue
             if not dataclasses.is_dataclass(hint):
                 raise ConfigError(f"unknown key {key!r}: {section} is not a table")
-            cls, node = hint, node.setdefault(part, {})
-            if not isinstance(node, dict):
-                raise ConfigError(f"{section} must be a table, got {node!r}")
+            child = node.get(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(f"{section} must be a table, got {child!r}")
+            if id(child) not in copied:
+                child = dict(child)
+                copied.add(id(child))
+            cls, node[part] = hint, child
+            node = child
     return result
+
+
+@functools.cache
+def _names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
 
 
 def parse_text(hint: object, text: str, key: str) -> object:
@@ -92,28 +104,37 @@ def build(cls: type, table: object, prefix: str = "") -> typing.Any:
     """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
     if not isinstance(table, dict):
         raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
-    hints = _hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(table) - set(fields))
-    if unknown:
+    fields = _fields(cls)
+    if not table.keys() <= fields.keys():
         where = f"[{prefix.rstrip('.')}]" if prefix else "the top level"
+        unknown = sorted(set(table) - set(fields))
         raise ConfigError(f"unknown key {prefix + unknown[0]!r}; {where} has {', '.join(fields)}")
     values = {}
-    for name, f in fields.items():
-        key = prefix + name
+    for name, (hint, required) in fields.items():
         if name not in table:
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise ConfigError(f"missing key {key!r}")
+            if required:
+                raise ConfigError(f"missing key {prefix + name!r}")
             continue
-        values[name] = _coerce(hints[name], table[name], key)
+        values[name] = _coerce(hint, table[name], prefix + name)
     return cls(**values)
+
+
+@functools.cache
+def _fields(cls: type) -> dict[str, tuple[object, bool]]:
+    """name → (type hint, required) of the schema dataclass ``cls``, in order."""
+    hints = _hints(cls)
+    return {f.name: (hints[f.name], f.default is dataclasses.MISSING
+                     and f.default_factory is dataclasses.MISSING)
+            for f in dataclasses.fields(cls)}
 
 
 def _coerce(hint: object, value: object, key: str) -> object:
     """``value`` as the field type ``hint`` (float, int, str, Literal, tuple, dataclass)."""
-    if dataclasses.is_dataclass(hint):
+    if hint is float and type(value) is float:  # the common case first
+        return value
+    if _is_table(hint):
         return build(hint, value, key + ".")
-    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    origin, args = _origin(hint)
     if origin is Literal:
         if value not in args:
             raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {value!r}")
@@ -134,6 +155,16 @@ def _coerce(hint: object, value: object, key: str) -> object:
     if not isinstance(value, str):
         raise ConfigError(f"{key} must be a string, got {value!r}")
     return value
+
+
+@functools.cache
+def _is_table(hint: object) -> bool:
+    return dataclasses.is_dataclass(hint)
+
+
+@functools.cache
+def _origin(hint: object) -> tuple[object, tuple]:
+    return typing.get_origin(hint), typing.get_args(hint)
 
 
 def dumps(node: object) -> str:

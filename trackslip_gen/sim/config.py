@@ -11,6 +11,7 @@ value given. The slip's table (`profile.Slip`) is defined beside its meaning.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import tomllib
 import typing
@@ -221,14 +222,19 @@ def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
     return from_table(read_table(scenario), scenario, overrides)
 
 
+_PLANT_KEYS = tuple(f.name for f in dataclasses.fields(Plant))
+
+
 def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
     """`load` of the scenario's table already read (`read_table`; a campaign reads its base
     once per batch of runs); ``table`` is not modified."""
     table = binder.apply_overrides(Scenario, table, [binder.parse_override(s) for s in overrides])
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
-    robot, plant = table.get("robot"), table.setdefault("plant", {})
+    robot, plant = table.get("robot"), table.get("plant", {})
+    if isinstance(plant, dict):
+        plant = table["plant"] = dict(plant)  # the caller's table stays as it was
     if isinstance(robot, dict) and isinstance(plant, dict):
-        for key in (f.name for f in dataclasses.fields(Plant)):
+        for key in _PLANT_KEYS:
             if key in robot:
                 plant.setdefault(key, robot[key])
     s = binder.build(Scenario, table)
@@ -250,9 +256,9 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
     too, where the simulation, which projects under the corrected law only, accepts it.
     """
     check_name(s.name)
-    for key, value in _numbers(s, ""):
-        if not math.isfinite(value):
-            raise ConfigError(f"{key} must be finite, got {value!r}")
+    if not all(map(math.isfinite, _floats(s))):  # fast; the slow walk names the key
+        key, value = next((k, v) for k, v in _numbers(s, "") if not math.isfinite(v))
+        raise ConfigError(f"{key} must be finite, got {value!r}")
     checks = [
         *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
         *((f"plant.{n}", getattr(s.plant, n), "> 0") for n in ("b", "r", "m", "I")),
@@ -401,6 +407,30 @@ def _check_bounds(s: Scenario, api: bool) -> None:
         raise ConfigError(f"initial.theta_hat must lie in [1/controller.a_max, 1/controller.a_min] "
                           f"= [{1 / c.a_max!r}, {1 / c.a_min!r}] for controller.law = corrected, "
                           f"got {i.theta_hat!r}")
+
+
+@functools.cache
+def _kinds(cls: type) -> tuple[tuple[str, str], ...]:
+    """(field, "table" | "tuple" | "float" | "other") of a schema dataclass."""
+    hints = typing.get_type_hints(cls)
+    return tuple((f.name, "table" if dataclasses.is_dataclass(hints[f.name])
+                  else "tuple" if typing.get_origin(hints[f.name]) is tuple
+                  else "float" if hints[f.name] is float else "other")
+                 for f in dataclasses.fields(cls))
+
+
+def _floats(node: object) -> list[float]:
+    """Every real number of the scenario tree ``node`` (its floats and tuples)."""
+    values: list[float] = []
+    for name, kind in _kinds(type(node)):
+        value = getattr(node, name)
+        if kind == "table":
+            values += _floats(value)
+        elif kind == "tuple":
+            values += value
+        elif kind == "float":
+            values.append(value)
+    return values
 
 
 def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import math
 import re
 from collections.abc import Callable
@@ -114,7 +115,20 @@ class Segment:
 
 
 def segments(slip: Slip, t_end: float) -> list[Segment]:
-    """The profile on [0, t_end] as segments; raises ConfigError if i leaves [0, 1)."""
+    """The profile on [0, t_end] as segments; raises ConfigError if i leaves [0, 1).
+    Remembered for the profiles given by their keys (a campaign asks for each run's twice,
+    validating and packing it); a piecewise file is read every time."""
+    if slip.profile == "piecewise":
+        return list(_segments(slip, t_end))
+    return list(_remembered(slip, t_end))
+
+
+@functools.lru_cache(maxsize=4096)
+def _remembered(slip: Slip, t_end: float) -> tuple[Segment, ...]:
+    return _segments(slip, t_end)
+
+
+def _segments(slip: Slip, t_end: float) -> tuple[Segment, ...]:
     pieces = _pieces(slip)
     whole = [Segment(start, pieces[n + 1][0] if n + 1 < len(pieces) else math.inf, c0, c1, c2, c3,
                      0.0, source)
@@ -125,7 +139,7 @@ def segments(slip: Slip, t_end: float) -> list[Segment]:
             values = f"i = {low:g}" if low == high else f"i from {low:g} to {high:g}"
             raise ConfigError(f"the slip must stay in [0, 1): {seg.source} gives {values} "
                               f"on {seg.t0:g} s ≤ t < {seg.t1:g} s")
-    return [dataclasses.replace(seg, t1=min(seg.t1, t_end)) for seg in whole if seg.t0 < t_end]
+    return tuple(dataclasses.replace(seg, t1=min(seg.t1, t_end)) for seg in whole if seg.t0 < t_end)
 
 
 def steps(seg: Segment, dt: float, output_dt: float) -> tuple[int, float, int]:

@@ -80,8 +80,8 @@ def batch_name(b: int) -> str:
 def run_batch(base: str, fixed: list[str], first: int, points: list[dict], backend: str) -> list[dict]:
     """One Dask task: the rows (run, axis values, metrics) of runs ``first``, ``first`` + 1, …
     (their axis values ``points``; ``fixed`` the spec's [set] overrides)."""
-    runs = [[*fixed, *(override(k, v) for k, v in point.items())] for point in points]
-    measured = metrics.of_runs(base, runs, backend)
+    runs = [[override(k, v) for k, v in point.items()] for point in points]
+    measured = metrics.of_runs(base, runs, backend, fixed)
     return [{"run": first + j, **point, **m}
             for j, (point, m) in enumerate(zip(points, measured, strict=True))]
 

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from trackslip_gen.sim import batch, config
+from trackslip_gen.sim import batch, binder, config
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.run import TAU, E, Result, simulate
 
@@ -50,16 +50,20 @@ def of_result(result: Result) -> dict[str, object]:
     return metrics
 
 
-def of_runs(base: str, runs: Sequence[Sequence[str]], backend: str) -> list[dict[str, object]]:
-    """Load, simulate and measure the runs (each the overrides of ``base``), in order; a
-    diverged or invalid run is recorded, not raised.
+def of_runs(base: str, runs: Sequence[Sequence[str]], backend: str,
+            fixed: Sequence[str] = ()) -> list[dict[str, object]]:
+    """Load, simulate and measure the runs (each the overrides of ``base`` after the
+    overrides ``fixed`` they share), in order; a diverged, invalid or failed run is
+    recorded, not raised.
 
-    The base scenario is read once. The runs that `batch.batchable` takes (DOPRI5 on a C
-    backend, continuous controller) are integrated in one call of the C driver, which
-    measures them as it goes (`batch.run`); every other run is `simulate`d and measured
-    from its `Result` (`of_result`): the same numbers either way."""
+    The base scenario is read and ``fixed`` applied once. The runs that `batch.batchable`
+    takes (DOPRI5 on a C backend, continuous controller) are integrated in one call of the
+    C driver, which measures them as it goes (`batch.run`); every other run is `simulate`d
+    and measured from its `Result` (`of_result`). Any other exception of a run (or of the
+    batched call, for its runs) is recorded as the tool's own failure, not raised."""
     try:
-        table = config.read_table(base)
+        table = binder.apply_overrides(config.Scenario, config.read_table(base),
+                                       [binder.parse_override(o) for o in fixed])
     except ConfigError as error:
         return [_invalid(error) for _ in runs]
     measured: list[dict[str, object] | None] = [None] * len(runs)
