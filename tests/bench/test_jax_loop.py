@@ -1,5 +1,6 @@
 """The diffrax benchmark's closed loops (trackslip_gen.bench.jax_loop): the emitters' kernels
-evaluated with jax.numpy equal the generated Python module. Skipped without the optional
+evaluated with jax.numpy, and the derived SymPy functions printed by SymPy's JAX printer,
+equal the generated Python module. Skipped without the optional
 ``bench`` extra (jax)."""
 
 from __future__ import annotations
@@ -11,19 +12,23 @@ jax = pytest.importorskip("jax")
 jax.config.update("jax_enable_x64", True)
 
 from trackslip_gen import committed  # noqa: E402
-from trackslip_gen.bench.jax_loop import evaluator, slip  # noqa: E402
+from trackslip_gen.bench.jax_loop import derived_closed_loop, evaluator, lambdified, slip  # noqa: E402
 from trackslip_gen.emit import kernels  # noqa: E402
 from trackslip_gen.functions import model_functions  # noqa: E402
 from trackslip_gen.sim.profile import Segment  # noqa: E402
 
 
+@pytest.mark.parametrize("how", ["kernel graph", "sympy"])
 @pytest.mark.parametrize("name", ["trackslip_closed_loop", "trackslip_closed_loop_paper",
                                   "trackslip_closed_loop_corrected"])
-def test_a_closed_loop_in_jax_equals_the_generated_python(name):
+def test_a_closed_loop_in_jax_equals_the_generated_python(name, how):
     module = committed.python_module()
     public, inputs, _ = module.KERNELS[name]
-    kernel, = kernels([model_functions()[name]])
-    call = jax.jit(evaluator(kernel))
+    if how == "sympy":
+        call = jax.jit(lambdified(derived_closed_loop(name)))
+    else:
+        kernel, = kernels([model_functions()[name]])
+        call = jax.jit(evaluator(kernel))
     rng = np.random.default_rng(3)
     for case in range(20):
         args = [rng.uniform(0.2, 1.5, size) if size > 1 else float(rng.uniform(0.2, 1.5))

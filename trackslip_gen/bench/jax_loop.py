@@ -1,12 +1,15 @@
-"""The generated closed loops as JAX functions, for the diffrax side of `bench.sweep`.
+"""The closed loops as JAX functions, two ways, for the diffrax side of `bench.sweep`.
 
-Nothing is retyped: each closed loop's CasADi Function (trackslip_gen.functions, from the
-derived model) is lowered and optimised into the `emit.ir.Kernel` that every emitter
-prints (`emit.kernels`), and `evaluator` runs those nodes, in their order, on
-``jax.numpy`` values — the Python emitter's operation table with ``jnp`` in place of
-``math`` (a comparison yields 1.0 or 0.0, an operand is true when non-zero, ``select`` is
-``jnp.where``), so that ``jit`` and ``vmap`` trace it. The slip i(t) of a segment and its
-rate are the text `profile.SLIP`, `profile.SLIP_RATE` evaluated on arrays (`slip`).
+Nothing is retyped. `evaluator`: each closed loop's CasADi Function (trackslip_gen.functions,
+from the derived model) lowered and optimised into the `emit.ir.Kernel` that every emitter
+prints (`emit.kernels`), its nodes run in their order on ``jax.numpy`` values — the Python
+emitter's operation table with ``jnp`` in place of ``math`` (a comparison yields 1.0 or
+0.0, an operand is true when non-zero, ``select`` is ``jnp.where``), so that ``jit`` and
+``vmap`` trace it. `lambdified`: the derived SymPy function itself (derive/closed_loop.py)
+printed by SymPy's JAX printer, its steps as assignments in order and its outputs as
+expressions of them: what a careful JAX user writes from the equations, without CasADi and
+without the IR's node-by-node form. The slip i(t) of a segment and its rate are the text
+`profile.SLIP`, `profile.SLIP_RATE` evaluated on arrays (`slip`).
 
 Needs the optional ``bench`` extra (jax, diffrax).
 """
@@ -16,7 +19,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import jax.numpy as jnp
+import sympy as sp
 
+from trackslip_gen.derive.model import SymbolicFunction, derived_model
 from trackslip_gen.emit.ir import Kernel
 from trackslip_gen.sim import profile
 
@@ -76,6 +81,27 @@ def evaluator(kernel: Kernel) -> Callable[[Sequence], list]:
             else:
                 values.append(OPS[node.op](*(values[a] for a in node.args)))
         return [jnp.stack([values[n] for n in result]) for result in kernel.results]
+    return call
+
+
+def derived_closed_loop(name: str) -> SymbolicFunction:
+    """The derived model's closed loop whose function name is ``name``."""
+    model = derived_model()
+    loops = (model.closed_loop, model.closed_loop_paper, model.closed_loop_corrected)
+    return next(fn for fn in loops if fn.name == name)
+
+
+def lambdified(fn: SymbolicFunction) -> Callable[[Sequence], list]:
+    """inputs (one array per input port, in order) → outputs (one array per output port):
+    ``fn``'s steps and outputs printed by SymPy's JAX printer."""
+    args = [symbol for _, symbols in fn.inputs for symbol in symbols]
+    sizes = [len(symbols) for _, symbols in fn.inputs]
+    f = sp.lambdify(args, [list(out) for _, out in fn.outputs], modules="jax",
+                    cse=lambda exprs: (list(fn.steps), exprs))
+
+    def call(inputs: Sequence) -> list:
+        flat = [jnp.reshape(x, (-1,))[k] for x, n in zip(inputs, sizes, strict=True) for k in range(n)]
+        return [jnp.stack(out) for out in f(*flat)]
     return call
 
 

@@ -1,25 +1,31 @@
 """Campaign throughput: ``trackslip sweep`` (the batched C driver on Dask) against JAX +
-diffrax on the same runs, with the same metrics, and a 10^5-run campaign.
+diffrax on the same runs, with the same metrics; the whole command on 10^5 runs; the
+client's memory on 10^6.
 
 The spec is issue 11's (`SPEC`: paper-linear, 80 s, DOPRI5 at rtol = atol = 1e-8; slip
-level, plant mass, law and three speeds; ``--runs`` random samples times the 3 speeds).
-The sweep runs it on a LocalCluster with one worker per core (`campaign.execute`; its
-runs/s is the campaign's own, from the first task submitted to the last result, cluster
-start-up excluded; the whole call, with the results table, is timed too). The diffrax side integrates the same
-scenarios (each loaded by `config.load` from the same overrides, outside the timing) by
-``diffrax.Dopri5`` with a ``PIDController`` at the same tolerances, restarted at every
-slip switch, ``jax.pmap(jax.vmap(...))`` over one host device per core (``vmap`` alone on
-one core) in x64, with the closed loop of each law evaluated from the same optimised
-kernel the C driver compiles (`bench.jax_loop`), the metrics computed inside the solve
-from the same 10 ms samples (``SaveAt(ts, fn)``): runs/s of the compiled solve, its compile
-time apart. Then the largest deviations of â, a and max|e| per segment and of the peak
-torque between the two, the distances of both from DOPRI5 at 1e-12 for the run where â
-deviates most (whose the deviation is), and the time of a ``--campaign-runs`` campaign
-(issue 11's goals: at least 3× diffrax's runs/s, 10^5 runs in under 2 minutes, deviations
-≤ 1e-6). The
-machine may be shared: each side also reports the CPU time it took per run (the workers'
-and the client's for the sweep, the process's for diffrax) and the load average, so that a
-slow wall clock can be told from a busy machine.
+level, plant mass, law and three speeds; ``--runs`` random samples times the 3 speeds, 10^4
+runs by default). The sweep runs it on a LocalCluster with one worker per core
+(`campaign.execute`; its runs/s is the campaign's own, from the first task submitted to the
+last result, cluster start-up excluded; the whole call, with the results table, is timed
+too). The diffrax side integrates the same scenarios (each loaded by `config.load` from the
+same overrides, outside the timing) by ``diffrax.Dopri5`` with a ``PIDController`` at the
+same tolerances, restarted at every slip switch, ``jax.pmap(jax.vmap(...))`` over one host
+device per core in x64, twice: with the closed loop evaluated node by node from the same
+optimised kernel the C driver compiles, and with the derived SymPy closed loop printed by
+SymPy's JAX printer (`bench.jax_loop`, `MODELS`); the faster is the reference (issue 22's
+goal: the sweep at least 5× its runs/s). Both sample the metrics' windows as the sweep
+does (``SaveAt(ts, fn)`` at the 10 ms samples of each segment's last second); the peak
+torque is theirs over those samples (the sweep's adds every accepted step, which diffrax
+would keep only in a buffer of ``max_steps``), so diffrax does less work than the sweep.
+Then: where a run's CPU time goes (`profile_runs`: C, Python; the rest of the sweep's CPU
+per run is Dask's and the client's), the largest deviations of â, a and max|e| per segment
+from the reference model, the distances of both from DOPRI5 at 1e-12 for the run where â
+deviates most (whose the deviation is), the whole ``trackslip sweep`` command on
+``--campaign-runs`` (goal ≤ 60 s end to end) and on ``--memory-runs`` short runs (the
+client's peak RSS by its own accounting, goal < 1 GB). The machine may be shared: each side
+also reports the CPU time it took per run (the workers' and the client's for the sweep, the
+process's for diffrax) and the load average, so that a slow wall clock can be told from a
+busy machine; the JSON names the commit and the machine.
 
 The C driver clamps the projected estimates after each step (loop.Loop.clamp); diffrax
 cannot, so under the corrected law its estimates may stand outside their bounds by up to
@@ -30,6 +36,7 @@ prints a table and writes build/bench/sweep.json.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import platform
@@ -52,7 +59,8 @@ SPEC = {
              "controller.law": {"choice": ["derived", "corrected"]},
              "reference.v_r": {"grid": [0.3, 0.5, 0.8]}},
 }
-GOAL_RATIO, GOAL_CAMPAIGN_S, GOAL_DEVIATION = 3.0, 120.0, 1e-6
+GOAL_RATIO, GOAL_CAMPAIGN_S, GOAL_DEVIATION, GOAL_RSS_MB = 5.0, 60.0, 1e-6, 1024
+MEMORY_T_END = 0.5  # s: the 10^6-run campaign measures the client's memory, not the runs
 COMPARED = ("a_hat_seg", "a_true_seg", "max_e_seg")
 
 
@@ -92,14 +100,15 @@ def _group_key(s: config.Scenario) -> tuple:
             s.sim.rtol, s.sim.atol, s.sim.max_steps)
 
 
-def _solver(kernel, sizes, segs, times, windows, rtol, atol, max_steps):
-    """One run's metrics from (z0, segment coefficients, constants): diffrax per segment."""
+def _solver(loop, sizes, segs, times, windows, rtol, atol, max_steps):
+    """One run's metrics from (z0, segment coefficients, constants): diffrax per segment,
+    ``loop`` the closed loop (`jax_loop.evaluator` or `jax_loop.lambdified`), sampled at
+    ``times`` (those of the metrics' windows, as the sweep's driver samples)."""
     import diffrax
     import jax.numpy as jnp
 
-    from trackslip_gen.bench.jax_loop import evaluator, slip
+    from trackslip_gen.bench.jax_loop import slip
 
-    loop = evaluator(kernel)
     cuts = np.cumsum(sizes)[:-1].tolist()
 
     def evaluate(t, z, coefficients, constants):
@@ -138,8 +147,25 @@ def _solver(kernel, sizes, segs, times, windows, rtol, atol, max_steps):
     return solve
 
 
-def run_diffrax(spec: Spec, lanes: int) -> dict:
-    """The spec's runs by diffrax: metrics by run, and the timings."""
+MODELS = ("kernel graph", "sympy")  # the two JAX closed loops of bench.jax_loop
+
+
+def _loop(model: str, name: str):
+    """The JAX closed loop ``name`` as `MODELS` says."""
+    from trackslip_gen.bench.jax_loop import derived_closed_loop, evaluator, lambdified
+
+    if model == "sympy":
+        return lambdified(derived_closed_loop(name))
+    from trackslip_gen.emit import kernels
+    from trackslip_gen.functions import model_functions
+
+    kernel, = kernels([model_functions()[name]])
+    return evaluator(kernel)
+
+
+def run_diffrax(spec: Spec, lanes: int, model: str) -> dict:
+    """The spec's runs by diffrax with the closed loop ``model`` (`MODELS`): metrics by
+    run, and the timings."""
     import jax
 
     start = time.perf_counter()
@@ -149,10 +175,6 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
     for n, s in enumerate(scenarios):
         groups.setdefault(_group_key(s), []).append(n)
     prepared = time.perf_counter() - start
-    from trackslip_gen.emit import kernels
-    from trackslip_gen.functions import model_functions
-
-    functions = model_functions()
     devices = jax.local_device_count()
     per_call = lanes * devices
     rows: dict[int, dict] = {}
@@ -160,13 +182,13 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
     for key, members in groups.items():
         law, s = key[0], scenarios[members[0]]
         kernel_name = CLOSED_LOOPS[law]
-        kernel, = kernels([functions[kernel_name]])
         sizes = [size for name, size in ports(kernel_name)[0] if name not in contract.DRIVEN]
         segs = profile.segments(s.slip, s.sim.t_end)
-        times = [profile.sample_times(g, s.sim.dt, s.sim.output_dt) for g in segs]
         windows = [g.t1 - metrics.LAST_SECOND for g in segs]
-        solve = _solver(kernel, sizes, [(g.t0, g.t1) for g in segs], times, windows, s.sim.rtol,
-                        s.sim.atol, s.sim.max_steps)
+        times = [t[t >= w] for g, w in zip(segs, windows, strict=True)
+                 for t in [profile.sample_times(g, s.sim.dt, s.sim.output_dt)]]
+        solve = _solver(_loop(model, kernel_name), sizes, [(g.t0, g.t1) for g in segs], times, windows,
+                        s.sim.rtol, s.sim.atol, s.sim.max_steps)
         z0 = np.array([initial_state(scenarios[n]) for n in members])
         coefficients = np.array([[g.coefficients() for g in profile.segments(scenarios[n].slip,
                                                                              scenarios[n].sim.t_end)]
@@ -194,7 +216,7 @@ def run_diffrax(spec: Spec, lanes: int) -> dict:
                 rows[n] = row
         solve_s += time.perf_counter() - t0
         solve_cpu += time.process_time() - cpu0
-    return {"rows": rows, "runs": len(points), "devices": devices, "lanes_per_device": lanes,
+    return {"model": model, "rows": rows, "runs": len(points), "devices": devices, "lanes_per_device": lanes,
             "groups": len(groups), "prepare_s": prepared, "compile_s": compile_s,
             "solve_s": solve_s, "runs_per_s": len(points) / solve_s,
             "cpu_ms_per_run": 1e3 * solve_cpu / len(points), "load_average_1min": os.getloadavg()[0]}
@@ -232,35 +254,108 @@ def reference_check(spec: Spec, results, rows: dict[int, dict], tolerance: float
             "diffrax": max(abs(rows[run][c] - reference[c]) for c in columns)}
 
 
+# -- where a run's time goes, and the whole command ----------------------------------------
+
+def profile_runs(spec: Spec, n: int = 200, repeats: int = 5) -> dict:
+    """CPU ms per run of one worker's batch, split: the C driver's call, the rest of the
+    batch's Python (binding, validating and packing the scenarios, the rows); medians of
+    ``repeats`` batches of the spec's first ``n`` runs, in this process, on one core."""
+    from trackslip_gen.sim import cdriver
+
+    points, fixed = spec.points(0, n), spec.overrides({})
+    campaign.run_batch(spec.base, fixed, 0, points[:2], "c")  # compile and load the driver
+    library, spent = cdriver.library("c"), [0.0]
+    call = library.trackslip_sim_batch
+
+    def timed(*args):
+        start = time.process_time()
+        call(*args)
+        spent[0] += time.process_time() - start
+
+    library.trackslip_sim_batch = timed
+    totals, c_parts = [], []
+    try:
+        for _ in range(repeats):
+            spent[0], start = 0.0, time.process_time()
+            campaign.run_batch(spec.base, fixed, 0, points, "c")
+            totals.append(time.process_time() - start)
+            c_parts.append(spent[0])
+    finally:
+        library.trackslip_sim_batch = call
+    total, c = float(np.median(totals)) / len(points), float(np.median(c_parts)) / len(points)
+    return {"runs": len(points), "total_ms": 1e3 * total, "c_ms": 1e3 * c, "python_ms": 1e3 * (total - c)}
+
+
+def run_command(spec: Spec, workers: int, extra: tuple[str, ...] = ()) -> dict:
+    """The whole ``trackslip sweep`` command on ``spec`` (written to a temporary folder, as
+    its output): the seconds from its start to its exit, and its summary.json."""
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="trackslip-bench-") as folder:
+        path = Path(folder) / "spec.toml"
+        path.write_text(_toml(spec), encoding="utf-8")
+        argv = [str(Path(sys.executable).parent / "trackslip"), "sweep", str(path), "--out",
+                str(Path(folder) / "out"), "--workers", str(workers), "--quiet", "--no-figures", *extra]
+        start = time.perf_counter()
+        done = subprocess.run(argv, capture_output=True, text=True, check=False)
+        seconds = time.perf_counter() - start
+        if done.returncode != 0:
+            raise RuntimeError(f"trackslip sweep failed: {done.stderr.strip()}")
+        summary = json.loads((Path(folder) / "out" / "summary.json").read_text(encoding="utf-8"))
+    return {"command_s": seconds, **{k: summary[k] for k in (
+        "runs", "wall_time_s", "runs_per_s", "workers", *metrics.STATUSES, "tracked",
+        "client_peak_rss_mb")}, "load_average_1min": os.getloadavg()[0]}
+
+
+def _toml(spec: Spec) -> str:
+    """The spec as the TOML text `spec.read` reads back to it."""
+    table = spec.as_dict()
+    lines = [f"base = {json.dumps(table['base'])}", f"runs = {table['runs']}", f"seed = {table['seed']}",
+             "[set]", *(f"{json.dumps(k)} = {json.dumps(v)}" for k, v in table["set"].items()), "[axes]"]
+    lines += [f"{json.dumps(k)} = {{ {kind} = {json.dumps(values)} }}"
+              for k, axis in table["axes"].items() for kind, values in axis.items()]
+    return "\n".join(lines) + "\n"
+
+
 # -- the report -----------------------------------------------------------------------------
 
 def table(data: dict) -> str:
-    s, d, dev = data["sweep"], data["diffrax"], data["deviation"]
+    s, dev, ref = data["sweep"], data["deviation"], data["diffrax"][data["reference_model"]]
     lines = ["| | runs | runs/s | CPU ms/run | load (1 min) | time |", "|---|---|---|---|---|---|",
              f"| sweep (batched C, {s['workers']} Dask workers) | {s['runs']} | {s['runs_per_s']:.0f} | "
              f"{s['cpu_ms_per_run']:.2f} | {s['load_average_1min']:.2f} | {s['wall_time_s']:.1f} s "
-             f"campaign, {s['call_s']:.1f} s with the results table |",
-             f"| JAX + diffrax Dopri5 ({d['devices']} devices × {d['lanes_per_device']} lanes) | "
-             f"{d['runs']} | {d['runs_per_s']:.0f} | {d['cpu_ms_per_run']:.2f} | "
-             f"{d['load_average_1min']:.2f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
-             f"compile, {d['prepare_s']:.1f} s inputs |", ""]
+             f"campaign, {s['call_s']:.1f} s with the results table |"]
+    for model, d in data["diffrax"].items():
+        lines.append(f"| JAX + diffrax Dopri5, {model} ({d['devices']} devices × {d['lanes_per_device']} "
+                     f"lanes) | {d['runs']} | {d['runs_per_s']:.0f} | {d['cpu_ms_per_run']:.2f} | "
+                     f"{d['load_average_1min']:.2f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
+                     f"compile, {d['prepare_s']:.1f} s inputs |")
     ratio = data["ratio"]
-    lines.append(f"sweep / diffrax runs/s: {ratio:.2f} (goal ≥ {GOAL_RATIO:g}: "
-                 f"{'met' if ratio >= GOAL_RATIO else 'not met'})")
+    lines += ["", f"sweep / the faster diffrax model ({data['reference_model']}, {ref['runs_per_s']:.0f} "
+              f"runs/s): {ratio:.2f} (goal ≥ {GOAL_RATIO:g}: {'met' if ratio >= GOAL_RATIO else 'not met'})"]
+    p = data["profile"]
+    lines.append(f"CPU ms a run: C {p['c_ms']:.3f}, Python {p['python_ms']:.3f} (one batch of {p['runs']} "
+                 f"in one process), Dask and the client {s['cpu_ms_per_run'] - p['total_ms']:.3f} "
+                 f"(the sweep's {s['cpu_ms_per_run']:.3f} less the batch's)")
     worst = max(v for k, v in dev.items() if k.startswith(("a_hat", "max_e")) and not math.isnan(v))
     met = "met" if worst <= GOAL_DEVIATION else "not met"
-    lines.append(f"largest deviation of â and max|e| per segment over {dev['runs_compared']} runs: "
-                 f"{worst:.2e} (goal ≤ {GOAL_DEVIATION:g}: {met})")
+    lines.append(f"largest deviation of â and max|e| per segment from {data['reference_model']} over "
+                 f"{dev['runs_compared']} runs: {worst:.2e} (goal ≤ {GOAL_DEVIATION:g}: {met})")
     lines += [f"  {k}: {v:.2e}" for k, v in dev.items() if k != "runs_compared"]
-    ref = data["reference"]
-    lines.append(f"run {ref['run']} (the largest â deviation) against DOPRI5 at {ref['tolerance']:g}: "
-                 f"sweep {ref['sweep']:.2e}, diffrax {ref['diffrax']:.2e} (â and max|e| per segment)")
-    if data.get("campaign"):
-        c = data["campaign"]
-        lines.append(f"{c['runs']}-run campaign: {c['wall_time_s']:.1f} s ({c['runs_per_s']:.0f} runs/s, "
-                     f"{c['cpu_ms_per_run']:.2f} CPU ms/run, load {c['load_average_1min']:.2f}; "
-                     f"{c['call_s']:.1f} s with the results table; goal < {GOAL_CAMPAIGN_S:g} s: "
-                     f"{'met' if c['wall_time_s'] < GOAL_CAMPAIGN_S else 'not met'})")
+    r = data["reference"]
+    lines.append(f"run {r['run']} (the largest â deviation) against DOPRI5 at {r['tolerance']:g}: "
+                 f"sweep {r['sweep']:.2e}, diffrax {r['diffrax']:.2e} (â and max|e| per segment)")
+    for name, goal in (("campaign", GOAL_CAMPAIGN_S), ("memory", None)):
+        if name in data:
+            c = data[name]
+            lines.append(f"{c['runs']}-run `trackslip sweep`: {c['command_s']:.1f} s end to end "
+                         f"({c['wall_time_s']:.1f} s of runs, {c['runs_per_s']:.0f} runs/s), client peak RSS "
+                         f"{c['client_peak_rss_mb']:.0f} MB, load {c['load_average_1min']:.2f}"
+                         + (f"; goal ≤ {goal:g} s: {'met' if c['command_s'] <= goal else 'not met'}"
+                            if goal else f"; goal < {GOAL_RSS_MB} MB: "
+                            f"{'met' if c['client_peak_rss_mb'] < GOAL_RSS_MB else 'not met'}"))
     return "\n".join(lines)
 
 
@@ -271,9 +366,11 @@ def _timing(results, summary: dict, timing: dict) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=10000, help="random samples (× 3 speeds)")
+    parser.add_argument("--runs", type=int, default=3334, help="random samples (× 3 speeds)")
     parser.add_argument("--campaign-runs", type=int, default=100000,
-                        help="runs of the timed large campaign (0: skip it)")
+                        help="runs of the timed `trackslip sweep` command (0: skip it)")
+    parser.add_argument("--memory-runs", type=int, default=1000000,
+                        help="runs of the short campaign whose client memory is measured (0: skip it)")
     parser.add_argument("--lanes", type=int, default=64, help="vmap lanes per device and call")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=layout.BENCH_OUT / "sweep.json")
@@ -290,23 +387,48 @@ def main() -> None:
     spec = spec_of(args.runs)
     print(f"sweep: {spec.total} runs on {args.workers} workers …", flush=True)
     results, summary, timing = run_sweep(spec, args.workers)
-    print(f"diffrax: the same {spec.total} runs …", flush=True)
-    jaxed = run_diffrax(spec, args.lanes)
-    data = {"spec": spec.as_dict(), "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                                                "jax": jax.__version__},
-            "sweep": _timing(results, summary, timing),
-            "diffrax": {k: v for k, v in jaxed.items() if k != "rows"},
-            "diffrax_diverged": sum(r["diverged"] for r in jaxed["rows"].values()),
-            "deviation": deviations(results, jaxed["rows"]),
-            "reference": reference_check(spec, results, jaxed["rows"])}
-    data["ratio"] = data["sweep"]["runs_per_s"] / data["diffrax"]["runs_per_s"]
+    diffrax = {}
+    for model in MODELS:
+        print(f"diffrax, {model}: the same {spec.total} runs …", flush=True)
+        diffrax[model] = run_diffrax(spec, args.lanes, model)
+    reference = max(diffrax, key=lambda m: diffrax[m]["runs_per_s"])
+    rows = diffrax[reference]["rows"]
+    data = {"spec": spec.as_dict(),
+            "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+                        "jax": jax.__version__, "node": platform.node(), "commit": _commit()},
+            "sweep": _timing(results, summary, timing), "profile": profile_runs(spec),
+            "diffrax": {m: {k: v for k, v in d.items() if k != "rows"} for m, d in diffrax.items()},
+            "reference_model": reference,
+            "diffrax_diverged": sum(r["diverged"] for r in rows.values()),
+            "deviation": deviations(results, rows),
+            "reference": reference_check(spec, results, rows)}
+    data["ratio"] = data["sweep"]["runs_per_s"] / diffrax[reference]["runs_per_s"]
+    grid = math.prod(len(a.values) for a in spec.axes if a.kind == "grid")
     if args.campaign_runs > 0:
-        grid = math.prod(len(a.values) for a in spec.axes if a.kind == "grid")
         big = spec_of(math.ceil(args.campaign_runs / grid))
-        print(f"campaign: {big.total} runs …", flush=True)
-        data["campaign"] = _timing(*run_sweep(big, args.workers))
+        print(f"`trackslip sweep` of {big.total} runs …", flush=True)
+        data["campaign"] = run_command(big, args.workers)
+    if args.memory_runs > 0:
+        many = read({**SPEC, "runs": math.ceil(args.memory_runs / grid),
+                     "set": {**SPEC["set"], "sim.t_end": MEMORY_T_END}})
+        print(f"`trackslip sweep` of {many.total} runs of {MEMORY_T_END:g} s …", flush=True)
+        data["memory"] = run_command(many, args.workers)
     print(table(data))
     print(f"wrote {outputs.write_json(args.out, data)}")
+
+
+def _commit() -> str:
+    """The checkout's commit (and "+changes" when the tree differs from it), or "unknown"."""
+    import subprocess
+
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              check=True, cwd=Path(__file__).parent).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+changes" if dirty else "")
 
 
 if __name__ == "__main__":

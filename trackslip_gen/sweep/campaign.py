@@ -33,6 +33,7 @@ import logging
 import math
 import os
 import re
+import resource
 import signal
 import socket
 import time
@@ -340,7 +341,9 @@ def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
         summary.update(assemble(spec, target, n_batches))
         if not todo:  # nothing run now: keep the timing of the run that was
             _keep_earlier_timing(target, summary)
-    summary.update({"tracking_max_e": metrics.TRACKING_MAX_E, "spec": spec.as_dict()})
+    summary.update({"tracking_max_e": metrics.TRACKING_MAX_E, "spec": spec.as_dict(),
+                    # this process's own accounting (the LocalCluster's scheduler runs in it)
+                    "client_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
     if target is not None:
         outputs.write_json(target / SUMMARY_FILE, summary)
     else:
