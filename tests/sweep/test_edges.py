@@ -161,7 +161,7 @@ def test_too_many_workers_are_clamped_with_a_notice(tmp_path):
 
 
 MEMORY = """\
-import json, resource, sys
+import json, sys
 from pathlib import Path
 from dask.distributed import Client, LocalCluster
 from trackslip_gen.sweep import campaign, metrics, spec
@@ -179,7 +179,7 @@ s = spec.read({"base": "paper-linear", "runs": int(sys.argv[2]), "seed": 1,
                "axes": {"slip.level": {"uniform": [0.0, 0.4]},
                         "controller.law": {"choice": ["derived", "corrected"]}}})
 summary = campaign.execute(s, Path(sys.argv[1]), batch=10000)
-print(json.dumps({"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+print(json.dumps({"peak_rss_mb": campaign.peak_rss_mb(),
                   "succeeded": summary["succeeded"], "tracked": summary["tracked"]}))
 """
 

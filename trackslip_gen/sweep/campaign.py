@@ -342,8 +342,7 @@ def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
         if not todo:  # nothing run now: keep the timing of the run that was
             _keep_earlier_timing(target, summary)
     summary.update({"tracking_max_e": metrics.TRACKING_MAX_E, "spec": spec.as_dict(),
-                    # this process's own accounting (the LocalCluster's scheduler runs in it)
-                    "client_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
+                    "client_peak_rss_mb": peak_rss_mb()})
     if target is not None:
         outputs.write_json(target / SUMMARY_FILE, summary)
     else:
@@ -442,6 +441,17 @@ def counts(results: pd.DataFrame) -> dict[str, int]:
 def read_results(out: Path, columns: list[str] | None = None) -> pd.DataFrame:
     """The results of the campaign in ``out`` (``columns`` only, when given)."""
     return pd.read_parquet(outputs.target_directory(out) / RESULTS_FILE, columns=columns)
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory by its own accounting (the LocalCluster's scheduler
+    runs in it): the kernel's high-water mark of its address space (VmHWM), else ru_maxrss,
+    which Linux carries over from the parent across fork and exec."""
+    try:
+        status = Path("/proc/self/status").read_text(encoding="ascii")
+        return next(int(line.split()[1]) for line in status.splitlines() if line.startswith("VmHWM:")) / 1024
+    except (OSError, StopIteration, ValueError, IndexError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def _keep_earlier_timing(target: Path, summary: dict) -> None:
