@@ -155,7 +155,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from trackslip_gen.sweep import campaign, spec
     from trackslip_gen.sweep.report import write_report
 
-    if args.batch <= 0:
+    if args.batch is not None and args.batch <= 0:
         raise UsageError(f"trackslip sweep: --batch must be > 0, got {args.batch}")
     if args.scheduler is not None and not re.fullmatch(r"([a-z]+://)?\[?[\w.:-]+\]?:\d+", args.scheduler):
         raise UsageError(f"trackslip sweep: --scheduler expects an address like tcp://HOST:PORT, "
@@ -169,6 +169,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if notice and args.scheduler is None:
         print(notice, file=sys.stderr)
     campaign.check_size(campaign_spec, args.backend, workers, args.max_runs)
+    batch = args.batch or campaign.batch_size(campaign_spec, args.backend, workers, args.out)
     # campaign.execute checks --out (new, empty or this campaign's) before it starts a cluster
     bar = ProgressBar(f"sweep of {campaign_spec.total} runs", quiet=args.quiet)
     def dashboard(address: str) -> None:
@@ -176,7 +177,10 @@ def _sweep(args: argparse.Namespace) -> int:
 
     try:
         summary = campaign.execute(campaign_spec, args.out, args.scheduler, args.backend,
-                                   args.batch, workers, bar, dashboard if args.dashboard else None)
+                                   batch, workers, bar, dashboard if args.dashboard else None)
+    except (outputs.Interrupted, KeyboardInterrupt) as error:
+        error.batches_kept = campaign.batches_written(args.out)  # for the last line (main)
+        raise
     finally:
         bar.close()
     written = [layout.RESULTS_FILE, layout.SUMMARY_FILE]
@@ -264,8 +268,9 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--dashboard", action="store_true",
                        help="serve Dask's dashboard on 127.0.0.1 and print its address "
                             "(default: no dashboard)")
-    sweep.add_argument("--batch", type=int, default=200, metavar="RUNS",
-                       help="runs per Dask task and per batch file (default: %(default)s)")
+    sweep.add_argument("--batch", type=int, metavar="RUNS",
+                       help="runs per Dask task and per batch file (default: those of the campaign "
+                            "in --out, else about 0.5 s of runs a task at the cost measured on a few)")
     sweep.add_argument("--backend", choices=layout.BACKENDS, default="c",
                        help="the backend of every run, as for simulate (default: %(default)s)")
     sweep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -300,8 +305,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except (outputs.Interrupted, KeyboardInterrupt) as error:
         signum = getattr(error, "signum", signal.SIGINT)
-        kept = ("the batches written so far are kept: rerun with the same --out to resume"
-                if _command(argv) == "sweep" else "no partial output was kept")
+        batches = getattr(error, "batches_kept", None)
+        kept = ("no partial output was kept" if batches is None else "no batch was written yet"
+                if batches == 0 else f"the {batches} batches written so far are kept: rerun with the "
+                "same --out to resume")
         print(f"error: interrupted by {signal.Signals(signum).name}; {kept}", file=sys.stderr)
         return 128 + signum
     except Exception as error:

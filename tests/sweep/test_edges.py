@@ -17,6 +17,8 @@ import psutil
 import pytest
 
 from trackslip_gen.cli import main
+from trackslip_gen.sweep import campaign
+from trackslip_gen.sweep import spec as sweep_spec
 
 BIN = Path(sys.executable).parent
 SLOW = """\
@@ -198,3 +200,24 @@ def test_a_million_runs_keep_the_clients_memory_under_a_gigabyte(tmp_path):
     assert measured["succeeded"] == measured["tracked"] == 10**6
     assert measured["peak_rss_mb"] < 1024, measured
     assert len(pd.read_parquet(tmp_path / "c" / "results.parquet", columns=["run"])) == 10**6
+
+
+def test_the_batch_size_is_measured_for_a_new_campaign_and_recorded_for_a_rerun(tmp_path, capsys,
+                                                                                 monkeypatch):
+    """Without --batch: about 0.5 s of runs a task (at least 20 tasks a worker), and a rerun
+    into the folder takes the size it was made with (a measured size may differ each time)."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SLOW.replace("runs = 96", "runs = 6").replace("80.0", "1.0"), encoding="utf-8")
+    out = tmp_path / "c"
+    assert main(["sweep", str(spec), "--out", str(out), "--batch", "4", "--quiet", "--no-figures"]) == 0
+    assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-figures"]) == 0
+    assert "all 2 batches were written before" in capsys.readouterr().out
+    s = sweep_spec.read(spec)
+    for workers in (1, 2):
+        size = campaign.batch_size(s, "c", workers)
+        assert campaign.MIN_BATCH <= size <= max(campaign.MIN_BATCH, s.total / (20 * workers))
+    big = sweep_spec.read({"base": "paper-linear", "runs": 10**6, "set": {"sim.t_end": 1.0},
+                           "axes": {"slip.level": {"uniform": [0.0, 0.4]}}})
+    for cost, size in ((1e-3, 500), (1e-7, campaign.MAX_BATCH), (10.0, campaign.MIN_BATCH)):
+        monkeypatch.setattr(campaign, "calibrate", lambda *_, cost=cost: cost)
+        assert campaign.batch_size(big, "c", 2) == size

@@ -20,7 +20,7 @@ def test_the_report_tables_list_and_numeric_axes_and_counts_outcomes(tmp_path):
                      "diverged": n == 3, "t_diverged": 0.5 if n == 3 else np.nan,
                      "peak_abs_tau": 1.0, "a_hat_seg0": 1.0, "a_true_seg0": 1.0,
                      "max_e_seg0": 1e-4 if n == 0 else 1e-2, "error": "boom" if n == 3 else ""})
-    results = campaign.table(s, rows)
+    results = campaign.table(s.keys, rows)
     results["initial.q"] = results["initial.q"].map(np.array)  # as pyarrow gives lists back
     assert list(campaign.tracked(results)) == [True, False, False, False]
     assert list(campaign.succeeded(results)) == [True, True, True, False]

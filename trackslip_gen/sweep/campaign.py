@@ -57,14 +57,15 @@ from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sweep import metrics
 from trackslip_gen.sweep.spec import Spec, override
 
-BATCH = 200
+BATCH = 200  # runs a task of the Python API, unless given
+TASK_S, TASKS_PER_WORKER, MIN_BATCH, MAX_BATCH = 0.5, 20, 10, 5000  # `batch_size`
 MAX_RUNS = 10**7
 IN_FLIGHT = 2  # tasks a worker: one running, one queued
 LOG_FILE = "dask.log"
 CONNECT_TIMEOUT_S = 10
 FIXED_METRICS = ("status", "diverged", "t_diverged", "peak_abs_tau")
 SEGMENT_METRICS = ("a_hat_seg", "a_true_seg", "max_e_seg")
-CALIBRATION_RUNS = 8
+CALIBRATION_RUNS = 4
 
 Progress = Callable[[int, int], None]
 Notice = Callable[[str], None]
@@ -78,28 +79,31 @@ def batch_name(b: int) -> str:
     return f"{BATCHES_DIR}/batch-{b:05d}.parquet"
 
 
-def run_batch(base: str, fixed: list[str], first: int, points: list[dict], backend: str) -> list[dict]:
-    """One Dask task: the rows (run, axis values, metrics) of runs ``first``, ``first`` + 1, …
-    (their axis values ``points``; ``fixed`` the spec's [set] overrides)."""
+def run_batch(base: str, fixed: list[str], first: int, points: list[dict], backend: str,
+              axes: tuple[str, ...] = ()) -> pd.DataFrame:
+    """One Dask task: the table (run, axis values ``axes``, metrics) of runs ``first``,
+    ``first`` + 1, … (their axis values ``points``; ``fixed`` the spec's [set] overrides),
+    made on the worker: the client only writes it."""
     runs = [[override(k, v) for k, v in point.items()] for point in points]
     measured = metrics.of_runs(base, runs, backend, fixed)
-    return [{"run": first + j, **point, **m}
-            for j, (point, m) in enumerate(zip(points, measured, strict=True))]
+    return table(axes, [{"run": first + j, **point, **m}
+                        for j, (point, m) in enumerate(zip(points, measured, strict=True))])
 
 
-def columns(spec: Spec, names: set[str]) -> list[str]:
+def columns(axes: tuple[str, ...], names: set[str]) -> list[str]:
     """The canonical column order: run, the axes, the fixed metrics, per segment, error."""
     segments = sorted({int(c.removeprefix(p)) for c in names for p in SEGMENT_METRICS
                        if c.startswith(p) and c.removeprefix(p).isdigit()})
-    return (["run", *(a.key for a in spec.axes), *FIXED_METRICS]
+    return (["run", *axes, *FIXED_METRICS]
             + [f"{p}{k}" for p in SEGMENT_METRICS for k in segments] + ["error"])
 
 
-def table(spec: Spec, rows: list[dict] | pd.DataFrame, names: list[str] | None = None) -> pd.DataFrame:
+def table(axes: tuple[str, ...], rows: list[dict] | pd.DataFrame,
+          names: list[str] | None = None) -> pd.DataFrame:
     """Rows as a DataFrame in the canonical column order (``names``, default from the rows;
     NaN for a segment a run lacks)."""
     frame = pd.DataFrame(rows)
-    frame = frame.reindex(columns=names or columns(spec, set(frame.columns)))
+    frame = frame.reindex(columns=names or columns(axes, set(frame.columns)))
     frame["diverged"] = frame["diverged"].astype(bool)
     frame["status"] = frame["status"].astype(str)
     frame["error"] = frame["error"].fillna("").astype(str)
@@ -289,6 +293,25 @@ def _probe(address: str) -> None:
             pass
 
 
+def batch_size(spec: Spec, backend: str, workers: int, out: Path | None = None) -> int:
+    """The runs a task: those of the campaign already in ``out`` (so that it resumes), else
+    enough for a task of `TASK_S` seconds at the cost per run measured now (`calibrate`),
+    so that Dask's overhead of a few milliseconds a task stays near 1 %, but at least
+    `TASKS_PER_WORKER` tasks a worker (the last tasks do not keep the others idle long),
+    within [`MIN_BATCH`, `MAX_BATCH`]."""
+    if out is not None:
+        try:
+            recorded = json.loads((Path(os.path.abspath(out)) / CAMPAIGN_FILE).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            recorded = {}
+        if (isinstance(recorded, dict) and recorded.get("backend") == backend
+                and recorded.get("spec") == json.loads(json.dumps(spec.as_dict()))
+                and isinstance(recorded.get("batch"), int)):
+            return recorded["batch"]
+    wanted = min(TASK_S / calibrate(spec, backend), spec.total / (TASKS_PER_WORKER * max(1, workers)))
+    return int(min(MAX_BATCH, max(MIN_BATCH, wanted)))
+
+
 def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
             backend: str = "c", batch: int = BATCH, workers: int | None = None,
             progress: Progress | None = None, dashboard: Notice | None = None) -> dict:
@@ -334,8 +357,8 @@ def execute(spec: Spec, out: Path | None = None, scheduler: str | None = None,
                "backend": backend, "batch": batch, "batches": n_batches,
                "batches_resumed": n_batches - len(todo)}
     if target is None:
-        results = table(spec, pd.concat([frames[b] for b in range(n_batches)], ignore_index=True),
-                        columns(spec, {c for f in frames.values() for c in f.columns}))
+        results = table(spec.keys, pd.concat([frames[b] for b in range(n_batches)], ignore_index=True),
+                        columns(spec.keys, {c for f in frames.values() for c in f.columns}))
         summary.update(counts(results))
     else:
         summary.update(assemble(spec, target, n_batches))
@@ -371,8 +394,8 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
         if b is not None:
             first = b * batch
             future = dask_client.submit(run_batch, spec.base, fixed, first,
-                                        spec.points(first, first + batch), backend, pure=False,
-                                        key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}")
+                                        spec.points(first, first + batch), backend, spec.keys,
+                                        pure=False, key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}")
             futures[future] = b
             running.add(future)
 
@@ -382,7 +405,7 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
     computed = 0
     for future in running:
         b = futures.pop(future)
-        frame = table(spec, future.result())
+        frame = future.result()
         submit()
         if target is not None:
             write_parquet(frame, target / batch_name(b))
@@ -408,12 +431,12 @@ def assemble(spec: Spec, target: Path, n_batches: int) -> dict[str, int]:
     import pyarrow.parquet as pq
 
     paths = [target / batch_name(b) for b in range(n_batches)]
-    names = columns(spec, {name for path in paths for name in pq.read_schema(path).names})
+    names = columns(spec.keys, {name for path in paths for name in pq.read_schema(path).names})
     total = dict.fromkeys([*metrics.STATUSES, "tracked"], 0)
     partial, writer = _partial(target / RESULTS_FILE), None
     try:
         for path in paths:
-            frame = table(spec, pd.read_parquet(path), names)
+            frame = table(spec.keys, pd.read_parquet(path), names)
             for key, n in counts(frame).items():
                 total[key] += n
             chunk = pa.Table.from_pandas(frame, preserve_index=False)
@@ -452,6 +475,12 @@ def peak_rss_mb() -> float:
         return next(int(line.split()[1]) for line in status.splitlines() if line.startswith("VmHWM:")) / 1024
     except (OSError, StopIteration, ValueError, IndexError):
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def batches_written(out: Path) -> int:
+    """How many batch files the campaign folder ``out`` holds (0 when there is none)."""
+    folder = Path(os.path.abspath(out)) / BATCHES_DIR
+    return sum(1 for _ in folder.glob("batch-*.parquet")) if folder.is_dir() else 0
 
 
 def _keep_earlier_timing(target: Path, summary: dict) -> None:

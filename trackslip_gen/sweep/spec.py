@@ -77,6 +77,11 @@ class Spec:
         return math.prod(len(a.values) for a in self.axes if a.kind == "grid")
 
     @property
+    def keys(self) -> tuple[str, ...]:
+        """The axes' scenario keys, in the spec's order (the results' axis columns)."""
+        return tuple(a.key for a in self.axes)
+
+    @property
     def total(self) -> int:
         """The number of runs of the campaign."""
         return self.runs * self.grid_size
