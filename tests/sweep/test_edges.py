@@ -56,10 +56,13 @@ def _listening(pid: int) -> set[str]:
     return found
 
 
-def test_ctrl_c_at_the_terminal_is_one_line_130_and_the_rerun_equals_an_uninterrupted_run(tmp_path):
-    """SIGINT to the whole process group, as a terminal sends it: the workers receive it too
-    (before: 67-81 lines of their tracebacks). The listening sockets, read while it runs,
-    are all on the loopback interface (before: the dashboard on 0.0.0.0)."""
+@pytest.mark.parametrize(("signum", "group"), [(signal.SIGINT, True), (signal.SIGTERM, False)])
+def test_an_interrupt_is_one_line_and_the_rerun_equals_an_uninterrupted_run(tmp_path, signum, group):
+    """Ctrl-C as a terminal sends it, SIGINT to the whole process group (the workers receive
+    it too; before: 67-81 lines of their tracebacks), and SIGTERM to the command: one line,
+    exit 128 + the signal, the written batches kept, and the rerun resumes to the results of
+    an uninterrupted run. The listening sockets, read while it runs, are all on the loopback
+    interface (before: the dashboard on 0.0.0.0)."""
     spec = tmp_path / "spec.toml"
     spec.write_text(SLOW, encoding="utf-8")
     out = tmp_path / "interrupted"
@@ -69,10 +72,13 @@ def test_ctrl_c_at_the_terminal_is_one_line_130_and_the_rerun_equals_an_uninterr
         _first_batch(sweep, out)
         addresses = _listening(sweep.pid)
     finally:
-        os.killpg(sweep.pid, signal.SIGINT)
+        if group:
+            os.killpg(sweep.pid, signum)
+        else:
+            sweep.send_signal(signum)
     _, stderr = sweep.communicate(timeout=120)
-    assert sweep.returncode == 130, stderr
-    assert stderr.count("\n") <= 2 and "Traceback" not in stderr, stderr
+    assert sweep.returncode == 128 + signum, stderr
+    assert stderr.count("\n") == 1 and "Traceback" not in stderr, stderr
     assert "rerun with the same --out to resume" in stderr
     assert addresses and addresses <= {"127.0.0.1"}, addresses
     assert (out / "dask.log").is_file()  # Dask's own words went here
@@ -80,12 +86,13 @@ def test_ctrl_c_at_the_terminal_is_one_line_130_and_the_rerun_equals_an_uninterr
     assert 1 <= kept < 48 and not (out / "results.parquet").exists()
     resumed = subprocess.run(_argv(spec, out), capture_output=True, text=True, timeout=300, check=False)
     assert resumed.returncode == 0 and resumed.stderr == "", resumed.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["batches_resumed"] == kept and summary["runs_computed"] == 96 - 2 * kept
     whole = subprocess.run(_argv(spec, tmp_path / "whole"), capture_output=True, text=True,
                            timeout=300, check=False)
     assert whole.returncode == 0, whole.stderr
     pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"),
                                   pd.read_parquet(tmp_path / "whole" / "results.parquet"))
-    assert json.loads((out / "summary.json").read_text())["batches_resumed"] == kept
 
 
 MIXED = {
