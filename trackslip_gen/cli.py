@@ -118,6 +118,8 @@ def _simulate(args: argparse.Namespace) -> int:
     with outputs.staged_directory(out) as staging:
         written = [output.write_trajectory(result, staging / layout.TRAJECTORY_FILE),
                    output.write_summary(result, staging / layout.SUMMARY_FILE)]
+        if result.engine is not None:
+            written.append(output.write_engine(result, staging / layout.ENGINE_FILE))
         if not args.no_figures:
             try:
                 written += paper_figures(result, staging)

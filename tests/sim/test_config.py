@@ -17,7 +17,7 @@ from trackslip_gen.sim.errors import ConfigError
 def test_the_four_paper_scenarios_ship_with_the_section_4_values():
     assert {"paper-linear", "paper-circular", "paper-linear-as-printed",
             "paper-circular-as-printed"} <= set(config.scenario_names())
-    for name in config.scenario_names():
+    for name in (n for n in config.scenario_names() if n.startswith("paper-")):
         s = load(name)
         assert (s.robot.b, s.robot.r, s.robot.m, s.robot.I) == (0.65, 0.35, 0.80, 0.0608)
         assert s.controller.k == (6, 8, 6, 10) and s.controller.gamma == 10

@@ -46,10 +46,14 @@ def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[st
         node, cls = result, root
         for n, part in enumerate(parts):
             names = [f.name for f in dataclasses.fields(cls)]
+            part, index = _indexed(part, key)
             if part not in names:
                 where = f"[{'.'.join(parts[:n])}]" if n else "the top level"
                 raise ConfigError(f"unknown key {key!r}; {where} has {', '.join(names)}")
             hint, section = _hints(cls)[part], ".".join(parts[: n + 1])
+            if index is not None:
+                cls, node = _element(hint, node, part, index, key)
+                continue
             if n + 1 == len(parts):
                 if dataclasses.is_dataclass(hint):
                     raise ConfigError(f"{key} is a table; set one of its keys, e.g. "
@@ -64,11 +68,48 @@ def apply_overrides(root: type, table: dict, overrides: typing.Iterable[tuple[st
     return result
 
 
+def _indexed(part: str, key: str) -> tuple[str, int | None]:
+    """``name[n]`` → (name, n); a plain name → (name, None)."""
+    name, bracket, rest = part.partition("[")
+    if not bracket:
+        return part, None
+    if not (rest.endswith("]") and rest[:-1].isdigit()):
+        raise ConfigError(f"unknown key {key!r}: {part!r} is neither a name nor name[n]")
+    return name, int(rest[:-1])
+
+
+def _element(hint: object, node: dict, name: str, index: int, key: str) -> tuple[type, dict]:
+    """The table ``node[name][index]`` of a list of tables (`_table_list`) and its class."""
+    element = _table_list(hint)
+    items = node.get(name, [])
+    if element is None or not isinstance(items, list):
+        raise ConfigError(f"unknown key {key!r}: {name} is not a list of tables")
+    if not index < len(items) or not isinstance(items[index], dict):
+        raise ConfigError(f"unknown key {key!r}: {name} has {len(items)} table(s), "
+                          f"{name}[0] to {name}[{len(items) - 1}]" if items else
+                          f"unknown key {key!r}: {name} has no tables")
+    return element, items[index]
+
+
+def _table_list(hint: object) -> type | None:
+    """The element class of ``tuple[Table, ...]`` (a TOML array of tables), else None."""
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) is tuple and len(args) == 2 and args[1] is Ellipsis \
+            and dataclasses.is_dataclass(args[0]):
+        return args[0]
+    return None
+
+
 def parse_text(hint: object, text: str, key: str) -> object:
     """The ``--set`` text of ``key`` as its field type: a string (or a choice, checked by
     `_coerce`) as given, a number in any Python decimal form (``.5``, ``5.``, ``1e-3``), an
     integer, ``true``/``false``, or a list ``[a, b, c]`` of such; a number or integer that
     does not parse names the key, the type and the text."""
+    element = _table_list(hint)
+    if element is not None:
+        first = dataclasses.fields(element)[0].name
+        raise ConfigError(f"{key} is a list of tables: give them in a scenario file "
+                          f"([[{key}]]), or set a key of one, e.g. {key}[0].{first}=...")
     if typing.get_origin(hint) is tuple:  # `_coerce` checks the length
         if not (text.startswith("[") and text.endswith("]")):
             return text
@@ -118,6 +159,11 @@ def _coerce(hint: object, value: object, key: str) -> object:
         if value not in args:
             raise ConfigError(f"{key} must be one of {', '.join(map(str, args))}, got {value!r}")
         return value
+    element = _table_list(hint)
+    if element is not None:
+        if not isinstance(value, list):
+            raise ConfigError(f"{key} must be a list of tables ([[{key}]]), got {value!r}")
+        return tuple(build(element, v, f"{key}[{n}].") for n, v in enumerate(value))
     if origin is tuple:
         if not isinstance(value, list) or len(value) != len(args):
             raise ConfigError(f"{key} must be a list of {len(args)} numbers like "
@@ -149,8 +195,16 @@ def dumps(node: object) -> str:
             lines.append(f"{f.name} = {_toml_value(value)}")
     for name, section in sections:
         lines += ["", f"[{name}]"]
-        lines += [f"{f.name} = {_toml_value(getattr(section, f.name))}"
-                  for f in dataclasses.fields(section)]
+        tables = []
+        for f in dataclasses.fields(section):
+            value = getattr(section, f.name)
+            if _table_list(_hints(type(section))[f.name]) is not None:
+                tables += [(f"{name}.{f.name}", item) for item in value]
+            else:
+                lines.append(f"{f.name} = {_toml_value(value)}")
+        for header, item in tables:
+            lines += ["", f"[[{header}]]"]
+            lines += [f"{g.name} = {_toml_value(getattr(item, g.name))}" for g in dataclasses.fields(item)]
     return "\n".join(lines) + "\n"
 
 

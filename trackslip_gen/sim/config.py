@@ -19,9 +19,10 @@ from pathlib import Path
 from typing import Literal
 
 from trackslip_gen.layout import SCENARIOS
-from trackslip_gen.sim import binder, profile
+from trackslip_gen.sim import binder, profile, terrain
 from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sim.profile import Slip
+from trackslip_gen.sim.terrain import Terrain
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
 
@@ -40,12 +41,26 @@ class Robot:
 class Plant:
     """The true robot the plant and its sensors simulate, p = (b, r, m, I); each key not
     given is the ``robot`` value, which stays what the controller believes (model mismatch:
-    ``--set plant.m=0.96``)."""
+    ``--set plant.m=0.96``).
+
+    ``engine``: ``model`` integrates the derived plant (1), (8) under the ``[slip]``
+    profile; ``mujoco`` is a physics plant the design was not derived from
+    (trackslip_gen.sim.engine): a MuJoCo tracked robot of these b, r, m, I whose
+    ``road_wheels`` per side (coupled to the driven sprocket, spread over
+    ``track_length``, ``track_width`` wide) push on the ``[terrain]``; its centre of mass
+    is ``com_height`` above the ground. The paper gives no track length: 0.70 m makes the
+    paper's I = 0.0608 kg·m² that of a uniform 0.80 kg slab of L × b = 0.70 m × 0.65 m.
+    """
 
     b: float
     r: float
     m: float
     I: float
+    engine: Literal["model", "mujoco"] = "model"
+    track_length: float = 0.70
+    track_width: float = 0.10
+    com_height: float = 0.20
+    road_wheels: int = 4
 
 
 @dataclass(frozen=True)
@@ -183,6 +198,7 @@ class Scenario:
     slip: Slip = field(default_factory=Slip)
     measurement: Measurement = field(default_factory=Measurement)
     estimator: Estimator = field(default_factory=Estimator)
+    terrain: Terrain = field(default_factory=Terrain)
     description: str = ""
 
 
@@ -230,7 +246,7 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ())
             if key in robot:
                 plant.setdefault(key, robot[key])
     s = binder.build(Scenario, table)
-    if s.measurement.velocity == "estimated" and not s.controller.period:
+    if (s.measurement.velocity == "estimated" or s.plant.engine == "mujoco") and not s.controller.period:
         s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
     return validate(s)
 
@@ -251,7 +267,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
             raise ConfigError(f"{key} must be finite, got {value!r}")
     checks = [
         *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
-        *((f"plant.{n}", getattr(s.plant, n), "> 0") for n in ("b", "r", "m", "I")),
+        *((f"plant.{n}", getattr(s.plant, n), "> 0")
+          for n in ("b", "r", "m", "I", "track_length", "track_width", "com_height")),
         ("controller.tau_max", s.controller.tau_max, ">= 0"),
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
         ("controller.gamma", s.controller.gamma, "> 0"),
@@ -297,7 +314,25 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
                           "measurement noise is only simulated with rk4")
     _check_sampling(s)
     _check_estimated(s)
+    _check_engine(s)
     return s
+
+
+def _check_engine(s: Scenario) -> None:
+    """The physics plant's robot and ground (plant.engine = mujoco)."""
+    terrain.check(s.terrain)
+    if s.plant.road_wheels < 2:
+        raise ConfigError(f"plant.road_wheels must be at least 2 a side, got {s.plant.road_wheels!r}")
+    if s.plant.engine != "mujoco":
+        return
+    if not s.controller.period:
+        raise ConfigError("plant.engine = mujoco runs the MCU API step in a sampled loop: set "
+                          "controller.period > 0 (config.load sets it to sim.dt)")
+    X, Y, _ = s.initial.q
+    (x0, x1), (y0, y1) = s.terrain.x, s.terrain.y
+    if not (x0 < X < x1 and y0 < Y < y1):
+        raise ConfigError(f"initial.q puts the robot at (X, Y) = ({X!r}, {Y!r}) m, outside the "
+                          f"terrain [{x0!r}, {x1!r}] x [{y0!r}, {y1!r}] m")
 
 
 def multiple(value: float, of: float) -> int | None:
@@ -393,7 +428,11 @@ def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:
         if dataclasses.is_dataclass(value):
             yield from _numbers(value, key + ".")
         elif isinstance(value, tuple):
-            yield from ((f"{key}[{n}]", v) for n, v in enumerate(value))
+            for n, v in enumerate(value):
+                if dataclasses.is_dataclass(v):
+                    yield from _numbers(v, f"{key}[{n}].")
+                else:
+                    yield f"{key}[{n}]", v
         elif isinstance(value, float):
             yield key, value
 

@@ -20,6 +20,17 @@ def write_trajectory(result: Result, path: Path) -> Path:
     return path
 
 
+def write_engine(result: Result, path: Path) -> Path:
+    """engine.csv (plant.engine = mujoco): the engine's measures at the recorded samples,
+    the columns of `physics.COLUMNS` (NaN where a measure is undefined: the ICR when not
+    turning)."""
+    from trackslip_gen.sim import physics
+
+    np.savetxt(path, physics.table(result), fmt="%.17g", delimiter=",",
+               header=",".join(physics.COLUMNS), comments="")
+    return path
+
+
 def write_summary(result: Result, path: Path) -> Path:
     """summary.json: `run.summary` of the result."""
     path.write_text(json.dumps(summary(result), indent=2) + "\n", encoding="utf-8")

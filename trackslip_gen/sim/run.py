@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from trackslip_gen.sim.config import Scenario, as_dict
 from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sim.loop import ROW, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
+
+if TYPE_CHECKING:
+    from trackslip_gen.sim.engine_loop import EngineRecord
 
 CHUNK = {**dict.fromkeys(C_BACKENDS, 20000), PYTHON_BACKEND: 250, CASADI_BACKEND: 250}  # steps per call
 E = slice(ROW.index("e1"), ROW.index("e5") + 1)
@@ -53,6 +56,7 @@ class Result:
     steps: int  # accepted steps
     rejected_steps: int
     wall_time_s: float
+    engine: EngineRecord | None = None  # plant.engine = mujoco: what the engine showed
 
     def column(self, name: str) -> np.ndarray:
         """One column: a name of `ROW`, or ``a_true`` = 1/(1 − i)."""
@@ -95,11 +99,18 @@ def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progr
     if backend not in C_BACKENDS:
         why = ("measurement.velocity = estimated runs the sampled loop of the generated MCU "
                "APIs" if s.measurement.velocity == "estimated" else
+               "plant.engine = mujoco runs the generated MCU API" if s.plant.engine == "mujoco" else
                "controller.period > 0 runs the generated MCU API")
         raise ConfigError(f"{why}, which is C: use --backend {' or '.join(C_BACKENDS)} "
                           f"(got {backend})")
     from trackslip_gen.sim import cdriver, sil
 
+    if s.plant.engine == "mujoco":
+        from trackslip_gen.sim import engine_loop
+
+        rows, segments, segment_rows, periods, wall, record = engine_loop.simulate(
+            s, cdriver.library(backend), progress)
+        return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, record)
     rows, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend), segments, progress)
     return Result(s, backend, rows, segments, segment_rows, periods, 0, wall)
 
@@ -157,8 +168,11 @@ def summary(result: Result) -> dict:
     segments = []
     for seg, rows in zip(result.segments, result.segment_rows, strict=True):
         last = rows.stop - 1
+        imposed = result.engine is None  # else the slip the engine showed
         segments.append({
-            "t_start": seg.t0, "t_end": seg.t1, "i_start": seg.slip(seg.t0), "i_end": seg.slip(seg.t1),
+            "t_start": seg.t0, "t_end": seg.t1,
+            "i_start": seg.slip(seg.t0) if imposed else float(slip[rows.start]),
+            "i_end": seg.slip(seg.t1) if imposed else float(slip[last]),
             "samples": rows.stop - rows.start,
             "rms_e": np.sqrt(np.mean(e[rows] ** 2, axis=0)).tolist(),
             "peak_abs_e": np.abs(e[rows]).max(axis=0).tolist(),
@@ -180,4 +194,13 @@ def summary(result: Result) -> dict:
         "peak_abs_tau": float(np.abs(result.rows[:, TAU]).max()),  # max |τ_L|, |τ_R|, N·m
         "segments": segments,
         "config": as_dict(result.scenario),
-    }
+    } | ({} if result.engine is None else engine_summary(result))
+
+
+def engine_summary(result: Result) -> dict:
+    """plant.engine = mujoco: the MuJoCo model's own numbers (in the config) and what the
+    paper's model assumes and the engine does not do (trackslip_gen.sim.physics)."""
+    from trackslip_gen.sim import physics
+
+    config = as_dict(result.scenario) | {"mujoco": result.engine.numbers}
+    return {"config": config, "physics": physics.summary(result)}
