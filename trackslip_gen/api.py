@@ -17,6 +17,7 @@ from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Law
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
+from trackslip_gen.est_late_api import render_est_late_api
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
 from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
@@ -202,5 +203,6 @@ def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[st
     tests): folder → file → text."""
     calls = render_kernel_calls(functions)
     return {t.folder: {**render_api(functions, t.precision, model),
-                       **render_est_api(functions, t.precision), KERNEL_CALLS: calls}
+                       **render_est_api(functions, t.precision),
+                       **render_est_late_api(t.precision), KERNEL_CALLS: calls}
             for t in (C_FLOAT, C_DOUBLE)}

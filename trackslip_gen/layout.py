@@ -30,6 +30,7 @@ MODEL_BASENAME = "trackslip_model"  # the generated kernels
 ESTIMATOR_BASENAME = "trackslip_estimator"  # the generated EKF, apart (it calls atan2: libm)
 API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
 EST_API_BASENAME = "trackslip_est"  # the MCU-facing estimator API, beside it
+EST_LATE_BASENAME = "trackslip_est_late"  # its late pose fixes and standstill freeze, beside it
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
 
 

@@ -13,7 +13,9 @@ from trackslip_gen import layout, native
 
 UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
                    for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
-                                layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME))
+                                layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME,
+                                layout.EST_LATE_BASENAME))
+LATE_N = 128  # TRACKSLIP_EST_LATE_N's default
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
      "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
@@ -77,6 +79,16 @@ class Api:
         dll.trackslip_est_update_pose.argtypes = [ptr(self.Est), ptr(real), ctypes.c_uint32]
         dll.trackslip_est_output.argtypes = [ptr(self.Est), ptr(real), ptr(real), ptr(real),
                                              ptr(real)]
+        self.EstPeriod = struct("EstPeriod", [("state", self.EstState), ("xi_predict", real * 2),
+                                              ("dt", real), ("xi", real * 2), ("z_gyro", real),
+                                              ("stamp", ctypes.c_uint32)])
+        self.EstLate = struct("EstLate", [("ring", self.EstPeriod * LATE_N), ("count", ctypes.c_uint32),
+                                          ("newest", ctypes.c_uint32), ("xi_still", real)])
+        dll.trackslip_est_late_init.argtypes = [ptr(self.EstLate), real]
+        dll.trackslip_est_late_period.argtypes = [ptr(self.Est), ptr(self.EstLate), ptr(real), real,
+                                                  ptr(real), real, ctypes.c_uint32]
+        dll.trackslip_est_late_fix.argtypes = [ptr(self.Est), ptr(self.EstLate), ptr(real),
+                                               ctypes.c_uint32]
         dll.trackslip_strerror.argtypes = [ctypes.c_int]
         dll.trackslip_strerror.restype = ctypes.c_char_p
         self.dll = dll

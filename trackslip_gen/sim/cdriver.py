@@ -71,7 +71,8 @@ def driver_source(backend: str) -> str:
                   api_header=(folder / f"{layout.API_BASENAME}.h").read_text(encoding="utf-8"),
                   api_source=(folder / f"{layout.API_BASENAME}.c").read_text(encoding="utf-8"),
                   estimator=[(folder / f"{name}.{ext}").read_text(encoding="utf-8") for name, ext
-                             in ((layout.ESTIMATOR_BASENAME, "c"), (layout.EST_API_BASENAME, "c"))],
+                             in ((layout.ESTIMATOR_BASENAME, "c"), (layout.EST_API_BASENAME, "c"),
+                                 (layout.EST_LATE_BASENAME, "c"))],
                   laws=laws, nz=NZ, state=STATE,
                   n_noise=_driven_size(kernels[0], "noise"),
                   n_constants=max(law["n_constants"] for law in laws),

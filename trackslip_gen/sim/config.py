@@ -25,6 +25,10 @@ from trackslip_gen.sim.profile import Slip
 from trackslip_gen.sim.terrain import Terrain
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
+# The host loop's late-fix buffer (TRACKSLIP_EST_LATE_N, trackslip_gen.sim.sil): a pose fix
+# arrives at most LATE_PERIODS - 1 periods after its epoch, at most PENDING_FIXES in flight.
+LATE_PERIODS = 1024
+PENDING_FIXES = 8
 
 
 @dataclass(frozen=True)
@@ -129,7 +133,10 @@ class Measurement:
     derive/estimator.py) gives the controller its pose and η, from the wheel speeds, a gyro
     every period (ω + ``gyro_bias`` + noise of ``gyro_sigma``, rad/s) and a pose fix at
     ``pose_rate`` Hz (the pose + noise of ``pose_sigma`` = (σ_X, σ_Y, σ_ψ) in m, m, rad),
-    the noise drawn in the loop from ``seed``; the filter's tuning is ``[estimator]``.
+    the noise drawn in the loop from ``seed``; the filter's tuning is ``[estimator]``. A fix
+    arrives ``pose_delay`` s after its epoch (a multiple of ``controller.period``; GNSS:
+    50–200 ms) and the filter applies it at its stamp (trackslip_est_late: the periods since
+    re-run).
     """
 
     velocity: Literal["true", "wheel-odometry", "estimated"] = "true"
@@ -138,6 +145,7 @@ class Measurement:
     seed: int = 0
     delay: float = 0.0
     pose_rate: float = 10.0
+    pose_delay: float = 0.0
     pose_sigma: tuple[float, float, float] = (0.01, 0.01, 0.01)
     gyro_sigma: float = 0.005
     gyro_bias: float = 0.002
@@ -148,11 +156,14 @@ class Estimator:
     """The slip estimator's tuning (``measurement.velocity = estimated``): the process noise
     densities ``q`` of (X, Y, ψ, θ, b_g) (its variance grows by dt·q per step: m²/s, m²/s,
     rad²/s, 1/s, rad²/s³) and the initial standard deviations ``sigma0`` of the same; the
-    filter starts at the initial pose, θ = 1/â(0) and no bias.
+    filter starts at the initial pose, θ = 1/â(0) and no bias. While both wheel speeds are
+    below ``xi_still`` (rad/s; 0: never) the robot stands still, where the slip is not
+    observable (derive/observability.py), and θ is held (trackslip_est_late).
     """
 
     q: tuple[float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-4, 1e-8)
     sigma0: tuple[float, float, float, float, float] = (0.01, 0.01, 0.01, 0.2, 0.01)
+    xi_still: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -369,6 +380,9 @@ def _check_estimated(s: Scenario) -> None:
     """The estimated loop's sensors and filter (measurement.velocity = estimated)."""
     m, c = s.measurement, s.controller
     if m.velocity != "estimated":
+        if m.pose_delay:
+            raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} delays the pose fixes of "
+                              "the slip estimator: set measurement.velocity = estimated")
         if c.slip_source != "adaptive":
             raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
                               "estimator: set measurement.velocity = estimated")
@@ -391,6 +405,26 @@ def _check_estimated(s: Scenario) -> None:
     if multiple(1 / m.pose_rate, c.period) is None:
         raise ConfigError(f"measurement.pose_rate = {m.pose_rate!r} Hz must give a whole number "
                           f"of controller periods of {c.period!r} s between fixes")
+    _check_pose_delay(s)
+
+
+def _check_pose_delay(s: Scenario) -> None:
+    """measurement.pose_delay: whole periods, within the host's late-fix buffer."""
+    m, period = s.measurement, s.controller.period
+    if not s.estimator.xi_still >= 0:
+        raise ConfigError(f"estimator.xi_still must be non-negative, got {s.estimator.xi_still!r}")
+    if not m.pose_delay >= 0:
+        raise ConfigError(f"measurement.pose_delay must be non-negative, got {m.pose_delay!r}")
+    delay = multiple(m.pose_delay, period) if m.pose_delay else 0
+    if delay is None:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} must be a multiple of "
+                          f"controller.period = {period!r}")
+    if delay >= LATE_PERIODS:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} is {delay} periods; the "
+                          f"late-fix buffer keeps {LATE_PERIODS - 1}")
+    if delay // round(1 / (m.pose_rate * period)) + 1 > PENDING_FIXES:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} holds more than "
+                          f"{PENDING_FIXES} fixes in flight at pose_rate = {m.pose_rate!r} Hz")
 
 
 def check_name(name: str) -> str:

@@ -22,7 +22,7 @@ import numpy as np
 
 from trackslip_gen import api_spec as api
 from trackslip_gen.sim import profile, wiring
-from trackslip_gen.sim.config import Scenario, multiple, validate
+from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
 from trackslip_gen.sim.profile import Segment
@@ -41,7 +41,7 @@ SETUP = (("plant_p", 4), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)),
          ("qr", 3), ("eta_r", 2), ("deta_r", 2), ("a_hat0", 1), ("law", 1), ("period", 1),
          ("substeps", 1), ("delay", 1), ("velocity", 1), ("pose_every", 1), ("pose_sigma", 3),
          ("gyro_sigma", 1), ("gyro_bias", 1), ("certainty", 1), ("est_q", 5),
-         ("est_sigma0", 5), ("seed", 1))
+         ("est_sigma0", 5), ("seed", 1), ("pose_delay", 1), ("xi_still", 1))
 # Where the recorded row's state comes from in the host run (loop.STATE order).
 STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
                  "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
@@ -60,7 +60,8 @@ def loop_context(fixed: dict) -> dict:
     slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
-    return {"nx": 5, "fixed": fixed, "sil_work": wiring.work_sizes(kernels, "SIL"),
+    return {"nx": 5, "fixed": fixed, "pending_fixes": PENDING_FIXES,
+            "sil_work": wiring.work_sizes(kernels, "SIL"),
             "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "tracking_error_kernel": TRACKING_ERROR,
@@ -86,7 +87,7 @@ def host_context() -> dict:
     for name, size in SETUP:
         offsets[name] = at
         at += size
-    return {"setup": offsets, "params": [f.name for f in api.PARAMS],
+    return {"setup": offsets, "late_periods": LATE_PERIODS, "params": [f.name for f in api.PARAMS],
             "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
             "state": [STATE_SOURCES[name] for name in STATE]}
 
@@ -114,7 +115,9 @@ def setup_array(s: Scenario) -> np.ndarray:
                              if m.velocity == "estimated" else 1,),
               "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
               "certainty": (float(c.slip_source == "estimator"),), "est_q": s.estimator.q,
-              "est_sigma0": s.estimator.sigma0, "seed": (m.seed,)}
+              "est_sigma0": s.estimator.sigma0, "seed": (m.seed,),
+              "pose_delay": (_count(m.pose_delay, c.period, "measurement.pose_delay"),),
+              "xi_still": (s.estimator.xi_still,)}
     return np.array([v for name, size in SETUP for v in _sized(values[name], size, name)])
 
 
