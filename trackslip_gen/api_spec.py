@@ -42,6 +42,7 @@ class Field:
     unit: str
     error: str
     law: str = ""  # validated (and used) only by this law; "" for every law
+    zero: str = ""  # what 0 means when it is allowed (>= 0, not > 0); "" for > 0
 
 
 PARAMS = (
@@ -55,9 +56,10 @@ GAINS = (
     Field("k2", "gain k2", "gain of the lateral error e2", "1/m^2", "TRACKSLIP_E_K2"),
     Field("k3", "gain k3", "gain of the heading error e3", "1/s", "TRACKSLIP_E_K3"),
     Field("k4", "gain k4", "gain of the wheel-speed errors e4, e5", "1/s", "TRACKSLIP_E_K4"),
-    Field("gamma", "adaptation gain", "adaptation gain of a_hat", "1/m^2", "TRACKSLIP_E_GAMMA"),
+    Field("gamma", "adaptation gain", "adaptation gain of a_hat", "1/m^2", "TRACKSLIP_E_GAMMA",
+          zero="no adaptation"),
     Field("gamma2", "adaptation gain", "adaptation gain of theta_hat (corrected law only)",
-          "s", "TRACKSLIP_E_GAMMA2", "corrected"),
+          "s", "TRACKSLIP_E_GAMMA2", "corrected", zero="no adaptation"),
 )
 
 
@@ -78,7 +80,8 @@ def _errors() -> tuple[Error, ...]:
                                  "trackslip_ctl_init or trackslip_est_init"),
         ("TRACKSLIP_E_LAW", "law is not a TRACKSLIP_LAW_ value compiled into this build"),
         *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
-        *((f.error, f"gains->{f.name} ({f.label}) must be finite and > 0"
+        *((f.error, f"gains->{f.name} ({f.label}) must be finite and "
+           + (f">= 0 (0: {f.zero})" if f.zero else "> 0")
            + (f" (law {f.law})" if f.law else "")) for f in GAINS),
         ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),

@@ -80,8 +80,8 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
   if (!trackslip_positive(gains->k2)) return ctl->status = TRACKSLIP_E_K2;
   if (!trackslip_positive(gains->k3)) return ctl->status = TRACKSLIP_E_K3;
   if (!trackslip_positive(gains->k4)) return ctl->status = TRACKSLIP_E_K4;
-  if (!trackslip_positive(gains->gamma)) return ctl->status = TRACKSLIP_E_GAMMA;
-  if (law == TRACKSLIP_LAW_CORRECTED && !trackslip_positive(gains->gamma2)) return ctl->status = TRACKSLIP_E_GAMMA2;
+  if (!(trackslip_finite(gains->gamma) && gains->gamma >= TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_GAMMA;
+  if (law == TRACKSLIP_LAW_CORRECTED && !(trackslip_finite(gains->gamma2) && gains->gamma2 >= TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_GAMMA2;
   if (!(trackslip_finite(limits->a_min) && limits->a_min >= 1.0)) return ctl->status = TRACKSLIP_E_A_MIN;
   if (!(trackslip_finite(limits->a_max) && limits->a_max > limits->a_min)) return ctl->status = TRACKSLIP_E_A_MAX;
   if (!(trackslip_finite(limits->tau_max) && limits->tau_max >= TRACKSLIP_ZERO)) return ctl->status = TRACKSLIP_E_TAU_MAX;
@@ -344,8 +344,8 @@ const char* trackslip_strerror(int code)
     case TRACKSLIP_E_K2: return "gains->k2 (gain k2) must be finite and > 0";
     case TRACKSLIP_E_K3: return "gains->k3 (gain k3) must be finite and > 0";
     case TRACKSLIP_E_K4: return "gains->k4 (gain k4) must be finite and > 0";
-    case TRACKSLIP_E_GAMMA: return "gains->gamma (adaptation gain) must be finite and > 0";
-    case TRACKSLIP_E_GAMMA2: return "gains->gamma2 (adaptation gain) must be finite and > 0 (law corrected)";
+    case TRACKSLIP_E_GAMMA: return "gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation)";
+    case TRACKSLIP_E_GAMMA2: return "gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected)";
     case TRACKSLIP_E_A_MIN: return "limits->a_min must be finite and >= 1";
     case TRACKSLIP_E_A_MAX: return "limits->a_max must be finite and > a_min";
     case TRACKSLIP_E_TAU_MAX: return "limits->tau_max must be finite and >= 0";

@@ -54,8 +54,8 @@ typedef double trackslip_real;
 #define TRACKSLIP_E_K2 (-9) /* gains->k2 (gain k2) must be finite and > 0 */
 #define TRACKSLIP_E_K3 (-10) /* gains->k3 (gain k3) must be finite and > 0 */
 #define TRACKSLIP_E_K4 (-11) /* gains->k4 (gain k4) must be finite and > 0 */
-#define TRACKSLIP_E_GAMMA (-12) /* gains->gamma (adaptation gain) must be finite and > 0 */
-#define TRACKSLIP_E_GAMMA2 (-13) /* gains->gamma2 (adaptation gain) must be finite and > 0 (law corrected) */
+#define TRACKSLIP_E_GAMMA (-12) /* gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation) */
+#define TRACKSLIP_E_GAMMA2 (-13) /* gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected) */
 #define TRACKSLIP_E_A_MIN (-14) /* limits->a_min must be finite and >= 1 */
 #define TRACKSLIP_E_A_MAX (-15) /* limits->a_max must be finite and > a_min */
 #define TRACKSLIP_E_TAU_MAX (-16) /* limits->tau_max must be finite and >= 0 */
@@ -95,7 +95,8 @@ typedef struct {
   trackslip_real I; /* moment of inertia about the vertical axis, kg m^2 */
 } trackslip_params;
 
-/* Controller gains: every value finite and > 0 (gamma2: read by the corrected law only). */
+/* Controller gains: every value finite and > 0, gamma and gamma2 >= 0 (0: no adaptation;
+ * gamma2: read by the corrected law only). */
 typedef struct {
   trackslip_real k1; /* gain of the along-track error e1, 1/s */
   trackslip_real k2; /* gain of the lateral error e2, 1/m^2 */

@@ -129,8 +129,8 @@ static int expected_init(int32_t law, const trackslip_params* p, const trackslip
     if (!positive(g->k2)) return TRACKSLIP_E_K2;
     if (!positive(g->k3)) return TRACKSLIP_E_K3;
     if (!positive(g->k4)) return TRACKSLIP_E_K4;
-    if (!positive(g->gamma)) return TRACKSLIP_E_GAMMA;
-    if (law == TRACKSLIP_LAW_CORRECTED && !positive(g->gamma2)) return TRACKSLIP_E_GAMMA2;
+    if (!(isfinite(g->gamma) && g->gamma >= 0)) return TRACKSLIP_E_GAMMA; /* 0: no adaptation */
+    if (law == TRACKSLIP_LAW_CORRECTED && !(isfinite(g->gamma2) && g->gamma2 >= 0)) return TRACKSLIP_E_GAMMA2;
     if (!(isfinite(l->a_min) && l->a_min >= 1)) return TRACKSLIP_E_A_MIN;
     if (!(isfinite(l->a_max) && l->a_max > l->a_min)) return TRACKSLIP_E_A_MAX;
     if (!(isfinite(l->tau_max) && l->tau_max >= 0)) return TRACKSLIP_E_TAU_MAX;

@@ -60,6 +60,9 @@ def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, c
     if code == "E_GAMMA2" and law == "derived":  # the derived law reads no gamma2
         assert rc == ctl.status == CODES["OK"] and ctl.gains[5] == 0.0
         return
+    if code in ("E_GAMMA", "E_GAMMA2") and bad == 0.0:  # 0: no adaptation (test below)
+        assert rc == ctl.status == CODES["OK"]
+        return
     assert rc == ctl.status == CODES[code]
     rc, *_ = api.step(ctl, Q, XI, ETA, api.reference(QR, ETA_R), DT)
     assert rc == CODES["E_NOT_INIT"]
@@ -287,3 +290,19 @@ def test_reference_step_rejects_non_finite_fields(api):
         getattr(ref, field)[index] = math.nan
         before = snapshot(ref)
         assert api.ref_step(ref, DT) == CODES["E_REF"] and snapshot(ref) == before
+
+
+@pytest.mark.parametrize("law", ["derived", "corrected"])
+def test_zero_adaptation_gains_keep_the_estimates(api, law):
+    """γ = 0 (and γ₂ = 0): the non-adaptive baseline, accepted and its estimates constant."""
+    rc, ctl = api.init(P, (*GAINS[:4], 0.0, 0.0), LIMITS, 1.5, law)
+    assert rc == CODES["OK"]
+    ref = api.reference(QR, ETA_R)
+    for _ in range(20):
+        rc, tau, _ = api.step(ctl, Q, XI, ETA, ref, DT)
+        assert rc == CODES["OK"] and np.isfinite(tau).all()
+    assert ctl.a_hat == api.dtype(1.5) and ctl.theta_hat == api.dtype(1 / 1.5)
+    rc, moving = api.init(P, (*GAINS, GAMMA2), LIMITS, 1.5, law)
+    for _ in range(20):
+        api.step(moving, Q, XI, ETA, ref, DT)
+    assert moving.a_hat != api.dtype(1.5)  # with γ > 0 these inputs move it

@@ -74,7 +74,8 @@ class Controller:
     ``derived``: the â̇ solved for in §3.2 (``trackslip_controller``); ``paper``: (23) as
     printed (``trackslip_controller_paper``); ``corrected``: the design proved in
     derive/correction.py (``trackslip_controller_corrected``), whose second estimate θ̂ of
-    1 − i adapts with the gain ``gamma2``; both its estimates are projected, â onto
+    1 − i adapts with the gain ``gamma2``; ``gamma = 0`` (and, corrected, ``gamma2 = 0``)
+    is no adaptation, the non-adaptive baseline; both its estimates are projected, â onto
     [``a_min``, ``a_max``] and θ̂ onto [1/``a_max``, 1/``a_min``] (the bounds the true
     a = 1/(1 − i) is known to lie in).
 
@@ -282,8 +283,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
           for n in ("b", "r", "m", "I", "track_length", "track_width", "com_height")),
         ("controller.tau_max", s.controller.tau_max, ">= 0"),
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
-        ("controller.gamma", s.controller.gamma, "> 0"),
-        ("controller.gamma2", s.controller.gamma2, "> 0"),
+        ("controller.gamma", s.controller.gamma, ">= 0"),  # 0: no adaptation
+        ("controller.gamma2", s.controller.gamma2, ">= 0"),
         ("initial.a_hat", s.initial.a_hat, "> 0"),
         ("initial.theta_hat", s.initial.theta_hat, "> 0"),
         ("sim.t_end", s.sim.t_end, "> 0"),
