@@ -144,3 +144,28 @@ def test_a_robot_that_leaves_the_terrain_ends_as_diverged_with_the_time(tmp_path
     t = float(err.split("at t = ")[1].split(" s")[0])
     assert 1 < t < 10 and math.isfinite(t)
     assert not out.exists()
+
+
+def test_the_mujoco_sweep_validates_with_the_engine_and_a_patch_as_keys():
+    """sweeps/mujoco.toml: μ, the patch's placement and the engine are ordinary axes."""
+    from pathlib import Path
+
+    from trackslip_gen.sweep import spec
+
+    s = spec.read(Path(__file__).resolve().parents[2] / "sweeps" / "mujoco.toml")
+    spec.check(s)  # every axis at its extremes loads
+    run = config.load(s.base, s.overrides(s.points()[0]))
+    assert run.plant.engine == "mujoco" and run.terrain.patch[0].x == (2.0, 4.0)
+    assert 0.3 <= run.terrain.mu <= 1.0
+
+
+def test_a_patch_can_be_added_key_by_key_and_not_half():
+    base = config.load(REALISTIC).terrain
+    assert base.patch == ()
+    s = config.load(REALISTIC, ["terrain.patch[0].x=[1, 2]", "terrain.patch[0].y=[-1, 1]",
+                                "terrain.patch[0].mu=0.1"])
+    assert s.terrain.patch[0].mu == 0.1
+    with pytest.raises(config.ConfigError, match=r"missing key 'terrain.patch\[0\].y'"):
+        config.load(REALISTIC, ["terrain.patch[0].x=[1, 2]"])
+    with pytest.raises(config.ConfigError, match="has no tables"):
+        config.load(REALISTIC, ["terrain.patch[1].mu=0.1"])

@@ -79,11 +79,14 @@ def _indexed(part: str, key: str) -> tuple[str, int | None]:
 
 
 def _element(hint: object, node: dict, name: str, index: int, key: str) -> tuple[type, dict]:
-    """The table ``node[name][index]`` of a list of tables (`_table_list`) and its class."""
+    """The table ``node[name][index]`` of a list of tables (`_table_list`) and its class;
+    ``index`` one past the last adds a table (its keys then set one by one)."""
     element = _table_list(hint)
-    items = node.get(name, [])
+    items = node.setdefault(name, []) if element is not None else None
     if element is None or not isinstance(items, list):
         raise ConfigError(f"unknown key {key!r}: {name} is not a list of tables")
+    if index == len(items):
+        items.append({})
     if not index < len(items) or not isinstance(items[index], dict):
         raise ConfigError(f"unknown key {key!r}: {name} has {len(items)} table(s), "
                           f"{name}[0] to {name}[{len(items) - 1}]" if items else
