@@ -2,9 +2,10 @@
 VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
+BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation sweep-example mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example mcu clean
 
 all: derive generate sim report
 
@@ -54,6 +55,12 @@ sampling: $(STAMP)
 
 estimation: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.estimation
+
+# the shipped controller on the MuJoCo plant: build/bench/plant_study.json, then docs/plant-study/
+# and the README's block rendered from it
+plant-study: $(STAMP)
+	$(BIN)/python -m trackslip_gen.bench.plant_study
+	$(BIN)/python -m trackslip_gen.report.plant_study $(BENCH)/plant_study.json
 
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu

@@ -1,0 +1,148 @@
+"""The paper's design on a physics plant: the shipped controller API against the MuJoCo
+robot (plant.engine = mujoco) on both trajectories, two robots and two terrains.
+
+Rows: start {the paper's offset pose, on the reference} × trajectory {line, circle} ×
+robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprockets and
+20 N·m motors (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a low-friction patch of
+μ = `PATCH_MU` across the path} × law {derived, corrected} × measurement.velocity {true,
+estimated}, and the non-adaptive baseline of each law (controller.gamma = 0, gamma2 = 0;
+true velocity); all at controller.period = 1 ms on the c backend, 80 s. Per row, over the
+terrain segments (a segment ends where the friction under the robot's centre changes):
+max |e1|, |e2| over the last second before each terrain change and at the end, â against
+the engine's measured a (median of its last second), the peak |τ|, diverged or not;
+whether the Section 4 criterion (max|e| < 1e-3 over the last second before every change
+and at the end, â within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, â within 2 %
+of the measured a) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
+per-track slips, lateral skid, ICR, turning resistance against Wong's μ m g L / 4. The
+figure runs (uniform and patch, derived law, true velocity) keep their path and â, a at
+0.1 s for trackslip_gen.report.plant_study.
+
+Run with ``make plant-study`` (this, then the page and the README block from the JSON)
+or ``python -m trackslip_gen.bench.plant_study``; writes ``build/bench/plant_study.json``.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from trackslip_gen import bench
+from trackslip_gen.sim import config, physics
+from trackslip_gen.sim.errors import DivergenceError
+from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.run import Result, simulate
+from trackslip_gen.sweep.metrics import LAST_SECOND
+
+TRAJECTORIES = {"line": ("paper-linear", "tracked-robot-mujoco"),
+                "circle": ("paper-circular", "tracked-robot-mujoco-circular")}
+ROBOTS = ("paper", "realistic")
+PATCH_MU = 0.2
+# A patch across each path: the line meets it from X = 10 m to 15 m (20–30 s), the circle
+# (centre (0, 5/3), radius 5/3) has its right half on it.
+PATCHES = {"line": {"x": [10.0, 15.0], "y": [-5.0, 5.0], "mu": PATCH_MU},
+           "circle": {"x": [0.0, 3.0], "y": [-1.0, 5.0], "mu": PATCH_MU}}
+TERRAINS = ("uniform", "patch")
+# where the robot starts: the paper's Section 4 pose (1 m off the line, or inside the
+# circle, heading off by π/8 or π/6), or on the reference (q(0) = q_r(0))
+STARTS = ("paper", "on reference")
+LAWS = ("derived", "corrected")
+VELOCITIES = ("true", "estimated")
+COMMON = ["controller.period=0.001", "sim.t_end=80", "terrain.x=[-20, 60]", "terrain.y=[-20, 20]",
+          "terrain.mu=0.8"]
+SECTION4_E, SECTION4_A = 1e-3, 0.005
+PRACTICAL_E, PRACTICAL_A = 0.05, 0.02
+TRACE_DT = 0.1  # s between the figure runs' kept samples
+
+
+def scenario(start: str, trajectory: str, robot: str, terrain: str, law: str, velocity: str,
+             adaptation: str = "adaptive") -> config.Scenario:
+    """The row's scenario: the robot's shipped scenario on the MuJoCo plant."""
+    name = TRAJECTORIES[trajectory][ROBOTS.index(robot)]
+    table = config.read_table(name)
+    table.setdefault("terrain", {})["patch"] = [PATCHES[trajectory]] if terrain == "patch" else []
+    sets = [*COMMON, "plant.engine=mujoco", f"controller.law={law}", f"measurement.velocity={velocity}"]
+    if adaptation == "none":
+        sets += ["controller.gamma=0", "controller.gamma2=0"]
+    if start == "on reference":
+        q_r = config.from_table(table, name).initial.q_r
+        sets.append(f"initial.q=[{', '.join(map(repr, q_r))}]")
+    return config.from_table(table, name, sets)
+
+
+def segments(result: Result) -> list[dict]:
+    """Per terrain segment: its friction, max |e1|, |e2| and max|e| over its last second, â
+    at its end and the median measured a over its last second."""
+    t, e = result.column("t"), result.rows[:, ROW.index("e1"): ROW.index("e5") + 1]
+    a_hat, a_true = result.column("a_hat"), result.column("a_true")
+    out = []
+    for seg, rows in zip(result.segments, result.segment_rows, strict=True):
+        window = t[rows] >= seg.t1 - LAST_SECOND
+        out.append({"t_start": seg.t0, "t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
+                    "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
+                    "max_e_last_second": float(np.abs(e[rows][window]).max()),
+                    "a_hat_end": float(a_hat[rows.stop - 1]),
+                    "a_measured_end": float(np.median(a_true[rows][window]))})
+    return out
+
+
+def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:
+    """Every segment's ``key`` error below ``e_bound``, its â within ``a_bound`` of a."""
+    return all(s[key] < e_bound
+               and abs(s["a_hat_end"] - s["a_measured_end"]) <= a_bound * abs(s["a_measured_end"])
+               for s in segs)
+
+
+def trace(result: Result) -> dict:
+    """Path, â and the measured a every `TRACE_DT` (for the figures)."""
+    every = max(1, round(TRACE_DT / result.scenario.sim.output_dt))
+    return {name: result.column(name)[::every].round(5).tolist()
+            for name in ("t", "X", "Y", "X_r", "Y_r", "a_hat", "a_true")}
+
+
+def row(start: str, trajectory: str, robot: str, terrain: str, law: str, velocity: str,
+        adaptation: str = "adaptive") -> dict:
+    """One row of the study."""
+    s = scenario(start, trajectory, robot, terrain, law, velocity, adaptation)
+    out = {"start": start, "trajectory": trajectory, "robot": robot, "terrain": terrain,
+           "law": law if adaptation == "adaptive" else f"{law}, γ = 0",
+           "velocity": velocity, "scenario": TRAJECTORIES[trajectory][ROBOTS.index(robot)],
+           "patch": PATCHES[trajectory] if terrain == "patch" else None}
+    try:
+        result = simulate(s, "c")
+    except DivergenceError as error:
+        return out | {"diverged": True, "t_diverged": error.t, "message": str(error),
+                      "section4": False, "practical": False}
+    segs = segments(result)
+    data = physics.summary(result)
+    out |= {"diverged": False, "segments": segs,
+            "peak_abs_tau": float(np.abs(result.rows[:, ROW.index("tau_L"):]).max()),
+            "section4": criteria(segs, SECTION4_E, SECTION4_A, "max_e_last_second"),
+            "practical": criteria(segs, PRACTICAL_E, PRACTICAL_A, "max_e12_last_second"),
+            "physics": data["whole"], "mujoco": result.engine.numbers}
+    if law == "derived" and velocity == "true" and adaptation == "adaptive":
+        out["trace"] = trace(result)
+    return out
+
+
+def study() -> dict:
+    rows = [row(*key) for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS, LAWS,
+                                                   VELOCITIES)]
+    rows += [row(*key, "none") for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS,
+                                                            LAWS, ("true",))]
+    return {"benchmark": "the shipped controller on the MuJoCo plant", "backend": "c",
+            "patch_mu": PATCH_MU, "patches": PATCHES, "common": COMMON,
+            "section4": {"max_e": SECTION4_E, "a_relative": SECTION4_A},
+            "practical": {"max_e12_m": PRACTICAL_E, "a_relative": PRACTICAL_A},
+            "rows": rows}
+
+
+def table(result: dict) -> str:
+    """The study as one Markdown table (trackslip_gen.report.plant_study renders the page)."""
+    from trackslip_gen.report.plant_study import rows_table
+
+    return rows_table(result)
+
+
+if __name__ == "__main__":
+    bench.main(__doc__, "plant_study.json", study, table)

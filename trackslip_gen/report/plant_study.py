@@ -1,0 +1,194 @@
+"""The plant study's page, figures and README block, rendered from its JSON only.
+
+``python -m trackslip_gen.report.plant_study JSON`` (``make plant-study`` runs it after
+trackslip_gen.bench.plant_study) writes ``docs/plant-study/``: README.md (the table of
+every row, the findings), the JSON itself (what the README block is checked against) and
+``figures/`` (for each trajectory and robot: the path over the terrain map and â against
+the engine's measured a, uniform and patch terrain, derived law, true velocity); and
+replaces the block of the project README between `BEGIN` and `END` by the findings and the
+table. Nothing here runs a simulation: every number is the JSON's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from trackslip_gen import outputs
+
+BEGIN = "<!-- plant-study:begin (make plant-study renders this block from its JSON) -->"
+END = "<!-- plant-study:end -->"
+DOCS = Path("docs") / "plant-study"
+JSON_FILE = "plant_study.json"
+DPI = 100
+A_RANGE = (0.0, 4.0)  # the figures' a axis at least (a measured i near 1 makes a = 1/(1 − i) spike),
+# widened to every â
+
+
+def _g(value: float | None, digits: int = 2) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    return f"{value:.{digits}g}"
+
+
+def _label(row: dict) -> str:
+    return (f"{row['start']} | {row['trajectory']} | {row['robot']} | {row['terrain']} | "
+            f"{row['law']} | {row['velocity']}")
+
+
+def rows_table(study: dict) -> str:
+    """Every row: errors before the terrain changes and at the end, â against the measured
+    a, peak torque, the criteria, the tracks' slips, skid and turning resistance."""
+    lines = ["| start | trajectory | robot | terrain | law | η | max\\|e₁\\|,\\|e₂\\| last 1 s: worst before "
+             "a change / end (m) | â / measured a at the end | peak \\|τ\\| (N·m) | §4 | 5 cm, 2 % "
+             "| i_L, i_R at the end | max \\|v_lat\\| (m/s) | M_res turning / Wong (N·m) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in study["rows"]:
+        if row["diverged"]:
+            lines.append(f"| {_label(row)} | diverged at {row['t_diverged']:.3g} s | — | — | no | no "
+                         "| — | — | — |")
+            continue
+        segs, p = row["segments"], row["physics"]
+        before = max((s["max_e12_last_second"] for s in segs[:-1]), default=None)
+        end = segs[-1]
+        lines.append(
+            f"| {_label(row)} | {_g(before)} / {_g(end['max_e12_last_second'])} | "
+            f"{end['a_hat_end']:.3f} / {end['a_measured_end']:.3f} | {row['peak_abs_tau']:.3g} | "
+            f"{'yes' if row['section4'] else 'no'} | {'yes' if row['practical'] else 'no'} | "
+            f"{_g(p['i_L_end'])}, {_g(p['i_R_end'])} | {_g(p['max_abs_v_lat'])} | "
+            f"{_g(p['median_m_res_turning'])} / {_g(p['wong_m_res'])} |")
+    return "\n".join(lines)
+
+
+def findings(study: dict) -> str:
+    """Counts and ranges per robot, from the rows (the README's summary lines)."""
+    lines = []
+    for start, robot in [(start, robot) for start in ("paper", "on reference")
+                         for robot in ("paper", "realistic")]:
+        rows = [r for r in study["rows"] if r["robot"] == robot and r["start"] == start]
+        done = [r for r in rows if not r["diverged"]]
+        mujoco = next((r["mujoco"] for r in done), None)
+        practical = sum(r["practical"] for r in rows)
+        section4 = sum(r["section4"] for r in rows)
+        diverged = [r for r in rows if r["diverged"]]
+        worst = max((s["max_e12_last_second"] for r in done for s in r["segments"]), default=None)
+        turning = [r for r in done if r["trajectory"] == "circle"]
+        m_res = [r["physics"]["median_m_res_turning"] for r in turning
+                 if r["physics"]["median_m_res_turning"] is not None]
+        skid = max((r["physics"]["max_abs_v_lat"] for r in done), default=None)
+        x_icr = [r["physics"]["median_x_icr"] for r in turning if r["physics"]["median_x_icr"] is not None]
+        mass = f"{mujoco['mass']:.3g} kg, r = {mujoco['sprocket_radius']:.3g} m" if mujoco else "—"
+        where = "at the paper's pose" if start == "paper" else "on the reference"
+        line = (f"- **{robot} robot** ({mass}), starting {where}: "
+                f"the §4 criterion holds in {section4} of {len(rows)} "
+                f"rows, the practical one (5 cm, 2 %) in {practical}; {len(diverged)} rows diverged"
+                + (f" (from {min(r['t_diverged'] for r in diverged):.3g} s)" if diverged else "")
+                + f"; the largest |e₁|, |e₂| over a last second is {_g(worst)} m; lateral skid up to "
+                f"{_g(skid)} m/s")
+        if m_res:
+            wong = turning[0]["physics"]["wong_m_res"]
+            line += (f"; on the circle the turn meets a resisting moment of {_g(min(m_res))}–"
+                     f"{_g(max(m_res))} N·m (Wong's μ m g L / 4 at μ = 0.8: {_g(wong)} N·m; the "
+                     f"model's: 0), the ICR {_g(min(x_icr))}–{_g(max(x_icr))} m off the axle line")
+        lines.append(line + ".")
+    return "\n".join(lines)
+
+
+def block(study: dict) -> str:
+    """The README block: the findings and the table, between the markers."""
+    return "\n".join([BEGIN, "", findings(study), "", rows_table(study), "", END])
+
+
+def splice(text: str, new_block: str) -> str:
+    """``text`` with its block between `BEGIN` and `END` replaced (ValueError if absent)."""
+    start, end = text.find(BEGIN), text.find(END)
+    if start < 0 or end < start:
+        raise ValueError(f"the README has no block between {BEGIN!r} and {END!r}")
+    return text[:start] + new_block + text[end + len(END):]
+
+
+def figures(study: dict, out: Path) -> list[str]:
+    """For each trajectory and robot: path over the terrain map, â against the measured a."""
+    from matplotlib import style
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+
+    names = []
+    traced = [r for r in study["rows"] if "trace" in r]
+    for start, trajectory, robot in sorted({(r["start"], r["trajectory"], r["robot"]) for r in traced}):
+        runs = [r for r in traced
+                if (r["start"], r["trajectory"], r["robot"]) == (start, trajectory, robot)]
+        with style.context("default"):
+            figure = Figure(figsize=(11, 4.5), layout="constrained")
+            plane, estimate = figure.subplots(1, 2)
+            for r in runs:
+                tr = r["trace"]
+                if r["patch"]:
+                    p = r["patch"]
+                    plane.add_patch(Rectangle((p["x"][0], p["y"][0]), p["x"][1] - p["x"][0],
+                                              p["y"][1] - p["y"][0], color="tab:cyan", alpha=0.25,
+                                              label=f"patch μ = {p['mu']:g}"))
+                plane.plot(tr["X"], tr["Y"], linewidth=1.2, label=f"robot, {r['terrain']}")
+                estimate.plot(tr["t"], tr["a_true"], linewidth=0.8, alpha=0.7,
+                              label=f"measured a, {r['terrain']}")
+                estimate.plot(tr["t"], tr["a_hat"], linewidth=1.5, label=f"â, {r['terrain']}")
+            plane.plot(runs[0]["trace"]["X_r"], runs[0]["trace"]["Y_r"], "k--", linewidth=1,
+                       label="reference")
+            plane.set(xlabel="X [m]", ylabel="Y [m]", aspect="equal" if trajectory == "circle" else "auto",
+                      title=f"{trajectory}, {robot} robot, start {start}: path (ground μ = 0.8)")
+            top = max(A_RANGE[1], 1.05 * max(max(r["trace"]["a_hat"]) for r in runs))
+            estimate.set(xlabel="t [s]", ylabel="a [-]", ylim=(A_RANGE[0], top),
+                         title="â against the engine's measured a = 1/(1 − i)")
+            for axes in (plane, estimate):
+                axes.grid(True, alpha=0.4)
+                axes.legend(loc="best", fontsize=8)
+            name = f"{start.replace(' ', '-')}-{trajectory}-{robot}.png"
+            FigureCanvasAgg(figure)
+            figure.savefig(out / name, dpi=DPI, metadata={"Software": None})
+            names.append(name)
+    return names
+
+
+def page(study: dict, figure_names: list[str]) -> str:
+    """docs/plant-study/README.md."""
+    images = "\n".join(f"![{n}](figures/{n})" for n in figure_names)
+    return "\n".join([
+        "# The paper's design on a physics plant (MuJoCo)", "",
+        "Rendered by `make plant-study` from `plant_study.json` (trackslip_gen.bench.plant_study;",
+        "the rows and criteria are in its docstring). Do not edit by hand.", "",
+        findings(study), "", rows_table(study), "", images, ""])
+
+
+def write(study_path: Path, out: Path, readme: Path | None) -> list[Path]:
+    """The page, figures and JSON into ``out`` (a tool-owned folder), the README block."""
+    study = json.loads(study_path.read_text(encoding="utf-8"))
+    text = readme.read_text(encoding="utf-8") if readme else ""
+    spliced = splice(text, block(study)) if readme else ""
+    with outputs.staged_directory(out) as staging:
+        (staging / "figures").mkdir()
+        names = figures(study, staging / "figures")
+        (staging / "README.md").write_text(page(study, names), encoding="utf-8")
+        (staging / JSON_FILE).write_text(study_path.read_text(encoding="utf-8"), encoding="utf-8")
+    if readme:
+        outputs.replace_file(readme, spliced)
+    return [out, *([readme] if readme else [])]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description="render the plant study's page and README block")
+    parser.add_argument("study", type=Path, help="the JSON of trackslip_gen.bench.plant_study")
+    parser.add_argument("--out", type=Path, default=DOCS)
+    parser.add_argument("--readme", type=Path, default=Path("README.md"))
+    args = parser.parse_args()
+    try:
+        written = write(args.study, args.out, args.readme)
+    except (outputs.OutputError, ValueError, OSError) as error:
+        parser.exit(2, f"error: {error}\n")
+    print("wrote " + ", ".join(map(str, written)))
+
+
+if __name__ == "__main__":
+    main()
