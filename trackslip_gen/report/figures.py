@@ -53,10 +53,14 @@ def paper_figures(result: Result, out: Path, prefix: str = "") -> list[Path]:
         plane.legend(loc="best")
         estimate = Figure(figsize=(8, 4), layout="constrained")
         axes = estimate.subplots()
-        axes.plot(t, result.column("a_true"), "r--", linewidth=1.5, label="true $a = 1/(1-i)$")
+        measured = result.engine is not None  # the MuJoCo plant's slip is measured, not set
+        axes.plot(t, result.column("a_true"), "r--", linewidth=1.5,
+                  label=f"{'measured' if measured else 'true'} $a = 1/(1-i)$")
         axes.plot(t, result.column("a_hat"), "b-", linewidth=1.2, label="estimate $\\hat a$")
         axes.set(xlabel="time $t$ [s]", ylabel="slip parameter $a$ [-]",
                  title=f"{title}: estimated slip parameter")
+        if measured:  # a slipping start (i near 1) makes the measured a spike: keep â in view
+            axes.set_ylim(0.0, max(4.0, 1.05 * float(np.nanmax(result.column("a_hat")))))
         axes.grid(True, alpha=0.4)
         axes.legend(loc="best")
         for figure, name in zip((errors, path, estimate), FIGURES, strict=True):
