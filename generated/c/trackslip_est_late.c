@@ -116,15 +116,16 @@ int trackslip_est_late_fix(trackslip_est* est, trackslip_est_late* late, const t
   }
   if (age == late->count) return est->status = TRACKSLIP_E_FIX_STAMP;
   /* pass 0 runs the update and the re-run on a copy; pass 1, once it succeeded, runs them
-   * again (the same arithmetic on the same inputs) writing the kept states */
-  for (pass = 0; pass < 2 && rc == TRACKSLIP_OK; ++pass) {
+   * again (the same arithmetic on the same inputs) writing the kept states; a fix of the
+   * newest period (on time) has nothing to re-run and takes one pass */
+  for (pass = 0; pass < (age == 0u ? 1 : 2) && rc == TRACKSLIP_OK; ++pass) {
     trackslip_est_period* at = &late->ring[(late->newest + n - age) % n];
     next = *est;
     next.state = at->state;
     before = next.state;
     rc = trackslip_est_update_pose(&next, z, stamp);
     if (rc == TRACKSLIP_OK && trackslip_est_late_still(late, at->xi)) trackslip_est_late_hold(&next.state, &before);
-    if (pass == 1) at->state = next.state;
+    if (rc == TRACKSLIP_OK && (pass == 1 || age == 0u)) at->state = next.state;
     for (k = age; k > 0u && rc == TRACKSLIP_OK; --k) {
       trackslip_est_period* p = &late->ring[(late->newest + n - (k - 1u)) % n];
       rc = trackslip_est_late_run(&next, late, p->xi_predict, p->dt, p->xi, p->z_gyro);
