@@ -30,6 +30,7 @@ MODEL_BASENAME = "trackslip_model"  # the generated kernels
 ESTIMATOR_BASENAME = "trackslip_estimator"  # the generated EKF, apart (it calls atan2: libm)
 API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
 EST_API_BASENAME = "trackslip_est"  # the MCU-facing estimator API, beside it
+EST_LATE_BASENAME = "trackslip_est_late"  # its late pose fixes and standstill freeze, beside it
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
 
 
@@ -56,6 +57,7 @@ MCU_BUILD = BUILD / "mcu"  # firmware per target, the QEMU plugin, report.json
 
 TRAJECTORY_FILE = "trajectory.csv"
 SUMMARY_FILE = "summary.json"  # also a campaign's (trackslip sweep)
+ENGINE_FILE = "engine.csv"  # plant.engine = mujoco: what the engine showed (sim.physics)
 
 # a campaign's folder (trackslip sweep): its spec and settings, one Parquet file per batch
 # of runs, all the runs, SUMMARY_FILE, the report and its FIGURES_DIR

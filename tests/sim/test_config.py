@@ -17,7 +17,7 @@ from trackslip_gen.sim.errors import ConfigError
 def test_the_four_paper_scenarios_ship_with_the_section_4_values():
     assert {"paper-linear", "paper-circular", "paper-linear-as-printed",
             "paper-circular-as-printed"} <= set(config.scenario_names())
-    for name in config.scenario_names():
+    for name in (n for n in config.scenario_names() if n.startswith("paper-")):
         s = load(name)
         assert (s.robot.b, s.robot.r, s.robot.m, s.robot.I) == (0.65, 0.35, 0.80, 0.0608)
         assert s.controller.k == (6, 8, 6, 10) and s.controller.gamma == 10
@@ -105,7 +105,7 @@ BAD = [
     (["initial.q=[0,nan,0]"], r"initial.q\[1\] must be finite"),
     (["controller.k=[6,8,0,10]"], r"controller.k\[2\] must be positive, got 0.0"),
     (["controller.k=[6,8,10]"], "controller.k must be a list of 4 numbers"),
-    (["controller.gamma=-10"], "controller.gamma must be positive"),
+    (["controller.gamma=-10"], "controller.gamma must be non-negative"),
     (["sim.dt=0"], "sim.dt must be positive, got 0.0"),
     (["sim.dt=-0.001"], "sim.dt must be positive"),
     (["sim.dt=100"], "sim.dt must not exceed sim.t_end"),

@@ -20,12 +20,17 @@ from pathlib import Path
 from typing import Literal
 
 from trackslip_gen.layout import SCENARIOS
-from trackslip_gen.sim import binder, profile
+from trackslip_gen.sim import binder, profile, terrain
 from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sim.profile import Slip
+from trackslip_gen.sim.terrain import Terrain
 
 MAX_SAMPLES = 1e7  # recorded rows of 19 doubles: 1.5 GB
 SEED_LIMIT = 2**64  # measurement.seed is a uint64_t in the loop's noise generator
+# The host loop's late-fix buffer (TRACKSLIP_EST_LATE_N, trackslip_gen.sim.sil): a pose fix
+# arrives at most LATE_PERIODS - 1 periods after its epoch, at most PENDING_FIXES in flight.
+LATE_PERIODS = 1024
+PENDING_FIXES = 8
 
 
 @dataclass(frozen=True)
@@ -42,12 +47,26 @@ class Robot:
 class Plant:
     """The true robot the plant and its sensors simulate, p = (b, r, m, I); each key not
     given is the ``robot`` value, which stays what the controller believes (model mismatch:
-    ``--set plant.m=0.96``)."""
+    ``--set plant.m=0.96``).
+
+    ``engine``: ``model`` integrates the derived plant (1), (8) under the ``[slip]``
+    profile; ``mujoco`` is a physics plant the design was not derived from
+    (trackslip_gen.sim.engine): a MuJoCo tracked robot of these b, r, m, I whose
+    ``road_wheels`` per side (coupled to the driven sprocket, spread over
+    ``track_length``, ``track_width`` wide) push on the ``[terrain]``; its centre of mass
+    is ``com_height`` above the ground. The paper gives no track length: 0.70 m makes the
+    paper's I = 0.0608 kg·m² that of a uniform 0.80 kg slab of L × b = 0.70 m × 0.65 m.
+    """
 
     b: float
     r: float
     m: float
     I: float
+    engine: Literal["model", "mujoco"] = "model"
+    track_length: float = 0.70
+    track_width: float = 0.10
+    com_height: float = 0.20
+    road_wheels: int = 4
 
 
 @dataclass(frozen=True)
@@ -57,7 +76,8 @@ class Controller:
     ``derived``: the â̇ solved for in §3.2 (``trackslip_controller``); ``paper``: (23) as
     printed (``trackslip_controller_paper``); ``corrected``: the design proved in
     derive/correction.py (``trackslip_controller_corrected``), whose second estimate θ̂ of
-    1 − i adapts with the gain ``gamma2``; both its estimates are projected, â onto
+    1 − i adapts with the gain ``gamma2``; ``gamma = 0`` (and, corrected, ``gamma2 = 0``)
+    is no adaptation, the non-adaptive baseline; both its estimates are projected, â onto
     [``a_min``, ``a_max``] and θ̂ onto [1/``a_max``, 1/``a_min``] (the bounds the true
     a = 1/(1 − i) is known to lie in).
 
@@ -116,7 +136,10 @@ class Measurement:
     derive/estimator.py) gives the controller its pose and η, from the wheel speeds, a gyro
     every period (ω + ``gyro_bias`` + noise of ``gyro_sigma``, rad/s) and a pose fix at
     ``pose_rate`` Hz (the pose + noise of ``pose_sigma`` = (σ_X, σ_Y, σ_ψ) in m, m, rad),
-    the noise drawn in the loop from ``seed``; the filter's tuning is ``[estimator]``.
+    the noise drawn in the loop from ``seed``; the filter's tuning is ``[estimator]``. A fix
+    arrives ``pose_delay`` s after its epoch (a multiple of ``controller.period``; GNSS:
+    50–200 ms) and the filter applies it at its stamp (trackslip_est_late: the periods since
+    re-run).
     """
 
     velocity: Literal["true", "wheel-odometry", "estimated"] = "true"
@@ -125,6 +148,7 @@ class Measurement:
     seed: int = 0
     delay: float = 0.0
     pose_rate: float = 10.0
+    pose_delay: float = 0.0
     pose_sigma: tuple[float, float, float] = (0.01, 0.01, 0.01)
     gyro_sigma: float = 0.005
     gyro_bias: float = 0.002
@@ -135,11 +159,14 @@ class Estimator:
     """The slip estimator's tuning (``measurement.velocity = estimated``): the process noise
     densities ``q`` of (X, Y, ψ, θ, b_g) (its variance grows by dt·q per step: m²/s, m²/s,
     rad²/s, 1/s, rad²/s³) and the initial standard deviations ``sigma0`` of the same; the
-    filter starts at the initial pose, θ = 1/â(0) and no bias.
+    filter starts at the initial pose, θ = 1/â(0) and no bias. While both wheel speeds are
+    below ``xi_still`` (rad/s; 0: never) the robot stands still, where the slip is not
+    observable (derive/observability.py), and θ is held (trackslip_est_late).
     """
 
     q: tuple[float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-4, 1e-8)
     sigma0: tuple[float, float, float, float, float] = (0.01, 0.01, 0.01, 0.2, 0.01)
+    xi_still: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -186,6 +213,7 @@ class Scenario:
     slip: Slip = field(default_factory=Slip)
     measurement: Measurement = field(default_factory=Measurement)
     estimator: Estimator = field(default_factory=Estimator)
+    terrain: Terrain = field(default_factory=Terrain)
     description: str = ""
 
 
@@ -240,7 +268,7 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ())
     s = binder.build(Scenario, table)
     if 0 < s.sim.output_dt < s.sim.dt:  # a row is recorded at most once a step: say so in the config
         s = dataclasses.replace(s, sim=dataclasses.replace(s.sim, output_dt=s.sim.dt))
-    if s.measurement.velocity == "estimated" and not s.controller.period:
+    if (s.measurement.velocity == "estimated" or s.plant.engine == "mujoco") and not s.controller.period:
         s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
     return validate(s)
 
@@ -261,11 +289,12 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         raise ConfigError(f"{key} must be finite, got {value!r}")
     checks = [
         *((f"robot.{n}", getattr(s.robot, n), "> 0") for n in ("b", "r", "m", "I")),
-        *((f"plant.{n}", getattr(s.plant, n), "> 0") for n in ("b", "r", "m", "I")),
+        *((f"plant.{n}", getattr(s.plant, n), "> 0")
+          for n in ("b", "r", "m", "I", "track_length", "track_width", "com_height")),
         ("controller.tau_max", s.controller.tau_max, ">= 0"),
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
-        ("controller.gamma", s.controller.gamma, "> 0"),
-        ("controller.gamma2", s.controller.gamma2, "> 0"),
+        ("controller.gamma", s.controller.gamma, ">= 0"),  # 0: no adaptation
+        ("controller.gamma2", s.controller.gamma2, ">= 0"),
         ("initial.a_hat", s.initial.a_hat, "> 0"),
         ("initial.theta_hat", s.initial.theta_hat, "> 0"),
         ("sim.t_end", s.sim.t_end, "> 0"),
@@ -308,7 +337,25 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
                           "measurement noise is only simulated with rk4")
     _check_sampling(s)
     _check_estimated(s)
+    _check_engine(s)
     return s
+
+
+def _check_engine(s: Scenario) -> None:
+    """The physics plant's robot and ground (plant.engine = mujoco)."""
+    terrain.check(s.terrain)
+    if s.plant.road_wheels < 2:
+        raise ConfigError(f"plant.road_wheels must be at least 2 a side, got {s.plant.road_wheels!r}")
+    if s.plant.engine != "mujoco":
+        return
+    if not s.controller.period:
+        raise ConfigError("plant.engine = mujoco runs the MCU API step in a sampled loop: set "
+                          "controller.period > 0 (config.load sets it to sim.dt)")
+    X, Y, _ = s.initial.q
+    (x0, x1), (y0, y1) = s.terrain.x, s.terrain.y
+    if not (x0 < X < x1 and y0 < Y < y1):
+        raise ConfigError(f"initial.q puts the robot at (X, Y) = ({X!r}, {Y!r}) m, outside the "
+                          f"terrain [{x0!r}, {x1!r}] x [{y0!r}, {y1!r}] m")
 
 
 def multiple(value: float, of: float) -> int | None:
@@ -356,6 +403,9 @@ def _check_estimated(s: Scenario) -> None:
     """The estimated loop's sensors and filter (measurement.velocity = estimated)."""
     m, c = s.measurement, s.controller
     if m.velocity != "estimated":
+        if m.pose_delay:
+            raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} delays the pose fixes of "
+                              "the slip estimator: set measurement.velocity = estimated")
         if c.slip_source != "adaptive":
             raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
                               "estimator: set measurement.velocity = estimated")
@@ -378,6 +428,26 @@ def _check_estimated(s: Scenario) -> None:
     if multiple(1 / m.pose_rate, c.period) is None:
         raise ConfigError(f"measurement.pose_rate = {m.pose_rate!r} Hz must give a whole number "
                           f"of controller periods of {c.period!r} s between fixes")
+    _check_pose_delay(s)
+
+
+def _check_pose_delay(s: Scenario) -> None:
+    """measurement.pose_delay: whole periods, within the host's late-fix buffer."""
+    m, period = s.measurement, s.controller.period
+    if not s.estimator.xi_still >= 0:
+        raise ConfigError(f"estimator.xi_still must be non-negative, got {s.estimator.xi_still!r}")
+    if not m.pose_delay >= 0:
+        raise ConfigError(f"measurement.pose_delay must be non-negative, got {m.pose_delay!r}")
+    delay = multiple(m.pose_delay, period) if m.pose_delay else 0
+    if delay is None:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} must be a multiple of "
+                          f"controller.period = {period!r}")
+    if delay >= LATE_PERIODS:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} is {delay} periods; the "
+                          f"late-fix buffer keeps {LATE_PERIODS - 1}")
+    if delay // round(1 / (m.pose_rate * period)) + 1 > PENDING_FIXES:
+        raise ConfigError(f"measurement.pose_delay = {m.pose_delay!r} holds more than "
+                          f"{PENDING_FIXES} fixes in flight at pose_rate = {m.pose_rate!r} Hz")
 
 
 def check_name(name: str) -> str:
@@ -411,12 +481,16 @@ def _check_bounds(s: Scenario, api: bool) -> None:
 
 @functools.cache
 def _kinds(cls: type) -> tuple[tuple[str, str], ...]:
-    """(field, "table" | "tuple" | "float" | "other") of a schema dataclass."""
+    """(field, "table" | "tables" | "tuple" | "float" | "other") of a schema dataclass."""
+    def kind(hint: object) -> str:
+        args = typing.get_args(hint)
+        if dataclasses.is_dataclass(hint):
+            return "table"
+        if typing.get_origin(hint) is tuple:
+            return "tables" if args and dataclasses.is_dataclass(args[0]) else "tuple"
+        return "float" if hint is float else "other"
     hints = typing.get_type_hints(cls)
-    return tuple((f.name, "table" if dataclasses.is_dataclass(hints[f.name])
-                  else "tuple" if typing.get_origin(hints[f.name]) is tuple
-                  else "float" if hints[f.name] is float else "other")
-                 for f in dataclasses.fields(cls))
+    return tuple((f.name, kind(hints[f.name])) for f in dataclasses.fields(cls))
 
 
 def _floats(node: object) -> list[float]:
@@ -426,6 +500,9 @@ def _floats(node: object) -> list[float]:
         value = getattr(node, name)
         if kind == "table":
             values += _floats(value)
+        elif kind == "tables":
+            for item in value:
+                values += _floats(item)
         elif kind == "tuple":
             values += value
         elif kind == "float":
@@ -439,7 +516,11 @@ def _numbers(node: object, prefix: str) -> typing.Iterator[tuple[str, float]]:
         if dataclasses.is_dataclass(value):
             yield from _numbers(value, key + ".")
         elif isinstance(value, tuple):
-            yield from ((f"{key}[{n}]", v) for n, v in enumerate(value))
+            for n, v in enumerate(value):
+                if dataclasses.is_dataclass(v):
+                    yield from _numbers(v, f"{key}[{n}].")
+                else:
+                    yield f"{key}[{n}]", v
         elif isinstance(value, float):
             yield key, value
 

@@ -378,12 +378,14 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
             progress: Progress | None) -> tuple[int, int, float]:
     """Submit the batches ``todo`` (at most `IN_FLIGHT` a worker at a time, each batch's
     points made as it is submitted) and write each result as it arrives; (workers, runs
-    computed, seconds from the first task submitted to the last result)."""
+    computed, seconds from the first task submitted to the last result, after every worker
+    has loaded the driver: `warm_up`)."""
     from dask.distributed import as_completed
 
     if cluster is not None:
         dask_client.wait_for_workers(len(cluster.workers))
     n_workers = len(dask_client.scheduler_info()["workers"])
+    dask_client.run(warm_up, backend)  # start-up, not the runs: the rate is of steady state
     finished = spec.total - sum(min(batch, spec.total - b * batch) for b in todo)
     if progress is not None:
         progress(finished, spec.total)
@@ -416,6 +418,16 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
         if progress is not None:
             progress(finished, spec.total)
     return n_workers, computed, time.perf_counter() - start
+
+
+def warm_up(backend: str) -> None:
+    """On a worker: import the simulation and load the backend's compiled driver (from the
+    cache, compiling it on the first use of the machine), before its first task."""
+    from trackslip_gen.layout import C_BACKENDS
+    from trackslip_gen.sim import cdriver
+
+    if backend in C_BACKENDS:
+        cdriver.library(backend)
 
 
 def _close(dask_client, cluster) -> None:
