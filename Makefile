@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation sweep-example mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation sweep-example misra mcu clean
 
 all: derive generate sim report
 
@@ -54,6 +54,10 @@ sampling: $(STAMP)
 
 estimation: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.estimation
+
+# MISRA C:2012 on generated/c and generated/c_f32 (cppcheck): generated/misra/
+misra: $(STAMP)
+	$(BIN)/python -m trackslip_gen.certify.misra
 
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu

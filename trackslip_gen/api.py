@@ -17,7 +17,7 @@ from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Law
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
-from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS
+from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS, MODEL_BASENAME
 from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
 
@@ -129,7 +129,7 @@ def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
                          unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME if n in sizes], tested)]
     step["results"] = [f"res[{i}] = {RESULTS[name][0]};" for i, (name, _) in enumerate(outputs)]
     step["estimates"] = [(name, n, *ESTIMATES[name]) for n, name in enumerate(estimates)]
-    step["rate_test"] = " + ".join(f"rate[{n}] * TRACKSLIP_ZERO" for n in range(len(estimates)))
+    step["rate_test"] = " + ".join(f"(rate[{n}] * TRACKSLIP_ZERO)" for n in range(len(estimates)))
     return {**step, "law": law.name, "macro": law.macro, "value": law.value,
             "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}"}
 
@@ -139,11 +139,11 @@ def law_contexts(functions: Mapping[str, ca.Function]) -> list[dict]:
     return [_law(functions, law) for law in LAWS]
 
 
-def render_kernel_calls(functions: Mapping[str, ca.Function]) -> str:
+def render_kernel_calls(functions: Mapping[str, ca.Function], model: str = MODEL_BASENAME) -> str:
     """KERNEL_CALLS: for each law, the arguments and results trackslip_ctl_step hands its
     kernel, as a function a test rig (the fuzzer, the MCU firmware) calls to evaluate or
     count the kernel alone on the step's inputs; the same lines as the step's."""
-    return render("api/kernel_calls.h.j2", laws=law_contexts(functions),
+    return render("api/kernel_calls.h.j2", laws=law_contexts(functions), model=model,
                   header=f"Generator: trackslip_gen {__version__} (trackslip_gen.api)")
 
 
@@ -189,6 +189,7 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "ref_step": reference,
         "zero": lit(0.0),
         "one": lit(1.0),
+        "local": "trackslip",
         "rk": {"title": RK4.title, "stages": [lit(float(c)) for c in previous_stage_steps(RK4)],
                "result": increment(RK4.b, "dt", lambda m: f"k[{m}][j]", lambda n: lit(float(n)))},
     }
@@ -200,7 +201,7 @@ def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[st
     """The controller and estimator APIs for ``c_f32/`` (float) and ``c/`` (double), each
     with the test rigs' kernel calls (KERNEL_CALLS, so that a rig builds against the tree it
     tests): folder → file → text."""
-    calls = render_kernel_calls(functions)
+    calls = render_kernel_calls(functions, model)
     return {t.folder: {**render_api(functions, t.precision, model),
                        **render_est_api(functions, t.precision), KERNEL_CALLS: calls}
             for t in (C_FLOAT, C_DOUBLE)}

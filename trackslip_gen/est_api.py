@@ -78,7 +78,7 @@ def _upper_table() -> str:
 
 def _zero_sum(entries: list[str], per_line: int = 3) -> list[str]:
     """Lines of the sum of entry × zero (finite iff every entry is), a few terms a line."""
-    terms = [f"{e} * TRACKSLIP_ZERO" for e in entries]
+    terms = [f"({e} * TRACKSLIP_ZERO)" for e in entries]
     return [" + ".join(terms[k:k + per_line]) for k in range(0, len(terms), per_line)]
 
 
@@ -94,8 +94,8 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
                "real": precision, "params": PARAMS, "state": EST_STATE, "n_p": len(EST_UPPER),
                "magic": f"0x{MAGIC:08X}", "theta": EST_THETA,
                "upper_table": _upper_table(),
-               "variance_test": " || ".join(f"next->P[{k}] < TRACKSLIP_ZERO" for k in EST_DIAGONAL),
-               "zero": literal(0.0, precision),
+               "variance_test": " || ".join(f"(next->P[{k}] < TRACKSLIP_ZERO)" for k in EST_DIAGONAL),
+               "zero": literal(0.0, precision), "local": "trackslip_est",
                "commit_test": _zero_sum([f"next->s[{j}]" for j in range(len(EST_STATE))]
                                         + [f"next->P[{j}]" for j in range(len(EST_UPPER))]),
                **{key: _call(functions, *call) for key, call in CALLS.items()}}

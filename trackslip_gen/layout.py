@@ -108,6 +108,12 @@ REPORT = "report"
 PAGE_FILE = "README.md"
 FIGURES_DIR = "figures"  # beside PAGE_FILE
 REPORT_OUT = GENERATED_OUT / REPORT
+# MISRA C:2012 compliance of the generated C (`make misra`): the checker's findings as
+# JSON and the compliance page rendered from them
+MISRA = "misra"
+MISRA_JSON_FILE = "report.json"
+MISRA_PAGE_FILE = "compliance.md"
+MISRA_OUT = GENERATED_OUT / MISRA
 
 
 def mcu_template(name: str) -> Path:

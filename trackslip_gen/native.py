@@ -70,7 +70,9 @@ def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None =
     build_dir = build_dir if build_dir is not None else layout.cache_dir() / "native"
     flags = [*WARNINGS[precision], "-O2", "-fPIC", "-shared", *extra_flags]
     version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
-    key = hashlib.sha256(b"\0".join([text, " ".join(flags).encode(), version.encode()]))
+    header = source.with_suffix(".h")  # a generated .c includes its own header
+    included = header.read_bytes() if header.exists() else b""
+    key = hashlib.sha256(b"\0".join([text, included, " ".join(flags).encode(), version.encode()]))
     target = build_dir / f"{source.stem}-{key.hexdigest()[:16]}.so"
     if not target.exists():
         build_dir.mkdir(parents=True, exist_ok=True)

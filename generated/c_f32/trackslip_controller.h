@@ -133,8 +133,11 @@ typedef struct {
 typedef struct {
   trackslip_real p[4];     /* b, r, m, I */
   trackslip_real gains[6]; /* k1, k2, k3, k4, gamma, gamma2 */
-  trackslip_real a_min, a_max, tau_max;
-  trackslip_real theta_min, theta_max; /* 1/a_max, 1/a_min: the bounds of theta_hat */
+  trackslip_real a_min;
+  trackslip_real a_max;
+  trackslip_real tau_max;
+  trackslip_real theta_min;     /* 1/a_max: the bounds of theta_hat */
+  trackslip_real theta_max;     /* 1/a_min */
   trackslip_real a_hat;         /* the estimate of a = 1/(1 - i), kept in [a_min, a_max] */
   trackslip_real a_hat_dot;     /* its rate at the last successful step, 1/s */
   trackslip_real theta_hat;     /* the corrected law's estimate of 1/a = 1 - i, kept in

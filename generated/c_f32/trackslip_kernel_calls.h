@@ -5,10 +5,13 @@
  * each law of the controller API, the arguments and results trackslip_ctl_step hands the
  * law's kernel, rendered from the same table (trackslip_gen.api.LAWS) as the step itself,
  * so that a rig can evaluate or count the kernel alone on the step's inputs.
- * Include after trackslip_controller.h and the kernels' header.  DO NOT EDIT.
+ * DO NOT EDIT.
  */
 #ifndef TRACKSLIP_KERNEL_CALLS_H
 #define TRACKSLIP_KERNEL_CALLS_H
+
+#include "trackslip_controller.h"
+#include "trackslip_model.h"
 
 #define TRACKSLIP_N_LAWS 2
 

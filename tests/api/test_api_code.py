@@ -37,7 +37,8 @@ def test_includes_only_stdint_and_the_kernels(folder):
     header = (folder / "trackslip_controller.h").read_text()
     source = (folder / "trackslip_controller.c").read_text()
     assert re.findall(r"#include.*", header) == ["#include <stdint.h>"]
-    assert re.findall(r"#include.*", source) == ['#include "trackslip_controller.h"',
+    assert re.findall(r"#include.*", source) == ["#include <stdbool.h>", "#include <stddef.h>",
+                                                 '#include "trackslip_controller.h"',
                                                  '#include "trackslip_model.h"']
     assert not re.search(r"\b(malloc|calloc|realloc|free|alloca|printf)\b", source)
 

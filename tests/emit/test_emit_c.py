@@ -60,9 +60,11 @@ def test_float_file_is_single_precision_throughout(generated):
 
 
 def test_only_math_h_and_no_heap(generated):
+    """<math.h>, <stddef.h> (NULL: MISRA 11.9) and its own header (8.4), nothing else."""
     for folder in ("c", "c_f32"):
         text = (generated[folder] / "toys.c").read_text()
-        assert re.findall(r"#include.*", text) == ["#include <math.h>"]
+        assert re.findall(r"#include.*", text) == [
+            "#include <math.h>", "#include <stddef.h>", '#include "toys.h"']
         assert not re.search(r"\b(malloc|calloc|realloc|free|printf)\b", text)
         assert "#include" not in (generated[folder] / "toys.h").read_text()
 
@@ -145,7 +147,8 @@ def test_without_null_input_tests(c_float, tmp_path):
                                                            SOURCE, {})
     assert "_zeros" not in files["toys.c"]
     assert "const casadi_real* a0 = arg[0];" in files["toys.c"]
-    (tmp_path / "toys.c").write_text(files["toys.c"])
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
     plain = native.build(tmp_path / "toys.c", build_dir=tmp_path).function("toy_all_ops")
     args = ([0.3, -1.2, 0.8], 0.7, np.array([[1.0, 2.0], [3.0, 4.0]]))
     for got, expected in zip(plain(*args), c_float.function("toy_all_ops")(*args), strict=True):

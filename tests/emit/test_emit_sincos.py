@@ -25,7 +25,8 @@ def paired(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("sincos")
     files = emit.CConfig("float", sincos=True).render(emit.kernels(functions()), BASENAME, SOURCE,
                                                       {})
-    (folder / "toys.c").write_text(files["toys.c"])
+    for name, text in files.items():
+        (folder / name).write_text(text)
     return folder / "toys.c"
 
 
@@ -56,7 +57,8 @@ def test_only_float_pairs_sin_and_cos(paired):
     assert "toys_sincosf(" in bodies and not re.search(r"\b(sinf|cosf)\(", bodies)
     assert "tanf(" in bodies  # a lone tan still calls libm
     assert not re.search(r"\b(sinf|cosf)\(", text)  # the routine itself needs no libm
-    assert re.findall(r"#include.*", text) == ["#include <math.h>", "#include <stdint.h>"]
+    assert re.findall(r"#include.*", text) == ["#include <math.h>", "#include <stddef.h>",
+                                                  "#include <stdint.h>", '#include "toys.h"']
     with pytest.raises(ValueError, match="sincos needs precision 'float'"):
         emit.CConfig("double", sincos=True)
 

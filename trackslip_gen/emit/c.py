@@ -44,6 +44,9 @@ SINCOS_SIN = (-1.6666654611e-1, 8.3321608736e-3, -1.9515295891e-4)
 SINCOS_COS = (4.166664568298827e-2, -1.388731625493765e-3, 2.443315711809948e-5)
 
 # One C expression per IR operation; {f} is the math-function suffix, {z}/{one} literals.
+# MISRA C:2012 (make misra): every operand of a mixed-precedence expression parenthesised
+# (12.1), a comparison or logical result turned into casadi_real by a ?: (10.3) and a real
+# operand tested against zero (14.4), with the values of C's implicit conversions.
 _EXPRESSIONS = {
     "add": "{0} + {1}",
     "sub": "{0} - {1}",
@@ -60,17 +63,17 @@ _EXPRESSIONS = {
     "atan": "atan{f}({0})",
     "atan2": "atan2{f}({0}, {1})",
     "fabs": "fabs{f}({0})",
-    "sign": "{0} > {z} ? {one} : ({0} < {z} ? -{one} : {0})",
-    "fmin": "{0} > {1} || {0} != {0} ? {1} : {0}",
-    "fmax": "{0} < {1} || {0} != {0} ? {1} : {0}",
-    "lt": "{0} < {1}",
-    "le": "{0} <= {1}",
-    "eq": "{0} == {1}",
-    "ne": "{0} != {1}",
-    "not": "!{0}",
-    "and": "{0} && {1}",
-    "or": "{0} || {1}",
-    "select": "{0} ? {1} : {2}",
+    "sign": "({0} > {z}) ? {one} : (({0} < {z}) ? -{one} : {0})",
+    "fmin": "(({0} > {1}) || ({0} != {0})) ? {1} : {0}",
+    "fmax": "(({0} < {1}) || ({0} != {0})) ? {1} : {0}",
+    "lt": "({0} < {1}) ? {one} : {z}",
+    "le": "({0} <= {1}) ? {one} : {z}",
+    "eq": "({0} == {1}) ? {one} : {z}",
+    "ne": "({0} != {1}) ? {one} : {z}",
+    "not": "({0} == {z}) ? {one} : {z}",
+    "and": "(({0} != {z}) && ({1} != {z})) ? {one} : {z}",
+    "or": "(({0} != {z}) || ({1} != {z})) ? {one} : {z}",
+    "select": "({0} != {z}) ? {1} : {2}",
 }
 
 
@@ -237,7 +240,7 @@ def _function(kernel: Kernel, config: CConfig, dialect: _Dialect, basename: str,
     used = sorted({node.slot[0] for node in kernel.nodes if node.op == "input"})
 
     def pointer(i: int) -> str:
-        return f"arg[{i}] ? arg[{i}] : {basename}_zeros" if config.null_inputs else f"arg[{i}]"
+        return f"(arg[{i}] != NULL) ? arg[{i}] : {basename}_zeros" if config.null_inputs else f"arg[{i}]"
 
     # Double loads every input first; float loads each just before its first use, which
     # keeps fewer values live (fewer spills on a 32-register FPU), with the same results.

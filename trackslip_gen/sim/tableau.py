@@ -101,16 +101,17 @@ def _number(value: int) -> str:
 
 def increment(weights: tuple[F, ...], h: str, term: Callable[[int], str],
               number: Callable[[int], str] = _number) -> str:
-    """h Σ_j w_j k_j as text that is both C and Python: ``h / D * (n_0 * k_0 + …)`` over
+    """h Σ_j w_j k_j as text that is both C and Python: ``(h / D) * ((n_0 * k_0) + …)`` over
     the weights' common denominator D (``h * …`` when D = 1), unit factors and zero terms
-    left out; ``term(j)`` names k_j and ``number(n)`` writes an integer as a literal (of
+    left out, every product parenthesised (MISRA C:2012 rule 12.1; the same evaluation);
+    ``term(j)`` names k_j and ``number(n)`` writes an integer as a literal (of
     the working precision: ``6.0`` or ``6.0F``). For RK4 this is exactly the textbook
     h/6·(k1 + 2k2 + 2k3 + k4), and a halving h/2 is exact."""
     denominator = math.lcm(*(w.denominator for w in weights))
-    parts = [term(j) if w * denominator == 1 else f"{number(int(w * denominator))} * {term(j)}"
+    parts = [term(j) if w * denominator == 1 else f"({number(int(w * denominator))} * {term(j)})"
              for j, w in enumerate(weights) if w]
     total = parts[0] if len(parts) == 1 else f"({' + '.join(parts)})"
-    scale = h if denominator == 1 else f"{h} / {number(denominator)}"
+    scale = h if denominator == 1 else f"({h} / {number(denominator)})"
     return f"{scale} * {total}"
 
 
