@@ -9,13 +9,14 @@ filter's input, held over a step dt.
   Y⁺ likewise, ψ⁺ = ψ + dt·ω; θ and b_g are random walks. P⁺ = F P Fᵀ + dt·diag(q), F the
   Jacobian of that map (SymPy, not by hand).
 - Gyro update: h = ω + b_g, variance σ_g².
-- Pose update: h = (X, Y, ψ), variances σ²; the heading innovation is wrapped,
-  atan2(sin(z_ψ − ψ), cos(z_ψ − ψ)), so a fix across ±π pulls the short way.
-- Both updates use the Joseph form P⁺ = (I − KH) P (I − KH)ᵀ + K R Kᵀ, symmetric and
-  positive semi-definite in any precision as long as P is; P travels as its 15
+- Pose update: h = (X, Y, ψ), variances σ², as three scalar updates in turn (ψ, X, Y;
+  `_pose`): no 3×3 inverse. The heading innovation is wrapped into [−π, π) by whole
+  turns (`wrapped_heading`), so a fix across ±π pulls the short way.
+- Every scalar update uses the Joseph form P⁺ = (I − Kh) P (I − Kh)ᵀ + r K Kᵀ, symmetric
+  and positive semi-definite in any precision as long as P is; P travels as its 15
   upper-triangle entries (row by row), so it stays symmetric exactly.
 
-Every intermediate (F P, S = H P Hᵀ + R, its inverse by the adjugate, K, …) is a named step,
+Every intermediate (F P, S = h P hᵀ + r, its inverse, K, …) is a named step,
 so that the generated code computes each once. What the slip needs from the sensors to be
 observable is derive/observability.py's.
 """
@@ -26,11 +27,14 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from trackslip_gen.claims import Claim
+
 from .backstepping import xi
 from .kinematics import Kinematics
 from .symbols import X, Y, i, psi
 
 Steps = list[tuple[sp.Symbol, sp.Expr]]
+SECTION = "EKF"
 N = 5
 theta, b_g = sp.symbols("theta b_g", real=True)
 STATE = sp.Matrix([X, Y, psi, theta, b_g])
@@ -92,33 +96,91 @@ def _predict(eta: sp.Matrix) -> tuple[Steps, sp.Matrix, sp.Matrix]:
     return steps, f, upper(P_next)
 
 
-def _update(h: sp.Matrix, innovation: sp.Matrix, R: sp.Matrix) -> tuple[Steps, sp.Matrix, sp.Matrix]:
-    """Kalman update for the measurement model h(s) with the given innovation z − h(s)
-    (wrapped where it is an angle) and noise covariance R, Joseph form."""
+def _scalar_update(s: sp.Matrix, P: sp.Matrix, h: sp.Matrix, innovation: sp.Expr, r: sp.Expr,
+                   tag: str, steps: Steps) -> tuple[sp.Matrix, sp.Matrix]:
+    """One scalar Kalman update of (s, P) for the measurement row h (1 × N), with the
+    given innovation z − h s (wrapped where it is an angle) and variance r, in Joseph form
+    P⁺ = A P Aᵀ + r K Kᵀ, A = I − K h: symmetric and positive semi-definite whenever P
+    is, for any gain K, in any precision. With Aᵀ = I − hᵀ Kᵀ it is computed as
+    AP − (AP hᵀ − r K) Kᵀ (claim `estimator-joseph-factored`: the same polynomial in K),
+    a product fewer per entry. The new state and P⁺ are expressions over steps (``tag``)."""
+    PHt = bind(f"PHt{tag}", P * h.T, steps)
+    S = bind(f"S{tag}", h * PHt + sp.Matrix([[r]]), steps)
+    K = bind(f"K{tag}", PHt * bind(f"Sinv{tag}", sp.Matrix([[1 / S[0, 0]]]), steps), steps)
+    nu = bind(f"nu{tag}", sp.Matrix([[innovation]]), steps)
+    AP = bind(f"AP{tag}", bind(f"A{tag}", sp.eye(N) - K * h, steps) * P, steps)
+    return s + K * nu, joseph_factored(AP, h, K, r, tag, steps)
+
+
+def joseph_factored(AP: sp.Matrix, h: sp.Matrix, K: sp.Matrix, r: sp.Expr, tag: str,
+                    steps: Steps) -> sp.Matrix:
+    """A P Aᵀ + r K Kᵀ from AP = A P, A = I − K h: AP − d Kᵀ with d = AP hᵀ − r K a step."""
+    return AP - bind(f"d{tag}", AP * h.T - r * K, steps) * K.T
+
+
+def claims(n: int = 3) -> list[Claim]:
+    """The factored Joseph form the scalar updates compute is the Joseph form: a matrix
+    identity (distributivity, Aᵀ = I − hᵀKᵀ) for every dimension, checked symbolically on
+    n × n (n = 3 keeps `make derive` within seconds; the filter's N = 5 is the same
+    identity with longer sums)."""
+    P = sp.Matrix(n, n, lambda a, c: sp.Symbol(f"P_{min(a, c)}{max(a, c)}", real=True))
+    h = sp.Matrix(1, n, sp.symbols(f"h_0:{n}", real=True))
+    K = sp.Matrix(n, 1, sp.symbols(f"K_0:{n}", real=True))
+    r = sp.Symbol("r", positive=True)
+    A = sp.eye(n) - K * h
     steps: Steps = []
-    P = symmetric(P_FLAT)
-    H = bind("H", h.jacobian(STATE), steps)
-    PHt = bind("PHt", P * H.T, steps)
-    S = bind("S", H * PHt + R, steps)
-    if S.shape == (1, 1):
-        S_inv = sp.Matrix([[1 / S[0, 0]]])
-    else:
-        det = bind("det", sp.Matrix([[S.det(method="berkowitz")]]), steps)[0, 0]
-        S_inv = S.adjugate() / det
-    K = bind("K", PHt * bind("Sinv", S_inv, steps), steps)
-    nu = bind("nu", innovation, steps)
-    A = bind("A", sp.eye(N) - K * H, steps)
-    AP = bind("AP", A * P, steps)
-    P_next = AP * A.T + K * R * K.T
-    return steps, STATE + K * nu, upper(P_next)
+    factored = inline(steps, joseph_factored(A * P, h, K, r, "", steps))
+    return [Claim("estimator-joseph-factored", "", SECTION,
+                  "(not in the paper) the EKF's scalar update computes the Joseph form "
+                  "(I − Kh) P (I − Kh)ᵀ + r K Kᵀ as AP − (AP hᵀ − r K) Kᵀ, AP = (I − Kh) P, "
+                  "for any gain K and row h",
+                  A * P * A.T + r * K * K.T, factored,
+                  note=f"Checked on {n} × {n} matrices. A polynomial identity in K, h and P, "
+                       "so it holds for the gain as rounded too: the covariance stays the sum "
+                       "of the positive semi-definite A P Aᵀ and r K Kᵀ. The 'printed' form is "
+                       "trackslip-gen's statement, not the paper's.")]
+
+
+def inline(steps: Steps, exprs: sp.Matrix) -> sp.Matrix:
+    """``exprs`` with every step symbol replaced by its expression."""
+    for symbol, value in reversed(steps):
+        exprs = exprs.xreplace({symbol: value})
+    return exprs
+
+
+def _pose() -> tuple[Steps, sp.Matrix, sp.Matrix]:
+    """The pose-fix update: the heading first (its innovation wrapped at the prior
+    heading, as the update of the fix as one vector wraps it: a linear pseudo-measurement
+    ψ + ν_ψ), then X and Y, each a scalar update.  With the three noises independent
+    (R diagonal) this is that vector update in exact arithmetic (tests/derive/
+    test_estimator.py compares the two), without its 3×3 inverse."""
+    steps: Steps = []
+    s, P = STATE, symmetric(P_FLAT)
+    order = (2, 0, 1)
+    for j in order:
+        h = sp.zeros(1, N)
+        h[0, j] = 1
+        innovation = (wrapped_heading(s[2]) if j == 2 else Z_POSE[j] - s[j])
+        s, P_next = _scalar_update(s, P, h, innovation, SIGMA_POSE[j] ** 2, f"{j}", steps)
+        if j != order[-1]:  # the next update starts from these, computed once
+            s = bind(f"s{j}", s, steps)
+            P = symmetric(bind(f"P{j}", upper(P_next), steps))
+    return steps, s, upper(P_next)
+
+
+def wrapped_heading(psi_prior: sp.Expr) -> sp.Expr:
+    """z_ψ − ψ wrapped into [−π, π) by whole turns, d − 2π·floor((d + π)/(2π)), so a fix
+    across ±π pulls the short way: atan2(sin d, cos d) but for the end point −π, without a
+    sine, a cosine or an arc tangent."""
+    d = Z_POSE[2] - psi_prior
+    return d - 2 * sp.pi * sp.floor((d + sp.pi) / (2 * sp.pi))
 
 
 def derive(k: Kinematics) -> Estimator:
     """The filter for the kinematics of §2.1."""
     eta = sp.simplify((k.T * xi).subs(i, 1 - theta))
-    gyro = _update(sp.Matrix([eta[1] + b_g]), sp.Matrix([Z_GYRO - eta[1] - b_g]),
-                   sp.Matrix([[SIGMA_GYRO**2]]))
-    wrapped = sp.atan2(sp.sin(Z_POSE[2] - psi), sp.cos(Z_POSE[2] - psi))
-    pose = _update(sp.Matrix([X, Y, psi]), sp.Matrix([Z_POSE[0] - X, Z_POSE[1] - Y, wrapped]),
-                   sp.diag(*(s**2 for s in SIGMA_POSE)))
-    return Estimator(eta, _predict(eta), gyro, pose)
+    steps: Steps = []
+    h = sp.Matrix([eta[1] + b_g]).jacobian(STATE)
+    s, P_next = _scalar_update(STATE, symmetric(P_FLAT), bind("H", h, steps),
+                               Z_GYRO - eta[1] - b_g, SIGMA_GYRO**2, "", steps)
+    return Estimator(eta, _predict(eta), (steps, s, upper(P_next)), _pose())

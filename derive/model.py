@@ -189,7 +189,8 @@ def _estimator(p: Derivation) -> dict[str, SymbolicFunction]:
             tuple(ek.update_pose[0]),
             (("s_next", ek.update_pose[1]), ("P_next", ek.update_pose[2])),
             "EKF update with a pose fix z_pose = (X, Y, ψ) + noise of deviations sigma_pose, "
-            "the heading innovation wrapped by atan2(sin, cos); Joseph form; "
+            "as three scalar updates (ψ, X, Y), the heading innovation wrapped into [−π, π) "
+            "by whole turns; Joseph form; "
             f"{notation}."),
         "estimator_output": SymbolicFunction(
             "trackslip_estimator_output", (s, ("xi", xi), ("p", PARAMETERS)), (),

@@ -10,6 +10,7 @@ from . import (
     backstepping,
     correction,
     dynamics,
+    estimator,
     kinematics,
     observability,
     projection,
@@ -58,4 +59,5 @@ def all_claims(p: Derivation) -> list[Claim]:
         *correction.claims(p.correction),
         *projection.claims(p.projection),
         *observability.claims(p.observability),
+        *estimator.claims(),
     ]

@@ -29,6 +29,7 @@ _FUNCTIONS: dict[type, tuple[Callable[..., ca.SX], int]] = {
     sp.atan: (ca.atan, 1),  # SymPy rewrites atan2(y, x) with x > 0 as atan(y/x)
     sp.atan2: (ca.atan2, 2),
     sp.Abs: (ca.fabs, 1),
+    sp.floor: (ca.floor, 1),
     sp.sign: (ca.sign, 1),
 }
 # Comparisons and logic (1 for true, 0 for false) for the conditions of a Piecewise

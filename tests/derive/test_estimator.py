@@ -70,3 +70,42 @@ def test_the_renderers_plain_layout_is_the_derived_one():
     sampled loop are rendered with, without SymPy) is derive/estimator.py's."""
     assert api_spec.EST_STATE == tuple(str(x) for x in estimator.STATE)
     assert api_spec.EST_UPPER == tuple(estimator.UPPER)
+
+
+def _vector_update(s, P, z, sigma):
+    """The textbook update of the fix as one vector: K = P Hᵀ (H P Hᵀ + R)⁻¹, Joseph form,
+    the heading innovation wrapped at the prior heading."""
+    H = np.eye(5)[:3]
+    R = np.diag(np.square(sigma))
+    Pm = full(P)
+    K = Pm @ H.T @ np.linalg.inv(H @ Pm @ H.T + R)
+    d = z[2] - s[2]
+    nu = np.array([z[0] - s[0], z[1] - s[1], np.arctan2(np.sin(d), np.cos(d))])
+    A = np.eye(5) - K @ H
+    return np.asarray(s) + K @ nu, flat(A @ Pm @ A.T + K @ R @ K.T)
+
+
+def test_the_scalar_pose_updates_are_the_update_of_the_fix_as_one_vector():
+    """derive/estimator.py's _pose (ψ, then X, then Y) against the 3 × 3 update it replaces,
+    on random positive definite covariances, also across ±π; R diagonal makes them equal."""
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        lower = np.tril(rng.normal(scale=0.3, size=(5, 5)))
+        P = flat(lower @ lower.T + 1e-3 * np.eye(5))
+        s = [*rng.normal(size=2), rng.uniform(-np.pi, np.pi), rng.uniform(0.5, 1), 0.01]
+        z = [*rng.normal(size=2), rng.uniform(-np.pi, np.pi)]
+        sigma = rng.uniform(1e-2, 0.3, 3)
+        got_s, got_P = M.estimator_update_pose(s, P, z, sigma)
+        want_s, want_P = _vector_update(s, P, z, sigma)
+        np.testing.assert_allclose(got_s, want_s, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got_P, want_P, rtol=1e-9, atol=1e-12)
+
+
+def test_the_pose_update_inverts_no_matrix():
+    """Three scalar updates: every division by a computed value is by one of three
+    innovation variances S (no determinant, no adjugate; the wrap divides by 2π)."""
+    import re
+
+    text = (layout.GENERATED / layout.PYTHON.folder / f"{layout.ESTIMATOR_BASENAME}.py").read_text()
+    body = text.split("def estimator_update_pose")[1].split("\ndef ")[0]
+    assert len(set(re.findall(r" / (_t\w+)", body))) == 3

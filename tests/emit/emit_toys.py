@@ -36,7 +36,7 @@ def all_ops_function() -> ca.Function:
         ca.tan(0.4 * q[2]) - (-q[0]) * 2,  # tan, neg, twice
         r2**3 + r2**-1.5 + r2**0.3,  # constpow: integer, half-integer, general
         ca.power(r2, u / 4),  # pow with a symbolic exponent
-        ca.fabs(q[1]) * ca.sign(q[2]) + 1 / r2,  # fabs, sign, inv
+        ca.fabs(q[1]) * ca.sign(q[2]) + 1 / r2 + ca.floor(1.5 * q[0]),  # fabs, sign, inv, floor
         ca.sin(q[0]) * ca.sin(q[0]) - ca.cos(q[0]) * u,  # the same sin/cos again
         ca.fmin(q[0], u) - ca.fmax(q[1], 2 * q[2]),  # fmin, fmax
         ca.if_else(ca.logic_or(ca.logic_and(q[0] <= q[1], u < 0), ca.logic_not(q[2] == u)),

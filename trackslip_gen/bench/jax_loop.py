@@ -45,6 +45,7 @@ OPS: dict[str, Callable] = {
     "atan": jnp.arctan,
     "atan2": jnp.arctan2,
     "fabs": jnp.abs,
+    "floor": jnp.floor,
     "sign": jnp.sign,
     "fmin": jnp.fmin,
     "fmax": jnp.fmax,

@@ -55,6 +55,7 @@ OPS: dict[str, OpSpec] = {
     "atan": OpSpec(1, np.arctan),
     "atan2": OpSpec(2, np.arctan2),
     "fabs": OpSpec(1, np.abs),
+    "floor": OpSpec(1, np.floor),
     "sign": OpSpec(1, np.sign),
     # min/max as C99 fmin/fmax (a NaN operand yields the other one)
     "fmin": OpSpec(2, np.fmin),
@@ -90,6 +91,7 @@ _DIRECT = {
     ca.OP_ATAN: "atan",
     ca.OP_ATAN2: "atan2",
     ca.OP_FABS: "fabs",
+    ca.OP_FLOOR: "floor",
     ca.OP_SIGN: "sign",
     ca.OP_FMIN: "fmin",
     ca.OP_FMAX: "fmax",

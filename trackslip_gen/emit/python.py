@@ -28,6 +28,7 @@ _EXPRESSIONS = {
     "atan": "math.atan({0})",
     "atan2": "math.atan2({0}, {1})",
     "fabs": "abs({0})",
+    "floor": "float(np.floor({0}))",  # math.floor raises on NaN and infinities
     "sign": "1.0 if {0} > 0.0 else (-1.0 if {0} < 0.0 else {0})",
     "fmin": "{1} if {0} > {1} or {0} != {0} else {0}",
     "fmax": "{1} if {0} < {1} or {0} != {0} else {0}",

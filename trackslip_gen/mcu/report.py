@@ -66,8 +66,8 @@ BUDGETS = {  # on BUDGET_TARGET
     # estimated loop, slip_source = estimator: the estimator's calls and the API step per period
     "estimator + controller instructions per period without a pose fix (max)": STEP_GOAL,
     "estimator + controller instructions per period (mean)": STEP_GOAL,
-    # over STEP_GOAL (the pose update alone is ~980): a regression bound, not the goal
-    "estimator + controller instructions per period with a pose fix (max)": 2400,
+    # the goal too since the pose update is three scalar updates (derive/estimator.py)
+    "estimator + controller instructions per period with a pose fix (max)": STEP_GOAL,
     "estimator worst-case stack bytes": 512,  # the deepest trackslip_est call
 }
 # The report's key suffix of each law ("instructions.step", "instructions.step_corrected").
