@@ -5,9 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
+from trackslip_gen.cmake_package import render_cmake
 from trackslip_gen.derive.model import DerivedModel
 from trackslip_gen.functions import ESTIMATOR_NAMES, PYTHON_NAMES, model_docs, model_functions
-from trackslip_gen.layout import C_DOUBLE, C_FLOAT, ESTIMATOR_BASENAME, MODEL_BASENAME, PYTHON
+from trackslip_gen.layout import C_DOUBLE, C_FLOAT, CMAKE, ESTIMATOR_BASENAME, MODEL_BASENAME, PYTHON
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
 
@@ -24,7 +25,8 @@ def targets(names: set[str]) -> dict[str, emit.Backend]:
 
 def render_tree(model: DerivedModel | None = None) -> dict[str, dict[str, str]]:
     """Every generated file of the derived model (or of ``model``): ``c/``, ``c_f32/``
-    (kernels and the controller API) and ``python/``, folder → file → text."""
+    (kernels and the controller API), ``python/`` and ``cmake/`` (the C as a CMake package),
+    folder → file → text."""
     functions, docs = model_functions(model), model_docs(model)
     groups = {MODEL_BASENAME: [n for n in functions if n not in ESTIMATOR_NAMES],
               ESTIMATOR_BASENAME: list(ESTIMATOR_NAMES)}
@@ -36,6 +38,7 @@ def render_tree(model: DerivedModel | None = None) -> dict[str, dict[str, str]]:
             tree[folder] = {**tree.get(folder, {}), **files}
     for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():
         tree[folder] = {**tree[folder], **files}
+    tree[CMAKE] = render_cmake()
     return tree
 
 

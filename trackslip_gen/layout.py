@@ -108,12 +108,19 @@ REPORT = "report"
 PAGE_FILE = "README.md"
 FIGURES_DIR = "figures"  # beside PAGE_FILE
 REPORT_OUT = GENERATED_OUT / REPORT
+# the generated C as a CMake package (trackslip_gen.cmake_package), beside the C folders
+CMAKE = "cmake"
 # MISRA C:2012 compliance of the generated C (`make misra`): the checker's findings as
 # JSON and the compliance page rendered from them
 MISRA = "misra"
 MISRA_JSON_FILE = "report.json"
 MISRA_PAGE_FILE = "compliance.md"
 MISRA_OUT = GENERATED_OUT / MISRA
+# the Frama-C Eva proofs of the API (`make prove`): JSON and the page rendered from it
+PROOF = "proof"
+PROOF_JSON_FILE = "report.json"
+PROOF_PAGE_FILE = "README.md"
+PROOF_OUT = GENERATED_OUT / PROOF
 
 
 def mcu_template(name: str) -> Path:

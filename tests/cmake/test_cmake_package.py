@@ -1,0 +1,91 @@
+"""generated/cmake/ as a firmware project consumes it, from a folder outside the
+repository: add_subdirectory, find_package after cmake --install, and a cross build with
+the toolchain file."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from trackslip_gen import cmake_package, layout
+
+MAIN = Path(__file__).with_name("main.c")
+PACKAGE = layout.GENERATED / layout.CMAKE
+
+
+def _tool(name: str) -> str:
+    found = shutil.which(name)
+    if found is None:
+        if os.environ.get("TRACKSLIP_REQUIRE_CERTIFY") == "1":
+            pytest.fail(f"{name} not found (TRACKSLIP_REQUIRE_CERTIFY=1)")
+        pytest.skip(f"{name} not found")
+    return found
+
+
+def _run(*command: str | Path, cwd: Path | None = None) -> str:
+    done = subprocess.run([str(c) for c in command], capture_output=True, text=True, cwd=cwd,
+                          check=False)
+    assert done.returncode == 0, f"{command}\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
+    return done.stdout
+
+
+def _consumer(root: Path, how: str, target: str = "trackslip::controller_f32") -> Path:
+    """A firmware-like project in ``root``: main.c linked against ``target``."""
+    root.mkdir(parents=True)
+    shutil.copy(MAIN, root / "main.c")
+    use = (f'add_subdirectory("{PACKAGE.as_posix()}" trackslip)' if how == "subdirectory"
+           else "find_package(trackslip 0.1 CONFIG REQUIRED)")
+    (root / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.16)\nproject(consumer C)\n"
+        f"{use}\nadd_executable(app main.c)\ntarget_link_libraries(app PRIVATE {target})\n")
+    return root
+
+
+def _build_and_run(source: Path, build: Path, *configure: str) -> str:
+    cmake = _tool("cmake")
+    _run(cmake, "-S", source, "-B", build, *configure)
+    _run(cmake, "--build", build)
+    return _run(build / "app")
+
+
+def test_add_subdirectory(tmp_path):
+    out = _build_and_run(_consumer(tmp_path / "app", "subdirectory"), tmp_path / "build")
+    assert out.startswith("0 ") and out.rstrip().endswith("success")
+
+
+def test_find_package_after_install(tmp_path):
+    cmake = _tool("cmake")
+    prefix = tmp_path / "prefix"
+    _run(cmake, "-S", PACKAGE, "-B", tmp_path / "pkg")
+    _run(cmake, "--build", tmp_path / "pkg")
+    _run(cmake, "--install", tmp_path / "pkg", "--prefix", prefix)
+    headers = prefix / "include" / "trackslip" / layout.C_FLOAT.folder
+    assert (headers / f"{layout.API_BASENAME}.h").is_file()
+    assert not list(PACKAGE.glob("CMakeCache.txt"))  # the build stayed out of generated/
+    out = _build_and_run(_consumer(tmp_path / "app", "find_package"), tmp_path / "build",
+                         f"-DCMAKE_PREFIX_PATH={prefix}")
+    assert out.startswith("0 ")
+    double = _build_and_run(_consumer(tmp_path / "app64", "find_package",
+                                      "trackslip::estimator"), tmp_path / "build64",
+                            f"-DCMAKE_PREFIX_PATH={prefix}")
+    assert double.startswith("0 ")
+
+
+def test_cross_build_for_the_cortex_m4f(tmp_path):
+    _tool("arm-none-eabi-gcc")
+    readelf = _tool("arm-none-eabi-readelf")
+    cmake = _tool("cmake")
+    source = _consumer(tmp_path / "app", "subdirectory", "trackslip::estimator_f32")
+    build = tmp_path / "build"
+    _run(cmake, "-S", source, "-B", build,
+         f"-DCMAKE_TOOLCHAIN_FILE={PACKAGE / cmake_package.TOOLCHAIN}",
+         "-DCMAKE_EXE_LINKER_FLAGS=--specs=nosys.specs")
+    _run(cmake, "--build", build)
+    header = _run(readelf, "-h", "-A", build / "app")
+    assert "Machine:                           ARM" in header
+    assert "Tag_CPU_name: \"Cortex-M4\"" in header or "Tag_CPU_name: \"7E-M\"" in header
+    assert "Tag_ABI_VFP_args: VFP registers" in header  # -mfloat-abi=hard, as make mcu
