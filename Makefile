@@ -4,7 +4,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed-stamp
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation sweep-example misra mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation sweep-example misra prove mcu clean
 
 all: derive generate sim report
 
@@ -58,6 +58,10 @@ estimation: $(STAMP)
 # MISRA C:2012 on generated/c and generated/c_f32 (cppcheck): generated/misra/
 misra: $(STAMP)
 	$(BIN)/python -m trackslip_gen.certify.misra
+
+# Frama-C Eva on harnesses of the C API, both precisions: generated/proof/
+prove: $(STAMP)
+	$(BIN)/python -m trackslip_gen.certify.prove
 
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu
