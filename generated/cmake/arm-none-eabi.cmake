@@ -2,13 +2,14 @@
 #
 # Cross-compiling for Cortex-M4F, single-precision FPU, hard-float ABI with the GNU Arm Embedded toolchain:
 #   cmake -DCMAKE_TOOLCHAIN_FILE=path/to/generated/cmake/arm-none-eabi.cmake ...
-# The CPU flags are those make mcu builds and counts with (trackslip_gen.mcu.targets,
-# cortex-m4f); set TRACKSLIP_MCU_FLAGS for another core.
+# The CPU and floating-point flags are those make mcu builds and counts with
+# (trackslip_gen.mcu.targets, cortex-m4f; no fused multiply-adds, so the firmware
+# computes the C that make prove proves); set TRACKSLIP_MCU_FLAGS for another core.
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR arm)
 set(CMAKE_C_COMPILER arm-none-eabi-gcc)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
-set(TRACKSLIP_MCU_FLAGS "-mthumb -mcpu=cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16" CACHE STRING "CPU flags of the cross build")
+set(TRACKSLIP_MCU_FLAGS "-mthumb -mcpu=cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffp-contract=off" CACHE STRING "CPU flags of the cross build")
 set(CMAKE_C_FLAGS_INIT "${TRACKSLIP_MCU_FLAGS}")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${TRACKSLIP_MCU_FLAGS}")
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)

@@ -89,3 +89,9 @@ def test_cross_build_for_the_cortex_m4f(tmp_path):
     assert "Machine:                           ARM" in header
     assert "Tag_CPU_name: \"Cortex-M4\"" in header or "Tag_CPU_name: \"7E-M\"" in header
     assert "Tag_ABI_VFP_args: VFP registers" in header  # -mfloat-abi=hard, as make mcu
+    # no fused multiply-add in the package's code: it computes the C that make prove proves
+    objdump = _tool("arm-none-eabi-objdump")
+    libraries = sorted(build.rglob("libtrackslip_*_f32.a"))
+    assert len(libraries) == 3
+    code = "".join(_run(objdump, "-d", lib) for lib in libraries)
+    assert "vmul.f32" in code and "vfma" not in code and "vfms" not in code

@@ -11,14 +11,14 @@ from trackslip_gen.layout import MCU_BUILD, MCU_TEMPLATES, mcu_template
 from trackslip_gen.templating import render
 
 from .errors import BuildError
-from .targets import Target, get_target
+from .targets import FP_CFLAGS, Target, get_target
 from .toolchain import require_toolchain
 
 RUNTIME_SOURCES = ("startup.c", "bench.c")
 SOURCE_SUFFIXES = (".c", ".S", ".s")
 DEFAULT_STACK_SIZE = 0x1_0000
 COMMON_CFLAGS = (
-    "-g", "-ffunction-sections", "-fdata-sections", "-fstack-usage", "-Wall", "-Wextra",
+    *FP_CFLAGS, "-g", "-ffunction-sections", "-fdata-sections", "-fstack-usage", "-Wall", "-Wextra",
 )
 LINK_FLAGS = (
     "--specs=nano.specs", "--specs=rdimon.specs", "-u", "_printf_float", "-nostartfiles",

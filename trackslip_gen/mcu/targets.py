@@ -60,6 +60,13 @@ TARGETS: dict[str, Target] = {
     )
 }
 
+# Floating-point code generation of every build for these targets (make mcu's firmware, the
+# CMake package's toolchain file): a*b + c is not contracted into a fused multiply-add
+# (gcc's default for the FPU in GNU C modes), so the MCU rounds each operation as the C is
+# written, which is the program `make prove` proves (trackslip_gen.certify.prove) and what
+# the host computes; on the M4F a vmla (multiply, round, add, round) instead of a vfma.
+FP_CFLAGS: tuple[str, ...] = ("-ffp-contract=off",)
+
 # One target per QEMU board: the default set to test and benchmark.
 BOARD_TARGETS: tuple[str, ...] = ("cortex-m3", "cortex-m4f", "cortex-m7")
 
