@@ -22,3 +22,8 @@ def require(tool: str) -> str:
 @pytest.fixture(scope="session")
 def cppcheck() -> str:
     return require("cppcheck")
+
+
+@pytest.fixture(scope="session")
+def frama_c() -> str:
+    return require("frama-c")

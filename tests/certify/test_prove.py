@@ -12,12 +12,9 @@ import pytest
 from trackslip_gen import layout, templating
 from trackslip_gen.certify import prove
 
-from .conftest import require
-
 
 @pytest.fixture(scope="module")
-def report() -> dict:
-    require("frama-c")
+def report(frama_c: str) -> dict:
     return prove.prove_tree(layout.GENERATED)
 
 
@@ -46,9 +43,8 @@ def test_committed_page_and_json_are_fresh(report):
     assert page == templating.render("report/proof.md.j2", **report)
 
 
-def test_a_division_that_can_reach_zero_is_an_alarm(tmp_path):
+def test_a_division_that_can_reach_zero_is_an_alarm(frama_c, tmp_path):
     """The mutation: the step's clamp reads 1/(tau_max - tau_max) — Eva must object."""
-    require("frama-c")
     folder = tmp_path / layout.C_FLOAT.folder
     shutil.copytree(layout.C_FLOAT.directory(), folder)
     source = folder / f"{layout.API_BASENAME}.c"
