@@ -12,6 +12,8 @@ from api_host import CODES, snapshot
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from trackslip_gen import api_spec
+
 P = (0.65, 0.35, 0.8, 0.0608)
 Q_NOISE = (1e-6, 1e-6, 1e-6, 1e-3, 1e-8)
 SIGMA_GYRO, SIGMA_POSE = 0.005, (0.01, 0.01, 0.01)
@@ -222,7 +224,9 @@ def test_any_input_is_the_kernel_or_an_error_with_the_state_untouched(api_float,
         assert rc < 0 and est.status == rc
         est.status = CODES["OK"]
         assert snapshot(est) == before
-        if valid:  # a valid input is refused only for a result that is not finite
+        if valid:  # a valid input is refused only for a result that is not finite or
+            # has a negative variance (rounding at magnitudes far beyond a robot's)
             assert rc == CODES["E_OUTPUT"]
             s_k, P_k = expected()
-            assert not (np.isfinite(s_k).all() and np.isfinite(P_k).all())
+            negative = (np.asarray(P_k)[list(api_spec.EST_DIAGONAL)] < 0).any()
+            assert not (np.isfinite(s_k).all() and np.isfinite(P_k).all()) or negative
