@@ -29,6 +29,7 @@ from trackslip_gen import layout, outputs
 from trackslip_gen.emit.c import literal
 from trackslip_gen.templating import render
 
+MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
 PARAMS = (0.65, 0.35, 0.80, 0.0608)  # b, r, m, I: the README's robot
 GAINS = (6.0, 8.0, 6.0, 10.0, 10.0, 0.1)  # k1, k2, k3, k4, gamma, gamma2
 LIMITS = {"a_min": 1.0, "a_max": 10.0, "tau_max": 5.0}
@@ -117,7 +118,7 @@ def analyse(entry: Entry, folder: Path, precision: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="trackslip-prove-") as scratch:
         source = Path(scratch) / f"{entry.name}.c"
         source.write_text(harness(entry, precision))
-        command = [frama_c(), "-machdep", "x86_64", f"-cpp-extra-args=-I{folder}",
+        command = [frama_c(), "-machdep", MACHDEP, f"-cpp-extra-args=-I{folder}",
                    *(str(folder / s) for s in entry.sources), str(source), "-main", "main",
                    "-eva", "-eva-precision", "3", "-then", "-report"]
         done = subprocess.run(command, capture_output=True, text=True, check=False, cwd=scratch)
@@ -145,7 +146,8 @@ def prove_tree(root: Path = layout.GENERATED) -> dict:
                for t in (layout.C_FLOAT, layout.C_DOUBLE) for e in ENTRIES]
     version = subprocess.run([frama_c(), "-version"], capture_output=True, text=True,
                              check=True).stdout.strip()
-    return {"prover": f"Frama-C {version}", "envelope": {k: list(v) for k, v in ENVELOPE.items()},
+    return {"prover": f"Frama-C {version}", "machdep": MACHDEP,
+            "envelope": {k: list(v) for k, v in ENVELOPE.items()},
             "params": list(PARAMS), "gains": list(GAINS), "limits": LIMITS,
             "results": results, "not_proven": NOT_PROVEN,
             "proven": all(r["alarms"] == 0 and set(r["assertions"]) == {"valid"} for r in results)}
