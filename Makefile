@@ -5,7 +5,7 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu clean
 
 all: derive generate sim report
 
@@ -61,6 +61,14 @@ estimation: $(STAMP)
 plant-study: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.plant_study
 	$(BIN)/python -m trackslip_gen.report.plant_study $(BENCH)/plant_study.json
+
+# MISRA C:2012 on generated/c and generated/c_f32 (cppcheck): generated/misra/
+misra: $(STAMP)
+	$(BIN)/python -m trackslip_gen.certify.misra
+
+# Frama-C Eva on harnesses of the C API, both precisions: generated/proof/
+prove: $(STAMP)
+	$(BIN)/python -m trackslip_gen.certify.prove
 
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu
