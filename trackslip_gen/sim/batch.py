@@ -22,6 +22,8 @@ run by `run.simulate`, one call per run.
 from __future__ import annotations
 
 import ctypes
+import functools
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -54,14 +56,18 @@ class Layout:
     def size(self) -> int:
         return sum(n for _, n in self.fields)
 
+    @functools.cached_property
+    def _slices(self) -> dict[str, slice]:
+        ends = itertools.accumulate(n for _, n in self.fields)
+        return {field: slice(end - n, end) for (field, n), end in zip(self.fields, ends, strict=True)}
+
     def at(self, name: str) -> slice:
         """The field ``name``'s place in one record."""
-        start = 0
-        for field, n in self.fields:
-            if field == name:
-                return slice(start, start + n)
-            start += n
-        raise KeyError(f"{self.prefix} has no field {name!r}; it has {', '.join(f for f, _ in self.fields)}")
+        try:
+            return self._slices[name]
+        except KeyError:
+            raise KeyError(f"{self.prefix} has no field {name!r}; it has "
+                           f"{', '.join(f for f, _ in self.fields)}") from None
 
     def defines(self) -> list[tuple[str, int]]:
         """(C name, value): the record's size and each field's offset."""

@@ -152,8 +152,24 @@ def parse_text(hint: object, text: str, key: str) -> object:
     return text
 
 
-def build(cls: type, table: object, prefix: str = "") -> typing.Any:
-    """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors."""
+def build(cls: type, table: object, prefix: str = "", memo: dict | None = None) -> typing.Any:
+    """The dataclass ``cls`` from a TOML table; unknown keys and wrong types are errors.
+
+    ``memo``: the tables built so far by the caller's earlier builds (the schema's
+    dataclasses are frozen, and `apply_overrides` copies only the tables on an overridden
+    key's path), so that many scenarios made from one base table build each table that no
+    override touched once, as a campaign's batch does."""
+    if memo is not None:
+        hit = memo.get((cls, prefix, id(table)))
+        if hit is not None and hit[0] is table:
+            return hit[1]
+    built = _build(cls, table, prefix, memo)
+    if memo is not None:
+        memo[(cls, prefix, id(table))] = (table, built)  # the table held: its id stays its own
+    return built
+
+
+def _build(cls: type, table: object, prefix: str, memo: dict | None) -> typing.Any:
     if not isinstance(table, dict):
         raise ConfigError(f"{prefix.rstrip('.')} must be a table, got {table!r}")
     fields = _fields(cls)
@@ -167,7 +183,7 @@ def build(cls: type, table: object, prefix: str = "") -> typing.Any:
             if required:
                 raise ConfigError(f"missing key {prefix + name!r}")
             continue
-        values[name] = _coerce(hint, table[name], prefix + name)
+        values[name] = _coerce(hint, table[name], prefix + name, memo)
     return cls(**values)
 
 
@@ -180,12 +196,12 @@ def _fields(cls: type) -> dict[str, tuple[object, bool]]:
             for f in dataclasses.fields(cls)}
 
 
-def _coerce(hint: object, value: object, key: str) -> object:
+def _coerce(hint: object, value: object, key: str, memo: dict | None = None) -> object:
     """``value`` as the field type ``hint`` (float, int, str, Literal, tuple, dataclass)."""
     if hint is float and type(value) is float:  # the common case first
         return value
     if _is_table(hint):
-        return build(hint, value, key + ".")
+        return build(hint, value, key + ".", memo)
     origin, args = _origin(hint)
     if origin is Literal:
         if value not in args:
@@ -195,7 +211,7 @@ def _coerce(hint: object, value: object, key: str) -> object:
     if element is not None:
         if not isinstance(value, list):
             raise ConfigError(f"{key} must be a list of tables ([[{key}]]), got {value!r}")
-        return tuple(build(element, v, f"{key}[{n}].") for n, v in enumerate(value))
+        return tuple(build(element, v, f"{key}[{n}].", memo) for n, v in enumerate(value))
     if origin is tuple:
         if not isinstance(value, list) or len(value) != len(args):
             raise ConfigError(f"{key} must be a list of {len(args)} numbers like "

@@ -253,9 +253,11 @@ def load(scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
 _PLANT_KEYS = tuple(f.name for f in dataclasses.fields(Plant))
 
 
-def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ()) -> Scenario:
+def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = (),
+               memo: dict | None = None) -> Scenario:
     """`load` of the scenario's table already read (`read_table`; a campaign reads its base
-    once per batch of runs); ``table`` is not modified."""
+    once per batch of runs); ``table`` is not modified. ``memo``: shared by the calls on one
+    ``table``, its untouched tables are built once (`binder.build`)."""
     table = binder.apply_overrides(Scenario, table, [binder.parse_override(s) for s in overrides])
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
     robot, plant = table.get("robot"), table.get("plant", {})
@@ -265,7 +267,7 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = ())
         for key in _PLANT_KEYS:
             if key in robot:
                 plant.setdefault(key, robot[key])
-    s = binder.build(Scenario, table)
+    s = binder.build(Scenario, table, memo=memo)
     if 0 < s.sim.output_dt < s.sim.dt:  # a row is recorded at most once a step: say so in the config
         s = dataclasses.replace(s, sim=dataclasses.replace(s.sim, output_dt=s.sim.dt))
     if (s.measurement.velocity == "estimated" or s.plant.engine == "mujoco") and not s.controller.period:

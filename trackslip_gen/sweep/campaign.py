@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import io
 import json
 import logging
 import math
@@ -55,7 +56,7 @@ from trackslip_gen.layout import (
 )
 from trackslip_gen.sim.errors import ConfigError
 from trackslip_gen.sweep import metrics
-from trackslip_gen.sweep.spec import Spec, override
+from trackslip_gen.sweep.spec import Block, Spec, override
 
 BATCH = 200  # runs a task of the Python API, unless given
 TASK_S, TASKS_PER_WORKER, MIN_BATCH, MAX_BATCH = 0.5, 20, 10, 5000  # `batch_size`
@@ -66,6 +67,9 @@ CONNECT_TIMEOUT_S = 10
 FIXED_METRICS = ("status", "diverged", "t_diverged", "peak_abs_tau")
 SEGMENT_METRICS = ("a_hat_seg", "a_true_seg", "max_e_seg")
 CALIBRATION_RUNS = 4
+# The LocalCluster's workers do not sample their own stacks every 10 ms for the dashboard's
+# profile: measured, that sampling cost about 8 % of a worker's CPU time per run.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 Progress = Callable[[int, int], None]
 Notice = Callable[[str], None]
@@ -88,6 +92,14 @@ def run_batch(base: str, fixed: list[str], first: int, points: list[dict], backe
     measured = metrics.of_runs(base, runs, backend, fixed)
     return table(axes, [{"run": first + j, **point, **m}
                         for j, (point, m) in enumerate(zip(points, measured, strict=True))])
+
+
+def run_block(base: str, fixed: list[str], block: Block, backend: str) -> bytes:
+    """One Dask task: `run_batch` on the runs of ``block`` (their points made here, on the
+    worker), the table as Parquet bytes (made here too: the client only writes them)."""
+    buffer = io.BytesIO()
+    run_batch(base, fixed, block.start, block.points(), backend, block.keys).to_parquet(buffer, index=False)
+    return buffer.getvalue()
 
 
 def columns(axes: tuple[str, ...], names: set[str]) -> list[str]:
@@ -186,11 +198,11 @@ def _write_text(path: Path, text: str) -> None:
         partial.unlink(missing_ok=True)
 
 
-def write_parquet(frame: pd.DataFrame, path: Path) -> None:
-    """``frame`` to ``path`` atomically (a temporary sibling renamed onto it)."""
+def write_bytes(data: bytes, path: Path) -> None:
+    """``data`` to ``path`` atomically (a temporary sibling renamed onto it)."""
     partial = _partial(path)
     try:
-        frame.to_parquet(partial, index=False)
+        partial.write_bytes(data)
         os.replace(partial, path)
     finally:
         partial.unlink(missing_ok=True)
@@ -239,6 +251,7 @@ def client(scheduler: str | None, workers: int | None, dashboard: bool = False):
     them asyncio's handler): a Ctrl-C at the terminal reaches the whole process group, and
     only this process should answer it, by stopping the cluster. A Ctrl-C during the
     cluster's start-up (about 2 s) is ignored with them."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -250,11 +263,12 @@ def client(scheduler: str | None, workers: int | None, dashboard: bool = False):
             raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {reason}") from None
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, host="127.0.0.1",
-                               dashboard_address="127.0.0.1:0",  # its HTTP server (health) too
-                               scheduler_kwargs={"dashboard": dashboard},
-                               silence_logs=logging.WARNING)
+        with dask.config.set(WORKER_CONFIG):  # handed to the worker processes as they start
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                   processes=True, host="127.0.0.1",
+                                   dashboard_address="127.0.0.1:0",  # its HTTP server (health) too
+                                   scheduler_kwargs={"dashboard": dashboard},
+                                   silence_logs=logging.WARNING)
         dask_client = Client(cluster)
     finally:
         signal.signal(signal.SIGINT, previous)
@@ -395,9 +409,9 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
         b = next(queue, None)
         if b is not None:
             first = b * batch
-            future = dask_client.submit(run_batch, spec.base, fixed, first,
-                                        spec.points(first, first + batch), backend, spec.keys,
-                                        pure=False, key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}")
+            future = dask_client.submit(run_block, spec.base, fixed, spec.block(first, first + batch),
+                                        backend, pure=False,
+                                        key=f"trackslip-batch-{b:05d}-{uuid.uuid4().hex}")
             futures[future] = b
             running.add(future)
 
@@ -407,14 +421,15 @@ def _stream(spec: Spec, dask_client, cluster, todo: list[int], batch: int, backe
     computed = 0
     for future in running:
         b = futures.pop(future)
-        frame = future.result()
+        data = future.result()
         submit()
         if target is not None:
-            write_parquet(frame, target / batch_name(b))
+            write_bytes(data, target / batch_name(b))
         else:
-            frames[b] = frame
-        computed += len(frame)
-        finished += len(frame)
+            frames[b] = pd.read_parquet(io.BytesIO(data))
+        n = min(batch, spec.total - b * batch)
+        computed += n
+        finished += n
         if progress is not None:
             progress(finished, spec.total)
     return n_workers, computed, time.perf_counter() - start
@@ -438,29 +453,32 @@ def _close(dask_client, cluster) -> None:
 
 def assemble(spec: Spec, target: Path, n_batches: int) -> dict[str, int]:
     """``results.parquet`` from the batch files, one batch in memory at a time, in run order
-    (written to a temporary sibling and renamed); the counts of its runs (`counts`)."""
+    (written to a temporary sibling and renamed), in Arrow: each batch's columns in the
+    canonical order, a segment it lacks as nulls; the counts of its runs (`counts`)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     paths = [target / batch_name(b) for b in range(n_batches)]
-    names = columns(spec.keys, {name for path in paths for name in pq.read_schema(path).names})
+    types: dict[str, pa.DataType] = {}
+    for path in paths:
+        for field in pq.read_schema(path):
+            types.setdefault(field.name, field.type)
+    schema = pa.schema([(name, types[name]) for name in columns(spec.keys, set(types))])
+    counted = ["status", *(name for name in schema.names if name.startswith("max_e_seg"))]
     total = dict.fromkeys([*metrics.STATUSES, "tracked"], 0)
-    partial, writer = _partial(target / RESULTS_FILE), None
+    partial = _partial(target / RESULTS_FILE)
     try:
-        for path in paths:
-            frame = table(spec.keys, pd.read_parquet(path), names)
-            for key, n in counts(frame).items():
-                total[key] += n
-            chunk = pa.Table.from_pandas(frame, preserve_index=False)
-            writer = writer or pq.ParquetWriter(partial, chunk.schema)
-            writer.write_table(chunk.cast(writer.schema))
-        if writer is not None:
-            writer.close()
-            writer = None
-            os.replace(partial, target / RESULTS_FILE)
+        with pq.ParquetWriter(partial, schema) as writer:
+            for path in paths:
+                chunk = pq.read_table(path)
+                chunk = pa.table([chunk[name] if name in chunk.column_names
+                                  else pa.nulls(len(chunk), field.type) for name, field
+                                  in zip(schema.names, schema, strict=True)], names=schema.names)
+                for key, n in counts(chunk.select(counted).to_pandas()).items():
+                    total[key] += n
+                writer.write_table(chunk.cast(schema))
+        os.replace(partial, target / RESULTS_FILE)
     finally:
-        if writer is not None:
-            writer.close()
         partial.unlink(missing_ok=True)
     return total
 

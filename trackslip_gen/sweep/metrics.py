@@ -68,9 +68,10 @@ def of_runs(base: str, runs: Sequence[Sequence[str]], backend: str,
         return [_invalid(error) for _ in runs]
     measured: list[dict[str, object] | None] = [None] * len(runs)
     batched: list[tuple[int, config.Scenario]] = []
+    memo: dict = {}  # the base's tables no override of a run touches, built once
     for n, overrides in enumerate(runs):
         try:
-            s = config.from_table(table, base, overrides)
+            s = config.from_table(table, base, overrides, memo)
         except ConfigError as error:
             measured[n] = _invalid(error)
             continue

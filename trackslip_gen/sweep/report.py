@@ -42,7 +42,7 @@ def bins(axis: Axis, values: pd.Series) -> tuple[pd.Series, list[float]]:
         codes = np.clip(np.searchsorted(edges, values.to_numpy(float), side="right") - 1, 0, BINS - 1)
         return pd.Series(codes, values.index), list((edges[:-1] + edges[1:]) / 2)
     levels = sorted({float(v) for v in axis.values})
-    return pd.Series([levels.index(float(v)) for v in values], values.index), levels
+    return pd.Series(np.searchsorted(levels, values.to_numpy(float)), values.index), levels
 
 
 def write_report(out: Path, spec: Spec, results: pd.DataFrame, summary: dict,
@@ -95,6 +95,16 @@ def value_label(value: object) -> str:
     return str(value)
 
 
+def _label_codes(values: pd.Series, labels: list[str]) -> pd.Series:
+    """Each value's index in ``labels`` (by `value_label`), labelled once per distinct value
+    (a list, read back from Parquet as an unhashable array, one by one)."""
+    try:
+        distinct = values.unique()
+        return values.map({v: labels.index(value_label(v)) for v in distinct})
+    except TypeError:
+        return pd.Series([labels.index(value_label(v)) for v in values], values.index)
+
+
 def _rate(value: float | None) -> str:
     return "—" if value is None else f"{value:.4g}"
 
@@ -106,7 +116,7 @@ def _axis_table(axis: Axis, results: pd.DataFrame, ok: pd.Series, error: pd.Seri
         labels = [f"{c:.4g}" for c in centres]
     else:
         labels = list(dict.fromkeys(value_label(v) for v in axis.values))
-        codes = pd.Series([labels.index(value_label(v)) for v in values], values.index)
+        codes = _label_codes(values, labels)
     lines = [f"## {axis.key} ({axis.kind})", "", "| value | runs | tracking rate | median |â − a| |",
              "|---|---|---|---|"]
     for k, label in enumerate(labels):

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import itertools
 import math
 import os
 import tomllib
@@ -59,6 +58,33 @@ class Axis:
     def numeric(self) -> bool:
         """True when its values are numbers (what the report plots against)."""
         return all(isinstance(v, int | float) and not isinstance(v, bool) for v in self.values)
+
+
+@dataclass(frozen=True)
+class Block:
+    """The axis values of consecutive runs from ``start``, a column an axis: a uniform
+    axis's draws, a choice or grid axis's indices into its values. What a campaign's task
+    receives (a few bytes a run, whatever the values are) and turns into its points."""
+
+    start: int
+    stop: int
+    axes: tuple[Axis, ...]
+    columns: tuple[np.ndarray, ...]
+
+    def __len__(self) -> int:
+        return self.stop - self.start
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(a.key for a in self.axes)
+
+    def points(self) -> list[dict[str, object]]:
+        """Each run's axis values, keyed in the spec's order."""
+        values = [column.tolist() if a.kind == "uniform" else [a.values[k] for k in column.tolist()]
+                  for a, column in zip(self.axes, self.columns, strict=True)]
+        if not values:
+            return [{} for _ in range(len(self))]
+        return [dict(zip(self.keys, row, strict=True)) for row in zip(*values, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -118,33 +144,36 @@ class Spec:
                 draws[a.key] = ("choice", codes)
         return draws
 
-    def points(self, start: int = 0, stop: int | None = None) -> list[dict[str, object]]:
-        """The axis values of runs ``start`` … ``stop`` − 1 (default: all), in run order,
+    def block(self, start: int = 0, stop: int | None = None) -> Block:
+        """The axis values of runs ``start`` … ``stop`` − 1 (default: all) as columns,
         deterministic from the seed: the random axes drawn from ``default_rng(seed)`` in the
         spec's order, ``runs`` values each (``uniform`` then ``integers`` for a choice), and
-        run n = sample × grid size + grid point. Only the samples of the range are made."""
+        run n = sample × grid size + grid point (the grid's product in spec order, the last
+        axis varying fastest). Only the samples of the range are made."""
         stop = self.total if stop is None else min(stop, self.total)
-        if start >= stop:
-            return []
-        first, last = start // self.grid_size, (stop - 1) // self.grid_size + 1
-        drawn: dict[str, list] = {}
+        start = min(start, stop)
+        n = np.arange(start, stop)
+        sample, combo = np.divmod(n, self.grid_size)
+        first = start // self.grid_size
+        last = (stop - 1) // self.grid_size + 1 if stop > start else first
+        columns, stride = [], self.grid_size
         for a in self.axes:
             if a.kind == "uniform":
                 generator = np.random.Generator(np.random.PCG64())
                 generator.bit_generator.state = self._draws[a.key][1]
                 generator.bit_generator.advance(first)
-                drawn[a.key] = generator.uniform(a.values[0], a.values[1], last - first).tolist()
+                columns.append(generator.uniform(a.values[0], a.values[1], last - first)[sample - first])
             elif a.kind == "choice":
-                drawn[a.key] = [a.values[k] for k in self._draws[a.key][1][first:last]]
-        grid = [a for a in self.axes if a.kind == "grid"]
-        combos = list(itertools.product(*(a.values for a in grid)))
-        points = []
-        for n in range(start, stop):
-            sample, combo = divmod(n, self.grid_size)
-            values = {key: v[sample - first] for key, v in drawn.items()}
-            values.update({a.key: v for a, v in zip(grid, combos[combo], strict=True)})
-            points.append({a.key: values[a.key] for a in self.axes})
-        return points
+                columns.append(self._draws[a.key][1][sample])
+            else:
+                stride //= len(a.values)
+                columns.append(combo // stride % len(a.values))
+        return Block(start, stop, self.axes, tuple(columns))
+
+    def points(self, start: int = 0, stop: int | None = None) -> list[dict[str, object]]:
+        """The axis values of runs ``start`` … ``stop`` − 1 (default: all), one dict a run
+        (`block`)."""
+        return self.block(start, stop).points()
 
     def overrides(self, point: dict[str, object]) -> list[str]:
         """The ``key=value`` overrides of one run: the fixed ones, then its axis values."""
