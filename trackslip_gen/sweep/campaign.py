@@ -42,6 +42,7 @@ import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -523,21 +524,29 @@ def _keep_earlier_timing(target: Path, summary: dict) -> None:
             summary[key] = earlier[key]
 
 
+def _last_valid(results: pd.DataFrame, prefix: str) -> pd.Series:
+    """Each run's value of its last segment among the columns ``prefix``0, 1, … (the last
+    that is not NaN; NaN when none is, as for a failed run)."""
+    names = sorted((c for c in results.columns if c.startswith(prefix) and c[len(prefix):].isdigit()),
+                   key=lambda c: int(c[len(prefix):]))
+    if not names:
+        return pd.Series(math.nan, results.index)
+    values = results[names].to_numpy(float)
+    last = values[:, -1].copy()
+    for k in range(len(names) - 2, -1, -1):
+        missing = np.isnan(last)
+        last[missing] = values[missing, k]
+    return pd.Series(last, results.index)
+
+
 def final_max_e(results: pd.DataFrame) -> pd.Series:
     """Each run's ``max_e`` of its last segment (NaN for a failed run)."""
-    cols = [c for c in results.columns if c.startswith("max_e_seg")]
-    return results[cols].ffill(axis=1).iloc[:, -1] if cols else pd.Series(math.nan, results.index)
+    return _last_valid(results, "max_e_seg")
 
 
 def final_a_error(results: pd.DataFrame) -> pd.Series:
     """|â − a_true| at the end of each run's last segment."""
-    hat = [c for c in results.columns if c.startswith("a_hat_seg")]
-    true = [c for c in results.columns if c.startswith("a_true_seg")]
-    if not hat:
-        return pd.Series(math.nan, results.index)
-    a_hat = results[hat].ffill(axis=1).iloc[:, -1]
-    a_true = results[true].ffill(axis=1).iloc[:, -1]
-    return (a_hat - a_true).abs()
+    return (_last_valid(results, "a_hat_seg") - _last_valid(results, "a_true_seg")).abs()
 
 
 def succeeded(results: pd.DataFrame) -> pd.Series:
