@@ -10,8 +10,9 @@ from pathlib import Path
 def main(doc: str, name: str, study: Callable[[], dict], table: Callable[[dict], str]) -> None:
     """A study's command line: ``--out`` (default build/bench/NAME) refused before the work
     when it is not the tool's to write (one line, exit 2), then the study, its table printed,
-    its JSON written."""
+    its JSON written with the commit and machine it was measured on."""
     from trackslip_gen import outputs
+    from trackslip_gen.bench import provenance
     from trackslip_gen.layout import BENCH_OUT
 
     parser = argparse.ArgumentParser(description=doc.splitlines()[0])
@@ -21,6 +22,7 @@ def main(doc: str, name: str, study: Callable[[], dict], table: Callable[[dict],
         outputs.json_target(args.out)
     except outputs.OutputError as error:
         parser.exit(2, f"error: {error}\n")
-    result = study()
+    measured_on = provenance.record()
+    result = {**study(), "provenance": measured_on}
     print(table(result))
     print(f"wrote {outputs.write_json(args.out, result)}")

@@ -18,6 +18,7 @@ from pathlib import Path
 import casadi as ca
 
 from trackslip_gen import committed, emit, layout, outputs
+from trackslip_gen.bench import provenance
 from trackslip_gen.functions import PYTHON_NAMES, model_functions
 from trackslip_gen.layout import MODEL_BASENAME as BASENAME
 from trackslip_gen.templating import render
@@ -71,19 +72,27 @@ def measure() -> dict[str, object]:
         "CasADi's own C, C loop": _time_casadi_c_loop(casadi_fn, 1_000_000),
     }
     (kernel,) = emit.kernels([casadi_fn])
+    medians = {k: statistics.median(v) for k, v in samples.items()}
     return {"function": NAME, "operations": kernel.operation_count, "repeats": REPEATS,
-            "ns_per_call_median": {k: statistics.median(v) for k, v in samples.items()},
+            "ns_per_call_median": medians,
+            "ratio_to_generated_c_loop": {k: v / medians["generated C, C loop"] for k, v in medians.items()},
             "ns_per_call_samples": samples}
 
 
+def table(result: dict) -> str:
+    """The medians as a Markdown table, each beside its ratio to the generated C in a C loop."""
+    medians, ratios = result["ns_per_call_median"], result["ratio_to_generated_c_loop"]
+    lines = [f"`{result['function']}`: {result['operations']} operations after optimisation, "
+             f"medians of {result['repeats']} repeats.", "",
+             "| backend | ns per call (median) | × the generated C in a C loop |", "|---|---|---|"]
+    lines += [f"| {backend} | {ns:.1f} | {ratios[backend]:.1f} |" for backend, ns in medians.items()]
+    return "\n".join(lines)
+
+
 def main() -> None:
-    result = measure()
-    medians = result["ns_per_call_median"]
-    fastest = medians["generated C, C loop"]
-    print(f"{NAME}: {result['operations']} operations after optimisation")
-    print(f"{'backend':<26}{'ns/call (median)':>18}{'× C loop':>10}")
-    for backend, ns in medians.items():
-        print(f"{backend:<26}{ns:>18.1f}{ns / fastest:>10.1f}")
+    measured_on = provenance.record()
+    result = {**measure(), "provenance": measured_on}
+    print(table(result))
     print(f"wrote {outputs.write_json(layout.BENCH_OUT / 'controller_calls.json', result)}")
 
 
