@@ -3,8 +3,9 @@
 both API laws.
 
 For each period (1, 2, 5, 10, 20 ms) and delay (0, 1, 5 periods): max|e| over the last
-second before each slip switch and â at each segment's end; then, by bisection on the
-sim.dt grid, the largest period (no delay) and the largest delay (at 1 ms) for which the
+second before each slip switch and â at each segment's end; then, by bisection, the largest
+period (no delay; among the periods the run ends on a sample of, `ending_periods`) and the
+largest delay (at 1 ms, on the sim.dt grid) for which the
 Section 4 criteria still hold (trackslip_gen.report.page.outcome), and the distance of the
 1 kHz loop from the continuous one. Run with ``make sampling`` or ``python -m
 trackslip_gen.bench.sampling``; prints Markdown tables and writes
@@ -63,10 +64,18 @@ def largest(holds, limit_ms: int = BISECTION_LIMIT_MS) -> int:
     return lo
 
 
+def ending_periods(t_end: float, limit_ms: int = BISECTION_LIMIT_MS) -> list[int]:
+    """The periods (ms, up to the limit) a run of ``t_end`` s can end on a sample of (the
+    sampled loop refuses others): the divisors of t_end in ms, ascending."""
+    t_end_ms = round(t_end * 1000)
+    return [n for n in range(1, limit_ms + 1) if t_end_ms % n == 0]
+
+
 def study() -> dict:
     """Every table of the module docstring, as one JSON-ready dict."""
     grid, limits = [], []
     for name in SCENARIOS:
+        periods = ending_periods(config.load(name).sim.t_end)
         for law in LAWS:
             continuous = run(name, law, 0, 0)
             base = metrics(continuous)
@@ -80,8 +89,9 @@ def study() -> dict:
                            for a, b in zip(base["segments"], one_khz["segments"], strict=True))
             limits.append({
                 "scenario": name, "law": law,
-                "largest_period_ms": largest(lambda n, nm=name, lw=law:
-                                             n == 0 or metrics(run(nm, lw, n, 0))["ok"]),
+                "largest_period_ms": periods[largest(lambda k, nm=name, lw=law, ps=periods:
+                                                     k == 0 or metrics(run(nm, lw, ps[k], 0))["ok"],
+                                                     len(periods) - 1)],
                 "largest_delay_ms_at_1ms": largest(lambda n, nm=name, lw=law:
                                                    metrics(run(nm, lw, 1, n))["ok"]),
                 "one_khz_vs_continuous": distance,
