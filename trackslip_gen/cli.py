@@ -256,7 +256,7 @@ def _parser() -> argparse.ArgumentParser:
                           help="print the resolved configuration as TOML and exit")
     simulate.set_defaults(run=_simulate)
     sweep = sub.add_parser("sweep", help="a campaign of closed loops over sampled scenario keys, "
-                                         "on Dask (see the README's Campaigns section)")
+                                         "on Dask (see the documentation's Campaigns page)")
     sweep.add_argument("spec", type=Path, metavar="SPEC.toml", help="the campaign spec")
     sweep.add_argument("--out", type=Path, metavar="DIR", required=True,
                        help="campaign folder: new, empty, or this campaign's (resumes it)")

@@ -33,9 +33,11 @@ def _arguments(parser: argparse.ArgumentParser) -> str:
         if isinstance(action, argparse._SubParsersAction) or action.help == argparse.SUPPRESS:
             continue
         if action.option_strings:
-            names = ", ".join(f"`{o}`" for o in action.option_strings)
             if action.nargs != 0:
-                names += f" `{formatter._metavar_formatter(action, action.dest.upper())(1)[0]}`"
+                metavar = formatter._metavar_formatter(action, action.dest.upper())(1)[0]
+                names = ", ".join(f"`{o} {metavar}`" for o in action.option_strings)
+            else:
+                names = ", ".join(f"`{o}`" for o in action.option_strings)
         else:
             names = f"`{action.metavar or action.dest}`"
         choices = ", ".join(f"`{c}`" for c in action.choices) if action.choices else ""
@@ -54,9 +56,9 @@ def render() -> str:
     """docs/reference/cli.md."""
     parser = cli._parser()
     commands = _commands(parser)
-    blocks = [f"`{parser.prog}`: {parser.description}.", docstring(cli).split("\n\n", 1)[1],
+    blocks = [docstring(cli).replace("``", "`"),
               table(("command", "does"), [(f"[`{parser.prog} {name}`](#{parser.prog}-{name})", text)
-                                          for name, text in commands]),
+                                          for name, text, _ in commands]),
               _usage(parser), _arguments(parser)]
     for name, text, child in commands:
         blocks += [f"## {parser.prog} {name}", f"{text[0].upper()}{text[1:]}.", _usage(child),

@@ -21,8 +21,9 @@ def table(header: tuple[str, ...], rows: list[tuple[object, ...]]) -> str:
 
 
 def docstring(obj: object) -> str:
-    """The cleaned docstring of ``obj`` ("" without one)."""
-    return inspect.cleandoc(obj.__doc__) if obj.__doc__ else ""
+    """The cleaned docstring of ``obj`` ("" without one), its reStructuredText literals
+    (double backticks) as Markdown code."""
+    return inspect.cleandoc(obj.__doc__).replace("``", "`") if obj.__doc__ else ""
 
 
 def page(title: str, source: str, *blocks: str) -> str:

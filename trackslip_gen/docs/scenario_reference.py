@@ -16,7 +16,7 @@ def type_name(hint: object) -> str:
     """The TOML form a key of type ``hint`` takes."""
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if origin is Literal:
-        return " \\| ".join(f'`"{a}"`' for a in args)
+        return " | ".join(f'`"{a}"`' for a in args)
     if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
         return f"array of tables `[[…]]` ({args[0].__name__})"
     if origin is tuple:

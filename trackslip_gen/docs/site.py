@@ -1,0 +1,56 @@
+"""Every generated page of the site, by folder, and writing them.
+
+``docs/reference/`` (the command line, the scenario keys, the generated functions, the C
+API's error codes) and ``docs/benchmarks/`` (from ``docs/data/bench/``) are tool-owned
+folders: written whole through a temporary sibling (trackslip_gen.outputs), never edited
+by hand. The hand-written pages around them link into them.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from trackslip_gen import outputs
+from trackslip_gen.docs import api_reference, bench_pages, cli_reference, scenario_reference
+
+DOCS = Path("docs")
+REFERENCE: dict[str, Callable[[], str]] = {
+    "cli.md": cli_reference.render,
+    "scenario-keys.md": scenario_reference.render,
+    "functions.md": api_reference.functions,
+    "error-codes.md": api_reference.errors,
+}
+
+
+def pages(data: Path = bench_pages.DATA) -> dict[str, dict[str, str]]:
+    """{folder under docs/: {file name: text}} of every generated page."""
+    return {"reference": {name: render() for name, render in REFERENCE.items()},
+            "benchmarks": bench_pages.pages(data)}
+
+
+def write(docs: Path = DOCS, data: Path = bench_pages.DATA) -> list[Path]:
+    """Write every generated folder into ``docs``; returns the folders written."""
+    written = []
+    for folder, files in pages(data).items():
+        with outputs.staged_directory(docs / folder) as staging:
+            for name, text in files.items():
+                (staging / name).write_text(text, encoding="utf-8")
+        written.append(docs / folder)
+    return written
+
+
+def take(json_files: list[Path], data: Path = bench_pages.DATA) -> list[Path]:
+    """Copy benchmark JSON files (written by trackslip-gen, of a known benchmark) into
+    ``data``, unchanged; a ValueError names a file that is neither."""
+    known = {b.json for b in bench_pages.BENCHMARKS}
+    copied = []
+    for path in json_files:
+        text = path.read_text(encoding="utf-8")
+        if path.name not in known or json.loads(text).get("written_by") != outputs.SIGNATURE:
+            raise ValueError(f"{path} is not the JSON of a benchmark with a page "
+                             f"(one of {', '.join(sorted(known))}, written by trackslip-gen)")
+        data.mkdir(parents=True, exist_ok=True)
+        copied.append(outputs.replace_file(data / path.name, text))
+    return copied
