@@ -5,8 +5,9 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu clean
+.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu docs clean
 
+# derive, generate, simulate both paper scenarios, report
 all: derive generate sim report
 
 $(STAMP): pyproject.toml
@@ -15,16 +16,20 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
+# rederive the paper, check every claim: generated/derivation/, compared with derive/expected.json
 derive: $(STAMP)
 	$(BIN)/trackslip derive
 
+# the C (double, float32), Python, API and CMake trees of generated/ from the derived model
 generate: $(STAMP)
 	$(BIN)/trackslip generate
 
+# both paper scenarios on the c backend: build/sim/NAME/
 sim: $(STAMP)
 	$(BIN)/trackslip simulate --scenario paper-linear --out build/sim/paper-linear
 	$(BIN)/trackslip simulate --scenario paper-circular --out build/sim/paper-circular
 
+# generated/report/: Section 4's figures, the variants, the numerics and the derivation audit
 report: $(STAMP)
 	$(BIN)/trackslip report
 
@@ -35,10 +40,12 @@ test: $(STAMP) lint
 	$(BIN)/python -m trackslip_gen.mcu --optional
 	$(BIN)/python -m pytest
 
+# derive time and ns per controller call per backend: build/bench/{derive,controller_calls}.json
 bench: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.derive_time
 	$(BIN)/python -m trackslip_gen.bench.controller_calls
 
+# wall time and accuracy of the 80 s scenario per backend and integrator: build/bench/sim.json
 bench-sim: $(STAMP)
 	$(BIN)/python -m trackslip_gen.sim.bench
 
@@ -47,17 +54,20 @@ bench-sweep: $(STAMP)
 	$(BIN)/python -m pip install -q -e '.[bench]'
 	$(BIN)/python -m trackslip_gen.bench.sweep
 
+# the campaign sweeps/example.toml on a LocalCluster: build/sweep/example/
 sweep-example: $(STAMP)
 	$(BIN)/trackslip sweep sweeps/example.toml --out build/sweep/example
 
+# the sampled loop (controller.period, measurement.delay), both scenarios and laws: build/bench/sampling.json
 sampling: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.sampling
 
+# the loop through the slip estimator against true and wheel-odometry velocity: build/bench/estimation.json
 estimation: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.estimation
 
 # the shipped controller on the MuJoCo plant: build/bench/plant_study.json, then docs/plant-study/
-# and the README's block rendered from it
+# rendered from it
 plant-study: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.plant_study
 	$(BIN)/python -m trackslip_gen.report.plant_study $(BENCH)/plant_study.json
@@ -70,8 +80,17 @@ misra: $(STAMP)
 prove: $(STAMP)
 	$(BIN)/python -m trackslip_gen.certify.prove
 
+# cross-build the closed-loop firmware (Cortex-M3/M4F/M7), run it on QEMU, count, size, stack:
+# build/mcu/report.json (make test runs it, skipped without the toolchain)
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu
 
+# the documentation site: the generated pages of docs/ (reference, benchmarks from docs/data/bench/),
+# then mkdocs build --strict into build/site/
+docs: $(STAMP)
+	$(BIN)/python -m trackslip_gen.docs
+	$(BIN)/mkdocs build --strict
+
+# remove build/ and the test caches
 clean:
 	rm -rf build .pytest_cache .hypothesis

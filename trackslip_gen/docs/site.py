@@ -1,7 +1,7 @@
 """Every generated page of the site, by folder, and writing them.
 
 ``docs/reference/`` (the command line, the scenario keys, the generated functions, the C
-API's error codes) and ``docs/benchmarks/`` (from ``docs/data/bench/``) are tool-owned
+API's error codes, the make targets) and ``docs/benchmarks/`` (from ``docs/data/bench/``) are tool-owned
 folders: written whole through a temporary sibling (trackslip_gen.outputs), never edited
 by hand. The hand-written pages around them link into them.
 """
@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from trackslip_gen import outputs
-from trackslip_gen.docs import api_reference, bench_pages, cli_reference, scenario_reference
+from trackslip_gen.docs import api_reference, bench_pages, cli_reference, make_reference, scenario_reference
 
 DOCS = Path("docs")
 REFERENCE: dict[str, Callable[[], str]] = {
@@ -21,6 +21,7 @@ REFERENCE: dict[str, Callable[[], str]] = {
     "scenario-keys.md": scenario_reference.render,
     "functions.md": api_reference.functions,
     "error-codes.md": api_reference.errors,
+    "make-targets.md": make_reference.render,
 }
 
 
