@@ -27,6 +27,7 @@ import numpy as np
 
 from trackslip_gen import outputs
 from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, STEP_BUDGET_M4F_CORRECTED, Law
+from trackslip_gen.bench import provenance
 from trackslip_gen.layout import (
     API_BASENAME,
     EST_API_BASENAME,
@@ -349,6 +350,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except outputs.OutputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    measured_on = provenance.record()
     scenarios = {law.name: scenario(law.name) for law in LAWS}
     hosts = {law: host_reference(s, closed_loop.SAMPLE_TIMES) for law, s in scenarios.items()}
     estimated = {}
@@ -366,7 +368,7 @@ def main(argv: Sequence[str] | None = None) -> int:
               "estimated_scenario": ESTIMATED_SCENARIO, "estimated_tolerance": ESTIMATED_TOLERANCE,
               "step_goal": STEP_GOAL,
               "count_every": closed_loop.COUNT_EVERY, "targets": results, "checks": verdicts,
-              "ok": all(c["ok"] for c in verdicts)}
+              "ok": all(c["ok"] for c in verdicts), "provenance": measured_on}
     outputs.write_json(args.out, report)
     print(table(results))
     print("instructions: QEMU TCG plugin, per call over the closed loop (kernel and CasADi every "
