@@ -1,11 +1,11 @@
 """The benchmark pages, rendered from the benchmarks' JSON only.
 
-A benchmark (trackslip_gen.bench) writes its JSON under build/bench/ with the commit and
-machine it was measured on (trackslip_gen.bench.provenance). ``python -m trackslip_gen.docs
---take build/bench/NAME.json`` copies one into ``docs/data/bench/`` (committed, so that a
-fresh clone builds the site); each page of ``docs/benchmarks/`` is rendered from the copy by
-the benchmark's own table function, under a line naming where it was measured. Nothing here
-runs a benchmark or types a figure.
+A benchmark (trackslip_gen.bench, and ``make mcu``) writes its JSON under build/ with the
+commit and machine it was measured on (trackslip_gen.bench.provenance). ``python -m
+trackslip_gen.docs --take build/bench/NAME.json`` copies one into ``docs/data/bench/``
+(committed, so that a fresh clone builds the site); each page of ``docs/benchmarks/`` is
+rendered from the copy by the benchmark's own table function, under a line naming where it
+was measured. Nothing here runs a benchmark or types a figure.
 """
 
 from __future__ import annotations
@@ -17,27 +17,37 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trackslip_gen.docs.markdown import cell, docstring, page, table
+from trackslip_gen.layout import BENCH_OUT, MCU_BUILD
 
 DATA = Path("docs") / "data" / "bench"
 
 
 @dataclass(frozen=True)
 class Benchmark:
-    """A benchmark page: its JSON, the module that measured it and that module's table."""
+    """A benchmark page: its JSON (where the benchmark writes it, and its copy's name), the
+    module that measured it and that module's table of the JSON."""
 
-    json: str
+    json: str  # the copy's name in docs/data/bench/
     title: str
     make: str
     module: str
-    table: str  # the module's function of the JSON's dict to Markdown
+    table: str  # the module's function of the JSON's dict (or of its entry `select`) to text
+    source: Path | None = None  # where the benchmark writes it (default build/bench/<json>)
+    select: str | None = None
+    fixed_width: bool = False  # a plain-text table, shown as such
 
     @property
     def page(self) -> str:
         return self.json.removesuffix(".json").replace("_", "-") + ".md"
 
+    @property
+    def written(self) -> Path:
+        return self.source or BENCH_OUT / self.json
+
     def render_table(self, data: dict) -> str:
         function: Callable[[dict], str] = getattr(importlib.import_module(self.module), self.table)
-        return function(data)
+        text = function(data[self.select] if self.select else data)
+        return f"```text\n{text}\n```" if self.fixed_width else text
 
 
 BENCHMARKS = (
@@ -47,6 +57,8 @@ BENCHMARKS = (
               "trackslip_gen.bench.sampling", "tables"),
     Benchmark("estimation.json", "The loop through the slip estimator", "make estimation",
               "trackslip_gen.bench.estimation", "table"),
+    Benchmark("mcu.json", "Microcontroller cost (QEMU)", "make mcu", "trackslip_gen.mcu.report", "table",
+              source=MCU_BUILD / "report.json", select="targets", fixed_width=True),
 )
 
 

@@ -1,9 +1,9 @@
 """Every generated page of the site, by folder, and writing them.
 
 ``docs/reference/`` (the command line, the scenario keys, the generated functions, the C
-API's error codes, the make targets) and ``docs/benchmarks/`` (from ``docs/data/bench/``) are tool-owned
-folders: written whole through a temporary sibling (trackslip_gen.outputs), never edited
-by hand. The hand-written pages around them link into them.
+API's error codes, the make targets, the modules) and ``docs/benchmarks/`` (from
+``docs/data/bench/``) are tool-owned folders: written whole through a temporary sibling
+(trackslip_gen.outputs), never edited by hand. The hand-written pages link into them.
 """
 
 from __future__ import annotations
@@ -13,7 +13,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 from trackslip_gen import outputs
-from trackslip_gen.docs import api_reference, bench_pages, cli_reference, make_reference, scenario_reference
+from trackslip_gen.docs import (
+    api_reference,
+    bench_pages,
+    cli_reference,
+    make_reference,
+    module_reference,
+    scenario_reference,
+)
 
 DOCS = Path("docs")
 REFERENCE: dict[str, Callable[[], str]] = {
@@ -22,6 +29,7 @@ REFERENCE: dict[str, Callable[[], str]] = {
     "functions.md": api_reference.functions,
     "error-codes.md": api_reference.errors,
     "make-targets.md": make_reference.render,
+    "modules.md": module_reference.render,
 }
 
 
@@ -43,15 +51,17 @@ def write(docs: Path = DOCS, data: Path = bench_pages.DATA) -> list[Path]:
 
 
 def take(json_files: list[Path], data: Path = bench_pages.DATA) -> list[Path]:
-    """Copy benchmark JSON files (written by trackslip-gen, of a known benchmark) into
-    ``data``, unchanged; a ValueError names a file that is neither."""
-    known = {b.json for b in bench_pages.BENCHMARKS}
+    """Copy benchmark JSON files (written by trackslip-gen where a benchmark with a page
+    writes it) into ``data`` under the page's name, unchanged; a ValueError names a file
+    that is neither."""
     copied = []
     for path in json_files:
+        benchmark = next((b for b in bench_pages.BENCHMARKS if b.written.parts[-2:] == path.parts[-2:]), None)
         text = path.read_text(encoding="utf-8")
-        if path.name not in known or json.loads(text).get("written_by") != outputs.SIGNATURE:
-            raise ValueError(f"{path} is not the JSON of a benchmark with a page "
-                             f"(one of {', '.join(sorted(known))}, written by trackslip-gen)")
+        if benchmark is None or json.loads(text).get("written_by") != outputs.SIGNATURE:
+            raise ValueError(f"{path} is not the JSON of a benchmark with a page (one of "
+                             f"{', '.join(str(b.written) for b in bench_pages.BENCHMARKS)}, "
+                             "written by trackslip-gen)")
         data.mkdir(parents=True, exist_ok=True)
-        copied.append(outputs.replace_file(data / path.name, text))
+        copied.append(outputs.replace_file(data / benchmark.json, text))
     return copied
