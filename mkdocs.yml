@@ -20,6 +20,8 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+      # GitHub's slugs (unicode kept): the generated reports link their own headings so
+      slugify: !!python/object/apply:pymdownx.slugs.slugify {kwds: {case: lower}}
 validation:
   links:
     not_found: warn
@@ -45,6 +47,7 @@ nav:
       - Generated functions: reference/functions.md
       - "C API: laws and error codes": reference/error-codes.md
       - "make targets": reference/make-targets.md
+      - Modules: reference/modules.md
   - Reports:
       - Derivation audit: generated/derivation/report.md
       - Section 4 reproduced: generated/report/README.md

@@ -184,16 +184,19 @@ def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
     assert sum(n for code, n in counts.items() if code < 0) > 0.3 * FUZZ_ITERATIONS
 
 
-def test_readme_documents_every_error_code():
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+
+
+def test_the_docs_document_every_error_code():
+    page = (DOCS / "reference" / "error-codes.md").read_text()
     for e in api.ERRORS:
-        assert f"| `{e.name}` | {e.value} |" in readme, e.name
+        assert f"| `{e.name}` | {e.value} |" in page, e.name
 
 
-def _readme_example(marker: str) -> str:
-    """The first C block of the README after ``marker``."""
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    return readme.split(marker, 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
+def _docs_example(marker: str) -> str:
+    """The first C block of docs/mcu.md after ``marker``."""
+    page = (DOCS / "mcu.md").read_text()
+    return page.split(marker, 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
 
 
 def _compiles(example: str, header: str, stubs: str, tmp_path: Path) -> None:
@@ -208,9 +211,9 @@ def _compiles(example: str, header: str, stubs: str, tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
 
 
-def test_readme_control_loop_example_compiles(tmp_path):
-    """The README's control loop uses the API as generated (the corrected law)."""
-    example = _readme_example("**A control loop.**")
+def test_the_docs_control_loop_example_compiles(tmp_path):
+    """The documented control loop (docs/mcu.md) uses the API as generated (the corrected law)."""
+    example = _docs_example("**A control loop.**")
     assert "TRACKSLIP_LAW_CORRECTED" in example
     _compiles(example, "trackslip_controller.h",
               "void motors_set_torque(float l, float r);\nvoid log_error(const char* text);\n"
@@ -219,9 +222,9 @@ def test_readme_control_loop_example_compiles(tmp_path):
               tmp_path)
 
 
-def test_readme_estimator_example_compiles(tmp_path):
-    """The README's estimator loop uses the estimator API as generated."""
-    _compiles(_readme_example("**Without a velocity sensor: the slip estimator.**"), "trackslip_est.h",
+def test_the_docs_estimator_example_compiles(tmp_path):
+    """The documented estimator loop (docs/mcu.md) uses the estimator API as generated."""
+    _compiles(_docs_example("**Without a velocity sensor: the slip estimator.**"), "trackslip_est.h",
               "#include <stddef.h>\nint estimator_setup(const trackslip_params* p, const float q0[3]);\n"
               "int estimator_tick(const float xi[2], float gyro, const float* fix, uint32_t stamp,\n"
               "                   float q[3], float eta[2]);\n", tmp_path)

@@ -18,6 +18,7 @@ SECTIONS = {
     "3.1": "§3.1 Backstepping controller design",
     "3.2": "§3.2 Update law and Lyapunov analysis",
     "obs": "Beyond the paper: can real sensors tell the slip? (observability)",
+    "EKF": "Beyond the paper: the slip estimator (EKF)",
 }
 
 

@@ -1,12 +1,11 @@
-"""The plant study's page, figures and README block, rendered from its JSON only.
+"""The plant study's page and figures, rendered from its JSON only.
 
 ``python -m trackslip_gen.report.plant_study JSON`` (``make plant-study`` runs it after
-trackslip_gen.bench.plant_study) writes ``docs/plant-study/``: README.md (the table of
-every row, the findings), the JSON itself (what the README block is checked against) and
-``figures/`` (for each trajectory and robot: the path over the terrain map and â against
-the engine's measured a, uniform and patch terrain, derived law, true velocity); and
-replaces the block of the project README between `BEGIN` and `END` by the findings and the
-table. Nothing here runs a simulation: every number is the JSON's.
+trackslip_gen.bench.plant_study) writes ``docs/plant-study/``: README.md (where it was
+measured, the findings, the table of every row), the JSON itself (what the page is checked
+against) and ``figures/`` (for each trajectory and robot: the path over the terrain map and
+â against the engine's measured a, uniform and patch terrain, derived law, true velocity).
+Nothing here runs a simulation: every number is the JSON's.
 """
 
 from __future__ import annotations
@@ -17,9 +16,8 @@ import math
 from pathlib import Path
 
 from trackslip_gen import outputs
+from trackslip_gen.docs import bench_pages
 
-BEGIN = "<!-- plant-study:begin (make plant-study renders this block from its JSON) -->"
-END = "<!-- plant-study:end -->"
 DOCS = Path("docs") / "plant-study"
 JSON_FILE = "plant_study.json"
 DPI = 100
@@ -63,7 +61,7 @@ def rows_table(study: dict) -> str:
 
 
 def findings(study: dict) -> str:
-    """Counts and ranges per robot, from the rows (the README's summary lines)."""
+    """Counts and ranges per robot, from the rows (the page's summary lines)."""
     lines = []
     for start, robot in [(start, robot) for start in ("paper", "on reference")
                          for robot in ("paper", "realistic")]:
@@ -94,19 +92,6 @@ def findings(study: dict) -> str:
                      f"model's: 0), the ICR {_g(min(x_icr))}–{_g(max(x_icr))} m off the axle line")
         lines.append(line + ".")
     return "\n".join(lines)
-
-
-def block(study: dict) -> str:
-    """The README block: the findings and the table, between the markers."""
-    return "\n".join([BEGIN, "", findings(study), "", rows_table(study), "", END])
-
-
-def splice(text: str, new_block: str) -> str:
-    """``text`` with its block between `BEGIN` and `END` replaced (ValueError if absent)."""
-    start, end = text.find(BEGIN), text.find(END)
-    if start < 0 or end < start:
-        raise ValueError(f"the README has no block between {BEGIN!r} and {END!r}")
-    return text[:start] + new_block + text[end + len(END):]
 
 
 def figures(study: dict, out: Path) -> list[str]:
@@ -157,37 +142,35 @@ def page(study: dict, figure_names: list[str]) -> str:
     images = "\n".join(f"![{n}](figures/{n})" for n in figure_names)
     return "\n".join([
         "# The paper's design on a physics plant (MuJoCo)", "",
-        "Rendered by `make plant-study` from `plant_study.json` (trackslip_gen.bench.plant_study;",
+        "Rendered by `make plant-study` from [`plant_study.json`](plant_study.json) "
+        "(trackslip_gen.bench.plant_study;",
         "the rows and criteria are in its docstring). Do not edit by hand.", "",
+        bench_pages.provenance(study), "",
         findings(study), "", rows_table(study), "", images, ""])
 
 
-def write(study_path: Path, out: Path, readme: Path | None) -> list[Path]:
-    """The page, figures and JSON into ``out`` (a tool-owned folder), the README block."""
-    study = json.loads(study_path.read_text(encoding="utf-8"))
-    text = readme.read_text(encoding="utf-8") if readme else ""
-    spliced = splice(text, block(study)) if readme else ""
+def write(study_path: Path, out: Path) -> Path:
+    """The page, figures and JSON into ``out`` (a tool-owned folder)."""
+    text = study_path.read_text(encoding="utf-8")
+    study = json.loads(text)
     with outputs.staged_directory(out) as staging:
         (staging / "figures").mkdir()
         names = figures(study, staging / "figures")
         (staging / "README.md").write_text(page(study, names), encoding="utf-8")
-        (staging / JSON_FILE).write_text(study_path.read_text(encoding="utf-8"), encoding="utf-8")
-    if readme:
-        outputs.replace_file(readme, spliced)
-    return [out, *([readme] if readme else [])]
+        (staging / JSON_FILE).write_text(text, encoding="utf-8")
+    return out
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description="render the plant study's page and README block")
+    parser = argparse.ArgumentParser(description="render the plant study's page")
     parser.add_argument("study", type=Path, help="the JSON of trackslip_gen.bench.plant_study")
     parser.add_argument("--out", type=Path, default=DOCS)
-    parser.add_argument("--readme", type=Path, default=Path("README.md"))
     args = parser.parse_args()
     try:
-        written = write(args.study, args.out, args.readme)
+        written = write(args.study, args.out)
     except (outputs.OutputError, ValueError, OSError) as error:
         parser.exit(2, f"error: {error}\n")
-    print("wrote " + ", ".join(map(str, written)))
+    print(f"wrote {written}")
 
 
 if __name__ == "__main__":
