@@ -59,4 +59,5 @@ nav:
       - Controller calls: benchmarks/controller-calls.md
       - Sampled loop: benchmarks/sampling.md
       - Slip estimator loop: benchmarks/estimation.md
+      - Microcontroller cost: benchmarks/mcu.md
       - MuJoCo plant study: plant-study/README.md
