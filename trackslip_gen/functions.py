@@ -3,9 +3,9 @@
 Names, argument order and meaning are a contract shared by every backend: the plant (with
 and without the slip-rate term), the three controllers, the reference, the two velocity
 measurements and the closed loop of each controller. Each function's meaning is its
-``doc`` in derive/model.py (carried into the generated code's comments); the README's
-"Generated code" table lists the signatures, trackslip_gen/contract.py what every caller
-passes.
+``doc`` in derive/model.py (carried into the generated code's comments and, with the
+signatures, into docs/reference/functions.md); trackslip_gen/contract.py says what every
+caller passes.
 """
 
 from __future__ import annotations

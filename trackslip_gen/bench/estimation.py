@@ -1,5 +1,5 @@
 """Without a body-velocity sensor: the loop closed through the slip estimator against the
-exact and the wheel-odometry velocity, on both paper scenarios (the README's table).
+exact and the wheel-odometry velocity, on both paper scenarios (docs/benchmarks/estimation.md).
 
 Every variant runs the shipped controller API at 1 kHz (controller.period = 1 ms, the
 derived law): ``true`` (η = T(i)ξ measured), ``wheel-odometry`` (η̂ = T(î)ξ),

@@ -17,7 +17,7 @@ per-track slips, lateral skid, ICR, turning resistance against Wong's μ m g L /
 figure runs (uniform and patch, derived law, true velocity) keep their path and â, a at
 0.1 s for trackslip_gen.report.plant_study.
 
-Run with ``make plant-study`` (this, then the page and the README block from the JSON)
+Run with ``make plant-study`` (this, then the page docs/plant-study/ from the JSON)
 or ``python -m trackslip_gen.bench.plant_study``; writes ``build/bench/plant_study.json``.
 """
 

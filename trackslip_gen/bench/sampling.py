@@ -101,7 +101,7 @@ def study() -> dict:
 
 
 def tables(result: dict) -> str:
-    """The study as the README's Markdown tables."""
+    """The study as Markdown tables (docs/benchmarks/sampling.md)."""
     lines = ["| scenario | law | period | delay | max\\|e\\| last 1 s before 30 / 60 / 80 s "
              "| â at 30 / 60 / 80 s | §4 |", "|---|---|---|---|---|---|---|"]
     for row in result["grid"]:
