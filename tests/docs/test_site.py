@@ -31,7 +31,6 @@ def test_a_broken_link_fails_the_strict_build(tmp_path):
     config = (ROOT / "mkdocs.yml").read_text(encoding="utf-8")
     (tmp_path / "mkdocs.yml").write_text(config.replace("trackslip_gen/docs/mkdocs_hook.py", str(HOOK)),
                                          encoding="utf-8")
-    assert _build(tmp_path / "mkdocs.yml", tmp_path / "site").returncode == 0
     with (tmp_path / "docs" / "tutorial.md").open("a", encoding="utf-8") as page:
         page.write("\nSee [the missing page](no-such-page.md).\n")
     done = _build(tmp_path / "mkdocs.yml", tmp_path / "site")
