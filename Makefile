@@ -89,7 +89,7 @@ mcu: $(STAMP)
 # then mkdocs build --strict into build/site/
 docs: $(STAMP)
 	$(BIN)/python -m trackslip_gen.docs
-	$(BIN)/mkdocs build --strict
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 # remove build/ and the test caches
 clean:

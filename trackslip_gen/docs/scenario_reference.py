@@ -18,7 +18,7 @@ def type_name(hint: object) -> str:
     if origin is Literal:
         return " | ".join(f'`"{a}"`' for a in args)
     if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
-        return f"array of tables `[[…]]` ({args[0].__name__})"
+        return "array of tables (its keys below)"
     if origin is tuple:
         return f"list of {len(args)} {type_name(args[0])}s"
     return {float: "number", int: "integer", str: "string"}[hint]
@@ -35,22 +35,23 @@ def _default(cls: type, f: dataclasses.Field) -> str:
     return "required"
 
 
-def _section(prefix: str, cls: type) -> list[str]:
-    """The table ``prefix`` (``[robot]``, …) and, after it, its sub-tables."""
+def _section(prefix: str, cls: type, title: str = "") -> list[str]:
+    """The table ``prefix`` (``[robot]``, …) and, after it, its sub-tables; the keys of an
+    array of tables are ``NAME[N].key`` (as ``--set terrain.patch[0].mu=0.1`` writes them)."""
     hints = typing.get_type_hints(cls)
     rows, subtables = [], []
     for f in dataclasses.fields(cls):
         hint = hints[f.name]
+        key = f"{prefix}.{f.name}" if prefix else f.name
         if dataclasses.is_dataclass(hint):
-            subtables.append((f"{prefix}.{f.name}" if prefix else f.name, hint))
+            subtables.append((key, hint, f"## `[{key}]`"))
             continue
         if typing.get_origin(hint) is tuple and typing.get_args(hint)[1:] == (Ellipsis,):
-            subtables.append((f"{prefix}.{f.name}", typing.get_args(hint)[0]))  # [[terrain.patch]]
-        rows.append((f"`{prefix + '.' if prefix else ''}{f.name}`", type_name(hint), _default(cls, f)))
-    title = f"## `[{prefix}]`" if prefix else "## Top level"
-    blocks = [title, docstring(cls), table(("key", "type", "default"), rows)]
-    for name, sub in subtables:
-        blocks += _section(name, sub)
+            subtables.append((f"{key}[N]", typing.get_args(hint)[0], f"## `[[{key}]]`"))
+        rows.append((f"`{key}`", type_name(hint), _default(cls, f)))
+    blocks = [title or "## Top level", docstring(cls), table(("key", "type", "default"), rows)]
+    for name, sub, sub_title in subtables:
+        blocks += _section(name, sub, sub_title)
     return blocks
 
 
