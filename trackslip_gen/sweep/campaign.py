@@ -37,6 +37,7 @@ import re
 import resource
 import signal
 import socket
+import statistics
 import time
 import uuid
 from collections.abc import Callable, Iterator
@@ -67,7 +68,7 @@ LOG_FILE = "dask.log"
 CONNECT_TIMEOUT_S = 10
 FIXED_METRICS = ("status", "diverged", "t_diverged", "peak_abs_tau")
 SEGMENT_METRICS = ("a_hat_seg", "a_true_seg", "max_e_seg")
-CALIBRATION_RUNS = 4
+CALIBRATION_RUNS, CALIBRATION_REPEATS = 8, 5  # `calibrate`: runs a task, the median of repeats
 # The LocalCluster's workers do not sample their own stacks every 10 ms for the dashboard's
 # profile: measured, that sampling cost about 8 % of a worker's CPU time per run.
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
@@ -132,15 +133,23 @@ def worker_count(requested: int | None) -> tuple[int, str | None]:
     return cores, f"notice: --workers {requested} clamped to the {cores} cores of this machine"
 
 
-def calibrate(spec: Spec, backend: str) -> float:
-    """Seconds a run of ``spec`` takes on one core, measured on `CALIBRATION_RUNS` runs of the
-    base scenario at each axis's first value (no draw is made: a campaign too large to run
-    is refused before its samples are)."""
-    point = {a.key: a.values[0] for a in spec.axes}
-    run_batch(spec.base, spec.overrides({}), 0, [point], backend)  # compiles the driver
-    start = time.perf_counter()
-    run_batch(spec.base, spec.overrides({}), 0, [point] * CALIBRATION_RUNS, backend)
-    return (time.perf_counter() - start) / CALIBRATION_RUNS
+def calibrate(spec: Spec, backend: str, points: list[dict] | None = None) -> float:
+    """Seconds a run of ``spec`` takes on one core: the marginal cost, the difference
+    between a task of ``points`` (default: the campaign's first 1 + `CALIBRATION_RUNS`) and
+    a task of its first point, per further point, the median of `CALIBRATION_REPEATS` (a
+    task's fixed cost, a few milliseconds of reading the base and writing the table, would
+    otherwise count as the runs')."""
+    points = points or spec.points(0, 1 + CALIBRATION_RUNS)
+    fixed = spec.overrides({})
+
+    def task(chosen: list[dict]) -> float:
+        start = time.perf_counter()
+        run_batch(spec.base, fixed, 0, chosen, backend)
+        return time.perf_counter() - start
+
+    task(points[:1])  # compiles or loads the driver
+    marginal = [task(points) - task(points[:1]) for _ in range(CALIBRATION_REPEATS)]
+    return max(statistics.median(marginal), 1e-9) / max(1, len(points) - 1)
 
 
 def check_size(spec: Spec, backend: str, workers: int, max_runs: int = MAX_RUNS) -> None:
@@ -148,7 +157,9 @@ def check_size(spec: Spec, backend: str, workers: int, max_runs: int = MAX_RUNS)
     ``max_runs`` runs."""
     if spec.total <= max_runs:
         return
-    seconds = spec.total * calibrate(spec, backend) / workers
+    # at each axis's first value: a campaign too large to run is refused before it draws
+    seconds = spec.total * calibrate(spec, backend, [{a.key: a.values[0] for a in spec.axes}]
+                                     * (1 + CALIBRATION_RUNS)) / workers
     raise ConfigError(f"the campaign has {spec.total:.3g} runs, more than --max-runs {max_runs:.3g}: "
                       f"about {_duration(seconds)} on {workers} workers at the measured "
                       f"{1e3 * seconds * workers / spec.total:.2g} ms a run; raise --max-runs or "
