@@ -16,7 +16,7 @@ filter's input, held over a step dt.
   and positive semi-definite in any precision as long as P is; P travels as its 15
   upper-triangle entries (row by row), so it stays symmetric exactly.
 
-Every intermediate (F P, S = h P hᵀ + r, its inverse, K, …) is a named step,
+Every intermediate (F P, S = max(h P hᵀ + r, r), its inverse, K, …) is a named step,
 so that the generated code computes each once. What the slip needs from the sensors to be
 observable is derive/observability.py's.
 """
@@ -105,11 +105,20 @@ def _scalar_update(s: sp.Matrix, P: sp.Matrix, h: sp.Matrix, innovation: sp.Expr
     AP − (AP hᵀ − r K) Kᵀ (claim `estimator-joseph-factored`: the same polynomial in K),
     a product fewer per entry. The new state and P⁺ are expressions over steps (``tag``)."""
     PHt = bind(f"PHt{tag}", P * h.T, steps)
-    S = bind(f"S{tag}", h * PHt + sp.Matrix([[r]]), steps)
+    S = bind(f"S{tag}", sp.Matrix([[innovation_variance((h * PHt)[0, 0], r)]]), steps)
     K = bind(f"K{tag}", PHt * bind(f"Sinv{tag}", sp.Matrix([[1 / S[0, 0]]]), steps), steps)
     nu = bind(f"nu{tag}", sp.Matrix([[innovation]]), steps)
     AP = bind(f"AP{tag}", bind(f"A{tag}", sp.eye(N) - K * h, steps) * P, steps)
     return s + K * nu, joseph_factored(AP, h, K, r, tag, steps)
+
+
+def innovation_variance(hPht: sp.Expr, r: sp.Expr) -> sp.Expr:
+    """S = max(h P hᵀ + r, r): h P hᵀ + r itself for every positive semi-definite P (then
+    h P hᵀ >= 0, and as rounded S >= r), so the filter's results are those of the plain
+    form wherever it holds; the floor makes S >= r > 0 for any P, which a proof over
+    intervals of P's entries (`make prove`) can use, whereas an interval of each entry
+    cannot tell a positive semi-definite P from one whose S reaches 0."""
+    return sp.Max(hPht + r, r)
 
 
 def joseph_factored(AP: sp.Matrix, h: sp.Matrix, K: sp.Matrix, r: sp.Expr, tag: str,

@@ -196,7 +196,7 @@ int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], tracks
       rc = TRACKSLIP_E_NULL;
     } else if (!trackslip_est_positive(dt)) {
       rc = TRACKSLIP_E_DT;
-    } else if (!trackslip_est_all_finite(xi, 2)) {
+    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
       rc = TRACKSLIP_E_XI;
     } else {
       arg[0] = est->state.s;
@@ -232,7 +232,7 @@ int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
   if (rc == TRACKSLIP_OK) {
     if (xi == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!trackslip_est_all_finite(xi, 2)) {
+    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
       rc = TRACKSLIP_E_XI;
     } else if (!trackslip_est_finite(z_gyro)) {
       rc = TRACKSLIP_E_GYRO;
@@ -269,7 +269,7 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
   if (rc == TRACKSLIP_OK) {
     if (z == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!trackslip_est_all_finite(z, 3)) {
+    } else if (!(((z[0] * TRACKSLIP_ZERO) + (z[1] * TRACKSLIP_ZERO) + (z[2] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
       rc = TRACKSLIP_E_FIX;
     /* newer: stamp - last in [1, 2^31), modulo 2^32 */
     } else if ((est->has_fix != 0) &&
@@ -314,7 +314,7 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
   if (rc == TRACKSLIP_OK) {
     if ((xi == NULL) || (q == NULL) || (eta == NULL)) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!trackslip_est_all_finite(xi, 2)) {
+    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
       rc = TRACKSLIP_E_XI;
     } else {
       arg[0] = est->state.s;
