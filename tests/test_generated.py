@@ -26,7 +26,7 @@ from trackslip_gen.emit.c import ascii_text
 from trackslip_gen.functions import ESTIMATOR_NAMES, PYTHON_NAMES, model_docs, model_functions
 from trackslip_gen.generate import generate
 
-GENERATED_DIRS = [*(t.folder for t in layout.CODE_TARGETS), layout.CMAKE]
+GENERATED_DIRS = [*(t.folder for t in layout.CODE_TARGETS), layout.CMAKE, layout.ZEPHYR]
 
 
 def _floats(lo, hi, n=None):

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from trackslip_gen import api, emit, outputs
-from trackslip_gen.cmake_package import render_cmake
+from trackslip_gen.cmake_package import render_cmake, render_zephyr
 from trackslip_gen.derive.model import DerivedModel
 from trackslip_gen.functions import ESTIMATOR_NAMES, PYTHON_NAMES, model_docs, model_functions
-from trackslip_gen.layout import C_DOUBLE, C_FLOAT, CMAKE, ESTIMATOR_BASENAME, MODEL_BASENAME, PYTHON
+from trackslip_gen.layout import C_DOUBLE, C_FLOAT, CMAKE, ESTIMATOR_BASENAME, MODEL_BASENAME, PYTHON, ZEPHYR
 
 SOURCE = "derived model (derive/model.py) via trackslip_gen.functions"
 
@@ -25,7 +25,8 @@ def targets(names: set[str]) -> dict[str, emit.Backend]:
 
 def render_tree(model: DerivedModel | None = None) -> dict[str, dict[str, str]]:
     """Every generated file of the derived model (or of ``model``): ``c/``, ``c_f32/``
-    (kernels and the controller API), ``python/`` and ``cmake/`` (the C as a CMake package),
+    (kernels and the controller API), ``python/``, ``cmake/`` (the C as a CMake package) and
+    ``zephyr/`` (generated/ as a Zephyr module),
     folder → file → text."""
     functions, docs = model_functions(model), model_docs(model)
     groups = {MODEL_BASENAME: [n for n in functions if n not in ESTIMATOR_NAMES],
@@ -39,6 +40,7 @@ def render_tree(model: DerivedModel | None = None) -> dict[str, dict[str, str]]:
     for folder, files in api.render_api_tree(functions, MODEL_BASENAME).items():
         tree[folder] = {**tree[folder], **files}
     tree[CMAKE] = render_cmake()
+    tree[ZEPHYR] = render_zephyr()
     return tree
 
 

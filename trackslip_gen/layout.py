@@ -112,6 +112,8 @@ FIGURES_DIR = "figures"  # beside PAGE_FILE
 REPORT_OUT = GENERATED_OUT / REPORT
 # the generated C as a CMake package (trackslip_gen.cmake_package), beside the C folders
 CMAKE = "cmake"
+ZEPHYR = "zephyr"  # generated/zephyr/module.yml: generated/ as a Zephyr module
+ZEPHYR_MODULE_FILE = "module.yml"
 # MISRA C:2012 compliance of the generated C (`make misra`): the checker's findings as
 # JSON and the compliance page rendered from them
 MISRA = "misra"

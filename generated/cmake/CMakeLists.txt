@@ -6,6 +6,7 @@
 # (float: trackslip::model_f32, trackslip::controller_f32, trackslip::estimator_f32):
 #   add_subdirectory(path/to/generated/cmake trackslip)      # in the firmware's tree
 #   find_package(trackslip CONFIG REQUIRED)                  # after cmake --install
+#   list(APPEND ZEPHYR_EXTRA_MODULES path/to/generated)      # Zephyr (generated/zephyr/)
 # then target_link_libraries(app PRIVATE trackslip::controller_f32).  Cross builds: the
 # toolchain file beside this one (-DCMAKE_TOOLCHAIN_FILE=.../arm-none-eabi.cmake).  A build
 # links either precision, not both (the two define the same functions).
@@ -80,6 +81,19 @@ if(TRACKSLIP_LAW_ONLY)
 endif()
 install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c_f32")
+
+# As a Zephyr module (generated/zephyr/module.yml): each library compiled with the kernel's
+# flags (CPU, ABI, includes of zephyr_interface, without linking it: the export set stays
+# Zephyr-free), without contraction into fused multiply-adds (what `make prove` proves), and
+# built only when the application links it.
+if(TARGET zephyr_interface)
+  foreach(t trackslip_model trackslip_controller trackslip_estimator trackslip_model_f32 trackslip_controller_f32 trackslip_estimator_f32)
+    target_compile_options(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_COMPILE_OPTIONS> -ffp-contract=off)
+    target_compile_definitions(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_COMPILE_DEFINITIONS>)
+    target_include_directories(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_INCLUDE_DIRECTORIES>)
+    set_target_properties(${t} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endforeach()
+endif()
 
 install(TARGETS trackslip_model trackslip_controller trackslip_estimator trackslip_model_f32 trackslip_controller_f32 trackslip_estimator_f32
         EXPORT trackslipTargets ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")

@@ -95,3 +95,33 @@ def test_cross_build_for_the_cortex_m4f(tmp_path):
     assert len(libraries) == 3
     code = "".join(_run(objdump, "-d", lib) for lib in libraries)
     assert "vmul.f32" in code and "vfma" not in code and "vfms" not in code
+
+
+def test_zephyr_module_builds_the_package_with_the_kernels_flags(tmp_path):
+    """generated/zephyr/module.yml names the package as the module's build; an application
+    with a stand-in of Zephyr's zephyr_interface (its flags carry a marker) builds the
+    linked library with them and -ffp-contract=off, and leaves the unlinked ones unbuilt.
+    (Zephyr itself is not installed here: the module's discovery is Zephyr's.)"""
+    yaml = pytest.importorskip("yaml")
+    cmake = _tool("cmake")
+    module = yaml.safe_load((layout.GENERATED / layout.ZEPHYR / layout.ZEPHYR_MODULE_FILE).read_text())
+    assert module["name"] == "trackslip"
+    package = layout.GENERATED / module["build"]["cmake"]
+    assert (package / "CMakeLists.txt").is_file() and package.resolve() == PACKAGE.resolve()
+    root = tmp_path / "app"
+    root.mkdir()
+    shutil.copy(MAIN, root / "main.c")
+    (root / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.16)\nproject(consumer C)\n"
+        "add_library(zephyr_interface INTERFACE)\n"
+        "target_compile_definitions(zephyr_interface INTERFACE TRACKSLIP_ZEPHYR_MARKER=1)\n"
+        f'add_subdirectory("{package.as_posix()}" modules/trackslip)\n'
+        "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE trackslip::controller_f32)\n")
+    build = tmp_path / "build"
+    _run(cmake, "-S", root, "-B", build, "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON")
+    _run(cmake, "--build", build)
+    commands = (build / "compile_commands.json").read_text()
+    marked = [line for line in commands.splitlines() if "TRACKSLIP_ZEPHYR_MARKER" in line]
+    assert marked and all("-ffp-contract=off" in line for line in marked)
+    built = {p.name for p in build.rglob("libtrackslip_*.a")}
+    assert built == {"libtrackslip_controller_f32.a", "libtrackslip_model_f32.a"}
