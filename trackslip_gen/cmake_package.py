@@ -20,7 +20,8 @@ TOOLCHAIN_TARGET = "cortex-m4f"
 SUFFIX = {layout.C_DOUBLE.folder: "", layout.C_FLOAT.folder: "_f32"}
 
 
-def _variant(folder: str, precision: str) -> dict:
+def variant(folder: str, precision: str) -> dict:
+    """The package's targets of one C folder: name, export name, sources, links."""
     s = SUFFIX[folder]
     model, api = layout.MODEL_BASENAME, layout.API_BASENAME
     est, ekf = layout.EST_API_BASENAME, layout.ESTIMATOR_BASENAME
@@ -42,7 +43,7 @@ def render_cmake() -> dict[str, str]:
               "templates/cmake/; DO NOT EDIT.")
     context = {"header": header, "version": __version__, "toolchain": TOOLCHAIN,
                "target": get_target(TOOLCHAIN_TARGET), "fp_flags": FP_CFLAGS,
-               "variants": [_variant(t.folder, t.precision) for t in (layout.C_DOUBLE, layout.C_FLOAT)]}
+               "variants": [variant(t.folder, t.precision) for t in (layout.C_DOUBLE, layout.C_FLOAT)]}
     return {"CMakeLists.txt": render("cmake/CMakeLists.txt.j2", **context),
             "trackslipConfig.cmake.in": render("cmake/trackslipConfig.cmake.in.j2", **context),
             TOOLCHAIN: render("cmake/toolchain.cmake.j2", **context)}

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from trackslip_gen.layout import MCU_BUILD, MCU_TEMPLATES, mcu_template
 from trackslip_gen.templating import render
 
+from . import cmake_build
 from .errors import BuildError
 from .targets import FP_CFLAGS, Target, get_target
 from .toolchain import require_toolchain
@@ -81,21 +83,61 @@ def build_firmware(
     shutil.rmtree(out, ignore_errors=True)
     (out / "obj").mkdir(parents=True)
     all_sources = [mcu_template(s) for s in RUNTIME_SOURCES] + [Path(s) for s in sources]
-    cflags = [*tgt.cflags, opt, *COMMON_CFLAGS, *extra_cflags, *define_flags(defines),
-              f"-I{MCU_TEMPLATES}", *(f"-I{d}" for d in include_dirs)]
-    objects: list[Path] = []
     seen: dict[str, Path] = {}
     for source in all_sources:
         if not source.is_file():
             raise BuildError(f"firmware source not found: {source}")
+        _object_name(source, seen)
+    own, libraries = cmake_build.package_targets(all_sources)
+    script = render_linker_script(tgt, stack_size, out / "link.ld")
+    if libraries and cmake_build.available():
+        return cmake_build.build(
+            tgt, own, libraries, compile_options=[opt, *COMMON_CFLAGS, *extra_cflags],
+            definitions=[f[2:] for f in define_flags(defines)],
+            include_dirs=[MCU_TEMPLATES, *include_dirs],
+            link_options=[*_cmake_link(LINK_FLAGS), "-T", str(script.resolve()),
+                          f"-Wl,-Map={(out / name).resolve()}.map"],
+            out=out, name=name, run_tool=run_tool)
+    if libraries:
+        _say_once("cmake not found: the firmware's generated C is compiled directly, not "
+                  "through generated/cmake")
+    cflags = [*tgt.cflags, opt, *COMMON_CFLAGS, *extra_cflags, *define_flags(defines),
+              f"-I{MCU_TEMPLATES}", *(f"-I{d}" for d in include_dirs)]
+    objects: list[Path] = []
+    seen = {}
+    for source in all_sources:
         obj = out / "obj" / _object_name(source, seen)
         run_tool([tools.gcc, *cflags, "-c", source, "-o", obj], f"compiling {source.name}")
         objects.append(obj)
-    script = render_linker_script(tgt, stack_size, out / "link.ld")
     elf = out / f"{name}.elf"
     run_tool([tools.gcc, *tgt.cflags, *LINK_FLAGS, "-T", script, f"-Wl,-Map={out / name}.map",
               *objects, "-lm", "-o", elf], f"linking {elf.name}")
     return elf
+
+
+def _cmake_link(flags: Iterable[str]) -> list[str]:
+    """LINK_FLAGS for target_link_options: an option and its argument as one SHELL: item
+    (CMake would drop a repeated -u)."""
+    out: list[str] = []
+    pending = None
+    for f in flags:
+        if pending is not None:
+            out.append(f"SHELL:{pending} {f}")
+            pending = None
+        elif f == "-u":
+            pending = f
+        else:
+            out.append(f)
+    return out
+
+
+_SAID: set[str] = set()
+
+
+def _say_once(note: str) -> None:
+    if note not in _SAID:
+        _SAID.add(note)
+        print(f"note: {note}", file=sys.stderr)
 
 
 def firmware_objects(elf: Path) -> list[Path]:

@@ -44,11 +44,19 @@ def kept_sections(map_file: Path) -> list[Section]:
 def linked_sizes(map_file: Path, objects: Iterable[Path]) -> dict[Path, Sizes]:
     """text (code and read-only data), data and bss each object contributes to the link."""
     totals = {Path(o): [0, 0, 0] for o in objects}
+    by_stem = {o.stem: o for o in totals}  # the CMake build links copies of these, or archives
     for section in kept_sections(map_file):
         kind = section.name.split(".")[1]
-        if section.obj in totals and kind in KINDS:
-            totals[section.obj][KINDS[kind]] += section.size
+        obj = section.obj if section.obj in totals else by_stem.get(Path(_member(section.obj)).stem)
+        if obj is not None and kind in KINDS:
+            totals[obj][KINDS[kind]] += section.size
     return {obj: Sizes(*values) for obj, values in totals.items()}
+
+
+def _member(obj: Path) -> str:
+    """The object's file name; for an archive member ``lib.a(name.o)``, ``name.o``."""
+    match = re.fullmatch(r".*\.a\((.+)\)", obj.name)
+    return match.group(1) if match else obj.name
 
 
 def undefined_symbols(obj: Path) -> list[str]:
