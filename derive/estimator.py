@@ -113,11 +113,12 @@ def _scalar_update(s: sp.Matrix, P: sp.Matrix, h: sp.Matrix, innovation: sp.Expr
 
 
 def innovation_variance(hPht: sp.Expr, r: sp.Expr) -> sp.Expr:
-    """S = max(h P hᵀ + r, r): h P hᵀ + r itself for every positive semi-definite P (then
-    h P hᵀ >= 0, and as rounded S >= r), so the filter's results are those of the plain
-    form wherever it holds; the floor makes S >= r > 0 for any P, which a proof over
-    intervals of P's entries (`make prove`) can use, whereas an interval of each entry
-    cannot tell a positive semi-definite P from one whose S reaches 0."""
+    """S = max(h P hᵀ + r, r): h P hᵀ + r itself whenever that is at least r, as it is for
+    every positive semi-definite P (h P hᵀ >= 0; in floating point up to rounding when
+    h P hᵀ is a few ulps from 0), so the filter's results are those of the plain form;
+    the floor makes S >= r > 0 for any P, which a proof over intervals of P's entries
+    (`make prove`) can use, whereas an interval of each entry cannot tell a positive
+    semi-definite P from one whose S reaches 0."""
     return sp.Max(hPht + r, r)
 
 
