@@ -52,6 +52,7 @@ nav:
       - Derivation audit: generated/derivation/report.md
       - Section 4 reproduced: generated/report/README.md
   - Certification:
+      - What is certified: certification.md
       - MISRA C:2012 compliance: generated/misra/compliance.md
       - Run-time errors proven absent (Eva): generated/proof/README.md
   - Benchmarks:
