@@ -39,13 +39,13 @@ import argparse
 import json
 import math
 import os
-import platform
 import time
 from pathlib import Path
 
 import numpy as np
 
 from trackslip_gen import contract, layout, outputs
+from trackslip_gen.bench import provenance
 from trackslip_gen.sim import config, profile
 from trackslip_gen.sim.loop import CLOSED_LOOPS, Loop, initial_state, ports
 from trackslip_gen.sweep import campaign, metrics
@@ -78,7 +78,8 @@ def run_sweep(spec: Spec, workers: int) -> tuple:
         dask_client.wait_for_workers(workers)
         before, own = dask_client.run(time.process_time), time.process_time()
         start = time.perf_counter()
-        summary = campaign.execute(spec, scheduler=cluster.scheduler_address)
+        summary = campaign.execute(spec, scheduler=cluster.scheduler_address,
+                                   batch=campaign.batch_size(spec, "c", workers))
         results = summary.pop("results")
         call_s = time.perf_counter() - start
         after, own = dask_client.run(time.process_time), time.process_time() - own
@@ -332,30 +333,31 @@ def table(data: dict) -> str:
                      f"lanes) | {d['runs']} | {d['runs_per_s']:.0f} | {d['cpu_ms_per_run']:.2f} | "
                      f"{d['load_average_1min']:.2f} | {d['solve_s']:.1f} s solve, {d['compile_s']:.1f} s "
                      f"compile, {d['prepare_s']:.1f} s inputs |")
-    ratio = data["ratio"]
+    ratio, goals = data["ratio"], data["goals"]
     lines += ["", f"sweep / the faster diffrax model ({data['reference_model']}, {ref['runs_per_s']:.0f} "
-              f"runs/s): {ratio:.2f} (goal ≥ {GOAL_RATIO:g}: {'met' if ratio >= GOAL_RATIO else 'not met'})"]
+              f"runs/s): {ratio:.2f} (goal ≥ {goals['ratio']:g}: "
+              f"{'met' if ratio >= goals['ratio'] else 'not met'})"]
     p = data["profile"]
     lines.append(f"CPU ms a run: C {p['c_ms']:.3f}, Python {p['python_ms']:.3f} (one batch of {p['runs']} "
-                 f"in one process), Dask and the client {s['cpu_ms_per_run'] - p['total_ms']:.3f} "
+                 f"in one process), Dask and the client {p['dask_ms']:.3f} "
                  f"(the sweep's {s['cpu_ms_per_run']:.3f} less the batch's)")
     worst = max(v for k, v in dev.items() if k.startswith(("a_hat", "max_e")) and not math.isnan(v))
-    met = "met" if worst <= GOAL_DEVIATION else "not met"
+    met = "met" if worst <= goals["deviation"] else "not met"
     lines.append(f"largest deviation of â and max|e| per segment from {data['reference_model']} over "
-                 f"{dev['runs_compared']} runs: {worst:.2e} (goal ≤ {GOAL_DEVIATION:g}: {met})")
+                 f"{dev['runs_compared']} runs: {worst:.2e} (goal ≤ {goals['deviation']:g}: {met})")
     lines += [f"  {k}: {v:.2e}" for k, v in dev.items() if k != "runs_compared"]
     r = data["reference"]
     lines.append(f"run {r['run']} (the largest â deviation) against DOPRI5 at {r['tolerance']:g}: "
                  f"sweep {r['sweep']:.2e}, diffrax {r['diffrax']:.2e} (â and max|e| per segment)")
-    for name, goal in (("campaign", GOAL_CAMPAIGN_S), ("memory", None)):
+    for name, goal in (("campaign", goals["campaign_s"]), ("memory", None)):
         if name in data:
             c = data[name]
             lines.append(f"{c['runs']}-run `trackslip sweep`: {c['command_s']:.1f} s end to end "
                          f"({c['wall_time_s']:.1f} s of runs, {c['runs_per_s']:.0f} runs/s), client peak RSS "
                          f"{c['client_peak_rss_mb']:.0f} MB, load {c['load_average_1min']:.2f}"
                          + (f"; goal ≤ {goal:g} s: {'met' if c['command_s'] <= goal else 'not met'}"
-                            if goal else f"; goal < {GOAL_RSS_MB} MB: "
-                            f"{'met' if c['client_peak_rss_mb'] < GOAL_RSS_MB else 'not met'}"))
+                            if goal else f"; goal < {goals['rss_mb']:g} MB: "
+                            f"{'met' if c['client_peak_rss_mb'] < goals['rss_mb'] else 'not met'}"))
     return "\n".join(lines)
 
 
@@ -384,6 +386,7 @@ def main() -> None:
     import jax
 
     jax.config.update("jax_enable_x64", True)
+    measured_on = provenance.record()
     spec = spec_of(args.runs)
     print(f"sweep: {spec.total} runs on {args.workers} workers …", flush=True)
     results, summary, timing = run_sweep(spec, args.workers)
@@ -393,9 +396,9 @@ def main() -> None:
         diffrax[model] = run_diffrax(spec, args.lanes, model)
     reference = max(diffrax, key=lambda m: diffrax[m]["runs_per_s"])
     rows = diffrax[reference]["rows"]
-    data = {"spec": spec.as_dict(),
-            "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                        "jax": jax.__version__, "node": platform.node(), "commit": _commit()},
+    data = {"provenance": measured_on, "jax": jax.__version__, "spec": spec.as_dict(),
+            "goals": {"ratio": GOAL_RATIO, "campaign_s": GOAL_CAMPAIGN_S, "deviation": GOAL_DEVIATION,
+                      "rss_mb": GOAL_RSS_MB},
             "sweep": _timing(results, summary, timing), "profile": profile_runs(spec),
             "diffrax": {m: {k: v for k, v in d.items() if k != "rows"} for m, d in diffrax.items()},
             "reference_model": reference,
@@ -403,6 +406,8 @@ def main() -> None:
             "deviation": deviations(results, rows),
             "reference": reference_check(spec, results, rows)}
     data["ratio"] = data["sweep"]["runs_per_s"] / diffrax[reference]["runs_per_s"]
+    # the sweep's CPU a run less one batch's in one process: Dask's and the client's share
+    data["profile"]["dask_ms"] = data["sweep"]["cpu_ms_per_run"] - data["profile"]["total_ms"]
     grid = math.prod(len(a.values) for a in spec.axes if a.kind == "grid")
     if args.campaign_runs > 0:
         big = spec_of(math.ceil(args.campaign_runs / grid))
@@ -415,20 +420,6 @@ def main() -> None:
         data["memory"] = run_command(many, args.workers)
     print(table(data))
     print(f"wrote {outputs.write_json(args.out, data)}")
-
-
-def _commit() -> str:
-    """The checkout's commit (and "+changes" when the tree differs from it), or "unknown"."""
-    import subprocess
-
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              check=True, cwd=Path(__file__).parent).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                               text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + ("+changes" if dirty else "")
 
 
 if __name__ == "__main__":

@@ -1,22 +1,26 @@
 """A campaign on Dask: one task per batch of runs, results streamed to a file per batch,
 resumable, in bounded memory.
 
-The runs are cut into batches of ``batch`` consecutive run numbers; the client makes a
-batch's points only when it submits the batch (`spec.Spec.points` over its range: no
-list of all runs is ever built) and keeps at most `IN_FLIGHT` tasks a worker in flight.
-Each task (`run_batch` → `metrics.of_runs` on the worker, which compiles the C driver on
-first use into its cache) returns one table: the base scenario is read once per batch,
-the runs that DOPRI5 integrates on a C backend with a continuous controller go through one
-call of the driver's batched entry point, which measures them on the fly
-(trackslip_gen.sim.batch), and any other run (RK4, controller.period > 0, the python and
-casadi backends) through ``simulate()`` one by one. The client writes each table as
+The runs are cut into batches of ``batch`` consecutive run numbers (`batch_size`: a task of
+`TASK_S` seconds at the measured marginal cost of a run). The client makes a batch's
+`spec.Block` only when it submits the batch (the axis values of its runs as columns: a
+uniform axis's draws, a choice or grid axis's indices; a few bytes a run, no Python object
+of its own, and no list of all runs is ever built) and keeps at most `IN_FLIGHT` tasks a
+worker in flight. Each task (`run_block` on the worker, which compiles the C driver on
+first use into its cache) makes the batch's points and its table: the base scenario is
+read once per batch and the tables no run's override touches are built once (the memo of
+trackslip_gen.sim.binder.build); the runs that DOPRI5 integrates on a C backend with a
+continuous controller go through one call of the driver's batched entry point, which
+measures them on the fly (trackslip_gen.sim.batch), and any other run (RK4,
+controller.period > 0, the python and casadi backends) through ``simulate()`` one by one
+(`metrics.of_runs`). The task returns the table as Parquet bytes, which the client writes as
 ``DIR/batches/batch-NNNNN.parquet`` through a temporary file and ``os.replace``: a task
 that Dask reruns (its worker died) yields one result, and a file is either whole or
 absent, so no run is written twice. A rerun with the same ``--out`` and the same spec,
 backend and batch size (``campaign.json``) skips the batches whose file exists. At the end
 ``results.parquet`` (one row per run, in run order) is streamed from the batch files one
-at a time, and the counts of `metrics.STATUSES` are taken on the way: the client's memory
-does not grow with the number of runs (a choice axis keeps a byte a sample).
+at a time in Arrow, and the counts of `metrics.STATUSES` are taken on the way: the client's
+memory does not grow with the number of runs (a choice axis keeps a byte a sample).
 
 The folder follows trackslip_gen.outputs: it must be new, empty or hold only
 trackslip-gen's files; every file is listed in its marker before it is written, so that an
