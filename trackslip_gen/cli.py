@@ -95,8 +95,10 @@ def _simulate(args: argparse.Namespace) -> int:
     from trackslip_gen.sim import binder, config
 
     if args.list:
-        for name in config.scenario_names():
-            print(f"{name:28} {config.read_table(name).get('description', '')}")
+        names = config.scenario_names()
+        width = max(map(len, names), default=0)
+        for name in names:
+            print(f"{name:{width}}  {config.read_table(name).get('description', '')}")
         return 0
     if args.scenario is None:
         raise UsageError("trackslip simulate: --scenario NAME is required (see --list)")

@@ -64,6 +64,9 @@ def test_list_and_show(capsys):
     assert main(["simulate", "--list"]) == 0
     listing = capsys.readouterr().out
     assert all(name in listing for name in config.scenario_names()) and "interpreted" in listing
+    # one column of names, each followed by a gap, however long the longest name is
+    starts = {re.match(r"\S+ +", line).end() for line in listing.splitlines()}
+    assert starts == {max(map(len, config.scenario_names())) + 2}
     assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.dt=0.002", "--show"]) == 0
     shown = capsys.readouterr().out
     assert "[sim]\nt_end = 80.0\ndt = 0.002\n" in shown and 'law = "derived"' in shown
