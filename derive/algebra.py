@@ -7,7 +7,26 @@ def simplified(expr: sp.Expr | sp.MatrixBase) -> sp.Expr | sp.MatrixBase:
     """Entry-wise cancel, trigsimp and factor: enough for the rational-trigonometric forms here."""
     if isinstance(expr, sp.MatrixBase):
         return expr.applyfunc(simplified)
-    return sp.factor(sp.trigsimp(sp.cancel(sp.expand(expr))))
+    return sp.factor(trig_reduced(sp.cancel(sp.expand(expr))))
+
+
+def _is_sine_power(x: sp.Basic) -> bool:
+    return x.is_Pow and isinstance(x.base, sp.sin) and x.exp.is_Integer and x.exp >= 2
+
+
+def trig_reduced(expr: sp.Expr) -> sp.Expr:
+    """``expr`` free of sines and cosines when sin²x + cos²x = 1 makes it so, else ``trigsimp``.
+
+    Writing every sin(x)ⁿ, n ≥ 2, as (1 − cos²x)^(n//2)·sin(x)^(n%2) and cancelling is what
+    trigsimp achieves on the forms here, at a fraction of its time: a rational function of
+    the other symbols, which factors to the same normal form. When a sine or cosine remains,
+    trigsimp decides.
+    """
+    def lowered(x: sp.Pow) -> sp.Expr:
+        return (1 - sp.cos(x.base.args[0]) ** 2) ** (x.exp // 2) * x.base ** (x.exp % 2)
+
+    reduced = sp.cancel(sp.expand(expr.replace(_is_sine_power, lowered)))
+    return sp.trigsimp(expr) if reduced.has(sp.sin, sp.cos) else reduced
 
 
 class DerivationError(RuntimeError):

@@ -14,7 +14,7 @@ import sympy as sp
 from trackslip_gen.claims import Assumption, Claim
 
 from . import printed
-from .algebra import simplified, solve_unique
+from .algebra import simplified, solve_unique, trig_reduced
 from .kinematics import TRACK_OFFSET, Kinematics, rotation
 from .symbols import (
     DOMAIN,
@@ -98,7 +98,9 @@ def derive(k: Kinematics) -> Dynamics:
     S_dot_term = simplified(S.T * M * S.diff(t))
     M_bar = simplified(k.S.T * M * k.S)
     B_bar = simplified(k.S.T * B)
-    solved = solve_unique(list(reduced), list(xi_t.diff(t)), "(8): ξ̇ from the reduced equations")
+    # sin²ψ + cos²ψ = 1 applied first: the same equations, and solve takes a third of the time
+    solved = solve_unique([trig_reduced(e) for e in reduced], list(xi_t.diff(t)),
+                          "(8): ξ̇ from the reduced equations")
     xi_dot = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_constant = _static(xi_dot.subs(CONSTANT_SLIP.subs))
     xi_dot_rate = simplified(_static(xi_dot.subs(sp.Derivative(it, t), di)))

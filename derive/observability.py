@@ -30,6 +30,7 @@ import sympy as sp
 
 from trackslip_gen.claims import Assumption, Claim
 
+from .algebra import trig_reduced
 from .kinematics import Kinematics
 from .symbols import X, Y, b, i, omega_L, omega_R, psi, r
 
@@ -62,7 +63,7 @@ def _measure(outputs: tuple[sp.Expr, ...], f: sp.Matrix, orders: int) -> sp.Expr
         for _ in range(orders):
             total += sp.diff(h, theta) ** 2
             h = _lie(h, f)
-    return sp.factor(sp.trigsimp(sp.expand(total)))
+    return sp.factor(trig_reduced(sp.expand(total)))
 
 
 def derive(k: Kinematics) -> Observability:

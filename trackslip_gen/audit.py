@@ -7,11 +7,17 @@ until someone looks at it and records it again (``trackslip derive --update-expe
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import json
+import multiprocessing
+import os
+import pickle
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import sympy as sp
 
 from trackslip_gen import outputs
 from trackslip_gen.claims import Claim, Result, check
@@ -47,13 +53,58 @@ class Audit:
         return "\n".join(lines)
 
 
-def run(claims: Sequence[Claim]) -> Audit:
-    """Check every claim; claim ids must be unique."""
+_FORKED: Sequence[Claim] = ()  # the claims a forked worker checks, by index
+
+
+def _check_fresh(claim: Claim) -> Result:
+    """``check`` from an empty SymPy cache: the form of a result can depend on what SymPy has
+    cached (seen: a residual factored or expanded after other claims), so a claim's record
+    must not depend on which claims were checked before it, nor in which process."""
+    sp.core.cache.clear_cache()
+    return check(claim)
+
+
+def _check_forked(index: int) -> bytes:
+    """A worker's result, pickled here without its claim (the parent has it) and unpickled
+    by `_unpickled`."""
+    return pickle.dumps(dataclasses.replace(_check_fresh(_FORKED[index]), claim=None))
+
+
+def _unpickled(data: bytes, claim: Claim) -> Result:
+    """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
+    −2·(a − b) would come back as −2a + 2b."""
+    with sp.evaluate(False):
+        return dataclasses.replace(pickle.loads(data), claim=claim)
+
+
+def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
+    """Check every claim; claim ids must be unique.
+
+    With ``processes`` > 1 the claims (independent of each other) are checked by that many
+    forked workers, which inherit the claims and SymPy's cache; the results keep the
+    claims' order, so the audit is the same whatever finishes first.
+    """
     ids = [c.id for c in claims]
     duplicates = sorted({x for x in ids if ids.count(x) > 1})
     if duplicates:
         raise ValueError(f"duplicate claim ids: {', '.join(duplicates)}")
-    return Audit(tuple(check(c) for c in claims))
+    if processes < 2 or len(claims) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return Audit(tuple(_check_fresh(c) for c in claims))
+    global _FORKED
+    _FORKED = claims
+    try:
+        with multiprocessing.get_context("fork").Pool(processes) as pool:
+            results = pool.map(_check_forked, range(len(claims)), chunksize=1)
+            pool.close()  # the workers end on their own, not by SIGTERM
+            pool.join()
+    finally:
+        _FORKED = ()
+    return Audit(tuple(_unpickled(r, c) for r, c in zip(results, claims, strict=True)))
+
+
+def default_processes() -> int:
+    """The CPUs this process may use (the claim checks' default parallelism)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def dumps(data: object) -> str:

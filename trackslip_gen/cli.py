@@ -54,7 +54,7 @@ def _derive(args: argparse.Namespace) -> int:
         print(f"error: the derivation failed: {error}", file=sys.stderr)
         return 1
     derived_at = time.perf_counter()
-    result = audit.run(all_claims(derivation))
+    result = audit.run(all_claims(derivation), processes=audit.default_processes())
     checked_at = time.perf_counter()
     written = audit.write_outputs(result, args.out, READING_NOTES)
     print(result.table())

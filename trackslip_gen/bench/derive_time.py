@@ -38,7 +38,7 @@ def main() -> None:
               "median_s": statistics.median(times), "min_s": min(times), "max_s": max(times),
               "times_s": times}
     print(f"trackslip derive: median {result['median_s']:.2f} s over {args.repeats} runs "
-          f"(min {result['min_s']:.2f} s, max {result['max_s']:.2f} s); goal: under 10 s")
+          f"(min {result['min_s']:.2f} s, max {result['max_s']:.2f} s); goal: under 6 s")
     print(f"wrote {outputs.write_json(BENCH_OUT / 'derive.json', result)}")
 
 
