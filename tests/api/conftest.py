@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -17,7 +18,8 @@ api_host = importlib.util.module_from_spec(_SPEC)
 sys.modules["api_host"] = api_host
 _SPEC.loader.exec_module(api_host)
 
-UNITS = layout.BUILD / "api"
+# one folder per pytest-xdist worker: each writes its translation units before compiling them
+UNITS = layout.BUILD / "api" / os.environ.get("PYTEST_XDIST_WORKER", "main")
 
 
 @pytest.fixture(scope="session", params=["float", "double"])
