@@ -1,4 +1,5 @@
-"""Backends and integrators agree: python, casadi, c to 1e-9; c_f32 and RK4 to documented bounds."""
+"""Backends and integrators agree: python and c bit for bit, casadi to 1e-12; c_f32 and RK4 to
+documented bounds."""
 
 from __future__ import annotations
 
@@ -36,12 +37,9 @@ def _scenario(variant: str, extra: list[str] = SHORT) -> config.Scenario:
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
-def test_python_casadi_and_c_agree_to_1e_9(variant):
-    s = _scenario(variant)
-    c = simulate(s, "c").rows
+def test_python_equals_c_and_casadi_agrees_to_1e_12(variant, match_c):
+    c = match_c(_scenario(variant))
     assert c.shape[0] > 100 and np.isfinite(c).all()
-    for backend in ("python", "casadi"):
-        assert np.abs(simulate(s, backend).rows - c).max() < 1e-9, backend
 
 
 def test_noise_is_reproducible_from_its_seed_and_changes_with_it():

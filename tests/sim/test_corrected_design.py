@@ -22,10 +22,9 @@ def test_corrected_design_meets_the_section_4_claims(name):
     assert theta_hat[0] == 1.0 and np.ptp(theta_hat) > 0.1 and np.all(theta_hat > 0)
 
 
-def test_corrected_design_agrees_across_backends():
+def test_corrected_design_agrees_across_backends(match_c):
     s = config.load("paper-circular", ["controller.law=corrected", "sim.t_end=1"])
-    c, python, casadi = (simulate(s, b).rows for b in ("c", "python", "casadi"))
-    assert np.abs(c - python).max() <= 1e-9 and np.abs(c - casadi).max() <= 1e-9
+    assert np.isfinite(match_c(s)).all()
 
 
 def test_the_paper_design_keeps_theta_hat_constant():
@@ -114,11 +113,11 @@ def test_rk4_clamps_an_overshoot_onto_the_bound():
     assert z[8] == 0.5 and z[9] == 0.05  # the paper's design has no projection
 
 
-def test_projected_backends_agree_where_the_projection_acts():
+def test_projected_backends_agree_where_the_projection_acts(match_c):
     s = config.load("paper-circular", [*GAMMA2_10, "sim.t_end=1"])
-    c, python, casadi, c_f32 = (simulate(s, b) for b in ("c", "python", "casadi", "c_f32"))
+    c, c_f32 = (simulate(s, b) for b in ("c", "c_f32"))
     assert np.any(c.column("theta_hat") == 0.1)
-    assert np.abs(c.rows - python.rows).max() <= 1e-9 and np.abs(c.rows - casadi.rows).max() <= 1e-9
+    match_c(s)
     assert np.all(c_f32.column("theta_hat") >= 0.1)
 
 
