@@ -24,14 +24,19 @@ def at(result, t: float) -> np.ndarray:
     return row
 
 
+# The 1 kHz loop (hold, Euler step of the estimates, RK4 of the plant over the period)
+# against the continuous one (RK4 at the same 1 ms): measured 2e-8 to 9e-7 at 29, 59, 79 s.
+SAMPLED_TO_CONTINUOUS = 1e-5
+
+
 @pytest.mark.parametrize("law", ["derived", "corrected"])
-def test_the_1khz_loop_stays_within_1e_3_of_the_continuous_one(law):
+def test_the_1khz_loop_stays_within_1e_5_of_the_continuous_one(law):
     continuous = simulate(config.load("paper-linear", [f"controller.law={law}"]), "c")
     sampled = simulate(config.load("paper-linear", [f"controller.law={law}",
                                                     "controller.period=0.001"]), "c")
     for t in TIMES:
         d = np.abs(at(sampled, t)[POSE_AND_A_HAT] - at(continuous, t)[POSE_AND_A_HAT])
-        assert d.max() <= 1e-3, (t, d)
+        assert d.max() <= SAMPLED_TO_CONTINUOUS, (t, d)
     # and the loop is not the continuous one in disguise: the hold and the Euler step show
     assert not np.array_equal(sampled.rows[:, POSE_AND_A_HAT], continuous.rows[:, POSE_AND_A_HAT])
 
