@@ -116,12 +116,29 @@ def test_firmware_config_needs_the_slip_switches_on_the_step_grid():
         closed_loop.config_context(load(report.SCENARIO, ["slip.t_on=30.0005"]), 9, 0)
 
 
-@pytest.mark.parametrize("override", ["slip.profile=ramp", "measurement.velocity=wheel-odometry",
-                                      "measurement.delay=0.005", "controller.period=0.005"])
-def test_the_sampled_loop_runs_ramps_odometry_delays_and_periods_on_the_firmware(override):
+# What each option changes in the firmware's configuration, and to what.
+CARRIED = {
+    "slip.profile=ramp": {"segments": [["0.0", "0.0", "0.0"], ["30.0", "0.0", "0.25"],
+                                       ["31.0", "0.25", "0.0"], ["60.0", "0.25", "(-0.25)"],
+                                       ["61.0", "0.0", "0.0"]]},
+    "measurement.velocity=wheel-odometry": {"velocity": 1},
+    "measurement.delay=0.005": {"delay": 5},
+    "controller.period=0.005": {"dt": "0.005F", "period": "0.005", "substeps": 5, "steps": 16000,
+                                "samples": [5800, 11800, 15800]},
+}
+
+
+@pytest.mark.parametrize("override", CARRIED)
+def test_the_firmware_config_carries_ramps_odometry_delays_and_periods(override):
+    """Each option of the sampled loop reaches closed_loop_config.h, and nothing else changes
+    (the configuration only: the firmware is run on the paper's scenarios above)."""
+    base = closed_loop.config_context(load(report.SCENARIO, ["controller.period=0.001"]), 9, 0)
     sets = [override] if override.startswith("controller") else ["controller.period=0.001", override]
     context = closed_loop.config_context(load(report.SCENARIO, sets), 9, 0)
-    assert context["steps"] == round(80 / float(context["period"]))
+    changed = {k: context[k] for k in context if context[k] != base[k]}
+    if "segments" in changed:  # time, level, rate of each segment
+        changed["segments"] = [row[:3] for row in changed["segments"]]
+    assert changed == CARRIED[override]
 
 
 def test_firmware_config_starts_theta_hat_where_the_api_does():
