@@ -75,6 +75,36 @@ def test_a_delay_hands_the_controller_old_samples():
     assert np.abs(rows[8, e] - error_of_first_sample(rows[8])).max() > 1e-6
 
 
+def test_a_delay_with_wheel_odometry_and_a_ramp_hands_the_controller_old_samples():
+    """All three at once. For periods 0..5 the torque is the controller's on the t = 0 sample:
+    q(0), ξ(0) ≠ 0 and the odometry η̂ = T(î)ξ(0) at the â of t = 0 (1.5, so that it is not the
+    body velocity T(i)ξ(0)), against the current reference and â; the ramp moves the plant."""
+    from trackslip_gen import committed
+    from trackslip_gen.sim.loop import initial_state
+
+    sets = ["controller.period=0.01", "sim.output_dt=0.01", "sim.t_end=1", "measurement.delay=0.05",
+            "measurement.velocity=wheel-odometry", "initial.a_hat=1.5", "initial.xi=[2.0, 2.5]"]
+    ramp = ["slip.profile=ramp", "slip.t_on=0.02", "slip.t_off=0.6", "slip.rise=0.1"]
+    s = config.load("paper-linear", [*sets, *ramp])
+    rows, z0 = simulate(s, "c").rows, initial_state(s)
+    model = committed.python_module()
+    p, gains = [s.robot.b, s.robot.r, s.robot.m, s.robot.I], [*s.controller.k, s.controller.gamma]
+    eta_r = [s.reference.v_r, s.reference.omega_r]
+    sample = (z0[:3], z0[3:5], model.wheel_odometry(z0[3:5], z0[8], p))
+    tau = [ROW.index("tau_L"), ROW.index("tau_R")]
+
+    def torque_on_first_sample(row: np.ndarray) -> np.ndarray:
+        return model.controller(*sample, row[6:9], eta_r, [0, 0], row[ROW.index("a_hat")], gains, p)[0]
+
+    for n in range(6):
+        np.testing.assert_array_equal(rows[n, tau], torque_on_first_sample(rows[n]))
+    assert np.abs(rows[8, tau] - torque_on_first_sample(rows[8])).max() > 1e-3
+    slip = rows[:12, ROW.index("i")]
+    assert np.all(slip[:3] == 0) and np.all(np.diff(slip[2:12]) > 0)  # the ramp from t = 0.02
+    no_ramp = simulate(config.load("paper-linear", sets), "c").rows
+    assert np.abs(rows[12:, 1:4] - no_ramp[12:, 1:4]).max() > 1e-6
+
+
 def test_a_period_or_delay_that_destabilises_the_loop_is_reported_as_diverged():
     for sets in (["controller.period=0.2"], ["controller.period=0.01", "measurement.delay=0.2"]):
         with pytest.raises(DivergenceError, match=r"diverged at t = [0-9.]+ s.*controller.period"):
