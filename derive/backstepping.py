@@ -125,7 +125,7 @@ def claims(k: Kinematics, d: Dynamics, s: Backstepping) -> list[Claim]:
     return [
         Claim("9", "9", SECTION, "τ = B̄⁻¹M̄u is the torque that gives ξ̇ = u in (8)",
               tau_printed, s.torque, definition=True, domain=DOMAIN),
-        Claim("10", "10", SECTION, "q̇ = S(q)ξ", printed.EQ1_S, k.S, domain=DOMAIN),
+        Claim("10", "10", SECTION, "q̇ = S(q)ξ", printed.EQ1_S, k.S, domain=DOMAIN, restates="1"),
         Claim("11", "11", SECTION, "ξ̇ = u: (8) under the torque (9)", u, s.xi_dot_closed,
               (TRUE_SLIP_IN_9,),
               note="With M̄, B̄ evaluated at a slip î ≠ i the plant gives ξ̇ = (1 − î)/(1 − i)·u.",

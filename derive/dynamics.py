@@ -125,7 +125,8 @@ def claims(k: Kinematics, d: Dynamics) -> list[Claim]:
                    "(y_m = −b/2); the yaw moment is (b/2r)(τ_R − τ_L). The printed third row "
                    "(b/2, b/2) would turn the robot with the sum of the torques.",
               domain=DOMAIN),
-        Claim("7", "7", SECTION, "q̇ = S(q)ξ (7) is (1)", printed.EQ1_S, k.S, domain=DOMAIN),
+        Claim("7", "7", SECTION, "q̇ = S(q)ξ (7) is (1)", printed.EQ1_S, k.S, domain=DOMAIN,
+              restates="1"),
         Claim("8-SA", "8", SECTION, "Sᵀ(q)Aᵀ(q) = 0 eliminates λ",
               sp.zeros(2, 1), k.S.T * k.A.T, domain=DOMAIN),
         Claim("8-Sdot", "8", SECTION, "the Ṡ term SᵀMṠξ vanishes",

@@ -24,6 +24,8 @@ from trackslip_gen.claims import Claim, Result, check
 from trackslip_gen.layout import AUDIT_FILE, DERIVATION_REPORT_FILE
 from trackslip_gen.report.derivation import render_report
 
+VERDICTS = ("holds", "conditional", "erratum", "definition", "undecided")
+
 
 @dataclass(frozen=True)
 class Audit:
@@ -47,9 +49,13 @@ class Audit:
         for r in self.results:
             lines.append(f"{r.claim.id:<{width}} {r.claim.equation:>3}  {r.verdict:<12} "
                          f"{r.seconds:6.2f}s")
-        counts = {v: sum(r.verdict == v for r in self.results)
-                  for v in ("holds", "conditional", "erratum", "definition")}
-        lines.append(", ".join(f"{n} {v}" for v, n in counts.items()))
+        counted = [r for r in self.results if not r.claim.restates]
+        counts = {v: sum(r.verdict == v for r in counted) for v in VERDICTS}
+        line = ", ".join(f"{n} {v}" for v, n in counts.items() if n or v != "undecided")
+        restated = [r.claim.id for r in self.results if r.claim.restates]
+        if restated:
+            line += f"; {', '.join(restated)} restate earlier claims (counted once)"
+        lines.append(line)
         return "\n".join(lines)
 
 
@@ -80,16 +86,47 @@ def _unpickled(data: bytes, claim: Claim) -> Result:
 def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
     """Check every claim; claim ids must be unique.
 
+    A claim that restates an earlier one (`Claim.restates`) must compare the same forms
+    under the same assumptions; it is not checked again but given that claim's result.
     With ``processes`` > 1 the claims (independent of each other) are checked by that many
-    forked workers, which inherit the claims and SymPy's cache; the results keep the
-    claims' order, so the audit is the same whatever finishes first.
+    forked workers, which inherit the claims; the results keep the claims' order, so the
+    audit is the same whatever finishes first.
     """
     ids = [c.id for c in claims]
     duplicates = sorted({x for x in ids if ids.count(x) > 1})
     if duplicates:
         raise ValueError(f"duplicate claim ids: {', '.join(duplicates)}")
+    by_id = {c.id: c for c in claims}
+    for c in claims:
+        if c.restates:
+            _check_restatement(c, by_id.get(c.restates), ids)
+    checked = [c for c in claims if not c.restates]
+    results = {r.claim.id: r for r in _check_all(checked, processes)}
+    return Audit(tuple(results[c.id] if not c.restates else _restated(c, results[c.restates])
+                       for c in claims))
+
+
+def _check_restatement(claim: Claim, original: Claim | None, order: list[str]) -> None:
+    if original is None or order.index(original.id) > order.index(claim.id) or original.restates:
+        raise ValueError(f"claim {claim.id} restates {claim.restates!r}, which is not an earlier "
+                         "claim that is itself checked")
+    same = (claim.printed == original.printed and claim.derived == original.derived
+            and claim.assumptions == original.assumptions and claim.relation == original.relation
+            and claim.cases == original.cases)
+    if not same:
+        raise ValueError(f"claim {claim.id} restates claim {original.id} but does not compare "
+                         "the same forms under the same assumptions")
+
+
+def _restated(claim: Claim, original: Result) -> Result:
+    return dataclasses.replace(original, claim=claim, seconds=0.0,
+                               evidence=f"the comparison of claim {original.claim.id}, printed "
+                                        f"again: {original.evidence}")
+
+
+def _check_all(claims: Sequence[Claim], processes: int) -> list[Result]:
     if processes < 2 or len(claims) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return Audit(tuple(_check_fresh(c) for c in claims))
+        return [_check_fresh(c) for c in claims]
     global _FORKED
     _FORKED = claims
     try:
@@ -99,7 +136,7 @@ def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
             pool.join()
     finally:
         _FORKED = ()
-    return Audit(tuple(_unpickled(r, c) for r, c in zip(results, claims, strict=True)))
+    return [_unpickled(r, c) for r, c in zip(results, claims, strict=True)]
 
 
 def default_processes() -> int:

@@ -13,11 +13,17 @@ claimed, e.g. the right-hand side of an ODE). :func:`check` decides:
     not zero even then; the derived form under all the assumptions is the correction;
 ``definition``
     the paper defines the object; the check only confirms that the printed form is
-    the one the derivation uses (a mismatch is an erratum).
+    the one the derivation uses (a mismatch is an erratum);
+``undecided``
+    neither shown zero nor refuted: the residual is not finite at any sample (an
+    assumption divides by zero, say), so the numbers are no evidence either way.
+
+A claim that ``restates`` an earlier one (the paper prints the same equation again) is
+not checked again: it shares that claim's result and is counted once (`trackslip_gen.audit`).
 
 The zero test (:func:`zero_test`) is symbolic first (expand, cancel, trigsimp, exp
 rewrite) and falls back to randomized high-precision evaluation, which is reported
-as numeric evidence, not proof.
+as numeric evidence, not proof (and is none when no sample is finite).
 
 A claim may also be a bound (``relation="<="``: derived ≤ printed). It is checked case
 by case (:func:`bound_test`): each case is a substitution that parametrises one region
@@ -71,6 +77,7 @@ class Claim:
     domain: Mapping[sp.Symbol, tuple[float, float]] = field(default_factory=dict)
     relation: str = "="  # "=": printed = derived; "<=": derived ≤ printed (a bound)
     cases: tuple[Assumption, ...] = ()  # for "<=": the case split (see bound_test)
+    restates: str = ""  # the id of an earlier claim whose comparison this one repeats
 
     def __post_init__(self) -> None:
         if self.relation not in RELATIONS:
@@ -82,10 +89,12 @@ class Claim:
 
 @dataclass(frozen=True)
 class ZeroTest:
-    """Outcome of :func:`zero_test`: ``is_zero`` and how it was decided."""
+    """Outcome of :func:`zero_test`: ``is_zero`` and how it was decided (``decided`` False:
+    neither shown nor refuted)."""
 
     is_zero: bool
     evidence: str
+    decided: bool = True
 
 
 @dataclass(frozen=True)
@@ -162,21 +171,30 @@ def _sample(symbol: sp.Symbol, domain: Mapping[sp.Symbol, tuple[float, float]],
 
 
 def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[float, float]],
-                   seed: int, signed: bool = False) -> tuple[mpmath.mpf, str]:
-    """Largest |entry| (``signed``: largest entry) over random points, and where it occurs."""
+                   seed: int, signed: bool = False) -> tuple[mpmath.mpf, str, int]:
+    """Largest finite |entry| (``signed``: largest entry) over random points, where it occurs,
+    and how many of the values were finite."""
     symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
     functions = [sp.lambdify(symbols, e, modules="mpmath") for e in entries]
     rng = random.Random(seed)
-    worst, where = mpmath.mpf(0), ""
+    worst, where, finite = mpmath.mpf(0), "", 0
     with mpmath.workdps(NUMERIC_DIGITS):
         for _ in range(NUMERIC_POINTS):
             point = [_sample(s, domain, rng) for s in symbols]
             for f in functions:
                 value = f(*point) if signed else abs(f(*point))
-                if mpmath.isfinite(value) and value > worst:
+                if not mpmath.isfinite(value):
+                    continue
+                finite += 1
+                if value > worst:
                     worst = value
                     where = ", ".join(f"{s}={float(x):.3g}" for s, x in zip(symbols, point, strict=True))
-    return worst, where
+    return worst, where, finite
+
+
+def _no_finite_sample(what: str) -> str:
+    return (f"undecided: {what} is not finite at any of {NUMERIC_POINTS} points, "
+            "so the numbers are no evidence")
 
 
 def zero_test(expr: Expr, domain: Mapping[sp.Symbol, tuple[float, float]] | None = None,
@@ -192,11 +210,13 @@ def zero_test(expr: Expr, domain: Mapping[sp.Symbol, tuple[float, float]] | None
     entries = [e for e in entries if e != 0]
     if not entries:
         return ZeroTest(True, "symbolic")
-    worst, where = _numeric_worst(entries, domain, seed)
+    worst, where, finite = _numeric_worst(entries, domain, seed)
     if worst > _ZERO_TOLERANCE:
         return ZeroTest(False, f"numeric counterexample: |residual| = {float(worst):.3g} at {where}")
     if all(_symbolic_zero(e) for e in entries):
         return ZeroTest(True, "symbolic")
+    if not finite:
+        return ZeroTest(False, _no_finite_sample("the residual"), decided=False)
     return ZeroTest(True, f"numeric evidence: {NUMERIC_POINTS} points, {NUMERIC_DIGITS} digits, "
                           f"max |residual| = {float(worst):.1e} (not a proof)")
 
@@ -208,6 +228,7 @@ class BoundTest:
     holds: bool
     evidence: str
     residual: sp.Expr  # the expression in the first failing case (0 when the bound holds)
+    decided: bool = True  # False: a case neither proved nor refuted (no finite sample)
 
 
 def _normal_forms(e: sp.Expr) -> Iterator[sp.Expr]:
@@ -283,10 +304,12 @@ def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
         e = sp.expand(decide_conditions(expr.subs(dict(case.subs)), decided))
         if e == 0 or provably_nonpositive(e):
             continue
-        worst, where = _numeric_worst([e], domain, seed, signed=True)
+        worst, where, finite = _numeric_worst([e], domain, seed, signed=True)
         if worst > _ZERO_TOLERANCE:
             return BoundTest(False, f"numeric counterexample in the case '{case.text}': "
                                     f"residual = {float(worst):.3g} > 0 at {where}", e)
+        if not finite:
+            return BoundTest(False, _no_finite_sample(f"the case '{case.text}'"), e, decided=False)
         unproved.append(case.text)
     n = len(cases)
     split = f"{n} cases" if n > 1 else "one case"
@@ -335,8 +358,9 @@ def _check_bound(claim: Claim, start: float) -> Result:
             return Result(claim, verdict, tuple(a.text for a in used),
                           tidy(_apply(claim.derived, used)), sp.S.Zero, test.evidence,
                           time.perf_counter() - start)
-    return Result(claim, "erratum", tuple(a.text for a in used), tidy(_apply(claim.derived, used)),
-                  tidy(test.residual), test.evidence, time.perf_counter() - start)
+    return Result(claim, "erratum" if test.decided else "undecided", tuple(a.text for a in used),
+                  tidy(_apply(claim.derived, used)), tidy(test.residual), test.evidence,
+                  time.perf_counter() - start)
 
 
 def check(claim: Claim) -> Result:
@@ -358,6 +382,11 @@ def check(claim: Claim) -> Result:
         verdict = "definition" if claim.definition else ("conditional" if unstated else "holds")
         derived = tidy(_apply(claim.derived, used))
         residual = sp.zeros(*claim.printed.shape) if isinstance(claim.printed, sp.MatrixBase) else sp.S.Zero
+    elif not test.decided:  # under all the assumptions: no finite sample
+        used = tuple(claim.assumptions)
+        verdict = "undecided"
+        derived = tidy(_apply(claim.derived, used))
+        residual = tidy(_apply(claim.printed, used) - derived)
     else:
         used = tuple(claim.assumptions)
         verdict = "erratum"

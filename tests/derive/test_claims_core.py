@@ -4,7 +4,9 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from trackslip_gen.derive.paper import all_claims
 
+from trackslip_gen import audit
 from trackslip_gen.claims import Assumption, Claim, check, zero_test
 
 x, y = sp.symbols("x y", real=True)
@@ -115,3 +117,51 @@ def test_a_relation_must_be_known_and_cases_belong_to_bounds():
         Claim("bad", "", "0", "bad", x, x, relation="<")
     with pytest.raises(ValueError, match="only used by a bound"):
         Claim("bad", "", "0", "bad", x, x, cases=(Assumption("x = 0", {x: 0}),))
+
+
+def test_a_residual_not_finite_at_any_sample_is_undecided():
+    """x·e^(1/c) under c → 0⁺ is x·∞: infinite at every sample, so the numbers say nothing
+    (before: no finite value above the tolerance read as 'holds', numeric evidence)."""
+    test = zero_test(x * sp.oo)
+    assert not test.is_zero and not test.decided and test.evidence.startswith("undecided")
+    result = check(toy(x * sp.exp(1 / c), sp.S.Zero, [Assumption("c → 0⁺", {sp.exp(1 / c): sp.oo})]))
+    assert result.verdict == "undecided" and result.evidence.startswith("undecided")
+
+
+def test_a_bound_not_finite_at_any_sample_is_undecided():
+    claim = Claim("toy", "", "0", "toy", sp.S.Zero, x * sp.oo, relation="<=")
+    assert check(claim).verdict == "undecided"
+
+
+def test_a_restatement_shares_the_result_and_is_counted_once():
+    first = Claim("a", "", "0", "toy", x + x, 2 * x)
+    again = Claim("b", "", "0", "toy again", x + x, 2 * x, restates="a")
+    result = audit.run([first, again, Claim("c", "", "0", "other", x, x)])
+    assert [r.verdict for r in result.results] == ["holds"] * 3
+    assert result.results[1].claim is again and "comparison of claim a" in result.results[1].evidence
+    assert result.table().splitlines()[-1] == "2 holds, 0 conditional, 0 erratum, 0 definition; " \
+                                              "b restate earlier claims (counted once)"
+
+
+@pytest.mark.parametrize("claims", [
+    [Claim("a", "", "0", "t", x + x, 2 * x), Claim("b", "", "0", "t", x + y, 2 * x, restates="a")],
+    [Claim("b", "", "0", "t", x + x, 2 * x, restates="a"), Claim("a", "", "0", "t", x + x, 2 * x)],
+    [Claim("b", "", "0", "t", x + x, 2 * x, restates="z")],
+])
+def test_a_restatement_must_repeat_an_earlier_claim(claims):
+    with pytest.raises(ValueError, match="restates"):
+        audit.run(claims)
+
+
+def test_the_paper_checks_each_comparison_once(derivation):
+    """Two checked claims comparing the same forms under the same assumptions are one claim
+    counted twice: the later must say that it restates the earlier ((7) and (10) print (1)).
+    Forms without symbols (a derived 0 against a printed 0) are different statements."""
+    seen = {}
+    for claim in all_claims(derivation):
+        constant = not (claim.printed.free_symbols or claim.derived.free_symbols)  # 0 = 0, say
+        if not claim.restates and not constant:
+            key = (sp.srepr((claim.printed, claim.derived)), claim.relation,
+                   tuple(sp.srepr(tuple(a.subs.items())) for a in claim.assumptions))
+            assert key not in seen, f"claim {claim.id} repeats claim {seen[key]}'s comparison"
+            seen[key] = claim.id
