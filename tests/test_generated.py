@@ -4,9 +4,10 @@ Differential envelope (the declared domain of the tests below): poses |X|, |Y| �
 |ψ| ≤ π, ψ_r within ±π of ψ; wheel speeds |ω| ≤ 5 rad/s; |v|, |ω| ≤ 2; reference velocities
 |v_r|, |ω_r| ≤ 1 and their rates ≤ 1; 1 ≤ â ≤ 3; gains in [0.5, 20]; b ∈ [0.2, 1.5] m,
 r ∈ [0.05, 0.6] m, m ∈ [0.2, 50] kg, I ∈ [0.01, 5] kg·m²; slip 0 ≤ i ≤ 0.9; |τ| ≤ 10 N·m.
-Errors are measured against the scale of the computation: |got − exact| ≤ tol · max(1, |x|)
-over every input, intermediate and output value x of the SymPy evaluation (cancellation cannot be judged
-relative to a result near zero).
+Each output entry is measured against the scale of its own computation: |got − exact| ≤
+tol · max(1, |x|) over the entry's value and every input and intermediate value x it depends on
+(through the function's steps) in the SymPy evaluation: cancellation cannot be judged relative to
+a result near zero, and an entry is not judged by the magnitudes of the others.
 """
 
 import difflib
@@ -114,10 +115,31 @@ CASADI = model_functions()
 MODEL = derived_model()
 SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
                                    MODEL.controller_paper, MODEL.controller_corrected,
-                                   MODEL.reference_ode, MODEL.body_velocity, MODEL.closed_loop,
+                                   MODEL.reference_ode, MODEL.body_velocity, MODEL.wheel_odometry,
+                                   MODEL.tracking_error, MODEL.closed_loop,
                                    MODEL.closed_loop_paper, MODEL.closed_loop_corrected,
                                    MODEL.estimator_predict, MODEL.estimator_update_gyro,
                                    MODEL.estimator_update_pose, MODEL.estimator_output)}
+
+
+def _dependencies(fn):
+    """For each output entry in order, the input and step symbols it reads, directly or through
+    the steps it reads."""
+    steps = dict(fn.steps)
+    result = []
+    for _, out in fn.outputs:
+        for entry in out:
+            seen, todo = set(), list(entry.free_symbols)
+            while todo:
+                symbol = todo.pop()
+                if symbol not in seen:
+                    seen.add(symbol)
+                    todo.extend(steps[symbol].free_symbols if symbol in steps else ())
+            result.append(seen)
+    return result
+
+
+DEPENDENCIES = {name: _dependencies(fn) for name, fn in SYMBOLIC.items()}
 
 
 def _flat(outputs):
@@ -126,9 +148,11 @@ def _flat(outputs):
 
 
 def _exact(name, args):
+    """The outputs in 30 digits, and each entry's scale (see the module docstring)."""
     values = SYMBOLIC[name].evaluate_steps(*args)
     exact = np.concatenate([np.array(o, dtype=float) for o in SYMBOLIC[name].evaluate(*args)])
-    scale = max([1.0, *(abs(float(v)) for v in values.values()), *np.abs(exact)])
+    scale = np.array([max([1.0, abs(x), *(abs(float(values[s])) for s in deps)])
+                      for x, deps in zip(exact, DEPENDENCIES[name], strict=True)])
     return exact, scale
 
 
@@ -142,13 +166,20 @@ def _backends(name, args):
     }
 
 
+def _assert_within(name, backend, got, exact, scale, tol):
+    error = np.abs(got - exact) / scale
+    worst = int(np.argmax(error))
+    assert error[worst] <= tol, (f"{name} {backend}: output entry {worst} is off by "
+                                 f"{error[worst]:.3g} of its scale {scale[worst]:.3g} (tolerance {tol:g})")
+
+
 def _assert_backends_match(name, args):
-    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of the scale."""
+    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of each entry's scale."""
     exact, scale = _exact(name, args)
     for backend, got in _backends(name, args).items():
-        assert np.max(np.abs(got - exact)) <= 1e-12 * scale, (name, backend)
+        _assert_within(name, backend, got, exact, scale, 1e-12)
     f32 = _flat(LIB["float", _basename(name)].function(name)(*args))
-    assert np.max(np.abs(f32 - exact)) <= 1e-4 * scale, (name, "float32")
+    _assert_within(name, "float32", f32, exact, scale, 1e-4)
 
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -196,6 +227,18 @@ def small_function_args(draw):
 def test_reference_and_body_velocity_backends_equal_the_symbolic_model(args):
     for name, fargs in zip(("trackslip_reference_ode", "trackslip_body_velocity"), args, strict=True):
         _assert_backends_match(name, fargs)
+
+
+@SETTINGS
+@given(xi=_floats(-5, 5, 2), a_hat=_floats(1, 3), p=PARAMS)
+def test_wheel_odometry_backends_equal_the_symbolic_model(xi, a_hat, p):
+    _assert_backends_match("trackslip_wheel_odometry", (xi, a_hat, p))
+
+
+@SETTINGS
+@given(args=controller_args())
+def test_tracking_error_backends_equal_the_symbolic_model(args):
+    _assert_backends_match("trackslip_tracking_error", (args[0], args[3]))
 
 
 def test_python_rejects_wrong_shapes_naming_the_argument():
