@@ -5,7 +5,7 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu clean
+.PHONY: all derive generate sim report test check lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu clean
 
 all: derive generate sim report
 
@@ -31,9 +31,18 @@ report: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
+# pytest-xdist over every core; an xdist_group keeps a module with expensive fixtures on one worker
+PYTEST_XDIST := -n auto --dist loadgroup
+FAST         := not slow and not mcu and not certify and not cmake
+
+# everything, the slow studies, MCU, certification and CMake tests included (CI runs this)
 test: $(STAMP) lint
 	$(BIN)/python -m trackslip_gen.mcu --optional
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PYTEST_XDIST)
+
+# the everyday loop: lint and the fast tests (no slow, MCU, certification or CMake tests)
+check: $(STAMP) lint
+	$(BIN)/python -m pytest $(PYTEST_XDIST) -m "$(FAST)"
 
 bench: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.derive_time

@@ -25,6 +25,9 @@ from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import Loop
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("contract")
+
 DUMMY = sp.Symbol("dummy", real=True)
 ROW = contract.Source("dummy", "a test input, always 0", api="ref->deta_r",
                       scenario=lambda s: (0.0,))
@@ -84,6 +87,7 @@ def _simulate(tmp_path: Path, backend: str, generated: Path | None, sets: tuple[
     return (out / layout.TRAJECTORY_FILE).read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["c", "python"])
 @pytest.mark.parametrize("sets", [(), ("--set", "controller.law=corrected")])
 def test_drivers_run_the_changed_model_with_the_same_results(tree, tmp_path, backend, sets):
@@ -118,6 +122,7 @@ def _firmware(tmp_path: Path, generated: Path | None) -> str:
     return done.stdout
 
 
+@pytest.mark.mcu
 @pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="no ARM toolchain")
 def test_the_firmware_builds_and_runs_the_same_from_the_changed_tree(tree, tmp_path):
     """Built from the tree it runs; before the kernel calls were part of the tree, the rig

@@ -278,6 +278,7 @@ print("clean")
 """
 
 
+@pytest.mark.slow
 def test_generated_c_runs_clean_under_address_and_undefined_sanitizers():
     runtimes = [subprocess.run(["gcc", f"-print-file-name={name}"], capture_output=True,
                                text=True, check=True).stdout.strip()
@@ -307,6 +308,7 @@ def closed_loop_args(draw, corrected: bool):
     return (*args, [a_min, a_max, 1 / a_max, 1 / a_min]) if corrected else tuple(args)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["trackslip_closed_loop", "trackslip_closed_loop_paper"])
 @SETTINGS
 @given(data=st.data())
@@ -314,6 +316,7 @@ def test_closed_loop_backends_equal_the_symbolic_model(name, data):
     _assert_backends_match(name, data.draw(closed_loop_args(False)))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(args=closed_loop_args(True))
 def test_corrected_closed_loop_backends_equal_the_symbolic_model(args):
@@ -330,6 +333,7 @@ def estimator_state(draw):
     return state, [cov[r, c] for r in range(5) for c in range(r, 5)]
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(sp=estimator_state(), xi=_floats(-5, 5, 2), dt=_floats(1e-3, 0.1), q=_floats(0, 0.01, 5),
        p=PARAMS)
@@ -337,6 +341,7 @@ def test_estimator_prediction_backends_equal_the_symbolic_model(sp, xi, dt, q, p
     _assert_backends_match("trackslip_estimator_predict", (*sp, xi, dt, q, p))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(sp=estimator_state(), xi=_floats(-5, 5, 2), z=_floats(-3, 3), sigma=_floats(1e-3, 0.1),
        p=PARAMS)
@@ -344,6 +349,7 @@ def test_estimator_gyro_update_backends_equal_the_symbolic_model(sp, xi, z, sigm
     _assert_backends_match("trackslip_estimator_update_gyro", (*sp, xi, z, sigma, p))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(sp=estimator_state(), z=_floats(-5, 5, 3), sigma=_floats(1e-3, 0.1, 3))
 def test_estimator_pose_update_backends_equal_the_symbolic_model(sp, z, sigma):

@@ -23,6 +23,7 @@ def _loaded(code: str, cwd: Path) -> list[str]:
     return json.loads(done.stdout.splitlines()[-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("module", ["trackslip_gen.sim.run", "trackslip_gen.cli", "trackslip_gen.layout",
                                     "trackslip_gen.sweep.campaign", "trackslip_gen.sweep.report"])
 def test_importing_the_simulation_loads_no_derivation(module, tmp_path):

@@ -174,6 +174,7 @@ def test_a_signal_while_the_output_is_being_written_removes_the_temporary(tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
+@pytest.mark.slow
 def test_dopri5_with_an_impossible_tolerance_ends_within_seconds(tmp_path, capsys):
     """Before: sim.rtol=1e-300 ran for minutes."""
     start = time.monotonic()

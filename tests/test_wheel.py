@@ -22,8 +22,8 @@ from trackslip_gen import layout
 
 REPO = Path(__file__).resolve().parents[1]
 
-pytestmark = pytest.mark.skipif(os.environ.get("TRACKSLIP_SKIP_WHEEL_TEST") == "1",
-                                reason="TRACKSLIP_SKIP_WHEEL_TEST=1")
+pytestmark = [pytest.mark.skipif(os.environ.get("TRACKSLIP_SKIP_WHEEL_TEST") == "1",
+                                 reason="TRACKSLIP_SKIP_WHEEL_TEST=1"), pytest.mark.slow]
 
 
 def _run(command: list[str], cwd: Path, env: dict[str, str] | None = None) -> str:

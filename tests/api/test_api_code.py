@@ -164,6 +164,7 @@ def _sanitizer_runtimes() -> list[str]:
                            check=False).stdout.strip() for name in ("libasan.so", "libubsan.so")]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
                     reason="gcc has no sanitizer runtimes")
 def test_fuzzed_api_under_address_and_undefined_sanitizers(folder, tmp_path):
@@ -227,6 +228,7 @@ def test_readme_estimator_example_compiles(tmp_path):
               "                   float q[3], float eta[2]);\n", tmp_path)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
                     reason="gcc has no sanitizer runtimes")
 def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, tmp_path):

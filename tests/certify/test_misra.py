@@ -16,6 +16,9 @@ from trackslip_gen.certify import misra
 from trackslip_gen.certify.misra_rules import ADVISORY, CATEGORIES, MANDATORY, REQUIRED
 from trackslip_gen.functions import model_functions
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("misra")
+
 
 @pytest.fixture(scope="module")
 def report(cppcheck: str) -> dict:

@@ -12,6 +12,9 @@ import pytest
 from trackslip_gen import layout, templating
 from trackslip_gen.certify import prove
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("prove")
+
 
 @pytest.fixture(scope="module")
 def report(frama_c: str) -> dict:

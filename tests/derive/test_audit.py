@@ -14,6 +14,9 @@ from trackslip_gen import audit, layout
 from trackslip_gen.claims import check
 from trackslip_gen.cli import main
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("audit")
+
 VERDICTS = {"holds", "erratum", "conditional", "definition"}
 
 
@@ -24,6 +27,7 @@ def run_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_committed_audit_files_regenerate_byte_for_byte(run_dir):
     for name in (layout.AUDIT_FILE, layout.DERIVATION_REPORT_FILE):
         assert (run_dir / name).read_bytes() == (layout.DERIVATION_OUT / name).read_bytes(), name
@@ -69,6 +73,7 @@ def fresh_derivation():
     derived_model.cache_clear()
 
 
+@pytest.mark.slow
 def test_a_broken_derivation_fails_make_derive_with_a_diff(tmp_path, monkeypatch, capsys,
                                                            fresh_derivation):
     from trackslip_gen.derive.kinematics import TRACK_OFFSET
@@ -81,6 +86,7 @@ def test_a_broken_derivation_fails_make_derive_with_a_diff(tmp_path, monkeypatch
     assert '"1": {' in err and '-    "verdict": "holds"' in err and '+    "verdict": "erratum"' in err
 
 
+@pytest.mark.slow
 def test_a_derivation_that_transcribes_B_fails_with_a_clear_message(tmp_path, monkeypatch, capsys,
                                                                    fresh_derivation):
     monkeypatch.setattr(dynamics, "input_matrix", lambda: printed.EQ6_B)
@@ -91,6 +97,7 @@ def test_a_derivation_that_transcribes_B_fails_with_a_clear_message(tmp_path, mo
                   "solution for tau_L, tau_R"
 
 
+@pytest.mark.slow
 def test_expectation_diff_is_empty_for_the_committed_expectations(derivation):
     assert audit.expectation_diff(audit.run(all_claims(derivation)), layout.EXPECTED) == ""
 

@@ -71,6 +71,7 @@ def test_functions_of_time_are_compared_as_variables():
 TRIG = st.sampled_from([sp.sin(x), sp.cos(x), sp.sin(2 * x), sp.cos(x + y), x, y, c])
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.tuples(TRIG, TRIG), min_size=1, max_size=3))
 def test_rewritten_forms_are_zero_and_perturbed_forms_are_not(terms):

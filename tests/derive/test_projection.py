@@ -65,6 +65,7 @@ def _value(expr, point):
     return float(expr.subs(point))
 
 
+@pytest.mark.slow
 def test_projected_bound_at_random_points_including_the_bounds(derivation):
     """Numerically, at/outside/inside both intervals, with a drawn inside [a_min, a_max]."""
     gap = derivation.projection.V_dot - BOUND

@@ -37,6 +37,7 @@ def _positive_definite(P):
         return min(mpmath.eigsy(mpmath.matrix(P.tolist()))[0]) > 0
 
 
+@pytest.mark.slow
 def test_the_condition_on_lambda_is_exact(derivation):
     """P(λ) ≻ 0 just above λ* and not just below it, at random parameters."""
     rp = derivation.repair

@@ -14,6 +14,9 @@ from trackslip_gen.sim import sil
 from trackslip_gen.sim.config import load
 from trackslip_gen.sim.errors import ConfigError
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("mcu-closed-loop")
+
 SCENARIO = load(report.SCENARIO)
 LAWS = [law.name for law in api.LAWS]
 

@@ -19,6 +19,7 @@ from trackslip_gen.sim.run import simulate
 REQUIRED = ("t,X,Y,psi,omega_L,omega_R,X_r,Y_r,psi_r,e1,e2,e3,e4,e5,a_hat,a_true,i,tau_L,tau_R")
 
 
+@pytest.mark.slow
 def test_simulate_writes_the_trajectory_summary_and_figures(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.t_end=35",
@@ -123,6 +124,7 @@ def test_progress_bar_draws_only_after_its_delay():
     assert shown.getvalue().endswith("100%   0.0 s\n")
 
 
+@pytest.mark.slow
 def test_figures_are_deterministic(tmp_path):
     result = simulate(config.load("paper-circular", ["sim.t_end=5"]), "c")
     first, second = tmp_path / "a", tmp_path / "b"
@@ -137,6 +139,7 @@ def test_figures_are_deterministic(tmp_path):
         assert b"Software" not in data
 
 
+@pytest.mark.slow
 def test_report_assembles_the_page(tmp_path, capsys):
     derivation = tmp_path / "report.md"
     derivation.write_text("# Derivation audit\n\n## Errata\n\ntext\n")

@@ -77,6 +77,7 @@ def _scipy(s: config.Scenario) -> tuple[np.ndarray, int, int]:
     return np.array(states), accepted, rejected
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_steps_and_samples_match_scipy_rk45(variant):
     name, overrides = VARIANTS[variant]

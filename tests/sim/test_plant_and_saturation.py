@@ -53,6 +53,7 @@ def test_the_plant_and_its_sensor_take_the_true_robot_and_the_controller_its_bel
     assert np.array_equal(e_loop, e) and zdot[8] == a_hat_dot
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["c", "c_f32", "python", "casadi"])
 def test_the_torque_is_saturated_on_every_backend(backend):
     sets = ["controller.law=corrected", "controller.gamma2=10", *SHORT]

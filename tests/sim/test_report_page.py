@@ -2,10 +2,13 @@
 
 import difflib
 
+import pytest
+
 from trackslip_gen import layout, outputs
 from trackslip_gen.report.page import write_page
 
 
+@pytest.mark.slow
 def test_committed_report_page_is_fresh(tmp_path):
     written = write_page(tmp_path / "report", layout.DERIVATION_REPORT)
     committed = layout.GENERATED / layout.REPORT

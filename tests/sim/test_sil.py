@@ -146,6 +146,7 @@ def test_a_destabilising_period_exits_1_naming_the_time(tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.mcu
 @pytest.mark.skipif(shutil.which("qemu-system-arm") is None or shutil.which("arm-none-eabi-gcc") is None,
                     reason="no ARM toolchain or QEMU")
 @pytest.mark.parametrize("law", ["derived", "corrected"])

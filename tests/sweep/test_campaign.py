@@ -16,6 +16,9 @@ from trackslip_gen.sim import batch, config
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.run import simulate
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("sweep-campaign")
+
 SPEC = """\
 base = "paper-linear"
 runs = 4
@@ -48,6 +51,7 @@ def done(tmp_path_factory):
     return root, out, argv
 
 
+@pytest.mark.slow
 def test_every_run_is_in_the_results_once_with_the_specified_columns(done):
     _, out, _ = done
     results = pd.read_parquet(out / layout.RESULTS_FILE)
@@ -96,6 +100,7 @@ def test_a_run_equals_trackslip_simulate_of_the_same_configuration(done, run, tm
     assert first == len(trajectory)
 
 
+@pytest.mark.slow
 def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
     _, out, argv = done
     before = pd.read_parquet(out / layout.RESULTS_FILE)
@@ -124,6 +129,7 @@ def test_a_rerun_recomputes_only_a_missing_batch(done, capsys):
 
 
 # rk4: one simulate() a run; dopri5: the batch in C, where the invalid runs are left out
+@pytest.mark.slow
 @pytest.mark.parametrize(("integrator", "t_diverged"), [("rk4", 0.001), ("dopri5", 0.0)])
 def test_the_python_api_records_diverged_and_invalid_runs_and_writes_nothing_without_out(
         tmp_path, monkeypatch, integrator, t_diverged):

@@ -56,6 +56,7 @@ def _listening(pid: int) -> set[str]:
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("signum", "group"), [(signal.SIGINT, True), (signal.SIGTERM, False)])
 def test_an_interrupt_is_one_line_and_the_rerun_equals_an_uninterrupted_run(tmp_path, signum, group):
     """Ctrl-C as a terminal sends it, SIGINT to the whole process group (the workers receive
@@ -105,6 +106,7 @@ MIXED = {
 }
 
 
+@pytest.mark.slow
 def test_the_counts_add_up_to_the_runs_in_the_line_the_summary_and_the_report(tmp_path, capsys):
     """Before: '16 runs … 0 succeeded, 6 diverged, 10 failed' (failed counted the diverged,
     the normal runs were nowhere)."""
@@ -157,6 +159,7 @@ def test_an_unreachable_scheduler_is_one_line_exit_2_and_no_folder(tmp_path, cap
     assert not (tmp_path / "c").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif((os.cpu_count() or 1) >= 64, reason="needs fewer than 64 cores")
 def test_too_many_workers_are_clamped_with_a_notice(tmp_path):
     """Before: --workers 64 on 2 cores printed 61 lines of CommClosedError tracebacks."""
@@ -193,6 +196,7 @@ print(json.dumps({"peak_rss_mb": campaign.peak_rss_mb(),
 """
 
 
+@pytest.mark.slow
 def test_a_million_runs_keep_the_clients_memory_under_a_gigabyte(tmp_path):
     """The client's side of a 10^6-run campaign (the runs themselves replaced by a constant
     row, the workers threads of the same process, so the figure bounds the client from
@@ -209,6 +213,7 @@ def test_a_million_runs_keep_the_clients_memory_under_a_gigabyte(tmp_path):
     assert len(pd.read_parquet(tmp_path / "c" / "results.parquet", columns=["run"])) == 10**6
 
 
+@pytest.mark.slow
 def test_the_batch_size_is_measured_for_a_new_campaign_and_recorded_for_a_rerun(tmp_path, capsys,
                                                                                  monkeypatch):
     """Without --batch: about 0.5 s of runs a task (at least 20 tasks a worker), and a rerun

@@ -70,6 +70,7 @@ def cluster(tmp_path):
         logs.close()
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_campaign_loses_no_run_and_duplicates_none(cluster, tmp_path):
     address, workers = cluster
     (tmp_path / "spec.toml").write_text(SPEC, encoding="utf-8")
