@@ -1,0 +1,58 @@
+"""Smoke tests of the study scripts (``make sampling``, ``make estimation``) on a tiny
+configuration: one scenario, a few variants, runs of 1.2 s with the slip on from 0.4 to 0.8 s.
+They check that each study runs end to end through its command line and that its JSON and
+table hold a row per run, not its numbers (those are the studies' own output)."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from trackslip_gen import bench
+from trackslip_gen.bench import estimation, sampling
+from trackslip_gen.sim import config
+
+SHORT = ["sim.t_end=1.2", "slip.t_on=0.4", "slip.t_off=0.8"]  # three slip segments, as in 80 s
+
+
+@pytest.fixture
+def tiny(monkeypatch, tmp_path, capsys):
+    """Run a study's main() with SHORT runs into tmp_path; returns (JSON, printed table)."""
+    load = config.load
+    monkeypatch.setattr(config, "load", lambda name, sets=(): load(name, [*sets, *SHORT]))
+
+    def run(module, name, table):
+        out = tmp_path / name
+        monkeypatch.setattr(sys, "argv", [module.__name__, "--out", str(out)])
+        bench.main(module.__doc__, name, module.study, table)
+        return json.loads(out.read_text()), capsys.readouterr().out
+
+    return run
+
+
+def test_the_sampling_study_runs_on_a_tiny_grid(tiny, monkeypatch):
+    for name, value in (("SCENARIOS", ("paper-linear",)), ("LAWS", ("derived",)),
+                        ("PERIODS_MS", (1, 10)), ("DELAYS", (0, 1))):
+        monkeypatch.setattr(sampling, name, value)
+    search = sampling.largest
+    monkeypatch.setattr(sampling, "largest", lambda holds: search(holds, 4))  # 1.2 s: 4, 2, 1, 3 ms
+    result, printed = tiny(sampling, "sampling.json", sampling.tables)
+    grid = result["grid"]
+    assert [(r["period_ms"], r["delay_periods"]) for r in grid] == [(1, 0), (1, 1), (10, 0), (10, 1)]
+    assert all(not r["diverged"] and len(r["segments"]) == 3 for r in grid)
+    (limits,) = result["limits"]
+    assert 0 <= limits["largest_period_ms"] <= 4 and 0 <= limits["largest_delay_ms_at_1ms"] <= 4
+    assert limits["one_khz_vs_continuous"] >= 0 and len(limits["continuous"]["segments"]) == 3
+    assert printed.count("| paper-linear | derived |") == 5  # four grid rows, one limits row
+
+
+def test_the_estimation_study_runs_on_a_tiny_set_of_variants(tiny, monkeypatch):
+    monkeypatch.setattr(estimation, "SCENARIOS", ("paper-linear",))
+    monkeypatch.setattr(estimation, "POSE_RATES", (10,))
+    result, printed = tiny(estimation, "estimation.json", estimation.table)
+    labels = [r["variant"] for r in result["rows"]]
+    assert labels == [label for label, _ in estimation.variants()] and len(labels) == 6
+    assert all(not r["diverged"] and len(r["segments"]) == 3 for r in result["rows"])
+    assert printed.count("| paper-linear |") == 6
