@@ -67,6 +67,7 @@ def scale(expr: sp.Expr, point: tuple[float, ...]) -> float:
     return max([1.0, *values])
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(EXPRESSIONS, POINTS)
 def test_casadi_matches_sympy_lambdify(expr, point):

@@ -94,6 +94,7 @@ def test_drivers_run_the_changed_model_with_the_same_results(tree, tmp_path, bac
     assert _simulate(tmp_path, backend, tree, sets) == _simulate(tmp_path, backend, None, sets)
 
 
+@pytest.mark.slow
 def test_the_api_passes_the_new_input_and_the_fuzzer_agrees(tree, tmp_path):
     folder = tree / layout.C_FLOAT.folder
     for name in ("trackslip_controller.c", api.KERNEL_CALLS):  # deta_r, and dummy from it

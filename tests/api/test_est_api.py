@@ -156,6 +156,7 @@ def test_set_slip(api, a_hat, code):
         assert snapshot(ctl) == before
 
 
+@pytest.mark.slow
 def test_float32_covariance_stays_symmetric_positive_definite_over_80_s(api_float):
     """The Joseph form in float32: 80 s at 1 kHz of a robot on the paper's circle (ξ from
     v = 0.5 m/s, ω = 0.3 rad/s at i = 0.25), fixes at 10 Hz; P (symmetric by storage) has a

@@ -33,6 +33,7 @@ def test_committed_audit_files_regenerate_byte_for_byte(run_dir):
         assert (run_dir / name).read_bytes() == (layout.DERIVATION_OUT / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_audit_schema_and_equation_coverage(run_dir):
     claims = json.loads((run_dir / "audit.json").read_text())["claims"]
     for c in claims:
@@ -42,6 +43,7 @@ def test_audit_schema_and_equation_coverage(run_dir):
     assert {str(n) for n in range(1, 26)} <= {c["equation"] for c in claims}
 
 
+@pytest.mark.slow
 def test_known_errata_are_found(run_dir):
     verdicts = {c["id"]: c["verdict"] for c in json.loads((run_dir / "audit.json").read_text())["claims"]}
     for claim in ("6-B", "8-Bbar", "20-ė3", "23", "24-printed-law", "3.2-V-ddot"):
@@ -50,6 +52,7 @@ def test_known_errata_are_found(run_dir):
         assert verdicts[claim] == "holds", claim
 
 
+@pytest.mark.slow
 def test_an_altered_transcription_is_reported_as_erratum(derivation, monkeypatch):
     original = printed.eq14_ec_dot
 

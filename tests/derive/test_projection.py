@@ -19,6 +19,7 @@ def claim_for(derivation):
     return claim
 
 
+@pytest.mark.slow
 def test_projected_bound_holds_symbolically_in_every_case(derivation):
     result = check(claim_for(derivation))
     assert result.verdict == "holds"

@@ -121,6 +121,7 @@ def test_c_double_matches_python_exactly_and_casadi(c_double, toys_module, args)
         np.testing.assert_allclose(flat(c_value), expected, rtol=1e-12, atol=1e-300)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(ALL_OPS_ARGS)
 def test_c_float_matches_double(c_double, c_float, args):

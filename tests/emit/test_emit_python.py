@@ -139,6 +139,7 @@ def expressions() -> st.SearchStrategy:
     return st.recursive(LEAVES, extend, max_leaves=10)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.lists(expressions(), min_size=1, max_size=3), st.lists(FLOATS, min_size=3, max_size=3))
 def test_random_expressions_match_casadi(outputs, point):

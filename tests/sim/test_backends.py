@@ -36,6 +36,7 @@ def _scenario(variant: str, extra: list[str] = SHORT) -> config.Scenario:
     return config.load(name, [*VARIANTS[variant], *extra])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_python_equals_c_and_casadi_agrees_to_1e_12(variant, match_c):
     c = match_c(_scenario(variant))

@@ -51,6 +51,7 @@ def test_dopri5_reports_its_accepted_and_rejected_steps(tmp_path, capsys):
     assert f"paper-linear on c (dopri5): {steps} steps (+{rejected} rejected) in" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_simulate_replaces_an_older_output_directory(tmp_path):
     out = tmp_path / "run"
     assert main(["simulate", "--scenario", "paper-circular", "--set", "sim.t_end=1",

@@ -17,7 +17,7 @@ from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.run import simulate
 
 # its module fixtures are expensive: the module runs on one pytest-xdist worker
-pytestmark = pytest.mark.xdist_group("sweep-campaign")
+pytestmark = [pytest.mark.xdist_group("sweep-campaign"), pytest.mark.slow]  # a Dask cluster
 
 SPEC = """\
 base = "paper-linear"
