@@ -166,3 +166,11 @@ def test_the_paper_checks_each_comparison_once(derivation):
                    tuple(sp.srepr(tuple(a.subs.items())) for a in claim.assumptions))
             assert key not in seen, f"claim {claim.id} repeats claim {seen[key]}'s comparison"
             seen[key] = claim.id
+
+
+@pytest.mark.slow
+def test_forked_workers_give_the_sequential_audit(derivation):
+    """`make derive` checks the claims in forked workers: the records (what audit.json and
+    report.md hold) are those of one process checking them in order."""
+    claims = all_claims(derivation)
+    assert audit.run(claims, processes=2).records() == audit.run(claims, processes=1).records()
