@@ -14,7 +14,7 @@ import sympy as sp
 from trackslip_gen.claims import Assumption, Claim
 
 from . import printed
-from .algebra import simplified, solve_unique
+from .algebra import simplified, solve_unique, trig_reduced
 from .kinematics import TRACK_OFFSET, Kinematics, rotation
 from .symbols import (
     DOMAIN,
@@ -98,7 +98,9 @@ def derive(k: Kinematics) -> Dynamics:
     S_dot_term = simplified(S.T * M * S.diff(t))
     M_bar = simplified(k.S.T * M * k.S)
     B_bar = simplified(k.S.T * B)
-    solved = solve_unique(list(reduced), list(xi_t.diff(t)), "(8): ξ̇ from the reduced equations")
+    # sin²ψ + cos²ψ = 1 applied first: the same equations, and solve takes a third of the time
+    solved = solve_unique([trig_reduced(e) for e in reduced], list(xi_t.diff(t)),
+                          "(8): ξ̇ from the reduced equations")
     xi_dot = sp.Matrix([sp.factor(x) for x in solved])
     xi_dot_constant = _static(xi_dot.subs(CONSTANT_SLIP.subs))
     xi_dot_rate = simplified(_static(xi_dot.subs(sp.Derivative(it, t), di)))
@@ -123,7 +125,8 @@ def claims(k: Kinematics, d: Dynamics) -> list[Claim]:
                    "(y_m = −b/2); the yaw moment is (b/2r)(τ_R − τ_L). The printed third row "
                    "(b/2, b/2) would turn the robot with the sum of the torques.",
               domain=DOMAIN),
-        Claim("7", "7", SECTION, "q̇ = S(q)ξ (7) is (1)", printed.EQ1_S, k.S, domain=DOMAIN),
+        Claim("7", "7", SECTION, "q̇ = S(q)ξ (7) is (1)", printed.EQ1_S, k.S, domain=DOMAIN,
+              restates="1"),
         Claim("8-SA", "8", SECTION, "Sᵀ(q)Aᵀ(q) = 0 eliminates λ",
               sp.zeros(2, 1), k.S.T * k.A.T, domain=DOMAIN),
         Claim("8-Sdot", "8", SECTION, "the Ṡ term SᵀMṠξ vanishes",

@@ -142,6 +142,7 @@ def _cli(*argv: str, **kwargs) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kwargs)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_in_the_middle_of_a_run_keeps_the_old_output_and_no_partial_folder(
         tmp_path, signum, status):
@@ -174,6 +175,7 @@ def test_a_signal_while_the_output_is_being_written_removes_the_temporary(tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
+@pytest.mark.slow
 def test_dopri5_with_an_impossible_tolerance_ends_within_seconds(tmp_path, capsys):
     """Before: sim.rtol=1e-300 ran for minutes."""
     start = time.monotonic()

@@ -7,16 +7,24 @@ until someone looks at it and records it again (``trackslip derive --update-expe
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import json
+import multiprocessing
+import os
+import pickle
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import sympy as sp
 
 from trackslip_gen import outputs
 from trackslip_gen.claims import Claim, Result, check
 from trackslip_gen.layout import AUDIT_FILE, DERIVATION_REPORT_FILE
 from trackslip_gen.report.derivation import render_report
+
+VERDICTS = ("holds", "conditional", "erratum", "definition", "undecided")
 
 
 @dataclass(frozen=True)
@@ -41,19 +49,99 @@ class Audit:
         for r in self.results:
             lines.append(f"{r.claim.id:<{width}} {r.claim.equation:>3}  {r.verdict:<12} "
                          f"{r.seconds:6.2f}s")
-        counts = {v: sum(r.verdict == v for r in self.results)
-                  for v in ("holds", "conditional", "erratum", "definition")}
-        lines.append(", ".join(f"{n} {v}" for v, n in counts.items()))
+        counted = [r for r in self.results if not r.claim.restates]
+        counts = {v: sum(r.verdict == v for r in counted) for v in VERDICTS}
+        line = ", ".join(f"{n} {v}" for v, n in counts.items() if n or v != "undecided")
+        restated = [r.claim.id for r in self.results if r.claim.restates]
+        if restated:
+            line += f"; {', '.join(restated)} restate earlier claims (counted once)"
+        lines.append(line)
         return "\n".join(lines)
 
 
-def run(claims: Sequence[Claim]) -> Audit:
-    """Check every claim; claim ids must be unique."""
+_FORKED: Sequence[Claim] = ()  # the claims a forked worker checks, by index
+
+
+def _check_fresh(claim: Claim) -> Result:
+    """``check`` from an empty SymPy cache: the form of a result can depend on what SymPy has
+    cached (seen: a residual factored or expanded after other claims), so a claim's record
+    must not depend on which claims were checked before it, nor in which process."""
+    sp.core.cache.clear_cache()
+    return check(claim)
+
+
+def _check_forked(index: int) -> bytes:
+    """A worker's result, pickled here without its claim (the parent has it) and unpickled
+    by `_unpickled`."""
+    return pickle.dumps(dataclasses.replace(_check_fresh(_FORKED[index]), claim=None))
+
+
+def _unpickled(data: bytes, claim: Claim) -> Result:
+    """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
+    −2·(a − b) would come back as −2a + 2b."""
+    with sp.evaluate(False):
+        return dataclasses.replace(pickle.loads(data), claim=claim)
+
+
+def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
+    """Check every claim; claim ids must be unique.
+
+    A claim that restates an earlier one (`Claim.restates`) must compare the same forms
+    under the same assumptions; it is not checked again but given that claim's result.
+    With ``processes`` > 1 the claims (independent of each other) are checked by that many
+    forked workers, which inherit the claims; the results keep the claims' order, so the
+    audit is the same whatever finishes first.
+    """
     ids = [c.id for c in claims]
     duplicates = sorted({x for x in ids if ids.count(x) > 1})
     if duplicates:
         raise ValueError(f"duplicate claim ids: {', '.join(duplicates)}")
-    return Audit(tuple(check(c) for c in claims))
+    by_id = {c.id: c for c in claims}
+    for c in claims:
+        if c.restates:
+            _check_restatement(c, by_id.get(c.restates), ids)
+    checked = [c for c in claims if not c.restates]
+    results = {r.claim.id: r for r in _check_all(checked, processes)}
+    return Audit(tuple(results[c.id] if not c.restates else _restated(c, results[c.restates])
+                       for c in claims))
+
+
+def _check_restatement(claim: Claim, original: Claim | None, order: list[str]) -> None:
+    if original is None or order.index(original.id) > order.index(claim.id) or original.restates:
+        raise ValueError(f"claim {claim.id} restates {claim.restates!r}, which is not an earlier "
+                         "claim that is itself checked")
+    same = (claim.printed == original.printed and claim.derived == original.derived
+            and claim.assumptions == original.assumptions and claim.relation == original.relation
+            and claim.cases == original.cases)
+    if not same:
+        raise ValueError(f"claim {claim.id} restates claim {original.id} but does not compare "
+                         "the same forms under the same assumptions")
+
+
+def _restated(claim: Claim, original: Result) -> Result:
+    return dataclasses.replace(original, claim=claim, seconds=0.0,
+                               evidence=f"the comparison of claim {original.claim.id}, printed "
+                                        f"again: {original.evidence}")
+
+
+def _check_all(claims: Sequence[Claim], processes: int) -> list[Result]:
+    if processes < 2 or len(claims) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_check_fresh(c) for c in claims]
+    global _FORKED
+    _FORKED = claims
+    try:
+        with multiprocessing.get_context("fork").Pool(processes) as pool:
+            results = pool.map(_check_forked, range(len(claims)), chunksize=1)
+            pool.close()  # the workers end on their own, not by SIGTERM
+            pool.join()
+    finally:
+        _FORKED = ()
+    return [_unpickled(r, c) for r, c in zip(results, claims, strict=True)]
+
+
+def default_processes() -> int:
+    """The CPUs this process may use (the claim checks' default parallelism)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def dumps(data: object) -> str:

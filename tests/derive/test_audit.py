@@ -14,6 +14,9 @@ from trackslip_gen import audit, layout
 from trackslip_gen.claims import check
 from trackslip_gen.cli import main
 
+# its module fixtures are expensive: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("audit")
+
 VERDICTS = {"holds", "erratum", "conditional", "definition"}
 
 
@@ -24,11 +27,13 @@ def run_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_committed_audit_files_regenerate_byte_for_byte(run_dir):
     for name in (layout.AUDIT_FILE, layout.DERIVATION_REPORT_FILE):
         assert (run_dir / name).read_bytes() == (layout.DERIVATION_OUT / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_audit_schema_and_equation_coverage(run_dir):
     claims = json.loads((run_dir / "audit.json").read_text())["claims"]
     for c in claims:
@@ -38,6 +43,7 @@ def test_audit_schema_and_equation_coverage(run_dir):
     assert {str(n) for n in range(1, 26)} <= {c["equation"] for c in claims}
 
 
+@pytest.mark.slow
 def test_known_errata_are_found(run_dir):
     verdicts = {c["id"]: c["verdict"] for c in json.loads((run_dir / "audit.json").read_text())["claims"]}
     for claim in ("6-B", "8-Bbar", "20-ė3", "23", "24-printed-law", "3.2-V-ddot"):
@@ -46,6 +52,7 @@ def test_known_errata_are_found(run_dir):
         assert verdicts[claim] == "holds", claim
 
 
+@pytest.mark.slow
 def test_an_altered_transcription_is_reported_as_erratum(derivation, monkeypatch):
     original = printed.eq14_ec_dot
 
@@ -69,6 +76,7 @@ def fresh_derivation():
     derived_model.cache_clear()
 
 
+@pytest.mark.slow
 def test_a_broken_derivation_fails_make_derive_with_a_diff(tmp_path, monkeypatch, capsys,
                                                            fresh_derivation):
     from trackslip_gen.derive.kinematics import TRACK_OFFSET
@@ -81,6 +89,7 @@ def test_a_broken_derivation_fails_make_derive_with_a_diff(tmp_path, monkeypatch
     assert '"1": {' in err and '-    "verdict": "holds"' in err and '+    "verdict": "erratum"' in err
 
 
+@pytest.mark.slow
 def test_a_derivation_that_transcribes_B_fails_with_a_clear_message(tmp_path, monkeypatch, capsys,
                                                                    fresh_derivation):
     monkeypatch.setattr(dynamics, "input_matrix", lambda: printed.EQ6_B)
@@ -91,6 +100,7 @@ def test_a_derivation_that_transcribes_B_fails_with_a_clear_message(tmp_path, mo
                   "solution for tau_L, tau_R"
 
 
+@pytest.mark.slow
 def test_expectation_diff_is_empty_for_the_committed_expectations(derivation):
     assert audit.expectation_diff(audit.run(all_claims(derivation)), layout.EXPECTED) == ""
 

@@ -19,6 +19,7 @@ def claim_for(derivation):
     return claim
 
 
+@pytest.mark.slow
 def test_projected_bound_holds_symbolically_in_every_case(derivation):
     result = check(claim_for(derivation))
     assert result.verdict == "holds"
@@ -65,6 +66,7 @@ def _value(expr, point):
     return float(expr.subs(point))
 
 
+@pytest.mark.slow
 def test_projected_bound_at_random_points_including_the_bounds(derivation):
     """Numerically, at/outside/inside both intervals, with a drawn inside [a_min, a_max]."""
     gap = derivation.projection.V_dot - BOUND
