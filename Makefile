@@ -33,6 +33,7 @@ sim: $(STAMP)
 report: $(STAMP)
 	$(BIN)/trackslip report
 
+# ruff over the repository
 lint: $(STAMP)
 	$(BIN)/ruff check .
 

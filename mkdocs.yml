@@ -61,4 +61,5 @@ nav:
       - Sampled loop: benchmarks/sampling.md
       - Slip estimator loop: benchmarks/estimation.md
       - Microcontroller cost: benchmarks/mcu.md
+      - Campaigns against diffrax: benchmarks/sweep.md
       - MuJoCo plant study: plant-study/README.md
