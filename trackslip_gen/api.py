@@ -19,7 +19,7 @@ from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
 from trackslip_gen.est_late_api import render_est_late_api
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS, MODEL_BASENAME
-from trackslip_gen.sim.tableau import RK4, increment, previous_stage_steps
+from trackslip_gen.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
 
 KERNEL_CALLS = "trackslip_kernel_calls.h"  # beside the API, for test rigs (fuzzer, MCU firmware)

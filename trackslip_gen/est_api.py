@@ -18,8 +18,8 @@ from trackslip_gen import __version__
 from trackslip_gen.api_spec import EST_DIAGONAL, EST_STATE, EST_THETA, EST_UPPER, PARAMS
 from trackslip_gen.emit.c import literal
 from trackslip_gen.layout import API_BASENAME, C_TARGETS, EST_API_BASENAME, ESTIMATOR_BASENAME
-from trackslip_gen.sim.wiring import lines
 from trackslip_gen.templating import render
+from trackslip_gen.wiring import lines
 
 MAGIC = 0x7C5C0E57
 # kernel → (what each input is given, where each output goes), by port name

@@ -390,7 +390,7 @@ static bool trackslip_ref_finite(const trackslip_reference* ref)
 
 int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
 {
-  /* classical Runge-Kutta (trackslip_gen.sim.tableau.RK4): stage s steps by stage[s] dt along k[s - 1] */
+  /* classical Runge-Kutta (trackslip_gen.tableau.RK4): stage s steps by stage[s] dt along k[s - 1] */
   static const trackslip_real stage[4] = {0.0F, 0.5F, 0.5F, 1.0F};
   const casadi_real* arg[TRACKSLIP_WORK(trackslip_reference_ode_SZ_ARG)];
   casadi_real* res[TRACKSLIP_WORK(trackslip_reference_ode_SZ_RES)];

@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from trackslip_gen.sim import batch, cdriver, config
+from trackslip_gen.sim import batch, cdriver, config, records
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.run import simulate
 from trackslip_gen.sweep import metrics
@@ -95,9 +95,9 @@ def test_only_the_c_backends_dopri5_with_a_continuous_controller_is_batched():
 
 def test_the_driver_is_rendered_with_the_layouts_of_one_definition():
     source = cdriver.driver_source("c")
-    for name, value in batch.context():
+    for name, value in records.context():
         assert re.search(rf"^#define {name} {value}$", source, re.MULTILINE), name
     n_constants = int(re.search(r"^#define SIM_NC (\d+)", source, re.MULTILINE).group(1))
-    assert batch.RUN.at("constants").stop - batch.RUN.at("constants").start == n_constants
+    assert records.RUN.at("constants").stop - records.RUN.at("constants").start == n_constants
     with pytest.raises(KeyError, match="RUN has no field 'speed'"):
-        batch.RUN.at("speed")
+        records.RUN.at("speed")

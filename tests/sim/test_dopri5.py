@@ -15,7 +15,7 @@ from trackslip_gen.sim.cdriver import CStepper
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import NZ, ROW, Loop, initial_state, python_closed_loop
 from trackslip_gen.sim.run import E, simulate
-from trackslip_gen.sim.tableau import DOPRI5
+from trackslip_gen.tableau import DOPRI5
 
 DOPRI5_SET = ["sim.integrator=dopri5"]  # at the default rtol = atol = 1e-10
 VARIANTS = {

@@ -47,9 +47,10 @@ import numpy as np
 from trackslip_gen import contract, layout, outputs
 from trackslip_gen.bench import provenance
 from trackslip_gen.sim import config, profile
-from trackslip_gen.sim.loop import CLOSED_LOOPS, Loop, initial_state, ports
+from trackslip_gen.sim.loop import CLOSED_LOOPS, Loop, initial_state
 from trackslip_gen.sweep import campaign, metrics
 from trackslip_gen.sweep.spec import Spec, read
+from trackslip_gen.wiring import ports
 
 SPEC = {
     "description": "issue 11: paper-linear under slip, mass mismatch, both laws, three speeds",

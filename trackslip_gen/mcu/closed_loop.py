@@ -27,7 +27,7 @@ from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile, sil
 from trackslip_gen.sim.cdriver import fixed_context
 from trackslip_gen.sim.config import Scenario, multiple, validate
-from trackslip_gen.sim.tableau import RK4
+from trackslip_gen.tableau import RK4
 from trackslip_gen.templating import render
 
 from .count import count_instructions

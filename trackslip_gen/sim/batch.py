@@ -11,8 +11,8 @@ run the largest |τ_L|, |τ_R| over the t = 0 row, the accepted steps and those 
 slip segment the row at its end (â and i, hence a = 1/(1 − i)) and the largest |e_j| over
 its rows at t ≥ its end − ``last``. What
 crosses the line is four flat arrays of doubles whose records are `RUN`, `SEGMENT`,
-`RESULT` and `SEGMENT_RESULT`: the driver is rendered with their offsets (`context`), so
-each layout is defined here only.
+`RESULT` and `SEGMENT_RESULT` (`records`): the driver is rendered with their offsets, so
+each layout is defined there only.
 
 `batchable` says which scenarios take this path: the C backends' DOPRI5 with a continuous
 controller (``controller.period`` = 0; DOPRI5 has no noise). Every other configuration is
@@ -22,8 +22,6 @@ run by `run.simulate`, one call per run.
 from __future__ import annotations
 
 import ctypes
-import functools
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,70 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from trackslip_gen.layout import C_BACKENDS
-from trackslip_gen.sim import profile
+from trackslip_gen.sim import cdriver, profile
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.errors import DivergenceError
-from trackslip_gen.sim.loop import CLOSED_LOOPS, LAWS, NZ, Loop, initial_state, ports
-
-
-def _n_constants() -> int:
-    """The most constant inputs of a law's closed loop (the driver's SIM_NC)."""
-    from trackslip_gen import contract
-
-    return max(sum(size for name, size in ports(kernel)[0] if name not in contract.DRIVEN)
-               for kernel in CLOSED_LOOPS.values())
-
-
-@dataclass(frozen=True)
-class Layout:
-    """A record of doubles: named fields of fixed sizes, in order."""
-
-    prefix: str  # the driver's names: SIM_<PREFIX> (the size), SIM_<PREFIX>_<FIELD> (offsets)
-    fields: tuple[tuple[str, int], ...]
-
-    @property
-    def size(self) -> int:
-        return sum(n for _, n in self.fields)
-
-    @functools.cached_property
-    def _slices(self) -> dict[str, slice]:
-        ends = itertools.accumulate(n for _, n in self.fields)
-        return {field: slice(end - n, end) for (field, n), end in zip(self.fields, ends, strict=True)}
-
-    def at(self, name: str) -> slice:
-        """The field ``name``'s place in one record."""
-        try:
-            return self._slices[name]
-        except KeyError:
-            raise KeyError(f"{self.prefix} has no field {name!r}; it has "
-                           f"{', '.join(f for f, _ in self.fields)}") from None
-
-    def defines(self) -> list[tuple[str, int]]:
-        """(C name, value): the record's size and each field's offset."""
-        return [(f"SIM_{self.prefix}", self.size),
-                *((f"SIM_{self.prefix}_{name.upper()}", self.at(name).start) for name, _ in self.fields)]
-
-
-# One run: its law (an index of loop.LAWS), its number of segments, (h_min, max_steps,
-# state_bound) as trackslip_sim_dopri5's limits, the tolerances per component, z(0), and
-# the closed loop's constant inputs (loop.Loop.array; a law with fewer leaves the rest).
-RUN = Layout("RUN", (("law", 1), ("n_segments", 1), ("limits", 3), ("rtol", NZ), ("atol", NZ),
-                     ("z0", NZ), ("constants", _n_constants())))
-# One slip segment of a run: its formula's coefficients (`profile.COEFFICIENTS`), where its
-# sample times start in the times array and how many there are, and the start of the
-# window of max_e.
-SEGMENT = Layout("SEGMENT", (("coefficients", len(profile.COEFFICIENTS)), ("times_at", 1), ("n_times", 1),
-                             ("window", 1)))
-# What a run returns: 0 or trackslip_sim_dopri5's failure code (cdriver.ADAPTIVE_FAILURES)
-# with its time, and the largest |tau| over its rows; then one SEGMENT_RESULT a segment.
-RESULT = Layout("RESULT", (("status", 1), ("t_fail", 1), ("peak_abs_tau", 1)))
-SEGMENT_RESULT = Layout("SEGMENT_RESULT", (("a_hat", 1), ("a_true", 1), ("max_e", 1)))
-LAYOUTS = (RUN, SEGMENT, RESULT, SEGMENT_RESULT)
-
-
-def context() -> list[tuple[str, int]]:
-    """The layouts as the driver's #defines."""
-    return [d for layout in LAYOUTS for d in layout.defines()]
+from trackslip_gen.sim.loop import LAWS, Loop, initial_state
+from trackslip_gen.sim.records import RESULT, RUN, SEGMENT, SEGMENT_RESULT
 
 
 def batchable(s: Scenario, backend: str) -> bool:
@@ -116,8 +55,6 @@ class Outcome:
 def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcome]:
     """Integrate every scenario (each `batchable`) in one call of the driver; ``last``:
     max|e| of a segment is taken over its rows at t ≥ its end − ``last``."""
-    from trackslip_gen.sim import cdriver
-
     for s in scenarios:
         if not batchable(s, backend):
             raise ValueError(f"scenario {s.name!r} cannot run batched on {backend}: it needs a C "
@@ -160,8 +97,6 @@ def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcom
 
 
 def _outcome(s: Scenario, n_segments: int, result: np.ndarray) -> Outcome:
-    from trackslip_gen.sim import cdriver
-
     status = int(result[RESULT.at("status")][0])
     if status != 0:
         return Outcome(cdriver.failure(status, float(result[RESULT.at("t_fail")][0]), s.sim),

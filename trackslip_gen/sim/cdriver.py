@@ -2,7 +2,7 @@
 
 templates/sim/driver.c.j2 is rendered with the generated header and source pasted in
 (one translation unit, so the compiled library's cache key covers the kernels too), the
-call of each law's closed loop wired from the generated layout (`loop.ports`, the
+call of each law's closed loop wired from the generated layout (`wiring.ports`, the
 contract's `DRIVEN` inputs from the driver's locals, the others from the loop's constants)
 and the tableaux (`tableau.RK4`, `tableau.DOPRI5`) written out as C; compiled once by
 trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment,
@@ -23,15 +23,16 @@ from functools import cache
 
 import numpy as np
 
-from trackslip_gen import contract, layout, native
-from trackslip_gen.sim import batch, profile, sil, wiring
+from trackslip_gen import contract, layout, native, wiring
+from trackslip_gen.sim import entry_points, profile, records, sil
 from trackslip_gen.sim.config import Scenario, Sim
 from trackslip_gen.sim.errors import DivergenceError
-from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state, ports
+from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged
-from trackslip_gen.sim.tableau import DOPRI5, RK4, Tableau, increment, offset
+from trackslip_gen.tableau import DOPRI5, RK4, Tableau, increment, offset
 from trackslip_gen.templating import render
+from trackslip_gen.wiring import ports
 
 _D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
@@ -77,7 +78,8 @@ def driver_source(backend: str) -> str:
                   n_noise=_driven_size(kernels[0], "noise"),
                   n_constants=max(law["n_constants"] for law in laws),
                   work=wiring.work_sizes(kernels, "SIM"),
-                  row=row_context(), estimates=ESTIMATES, batch=batch.context(),
+                  entry_points=entry_points.declarations(),
+                  row=row_context(), estimates=ESTIMATES, batch=records.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
@@ -173,21 +175,7 @@ def library(backend: str) -> ctypes.CDLL:
     target = layout.C_BACKENDS[backend]
     # the pasted API source includes its headers: they are found beside it (-I)
     built = native.build(path, (f"-I{target.directory()}",), precision=target.precision)
-    dll = ctypes.CDLL(str(built.path))
-    sil.declare(dll)
-    dll.trackslip_sim_sample.restype = ctypes.c_int
-    dll.trackslip_sim_sample.argtypes = [_D, ctypes.c_int, _D, ctypes.c_double, ctypes.c_long,
-                                         _D, _D, _D]
-    dll.trackslip_sim_chunk.restype = ctypes.c_long
-    dll.trackslip_sim_chunk.argtypes = [_D, ctypes.c_int, _D, ctypes.c_double, ctypes.c_long,
-                                        ctypes.c_long, ctypes.c_long, ctypes.c_long, _D,
-                                        ctypes.c_double, _D, _D, _D]
-    dll.trackslip_sim_dopri5.restype = ctypes.c_long
-    dll.trackslip_sim_dopri5.argtypes = [_D, ctypes.c_int, _D, _D, ctypes.c_long, _D, _D, _D, _D,
-                                         _D, _L, _D]
-    dll.trackslip_sim_batch.restype = None
-    dll.trackslip_sim_batch.argtypes = [ctypes.c_long, ctypes.c_long, _D, _D, _D, _D]
-    return dll
+    return entry_points.bind(ctypes.CDLL(str(built.path)))
 
 
 def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:

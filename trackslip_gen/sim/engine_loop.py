@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trackslip_gen.sim import sil
+from trackslip_gen.sim import entry_points, sil
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.engine import MEASURED, SAMPLE, LostError, MujocoPlant
 from trackslip_gen.sim.errors import DivergenceError
@@ -31,8 +31,6 @@ from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged
 from trackslip_gen.sim.terrain import friction_at
 
-_D = ctypes.POINTER(ctypes.c_double)
-ENGINE = ctypes.CFUNCTYPE(ctypes.c_int, _D, _D)
 PROGRESS_EVERY = 500  # periods between progress reports
 
 
@@ -46,17 +44,9 @@ class EngineRecord:
     numbers: dict
 
 
-def declare(dll: ctypes.CDLL) -> None:
-    """trackslip_sil_run_engine's ctypes signature."""
-    dll.trackslip_sil_run_engine.restype = ctypes.c_long
-    dll.trackslip_sil_run_engine.argtypes = [_D, ctypes.c_long, ctypes.c_long, _D, ctypes.c_double,
-                                             ENGINE, _D, _D, ctypes.POINTER(ctypes.c_int)]
-
-
 def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None] | None
              ) -> tuple[np.ndarray, list[Segment], list[slice], int, float, EngineRecord]:
     """(rows, terrain segments, rows of each, control periods, wall time, engine record)."""
-    declare(dll)
     setup = sil.setup_array(s)
     plant = MujocoPlant(s)
     period = s.controller.period
@@ -86,7 +76,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
             failure.append(error)
             return 1
 
-    callback = ENGINE(advance)
+    callback = entry_points.CTYPES["sil_engine"](advance)
     rows = np.empty((n_periods // every + 2, len(ROW)))
     t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
     start = time.perf_counter()

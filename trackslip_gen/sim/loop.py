@@ -26,6 +26,7 @@ import numpy as np
 
 from trackslip_gen import committed, contract
 from trackslip_gen.sim.config import Scenario
+from trackslip_gen.wiring import ports
 
 STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat", "theta_hat")
 NZ = len(STATE)
@@ -36,11 +37,6 @@ CLOSED_LOOPS = dict(zip(LAWS, ("trackslip_closed_loop", "trackslip_closed_loop_p
 # closed loop's input "bounds" (contract: (a_min, a_max, 1/a_max, 1/a_min)).
 ESTIMATES = ((STATE.index("a_hat"), 0), (STATE.index("theta_hat"), 2))
 ROW = ("t", *STATE, "i", "e1", "e2", "e3", "e4", "e5", "tau_L", "tau_R")  # a recorded sample
-
-
-def ports(kernel: str) -> tuple[tuple[tuple[str, int], ...], tuple[tuple[str, int], ...]]:
-    """The (inputs, outputs) of a generated function as (name, size), from the layout."""
-    return committed.python_module().KERNELS[kernel][1:]
 
 
 @dataclass(frozen=True)

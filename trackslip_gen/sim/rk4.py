@@ -15,7 +15,7 @@ import numpy as np
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ClosedLoop
 from trackslip_gen.sim.profile import Segment
-from trackslip_gen.sim.tableau import RK4, Tableau, increment, offset
+from trackslip_gen.tableau import RK4, Tableau, increment, offset
 
 Step = Callable[[ClosedLoop, Segment, float, float, "np.ndarray | None", np.ndarray], np.ndarray]
 

@@ -21,7 +21,8 @@ from collections.abc import Callable
 import numpy as np
 
 from trackslip_gen import api_spec as api
-from trackslip_gen.sim import profile, wiring
+from trackslip_gen import wiring
+from trackslip_gen.sim import profile
 from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
@@ -201,11 +202,3 @@ _D = ctypes.POINTER(ctypes.c_double)
 
 def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
     return None if array is None else array.ctypes.data_as(_D)
-
-
-def declare(dll: ctypes.CDLL) -> None:
-    """trackslip_sil_run's ctypes signature."""
-    dll.trackslip_sil_run.restype = ctypes.c_long
-    dll.trackslip_sil_run.argtypes = [_D, _D, ctypes.c_long, ctypes.c_long, ctypes.c_long, _D,
-                                      ctypes.c_double, _D, _D, _D, ctypes.POINTER(ctypes.c_int)]
-

@@ -10,9 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from trackslip_gen.sim.loop import ports
+from trackslip_gen import committed
 
 Ports = tuple[tuple[str, int], ...]
+
+
+def ports(kernel: str) -> tuple[Ports, Ports]:
+    """The (inputs, outputs) of a generated function as (name, size), from the layout."""
+    return committed.python_module().KERNELS[kernel][1:]
 
 
 def call(kernel: str, arguments: Mapping[str, str], results: Mapping[str, str]) -> list[str]:
