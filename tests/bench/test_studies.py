@@ -37,13 +37,16 @@ def test_the_sampling_study_runs_on_a_tiny_grid(tiny, monkeypatch):
                         ("PERIODS_MS", (1, 10)), ("DELAYS", (0, 1))):
         monkeypatch.setattr(sampling, name, value)
     search = sampling.largest
-    monkeypatch.setattr(sampling, "largest", lambda holds: search(holds, 4))  # 1.2 s: 4, 2, 1, 3 ms
+    # bisections over at most 0..4: delays of up to 4 periods, the first five periods that
+    # divide the 1.2 s run (1, 2, 3, 4, 5 ms)
+    monkeypatch.setattr(sampling, "largest", lambda holds, limit=4: search(holds, min(limit, 4)))
     result, printed = tiny(sampling, "sampling.json", sampling.tables)
     grid = result["grid"]
     assert [(r["period_ms"], r["delay_periods"]) for r in grid] == [(1, 0), (1, 1), (10, 0), (10, 1)]
     assert all(not r["diverged"] and len(r["segments"]) == 3 for r in grid)
     (limits,) = result["limits"]
-    assert 0 <= limits["largest_period_ms"] <= 4 and 0 <= limits["largest_delay_ms_at_1ms"] <= 4
+    assert limits["largest_period_ms"] in (1, 2, 3, 4, 5)
+    assert 0 <= limits["largest_delay_ms_at_1ms"] <= 4
     assert limits["one_khz_vs_continuous"] >= 0 and len(limits["continuous"]["segments"]) == 3
     assert printed.count("| paper-linear | derived |") == 5  # four grid rows, one limits row
 
