@@ -1,5 +1,6 @@
 """The whole derivation, section by section, and every claim it checks."""
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cache
 
@@ -33,31 +34,77 @@ class Derivation:
     observability: observability.Observability
 
 
+# The sections in the paper's order, each derived from the ones before (by field name).
+SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
+    ("kinematics", lambda p: kinematics.derive()),
+    ("dynamics", lambda p: dynamics.derive(p["kinematics"])),
+    ("backstepping", lambda p: backstepping.derive(p["kinematics"], p["dynamics"])),
+    ("adaptation", lambda p: adaptation.derive(p["kinematics"], p["backstepping"])),
+    ("correction", lambda p: correction.derive(p["kinematics"], p["dynamics"],
+                                               p["backstepping"], p["adaptation"])),
+    ("projection", lambda p: projection.derive(p["correction"])),
+    ("repair", lambda p: repair.derive(p["kinematics"], p["backstepping"], p["adaptation"])),
+    ("observability", lambda p: observability.derive(p["kinematics"])),
+)
+
+
+def _repaired(p: dict, section: str) -> list[Claim]:
+    """The repaired proof's claims of ``section`` (made once, kept in ``p``)."""
+    if "repaired" not in p:
+        p["repaired"] = repair.claims(p["repair"])
+    return [c for c in p["repaired"] if c.section == section]
+
+
+# The claims in the paper's order, in groups: the sections a group needs, and its claims.
+CLAIMS: tuple[tuple[tuple[str, ...], Callable[[dict], list[Claim]]], ...] = (
+    (("kinematics",), lambda p: kinematics.claims(p["kinematics"])),
+    (("dynamics",), lambda p: dynamics.claims(p["kinematics"], p["dynamics"])),
+    (("backstepping",), lambda p: backstepping.claims(p["kinematics"], p["dynamics"],
+                                                      p["backstepping"])),
+    (("repair",), lambda p: _repaired(p, "3.1")),  # the paper's proof repaired, beside §3.1
+    (("adaptation",), lambda p: adaptation.claims(p["kinematics"], p["backstepping"],
+                                                  p["adaptation"])),
+    (("repair",), lambda p: _repaired(p, "3.2")),  # and beside §3.2
+    (("correction",), lambda p: correction.claims(p["correction"])),
+    (("projection",), lambda p: projection.claims(p["projection"])),
+    (("observability",), lambda p: observability.claims(p["observability"])),
+    ((), lambda p: estimator.claims()),
+)
+
+
+def _derivation(p: dict) -> Derivation:
+    return Derivation(**{name: p[name] for name, _ in SECTIONS})
+
+
 @cache
 def derive_all() -> Derivation:
     """Run the derivation in the paper's order (each section uses the ones before)."""
-    k = kinematics.derive()
-    d = dynamics.derive(k)
-    s = backstepping.derive(k, d)
-    ad = adaptation.derive(k, s)
-    cor = correction.derive(k, d, s, ad)
-    return Derivation(k, d, s, ad, cor, projection.derive(cor), repair.derive(k, s, ad),
-                      observability.derive(k))
+    p: dict = {}
+    for name, derive in SECTIONS:
+        p[name] = derive(p)
+    return _derivation(p)
 
 
 def all_claims(p: Derivation) -> list[Claim]:
     """Every printed statement the derivation checks, in the paper's order."""
-    k, d, s, ad = p.kinematics, p.dynamics, p.backstepping, p.adaptation
-    repaired = repair.claims(p.repair)  # the paper's proof repaired, beside §3.1 and §3.2
-    return [
-        *kinematics.claims(k),
-        *dynamics.claims(k, d),
-        *backstepping.claims(k, d, s),
-        *[c for c in repaired if c.section == "3.1"],
-        *adaptation.claims(k, s, ad),
-        *[c for c in repaired if c.section == "3.2"],
-        *correction.claims(p.correction),
-        *projection.claims(p.projection),
-        *observability.claims(p.observability),
-        *estimator.claims(),
-    ]
+    sections = {name: getattr(p, name) for name, _ in SECTIONS}
+    return [c for _, group in CLAIMS for c in group(sections)]
+
+
+def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
+    """(index in `CLAIMS`, its claims) for every group, each as soon as the sections it
+    needs are derived, so that a caller can check them while the next sections are
+    derived. The groups in index order are `all_claims`' list."""
+    p: dict = {}
+    done: set[int] = set()
+
+    def ready() -> Iterator[tuple[int, list[Claim]]]:
+        for n, (needs, group) in enumerate(CLAIMS):
+            if n not in done and all(name in p for name in needs):
+                done.add(n)
+                yield n, group(p)
+
+    yield from ready()
+    for name, derive in SECTIONS:
+        p[name] = derive(p)
+        yield from ready()

@@ -10,17 +10,13 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import json
-import multiprocessing
 import os
-import pickle
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import sympy as sp
-
-from trackslip_gen import outputs
-from trackslip_gen.claims import Claim, Result, check
+from trackslip_gen import claim_workers, outputs
+from trackslip_gen.claims import Claim, Result
 from trackslip_gen.layout import AUDIT_FILE, DERIVATION_REPORT_FILE
 from trackslip_gen.report.derivation import render_report
 
@@ -59,39 +55,29 @@ class Audit:
         return "\n".join(lines)
 
 
-_FORKED: Sequence[Claim] = ()  # the claims a forked worker checks, by index
-
-
-def _check_fresh(claim: Claim) -> Result:
-    """``check`` from an empty SymPy cache: the form of a result can depend on what SymPy has
-    cached (seen: a residual factored or expanded after other claims), so a claim's record
-    must not depend on which claims were checked before it, nor in which process."""
-    sp.core.cache.clear_cache()
-    return check(claim)
-
-
-def _check_forked(index: int) -> bytes:
-    """A worker's result, pickled here without its claim (the parent has it) and unpickled
-    by `_unpickled`."""
-    return pickle.dumps(dataclasses.replace(_check_fresh(_FORKED[index]), claim=None))
-
-
-def _unpickled(data: bytes, claim: Claim) -> Result:
-    """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
-    −2·(a − b) would come back as −2a + 2b."""
-    with sp.evaluate(False):
-        return dataclasses.replace(pickle.loads(data), claim=claim)
-
-
 def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
-    """Check every claim; claim ids must be unique.
+    """Check every claim; claim ids must be unique (`run_groups` with one group)."""
+    return run_groups([(0, claims)], processes)
+
+
+def run_groups(groups: Iterable[tuple[int, Sequence[Claim]]], processes: int = 1) -> Audit:
+    """Check the claims of numbered groups as they arrive (`paper.claims_as_derived`): with
+    ``processes`` > 1 by worker processes (`claim_workers`) while the caller makes the next
+    group. The audit lists the groups in their numbers' order, whatever finished
+    first; claim ids must be unique.
 
     A claim that restates an earlier one (`Claim.restates`) must compare the same forms
     under the same assumptions; it is not checked again but given that claim's result.
-    With ``processes`` > 1 the claims (independent of each other) are checked by that many
-    forked workers, which inherit the claims; the results keep the claims' order, so the
-    audit is the same whatever finishes first.
     """
+    arrived: dict[int, Sequence[Claim]] = {}
+    with claim_workers.Workers(processes) as workers:
+        for number, group in groups:
+            arrived[number] = group
+            for c in group:
+                if not c.restates:
+                    workers.submit(c)
+        results = workers.results()
+    claims = [c for number in sorted(arrived) for c in arrived[number]]
     ids = [c.id for c in claims]
     duplicates = sorted({x for x in ids if ids.count(x) > 1})
     if duplicates:
@@ -100,8 +86,6 @@ def run(claims: Sequence[Claim], processes: int = 1) -> Audit:
     for c in claims:
         if c.restates:
             _check_restatement(c, by_id.get(c.restates), ids)
-    checked = [c for c in claims if not c.restates]
-    results = {r.claim.id: r for r in _check_all(checked, processes)}
     return Audit(tuple(results[c.id] if not c.restates else _restated(c, results[c.restates])
                        for c in claims))
 
@@ -122,21 +106,6 @@ def _restated(claim: Claim, original: Result) -> Result:
     return dataclasses.replace(original, claim=claim, seconds=0.0,
                                evidence=f"the comparison of claim {original.claim.id}, printed "
                                         f"again: {original.evidence}")
-
-
-def _check_all(claims: Sequence[Claim], processes: int) -> list[Result]:
-    if processes < 2 or len(claims) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [_check_fresh(c) for c in claims]
-    global _FORKED
-    _FORKED = claims
-    try:
-        with multiprocessing.get_context("fork").Pool(processes) as pool:
-            results = pool.map(_check_forked, range(len(claims)), chunksize=1)
-            pool.close()  # the workers end on their own, not by SIGTERM
-            pool.join()
-    finally:
-        _FORKED = ()
-    return [_unpickled(r, c) for r, c in zip(results, claims, strict=True)]
 
 
 def default_processes() -> int:

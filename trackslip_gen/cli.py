@@ -37,7 +37,7 @@ class _Parser(argparse.ArgumentParser):
 def _derive(args: argparse.Namespace) -> int:
     from trackslip_gen import audit
     from trackslip_gen.derive.algebra import DerivationError
-    from trackslip_gen.derive.paper import all_claims, derive_all
+    from trackslip_gen.derive.paper import claims_as_derived
     from trackslip_gen.derive.printed import READING_NOTES
 
     if args.update_expected and _installed(args.expected):
@@ -48,17 +48,15 @@ def _derive(args: argparse.Namespace) -> int:
                          "recorded expectations; it was left alone")
     outputs.target_directory(args.out)  # refuse a bad --out before the work
     start = time.perf_counter()
-    try:
-        derivation = derive_all()
+    try:  # each section's claims checked while the next sections are derived
+        result = audit.run_groups(claims_as_derived(), processes=audit.default_processes())
     except DerivationError as error:
         print(f"error: the derivation failed: {error}", file=sys.stderr)
         return 1
-    derived_at = time.perf_counter()
-    result = audit.run(all_claims(derivation), processes=audit.default_processes())
     checked_at = time.perf_counter()
     written = audit.write_outputs(result, args.out, READING_NOTES)
     print(result.table())
-    print(f"derivation {derived_at - start:.2f}s, claims {checked_at - derived_at:.2f}s, "
+    print(f"derivation and claims {checked_at - start:.2f}s, "
           f"total {time.perf_counter() - start:.2f}s; wrote {', '.join(str(p) for p in written)}")
     if args.update_expected:
         outputs.replace_file(args.expected, audit.dumps(result.expectations()))

@@ -1,10 +1,12 @@
 """The claim-checking core: zero test and verdict rules, on toy claims."""
 
+import dataclasses
+
 import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from trackslip_gen.derive.paper import all_claims
+from trackslip_gen.derive.paper import CLAIMS, all_claims, claims_as_derived
 
 from trackslip_gen import audit
 from trackslip_gen.claims import Assumption, Claim, check, zero_test
@@ -174,3 +176,30 @@ def test_forked_workers_give_the_sequential_audit(derivation):
     report.md hold) are those of one process checking them in order."""
     claims = all_claims(derivation)
     assert audit.run(claims, processes=2).records() == audit.run(claims, processes=1).records()
+
+
+@pytest.mark.slow
+def test_the_claims_as_derived_are_all_claims_in_order(derivation):
+    """`make derive` takes the claims group by group as the sections are derived: in the
+    groups' order they are `all_claims`' list, the same claims."""
+    groups = dict(claims_as_derived())
+    assert sorted(groups) == list(range(len(CLAIMS)))
+    assert [c for n in sorted(groups) for c in groups[n]] == all_claims(derivation)
+
+
+def test_groups_checked_as_they_arrive_are_listed_in_their_order():
+    """Groups arriving out of order (as `claims_as_derived` yields them) give the audit of
+    their claims in the groups' order, checked by workers or in this process alike."""
+    first, second = toy(x + x, 2 * x), toy(x * (y + 1), x * y + x)
+    first, second = (dataclasses.replace(first, id="a"), dataclasses.replace(second, id="b"))
+    for processes in (1, 2):
+        ran = audit.run_groups([(1, [second]), (0, [first])], processes=processes)
+        assert [r.claim.id for r in ran.results] == ["a", "b"]
+        assert [r.verdict for r in ran.results] == ["holds", "holds"]
+
+
+def test_a_claim_that_cannot_be_checked_fails_the_audit_in_a_worker_too():
+    broken = toy(sp.Matrix([x]), sp.Matrix([x, y]))  # shapes that cannot be compared
+    for processes in (1, 2):
+        with pytest.raises(sp.ShapeError, match="size mismatch"):
+            audit.run_groups([(0, [broken])], processes=processes)

@@ -1,0 +1,80 @@
+"""Claims checked by worker processes as they arrive, so that `make derive` checks the claims
+of a section while the next sections are derived.
+
+The workers are forked when `Workers` is made (before the derivation: a small process to
+copy) and take claims in the order they are submitted, each as soon as it is free. A claim
+crosses pickled and is rebuilt unevaluated (`_loads`), so the worker checks the very
+expression trees the parent made; it is checked from an empty SymPy cache (`check_fresh`)
+and its `Result` comes back the same way, without the claim. Without ``fork`` (or with one
+process) claims are checked in this process as they are submitted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import os
+import pickle
+from multiprocessing.pool import AsyncResult
+
+import sympy as sp
+
+from trackslip_gen.claims import Claim, Result, check
+
+NICE = 10  # the workers' niceness increment
+
+
+def check_fresh(claim: Claim) -> Result:
+    """``check`` from an empty SymPy cache: the form of a result can depend on what SymPy has
+    cached (seen: a residual factored or expanded after other claims), so a claim's record
+    must not depend on which claims were checked before it, nor in which process."""
+    sp.core.cache.clear_cache()
+    return check(claim)
+
+
+def _loads(data: bytes) -> object:
+    """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
+    −2·(a − b) would come back as −2a + 2b."""
+    with sp.evaluate(False):
+        return pickle.loads(data)
+
+
+def _check_pickled(data: bytes) -> bytes:
+    return pickle.dumps(dataclasses.replace(check_fresh(_loads(data)), claim=None))
+
+
+class Workers:
+    """Check claims in ``processes`` worker processes (module docstring); a context manager
+    that ends the workers on leaving."""
+
+    def __init__(self, processes: int) -> None:
+        forking = processes > 1 and "fork" in multiprocessing.get_all_start_methods()
+        # niced: the parent's derivation, which makes the claims, keeps its core
+        self.pool = (multiprocessing.get_context("fork").Pool(processes, os.nice, (NICE,))
+                     if forking else None)
+        self.submitted: list[tuple[Claim, AsyncResult | Result]] = []
+
+    def __enter__(self) -> Workers:
+        return self
+
+    def __exit__(self, kind: type | None, *exc: object) -> None:
+        if self.pool is not None:
+            if kind is None:
+                self.pool.close()  # the workers end on their own once the queue is done
+            else:
+                self.pool.terminate()
+            self.pool.join()
+
+    def submit(self, claim: Claim) -> None:
+        """Queue ``claim`` for the next free worker (or check it now, without workers)."""
+        if self.pool is None:
+            self.submitted.append((claim, check_fresh(claim)))
+        else:
+            self.submitted.append((claim, self.pool.apply_async(_check_pickled,
+                                                                (pickle.dumps(claim),))))
+
+    def results(self) -> dict[str, Result]:
+        """Every submitted claim's result, by claim id, once all are checked."""
+        return {claim.id: (pending if isinstance(pending, Result)
+                           else dataclasses.replace(_loads(pending.get()), claim=claim))
+                for claim, pending in self.submitted}
