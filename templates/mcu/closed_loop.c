@@ -65,7 +65,7 @@ static unsigned long bits(float x)
     return (unsigned long)u;
 }
 
-static void count_kernels(const trackslip_ctl* ctl, const float x[5], const float eta[2],
+static void count_kernels(const trackslip_ctl* ctl, const float x[SIL_SAMPLE_ETA], const float eta[SIL_NETA],
                           const trackslip_reference* ref)
 {
 #if CL_CASADI
@@ -76,8 +76,8 @@ static void count_kernels(const trackslip_ctl* ctl, const float x[5], const floa
 #endif
     const float* arg[CL_SZ_ARG];
     float* res[CL_KERNEL_SZ_RES];
-    float tau[2], rate[2], e[5];
-    CL_KERNEL_ARGS(ctl, x, x + 3, eta, ref, arg, res, tau, rate, e);
+    float tau[SIL_NTAU], rate[2], e[SIL_NE];
+    CL_KERNEL_ARGS(ctl, x, x + SIL_SAMPLE_XI, eta, ref, arg, res, tau, rate, e);
     trackslip_kernel_begin();
     CL_KERNEL(arg, res, 0, 0, 0);
     trackslip_kernel_end();
@@ -99,15 +99,16 @@ int main(void)
     const trackslip_params params = CL_PARAMS;
     const trackslip_gains gains = CL_GAINS;
     const trackslip_limits limits = CL_LIMITS;
-    static const double segments[CL_N_SEGMENTS][6] = CL_SEGMENTS;
+    static const double segments[CL_N_SEGMENTS][SIL_NSEGMENT] = CL_SEGMENTS;
     static trackslip_real history[(CL_DELAY + 1) * SIL_NMEAS];
-    static const double est_q[5] = CL_EST_Q, est_sigma0[5] = CL_EST_SIGMA0;
-    const sil_plant plant = {&segments[0][0], CL_N_SEGMENTS, CL_PLANT_P, CL_PERIOD, CL_SUBSTEPS,
-                             CL_DELAY, CL_VELOCITY, CL_SENSORS};
+    static const double est_q[SIL_NEST] = CL_EST_Q, est_sigma0[SIL_NEST] = CL_EST_SIGMA0;
+    const sil_plant plant = {.segments = &segments[0][0], .n_segments = CL_N_SEGMENTS,
+                             .p = CL_PLANT_P, .period = CL_PERIOD, .substeps = CL_SUBSTEPS,
+                             .delay = CL_DELAY, .velocity = CL_VELOCITY, .sensors = CL_SENSORS};
     sil_state state = {.x = CL_X0, .history = history}; /* the filter: sil_filter_init */
     trackslip_reference ref = CL_REFERENCE;
     trackslip_ctl ctl;
-    float tau[2], e[5];
+    float tau[SIL_NTAU], e[SIL_NE];
     int sample = 0;
     long k;
     int rc = trackslip_ctl_init(&ctl, CL_LAW, &params, &gains, &limits, CL_A_HAT0);
@@ -128,10 +129,10 @@ int main(void)
         }
         a_hat = ctl.a_hat; /* after certainty equivalence's set_slip, as the host records it */
         theta_hat = ctl.theta_hat;
-        if (k % CL_COUNT_EVERY == 0) count_kernels(&ctl, m, m + 5, &ref);
+        if (k % CL_COUNT_EVERY == 0) count_kernels(&ctl, m, m + SIL_SAMPLE_ETA, &ref);
         if (k == 0) top = trackslip_stack_paint();
         trackslip_bench_begin();
-        rc = trackslip_ctl_step(&ctl, m, m + 3, m + 5, &ref, CL_DT, tau, sampled ? e : 0);
+        rc = trackslip_ctl_step(&ctl, m, m + SIL_SAMPLE_XI, m + SIL_SAMPLE_ETA, &ref, CL_DT, tau, sampled ? e : 0);
         trackslip_bench_end();
         if (k == 0) trackslip_metric("stack_step", (long)trackslip_stack_used(top));
         if (rc != TRACKSLIP_OK) return failed("trackslip_ctl_step", k, rc);

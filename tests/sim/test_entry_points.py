@@ -1,6 +1,7 @@
-"""The C driver's entry points are declared once (`entry_points`): the compiled library
-exports each with the declared ctypes signature, and a signature changed on one side only,
-in the table or in the driver's definition, stops the driver compiling."""
+"""What crosses between Python and the C driver is declared once: the entry points
+(`entry_points`), exported with the declared ctypes signatures, and the SIL setup's fields
+(`sil.setup_layout`); a signature or a length changed on one side only, in the table or in
+the C, stops the driver compiling."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ import subprocess
 
 import pytest
 
-from trackslip_gen import layout, native
-from trackslip_gen.sim import cdriver, entry_points
+from trackslip_gen import api_spec, layout, native
+from trackslip_gen.sim import cdriver, entry_points, records, sil
 from trackslip_gen.sim.entry_points import ENTRY_POINTS, Signature
 
 
@@ -69,3 +70,23 @@ def test_declarations_render_callbacks_before_the_functions_that_take_them():
     assert lines[-1] == "void f(sil_engine advance);"
     assert lines.index("typedef int (*sil_engine)(const double* tau, double* measured);") < len(lines) - 1
     assert ctypes.sizeof(entry_points.CTYPES["sil_engine"]) == ctypes.sizeof(ctypes.c_void_p)
+
+
+def test_a_setup_length_changed_on_one_side_only_breaks_the_build(monkeypatch):
+    """The setup's fields are as long as the API arrays they fill (qr: the reference's)."""
+    layout_ = sil.setup_layout()
+    longer = records.Layout(layout_.prefix, tuple((name, n + 1 if name == "qr" else n)
+                                                  for name, n in layout_.fields))
+    monkeypatch.setattr(sil, "setup_layout", lambda: longer)
+    done = _compiles(cdriver.driver_source("c"))
+    assert done.returncode != 0
+    assert "sil_setup_qr_fits_qr" in done.stderr, done.stderr[-2000:]
+
+
+def test_the_loops_sizes_are_the_generated_layouts():
+    """sil.c.j2's sizes come from the kernels' ports: the plant's state is the pose and the
+    wheel speeds, a sample the pose, wheel speeds and body velocity the API's step takes."""
+    n = sil.sizes()
+    # x = (X, Y, psi, omega_L, omega_R), eta = (v, omega)
+    assert (n["NX"], n["NQ"], n["NXI"], n["NETA"]) == (5, 3, 2, 2)
+    assert n["NEST"] == len(api_spec.EST_STATE) and n["NEST_P"] == n["NEST"] * (n["NEST"] + 1) // 2

@@ -12,7 +12,6 @@ of the estimated loop.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -115,11 +114,10 @@ def control_period(s: Scenario) -> float:
 
 def host_setup(s: Scenario, period: float) -> dict[str, np.ndarray]:
     """What the host run of s at the firmware's period passes its loop (`sil.setup_array`),
-    by `sil.SETUP` name: the firmware takes the sensors' and the filter's values from it."""
+    by `sil.setup_layout` field: the firmware takes the sensors' and the filter's values from it."""
     sampled = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=period))
-    values = sil.setup_array(sampled)
-    ends = itertools.accumulate(size for _, size in sil.SETUP)
-    return {name: values[end - size:end] for (name, size), end in zip(sil.SETUP, ends, strict=True)}
+    values, setup = sil.setup_array(sampled), sil.setup_layout()
+    return {name: values[setup.at(name)] for name, _ in setup.fields}
 
 
 def _steps(t: float, dt: float, what: str) -> int:

@@ -24,7 +24,7 @@ from functools import cache
 import numpy as np
 
 from trackslip_gen import contract, layout, native, wiring
-from trackslip_gen.sim import entry_points, profile, records, sil
+from trackslip_gen.sim import engine, entry_points, profile, records, sil
 from trackslip_gen.sim.config import Scenario, Sim
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state
@@ -78,12 +78,22 @@ def driver_source(backend: str) -> str:
                   n_noise=_driven_size(kernels[0], "noise"),
                   n_constants=max(law["n_constants"] for law in laws),
                   work=wiring.work_sizes(kernels, "SIM"),
-                  entry_points=entry_points.declarations(),
+                  entry_points=entry_points.declarations(), engine=engine_context(),
                   row=row_context(), estimates=ESTIMATES, batch=records.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
                   source=(folder / f"{model}.c").read_text(encoding="utf-8"))
+
+
+def engine_context() -> dict:
+    """An external plant's sample (`engine.SAMPLE`'s first `engine.MEASURED`): its size and
+    where the slip is; it starts as a sample of the sampled loop (q, xi, eta), in its order."""
+    loop_sample = (*STATE[:sil.sizes()["NQ"] + sil.sizes()["NXI"]], "v", "omega")
+    if engine.SAMPLE[:len(loop_sample)] != loop_sample:
+        raise ValueError(f"engine.SAMPLE starts {engine.SAMPLE[:len(loop_sample)]}, not the "
+                         f"sampled loop's sample {loop_sample}")
+    return {"size": engine.MEASURED, "i": engine.SAMPLE.index("i")}
 
 
 def law_context(index: int, law: str) -> dict:

@@ -14,6 +14,7 @@ emulated Cortex-M4F compare sample by sample. The estimates evolve only through 
 from __future__ import annotations
 
 import ctypes
+import functools
 import itertools
 import time
 from collections.abc import Callable
@@ -27,6 +28,7 @@ from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, mult
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
 from trackslip_gen.sim.profile import Segment
+from trackslip_gen.sim.records import Layout
 from trackslip_gen.sim.rk4 import diverged
 from trackslip_gen.templating import render
 
@@ -37,16 +39,39 @@ TRACKING_ERROR = "trackslip_tracking_error"
 # measurement.velocity → sil.c.j2's SIL_TRUE, SIL_ODOMETRY, SIL_ESTIMATED
 VELOCITY_MODES = {"true": 0, "wheel-odometry": 1, "estimated": 2}
 API_LAWS = {law.name: law for law in api.LAWS}
-# The host run's setup array (trackslip_sil_run's first argument), in order.
-SETUP = (("plant_p", 4), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)), ("limits", 3),
-         ("qr", 3), ("eta_r", 2), ("deta_r", 2), ("a_hat0", 1), ("law", 1), ("period", 1),
-         ("substeps", 1), ("delay", 1), ("velocity", 1), ("pose_every", 1), ("pose_sigma", 3),
-         ("gyro_sigma", 1), ("gyro_bias", 1), ("certainty", 1), ("est_q", 5),
-         ("est_sigma0", 5), ("seed", 2), ("pose_delay", 1), ("xi_still", 1))
+LIMITS = ("a_min", "a_max", "tau_max")  # trackslip_limits' fields, in the setup's order
 # measurement.seed (a uint64_t) crosses in two exact 32-bit halves, high first: a double
 # holds only 53 bits.
 SEED_HALF = 2**32
-OFFSETS = {name: sum(size for _, size in SETUP[:k]) for k, (name, _) in enumerate(SETUP)}
+
+
+@functools.cache
+def sizes() -> dict[str, int]:
+    """The sampled loop's array sizes (sil.c.j2's ``SIL_<NAME>``), read from the generated
+    layout (the kernels' ports), the estimator API's state and the slip segment's record."""
+    def port(kernel: str, side: int, name: str) -> int:
+        return dict(wiring.ports(kernel)[side])[name]
+
+    return {"NX": port(PLANT, 0, "x"), "NP": port(PLANT, 0, "p"), "NQ": port(TRACKING_ERROR, 0, "q"),
+            "NXI": port(VELOCITY, 0, "xi"), "NETA": port(VELOCITY, 1, "eta"),
+            "NE": port(TRACKING_ERROR, 1, "e"), "NTAU": port(PLANT, 0, "tau"),
+            "NEST": len(api.EST_STATE), "NEST_P": len(api.EST_UPPER),
+            "NSEGMENT": len(profile.COEFFICIENTS)}
+
+
+@functools.cache
+def setup_layout() -> Layout:
+    """The host run's setup array (trackslip_sil_run's first argument), field by field."""
+    n = sizes()
+    return Layout("SETUP", (
+        ("plant_p", n["NP"]), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)),
+        ("limits", len(LIMITS)), ("qr", n["NQ"]), ("eta_r", n["NETA"]), ("deta_r", n["NETA"]),
+        ("a_hat0", 1), ("law", 1), ("period", 1), ("substeps", 1), ("delay", 1), ("velocity", 1),
+        ("pose_every", 1), ("pose_sigma", n["NQ"]), ("gyro_sigma", 1), ("gyro_bias", 1),
+        ("certainty", 1), ("est_q", n["NEST"]), ("est_sigma0", n["NEST"]), ("seed", 2),
+        ("pose_delay", 1), ("xi_still", 1)))
+
+
 # Where the recorded row's state comes from in the host run (loop.STATE order).
 STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
                  "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
@@ -65,7 +90,8 @@ def loop_context(fixed: dict) -> dict:
     slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
-    return {"nx": 5, "fixed": fixed, "pending_fixes": PENDING_FIXES,
+    return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES,
+            "est_index": {name: api.EST_STATE.index(name) for name in ("theta", "b_g")},
             "sil_work": wiring.work_sizes(kernels, "SIL"),
             "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
@@ -88,13 +114,16 @@ def render_loop(fixed: dict) -> str:
 
 def host_context() -> dict:
     """The context of the driver's trackslip_sil_run."""
-    return {"setup": OFFSETS, "late_periods": LATE_PERIODS, "params": [f.name for f in api.PARAMS],
-            "gains": [f.name for f in api.GAINS], "limits": ["a_min", "a_max", "tau_max"],
+    setup = setup_layout()
+    return {"setup": {name: setup.at(name).start for name, _ in setup.fields},
+            "setup_n": dict(setup.fields), "late_periods": LATE_PERIODS,
+            "params": [f.name for f in api.PARAMS], "gains": [f.name for f in api.GAINS],
+            "limits": LIMITS,
             "state": [STATE_SOURCES[name] for name in STATE]}
 
 
 def setup_array(s: Scenario) -> np.ndarray:
-    """The scenario as trackslip_sil_run's setup (`SETUP`), checked for the controller API
+    """The scenario as trackslip_sil_run's setup (`setup_layout`), checked for the controller API
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
     if s.controller.law not in API_LAWS:
@@ -119,7 +148,8 @@ def setup_array(s: Scenario) -> np.ndarray:
               "est_sigma0": s.estimator.sigma0, "seed": divmod(m.seed, SEED_HALF),
               "pose_delay": (_count(m.pose_delay, c.period, "measurement.pose_delay"),),
               "xi_still": (s.estimator.xi_still,)}
-    return np.array([v for name, size in SETUP for v in _sized(values[name], size, name)])
+    return np.array([v for name, size in setup_layout().fields
+                     for v in _sized(values[name], size, name)])
 
 
 def _sized(values: tuple[float, ...], size: int, name: str) -> tuple[float, ...]:
@@ -170,7 +200,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     wall = time.perf_counter() - start
     if count == -3:
         raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
-                          f"of {int(setup[OFFSETS['delay']]) + 1} samples")
+                          f"of {int(setup[setup_layout().at('delay')][0]) + 1} samples")
     if count == -1:
         raise diverged(float(t_fail[0]), s.sim.state_bound,
                        "a shorter controller.period or measurement.delay, or milder gains")
