@@ -6,7 +6,8 @@
 `increment`, whose text is both C and Python. `DOPRI5` is the Dormand–Prince 5(4) pair
 with its quartic continuous extension (Hairer, Nørsett & Wanner, Solving ODEs I, Table
 II.5.2 for ``c``, ``a``, ``b``, ``e``; Shampine (1986) for the dense output ``p``, the
-values of scipy's ``RK45``), the C driver's adaptive integrator (templates/sim/driver.c.j2).
+values of scipy's ``RK45``), the C driver's adaptive integrator (its stages rendered in
+templates/sim/driver.c.j2, its step control in templates/sim/runtime/dopri5.c).
 """
 
 from __future__ import annotations

@@ -90,3 +90,12 @@ def test_the_loops_sizes_are_the_generated_layouts():
     # x = (X, Y, psi, omega_L, omega_R), eta = (v, omega)
     assert (n["NX"], n["NQ"], n["NXI"], n["NETA"]) == (5, 3, 2, 2)
     assert n["NEST"] == len(api_spec.EST_STATE) and n["NEST_P"] == n["NEST"] * (n["NEST"] + 1) // 2
+
+
+def test_the_runtime_c_is_pasted_as_it_is():
+    """templates/sim/runtime/*.c are C, not templates: the driver holds each one's text."""
+    sources = cdriver.runtime_sources()
+    assert "dopri5" in sources
+    driver = cdriver.driver_source("c")
+    for name, text in sources.items():
+        assert text in driver, name

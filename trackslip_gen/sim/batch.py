@@ -1,6 +1,6 @@
 """Many DOPRI5 runs in one call of the C driver, measured on the fly, no trajectory kept.
 
-``trackslip_sim_batch`` (templates/sim/driver.c.j2) integrates each run of a batch by the
+``trackslip_sim_batch`` (templates/sim/runtime/dopri5.c) integrates each run of a batch by the
 same segment integrator as ``trackslip_sim_dopri5`` (the same steps: the step sequence does
 not depend on the sample times, which the dense output serves), but measures only what the
 campaign's metrics need, at the cost they need: rows (dense output and one closed-loop
