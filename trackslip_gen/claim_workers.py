@@ -2,10 +2,12 @@
 of a section while the next sections are derived.
 
 The workers are forked when `Workers` is made (before the derivation: a small process to
-copy) and take claims in the order they are submitted, each as soon as it is free. A claim
+copy), or started from a fresh server process when JAX is loaded (its threads make a fork
+unsafe; e.g. in a test process that ran the diffrax benchmark's tests), and take claims in
+the order they are submitted, each as soon as one is free. A claim
 crosses pickled and is rebuilt unevaluated (`_loads`), so the worker checks the very
 expression trees the parent made; it is checked from an empty SymPy cache (`check_fresh`)
-and its `Result` comes back the same way, without the claim. Without ``fork`` (or with one
+and its `Result` comes back the same way, without the claim. Without that start method (or with one
 process) claims are checked in this process as they are submitted.
 """
 
@@ -15,6 +17,7 @@ import dataclasses
 import multiprocessing
 import os
 import pickle
+import sys
 from multiprocessing.pool import AsyncResult
 
 import sympy as sp
@@ -48,10 +51,11 @@ class Workers:
     that ends the workers on leaving."""
 
     def __init__(self, processes: int) -> None:
-        forking = processes > 1 and "fork" in multiprocessing.get_all_start_methods()
-        # niced: the parent's derivation, which makes the claims, keeps its core
-        self.pool = (multiprocessing.get_context("fork").Pool(processes, os.nice, (NICE,))
-                     if forking else None)
+        start = "forkserver" if "jax" in sys.modules else "fork"
+        self.pool = None
+        if processes > 1 and start in multiprocessing.get_all_start_methods():
+            # niced: the parent's derivation, which makes the claims, keeps its core
+            self.pool = multiprocessing.get_context(start).Pool(processes, os.nice, (NICE,))
         self.submitted: list[tuple[Claim, AsyncResult | Result]] = []
 
     def __enter__(self) -> Workers:

@@ -13,7 +13,7 @@ import subprocess
 import pytest
 
 from trackslip_gen import api_spec, layout, native
-from trackslip_gen.sim import cdriver, entry_points, records, sil
+from trackslip_gen.sim import cdriver, entry_points, records, runtime_c, sil
 from trackslip_gen.sim.entry_points import ENTRY_POINTS, Signature
 
 
@@ -94,8 +94,8 @@ def test_the_loops_sizes_are_the_generated_layouts():
 
 def test_the_runtime_c_is_pasted_as_it_is():
     """templates/sim/runtime/*.c are C, not templates: the driver holds each one's text."""
-    sources = cdriver.runtime_sources()
-    assert "dopri5" in sources
+    sources = runtime_c.sources()
+    assert {"dopri5", "sil_loop"} <= sources.keys()
     driver = cdriver.driver_source("c")
     for name, text in sources.items():
         assert text in driver, name

@@ -5,8 +5,8 @@ templates/sim/driver.c.j2 is rendered with the generated header and source paste
 call of each law's closed loop wired from the generated layout (`wiring.ports`, the
 contract's `DRIVEN` inputs from the driver's locals, the others from the loop's constants),
 the tableaux' stages (`tableau.RK4`, `tableau.DOPRI5`) written out as C and the runtime C
-of templates/sim/runtime/ pasted (`runtime_sources`: DOPRI5's step control, its sink and
-the batch); compiled once by
+of templates/sim/runtime/ pasted (`runtime_c`, in `sil.loop_context`: DOPRI5's step
+control, its sink and the batch, the sampled loop's records and noise); compiled once by
 trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment,
 or many DOPRI5 runs per call with only their measures returned (trackslip_gen.sim.batch,
 whose record layouts the driver is rendered with).
@@ -81,18 +81,11 @@ def driver_source(backend: str) -> str:
                   n_constants=max(law["n_constants"] for law in laws),
                   work=wiring.work_sizes(kernels, "SIM"),
                   entry_points=entry_points.declarations(), engine=engine_context(),
-                  runtime=runtime_sources(),
                   row=row_context(), estimates=ESTIMATES, batch=records.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
                   source=(folder / f"{model}.c").read_text(encoding="utf-8"))
-
-
-def runtime_sources() -> dict[str, str]:
-    """The driver's runtime C (templates/sim/runtime/NAME.c), by NAME: pasted as it is."""
-    folder = layout.TEMPLATES / "sim" / "runtime"
-    return {path.stem: path.read_text(encoding="utf-8") for path in sorted(folder.glob("*.c"))}
 
 
 def engine_context() -> dict:

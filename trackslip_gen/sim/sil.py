@@ -23,7 +23,7 @@ import numpy as np
 
 from trackslip_gen import api_spec as api
 from trackslip_gen import wiring
-from trackslip_gen.sim import profile
+from trackslip_gen.sim import profile, runtime_c
 from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
@@ -90,7 +90,7 @@ def loop_context(fixed: dict) -> dict:
     slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
-    return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES,
+    return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES, "runtime": runtime_c.sources(),
             "est_index": {name: api.EST_STATE.index(name) for name in ("theta", "b_g")},
             "sil_work": wiring.work_sizes(kernels, "SIL"),
             "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
