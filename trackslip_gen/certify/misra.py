@@ -13,6 +13,8 @@ there is a problem.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import os
 import re
 import shutil
 import subprocess
@@ -155,8 +157,11 @@ def summary(findings: Sequence[Finding], deviations: dict[str, dict[str, str]],
 
 
 def check_tree(root: Path = layout.GENERATED) -> dict:
-    """`summary` of every C folder of the generated tree ``root``."""
-    findings = [f for folder in FOLDERS for f in check_folder(root / folder)]
+    """`summary` of every C folder of the generated tree ``root`` (the folders checked at
+    once, one cppcheck each, as the CPUs allow; the findings in FOLDERS' order)."""
+    with concurrent.futures.ThreadPoolExecutor(min(len(FOLDERS), os.cpu_count() or 1)) as pool:
+        checked = list(pool.map(check_folder, (root / folder for folder in FOLDERS)))
+    findings = [f for folder_findings in checked for f in folder_findings]
     return summary(findings, load_deviations(), checked_rules(), checker_version())
 
 
