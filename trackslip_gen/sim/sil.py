@@ -72,6 +72,12 @@ def setup_layout() -> Layout:
         ("pose_delay", 1), ("xi_still", 1)))
 
 
+# The setup's array fields and the C arrays (struct type, member) they fill: the driver
+# checks at compile time that each field is as long as its array.
+SETUP_ARRAYS = (("qr", "trackslip_reference", "qr"), ("eta_r", "trackslip_reference", "eta_r"),
+                ("deta_r", "trackslip_reference", "deta_r"), ("plant_p", "sil_plant", "p"),
+                ("pose_sigma", "sil_sensors", "pose_sigma"), ("est_q", "trackslip_est_noise", "q"),
+                ("pose_sigma", "trackslip_est_noise", "sigma_pose"))
 # Where the recorded row's state comes from in the host run (loop.STATE order).
 STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
                  "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
@@ -116,7 +122,7 @@ def host_context() -> dict:
     """The context of the driver's trackslip_sil_run."""
     setup = setup_layout()
     return {"setup": {name: setup.at(name).start for name, _ in setup.fields},
-            "setup_n": dict(setup.fields), "late_periods": LATE_PERIODS,
+            "setup_n": dict(setup.fields), "setup_arrays": SETUP_ARRAYS, "late_periods": LATE_PERIODS,
             "params": [f.name for f in api.PARAMS], "gains": [f.name for f in api.GAINS],
             "limits": LIMITS,
             "state": [STATE_SOURCES[name] for name in STATE]}
