@@ -100,6 +100,12 @@ def _number(value: int) -> str:
     return f"{value}.0"
 
 
+def over_common_denominator(weights: tuple[F, ...]) -> tuple[tuple[int, ...], int]:
+    """The weights as integer numerators over their least common denominator."""
+    denominator = math.lcm(*(w.denominator for w in weights))
+    return tuple(int(w * denominator) for w in weights), denominator
+
+
 def increment(weights: tuple[F, ...], h: str, term: Callable[[int], str],
               number: Callable[[int], str] = _number) -> str:
     """h Σ_j w_j k_j as text that is both C and Python: ``(h / D) * ((n_0 * k_0) + …)`` over
@@ -108,9 +114,9 @@ def increment(weights: tuple[F, ...], h: str, term: Callable[[int], str],
     ``term(j)`` names k_j and ``number(n)`` writes an integer as a literal (of
     the working precision: ``6.0`` or ``6.0F``). For RK4 this is exactly the textbook
     h/6·(k1 + 2k2 + 2k3 + k4), and a halving h/2 is exact."""
-    denominator = math.lcm(*(w.denominator for w in weights))
-    parts = [term(j) if w * denominator == 1 else f"({number(int(w * denominator))} * {term(j)})"
-             for j, w in enumerate(weights) if w]
+    numerators, denominator = over_common_denominator(weights)
+    parts = [term(j) if n == 1 else f"({number(n)} * {term(j)})"
+             for j, n in enumerate(numerators) if n]
     total = parts[0] if len(parts) == 1 else f"({' + '.join(parts)})"
     scale = h if denominator == 1 else f"({h} / {number(denominator)})"
     return f"{scale} * {total}"

@@ -32,7 +32,7 @@ from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
 from trackslip_gen.sim.rk4 import diverged
-from trackslip_gen.tableau import DOPRI5, RK4, Tableau, increment, offset
+from trackslip_gen.tableau import DOPRI5, RK4, Tableau, over_common_denominator
 from trackslip_gen.templating import render
 from trackslip_gen.wiring import ports
 
@@ -125,29 +125,32 @@ def row_context() -> dict:
 
 
 def fixed_context(tableau: Tableau) -> dict:
-    """A fixed-step method as the C the driver pastes in (`tableau.increment`)."""
-    def k(s: int) -> str:
-        return f"k[{s}][j]"
-    return {"name": tableau.name, "title": tableau.title,
-            "stages": [{"index": s, "offset": offset(tableau.c[s], "h"),
-                        "increment": increment(tableau.a[s], "h", k)}
-                       for s in range(1, tableau.stages)],
-            "result": increment(tableau.b, "h", k)}
+    """A fixed-step method as the C tables of templates/sim/sil.c.j2: each row of ``a`` (padded
+    to the stages) and ``b`` as integer numerators over a denominator, each c as (numerator,
+    denominator), all written as double literals."""
+    n = tableau.stages
+
+    def row(weights: tuple[Fraction, ...]) -> tuple[list[str], str]:
+        numerators, denominator = over_common_denominator((*weights, *(Fraction(0),) * (n - len(weights))))
+        return [f"{x}.0" for x in numerators], f"{denominator}.0"
+
+    return {"name": tableau.name, "title": tableau.title, "stages": n,
+            "a": [row(a) for a in tableau.a], "b": row(tableau.b),
+            "c": [(f"{c.numerator}.0", f"{c.denominator}.0") for c in tableau.c]}
 
 
 def rk_context(tableau: Tableau) -> dict:
-    """The tableau as the C expressions the driver template pastes in (zero terms left out)."""
-    last = tableau.stages - 1
-    return {
-        "name": tableau.name, "title": tableau.title, "stages": tableau.stages,
-        "error_order": tableau.error_order,
-        "stage_list": [{"index": s, "c": _literal(tableau.c[s]), "sum": _sum(tableau.a[s]),
-                        "target": "st->z1" if s == last else "zs",
-                        "tau": "st->tau1" if s == last else "0"} for s in range(1, tableau.stages)],
-        "error": _sum(tableau.e),
-        "dense": [{"index": s, "horner": _horner(row)} for s, row in enumerate(tableau.p) if any(row)],
-        "dense_sum": " + ".join(f"w[{s}] * st->k[{s}][j]" for s, row in enumerate(tableau.p) if any(row)),
-    }
+    """An embedded pair as the C tables the driver renders (each entry a correctly rounded
+    double: `_literal`): c, the rows of a padded to the stages, e, the dense output's p and
+    the stages whose row of p is not all zero."""
+    n = tableau.stages
+    return {"name": tableau.name, "title": tableau.title, "stages": n,
+            "error_order": tableau.error_order,
+            "c": [_literal(c) for c in tableau.c],
+            "a": [[_literal(a) for a in (*row, *(Fraction(0),) * (n - len(row)))] for row in tableau.a],
+            "e": [_literal(e) for e in tableau.e],
+            "p": [[_literal(p) for p in row] for row in tableau.p],
+            "dense_rows": [s for s, row in enumerate(tableau.p) if any(row)]}
 
 
 def _literal(value: Fraction) -> str:
@@ -155,20 +158,6 @@ def _literal(value: Fraction) -> str:
     if value.denominator == 1:
         return f"{value.numerator}.0"
     return f"({value.numerator}.0 / {value.denominator}.0)"
-
-
-def _sum(coefficients: tuple[Fraction, ...]) -> str:
-    """Σ_s coefficients[s]·k[s][j] in C."""
-    return " + ".join(f"{_literal(c)} * st->k[{s}][j]" for s, c in enumerate(coefficients) if c)
-
-
-def _horner(row: tuple[Fraction, ...]) -> str:
-    """Σ_m row[m]·θ^(m+1) in C, by Horner's rule."""
-    text = ""
-    for c in reversed(row):
-        inner = f"theta * ({text})" if text else ""
-        text = " + ".join(part for part in (_literal(c) if c else "", inner) if part)
-    return f"theta * ({text})"
 
 
 @cache

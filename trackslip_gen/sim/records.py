@@ -53,6 +53,10 @@ class Layout:
         return [(f"SIM_{self.prefix}", self.size),
                 *((f"SIM_{self.prefix}_{name.upper()}", self.at(name).start) for name, _ in self.fields)]
 
+    def lengths(self) -> list[tuple[str, int]]:
+        """(C name, value): each field's length, SIM_<PREFIX>_N_<FIELD>."""
+        return [(f"SIM_{self.prefix}_N_{name.upper()}", n) for name, n in self.fields]
+
 
 # One run: its law (an index of loop.LAWS), its number of segments, (h_min, max_steps,
 # state_bound) as trackslip_sim_dopri5's limits, the tolerances per component, z(0), and

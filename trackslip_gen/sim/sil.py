@@ -78,10 +78,21 @@ SETUP_ARRAYS = (("qr", "trackslip_reference", "qr"), ("eta_r", "trackslip_refere
                 ("deta_r", "trackslip_reference", "deta_r"), ("plant_p", "sil_plant", "p"),
                 ("pose_sigma", "sil_sensors", "pose_sigma"), ("est_q", "trackslip_est_noise", "q"),
                 ("pose_sigma", "trackslip_est_noise", "sigma_pose"))
-# Where the recorded row's state comes from in the host run (loop.STATE order).
-STATE_SOURCES = {"X": "st.x[0]", "Y": "st.x[1]", "psi": "st.x[2]", "omega_L": "st.x[3]",
-                 "omega_R": "st.x[4]", "X_r": "ref.qr[0]", "Y_r": "ref.qr[1]",
-                 "psi_r": "ref.qr[2]", "a_hat": "a_hat", "theta_hat": "theta_hat"}
+
+
+@functools.cache
+def state_layout() -> Layout:
+    """Where a host run's recorded state z (`loop.STATE`) comes from: the plant's x (pose,
+    wheel speeds), the reference's pose qr, the controller's two estimates; checked
+    against `loop.STATE` (raises ValueError when they part)."""
+    n = sizes()
+    z = Layout("STATE", (("x", n["NX"]), ("qr", n["NQ"]), ("a_hat", 1), ("theta_hat", 1)))
+    places = {"x": STATE.index("X"), "qr": STATE.index("X_r"), "a_hat": STATE.index("a_hat"),
+              "theta_hat": STATE.index("theta_hat")}
+    if z.size != len(STATE) or any(z.at(name).start != at for name, at in places.items()):
+        raise ValueError(f"loop.STATE {STATE} is not the plant's x, the reference's qr, a_hat "
+                         f"and theta_hat in that order ({z.fields})")
+    return z
 
 
 def velocity_macro(velocity: str) -> str:
@@ -119,13 +130,16 @@ def render_loop(fixed: dict) -> str:
 
 
 def host_context() -> dict:
-    """The context of the driver's trackslip_sil_run."""
+    """The context of the driver's host loops (templates/sim/runtime/sil_host.c): the setup's
+    and the recorded state's offsets and lengths as #defines, the setup's array fields with
+    the C arrays they fill, and the fields of the controller's parameters, gains, limits."""
     setup = setup_layout()
-    return {"setup": {name: setup.at(name).start for name, _ in setup.fields},
-            "setup_n": dict(setup.fields), "setup_arrays": SETUP_ARRAYS, "late_periods": LATE_PERIODS,
-            "params": [f.name for f in api.PARAMS], "gains": [f.name for f in api.GAINS],
-            "limits": LIMITS,
-            "state": [STATE_SOURCES[name] for name in STATE]}
+    z = state_layout()
+    return {"defines": [*setup.defines(), *setup.lengths(), *z.defines(), *z.lengths()],
+            "setup_arrays": SETUP_ARRAYS,
+            "late_periods": LATE_PERIODS,
+            "fields": {"PARAMS": [f.name for f in api.PARAMS], "GAINS": [f.name for f in api.GAINS],
+                       "LIMITS": list(LIMITS)}}
 
 
 def setup_array(s: Scenario) -> np.ndarray:

@@ -8,8 +8,9 @@
  * SIM_RK_SAFETY, SIM_RK_MIN_FACTOR, SIM_RK_MAX_FACTOR, SIM_RK_EXPONENT; the failure codes
  * SIM_E_*; the batch records' SIM_RUN*, SIM_SEGMENT*, SIM_RESULT*, SIM_SEGMENT_RESULT*
  * (trackslip_gen.sim.records); sim_loop with sim_loop_init, sim_rhs, sim_row, sim_clamp
- * and sim_diverged. The stages and the dense output, which the tableau gives, follow it
- * (sim_rk_attempt, sim_rk_dense).
+ * and sim_diverged; the tableau as tables (sim_rk_c, sim_rk_a, sim_rk_e, sim_rk_p with
+ * SIM_RK_DENSE_ORDER, and the rows of p not all zero, sim_rk_dense_rows with SIM_RK_DENSE_N),
+ * and sim_dot and SIM_UNROLL_STAGES (runtime/sil_period.c).
  */
 
 /* One step from (t, z) to t1 = t + h: z1 the result, k[s] the stages, k[0] = f(t, z),
@@ -19,12 +20,6 @@ typedef struct {
   double z[SIM_NZ], z1[SIM_NZ], k[SIM_RK_STAGES][SIM_NZ];
   casadi_real tau1[SIM_NTAU];
 } sim_rk_step;
-
-/* The step's stages and its continuous extension, rendered from the tableau by the driver
- * (templates/sim/driver.c.j2) after this file. */
-static double sim_rk_attempt(const sim_loop* loop, const double* segment, sim_rk_step* st,
-                             const double* rtol, const double* atol);
-static void sim_rk_dense(const sim_rk_step* st, double theta, double* z);
 
 /* dz = f(t, z): the loop at the slip of time t, without noise; its torque into tau_out
  * unless that is NULL */
@@ -45,6 +40,59 @@ static double sim_norm(const double* v, const double* scale)
 }
 
 /* the least step from t: h_min, and at least 10 units in the last place of t */
+/* The stages after the first and z1 (the last stage's argument, FSAL) of the tableau
+ * (sim_rk_c, sim_rk_a); returns the RMS norm of the error estimate (sim_rk_e) relative to
+ * atol + rtol max(|z|, |z1|). */
+static double sim_rk_attempt(const sim_loop* loop, const double* segment, sim_rk_step* st,
+                             const double* rtol, const double* atol)
+{
+  double zs[SIM_NZ], error[SIM_NZ], scale[SIM_NZ], h = st->h;
+  int j, s;
+  SIM_UNROLL_STAGES
+  for (s = 1; s < SIM_RK_STAGES; ++s) {
+    const int last = s == SIM_RK_STAGES - 1;
+    double* target = last ? st->z1 : zs;
+    for (j = 0; j < SIM_NZ; ++j) target[j] = st->z[j] + h * sim_dot(sim_rk_a[s], SIM_RK_STAGES, &st->k[0][j], SIM_NZ);
+    sim_f(loop, segment, st->t + sim_rk_c[s] * h, target, st->k[s], last ? st->tau1 : 0);
+  }
+  for (j = 0; j < SIM_NZ; ++j) {
+    error[j] = h * sim_dot(sim_rk_e, SIM_RK_STAGES, &st->k[0][j], SIM_NZ);
+    scale[j] = atol[j] + fmax(fabs(st->z[j]), fabs(st->z1[j])) * rtol[j];
+  }
+  return sim_norm(error, scale);
+}
+
+/* z(t + theta h) by the continuous extension of the step: the weight of stage s is
+ * sum_m p[s][m] theta^(m+1) by Horner's rule (zero coefficients left out), over the stages
+ * whose row is not all zero (sim_rk_dense_rows), left to right. */
+static void sim_rk_dense(const sim_rk_step* st, double theta, double* z)
+{
+  double w[SIM_RK_DENSE_N];
+  int n, m, j;
+  SIM_UNROLL_STAGES
+  for (n = 0; n < SIM_RK_DENSE_N; ++n) {
+    const double* p = sim_rk_p[sim_rk_dense_rows[n]];
+    double v = 0.0;
+    int started = 0;
+    SIM_UNROLL_STAGES
+    for (m = SIM_RK_DENSE_ORDER - 1; m >= 0; --m) {
+      if (p[m] != 0.0) {
+        v = started ? p[m] + theta * v : p[m];
+        started = 1;
+      } else if (started) {
+        v = theta * v;
+      }
+    }
+    w[n] = theta * v;
+  }
+  for (j = 0; j < SIM_NZ; ++j) {
+    double sum = w[0] * st->k[sim_rk_dense_rows[0]][j];
+    SIM_UNROLL_STAGES
+    for (n = 1; n < SIM_RK_DENSE_N; ++n) sum = sum + w[n] * st->k[sim_rk_dense_rows[n]][j];
+    z[j] = st->z[j] + st->h * sum;
+  }
+}
+
 static double sim_min_step(double t, double h_min)
 {
   return fmax(h_min, 10.0 * (nextafter(t, INFINITY) - t));
