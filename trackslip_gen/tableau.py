@@ -1,13 +1,15 @@
 """The Runge–Kutta tableaux of every integrator, as exact fractions, and their rendering.
 
-`RK4`, the classical fourth-order method, is the one fixed-step integrator: the C driver's
-``trackslip_sim_chunk``, the Python stepper (`rk4.PythonStepper`), the controller API's
-``trackslip_ref_step`` and the MCU firmware's plant step are all rendered from it with
-`increment`, whose text is both C and Python. `DOPRI5` is the Dormand–Prince 5(4) pair
-with its quartic continuous extension (Hairer, Nørsett & Wanner, Solving ODEs I, Table
-II.5.2 for ``c``, ``a``, ``b``, ``e``; Shampine (1986) for the dense output ``p``, the
-values of scipy's ``RK45``), the C driver's adaptive integrator (its stages rendered in
-templates/sim/driver.c.j2, its step control in templates/sim/runtime/dopri5.c).
+`RK4`, the classical fourth-order method, is the one fixed-step integrator: the Python
+stepper (`rk4.PythonStepper`) and the controller API's ``trackslip_ref_step`` are rendered
+from it with `increment`, whose text is both C and Python; the C driver's
+``trackslip_sim_chunk`` and the sampled loop's plant step (host and firmware) take it as C
+tables of `over_common_denominator` (trackslip_gen.sim.cdriver.fixed_context), summed in
+the order `increment` writes. `DOPRI5` is the Dormand–Prince 5(4) pair with its quartic
+continuous extension (Hairer, Nørsett & Wanner, Solving ODEs I, Table II.5.2 for ``c``,
+``a``, ``b``, ``e``; Shampine (1986) for the dense output ``p``, the values of scipy's
+``RK45``), the C driver's adaptive integrator (its tables rendered in
+templates/sim/driver.c.j2, its stages and step control in templates/sim/runtime/dopri5.c).
 """
 
 from __future__ import annotations

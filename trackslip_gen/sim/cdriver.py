@@ -4,9 +4,10 @@ templates/sim/driver.c.j2 is rendered with the generated header and source paste
 (one translation unit, so the compiled library's cache key covers the kernels too), the
 call of each law's closed loop wired from the generated layout (`wiring.ports`, the
 contract's `DRIVEN` inputs from the driver's locals, the others from the loop's constants),
-the tableaux' stages (`tableau.RK4`, `tableau.DOPRI5`) written out as C and the runtime C
-of templates/sim/runtime/ pasted (`runtime_c`, in `sil.loop_context`: DOPRI5's step
-control, its sink and the batch, the sampled loop's records and noise); compiled once by
+the tableaux (`tableau.RK4`, `tableau.DOPRI5`) as C tables and the runtime C of
+templates/sim/runtime/ pasted (`runtime_c`, in `sil.loop_context`: the integrators' stages,
+DOPRI5's step control, its sink and the batch, the sampled loop on the host and its
+records, sensors and noise); compiled once by
 trackslip_gen.native and called through ctypes: RK4 per chunk of steps, DOPRI5 per segment,
 or many DOPRI5 runs per call with only their measures returned (trackslip_gen.sim.batch,
 whose record layouts the driver is rendered with).

@@ -6,8 +6,9 @@ itself: the C driver links ``generated/<backend>/trackslip_controller.c`` and ca
 the estimates, saturation), holds the torque over the period (zero-order hold) and
 integrates the plant in between by RK4 steps of ``sim.dt``; ``measurement.delay`` hands
 the controller the sample of that long ago (a ring buffer). The loop's code
-(templates/sim/sil.c.j2: sampling, delay, hold, the plant's steps) is the same text in the
-closed-loop firmware (templates/mcu/closed_loop.c), so a float32 run here and the
+(templates/sim/sil.c.j2, its kernel calls, with the runtime C of templates/sim/runtime/
+sil_loop.c and sil_period.c: sampling, delay, hold, the plant's steps) is the same text in
+the closed-loop firmware (templates/mcu/closed_loop.c), so a float32 run here and the
 emulated Cortex-M4F compare sample by sample. The estimates evolve only through the API.
 """
 
