@@ -41,10 +41,13 @@ lint: $(STAMP)
 PYTEST_XDIST := -n auto --dist loadgroup
 FAST         := not slow and not mcu and not certify and not cmake
 
-# everything, the slow studies, MCU, certification and CMake tests included (CI runs this)
+# everything, the slow studies, MCU, certification and CMake tests included (CI runs this);
+# make mcu's checks run beside pytest (their output in build/mcu.log, shown at the end)
 test: $(STAMP) lint
-	$(BIN)/python -m trackslip_gen.mcu --optional
-	$(BIN)/python -m pytest $(PYTEST_XDIST)
+	@mkdir -p build
+	$(BIN)/python -m trackslip_gen.mcu --optional > build/mcu.log 2>&1 & mcu=$$!; \
+	$(BIN)/python -m pytest $(PYTEST_XDIST); status=$$?; \
+	wait $$mcu || status=1; cat build/mcu.log; exit $$status
 
 # the everyday loop: lint and the fast tests (no slow, MCU, certification or CMake tests)
 check: $(STAMP) lint
