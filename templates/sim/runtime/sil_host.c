@@ -138,6 +138,28 @@ static int sil_host_period(const sil_plant* pl, sil_state* st, trackslip_ctl* ct
   return rc;
 }
 
+/* The end of period n at t: the API's code rc, then the divergence test of the state (the
+ * estimates after the step). Returns 0 to go on, else what the loop returns (st freed): -2
+ * with *t_fail = t and *code = rc, -1 with *t_fail = t + period. */
+static long sil_host_check(sil_state* st, const trackslip_reference* ref, const trackslip_ctl* ctl, int rc,
+                           double t, double period, double bound, double* t_fail, int* code)
+{
+  double z[SIM_NZ];
+  if (rc != TRACKSLIP_OK) {
+    *t_fail = t;
+    *code = rc;
+    sil_host_free(st);
+    return -2;
+  }
+  sil_host_state(st, ref, ctl->a_hat, ctl->theta_hat, z);
+  if (sim_diverged(z, bound)) {
+    *t_fail = t + period;
+    sil_host_free(st);
+    return -1;
+  }
+  return 0;
+}
+
 /* Periods 0..n_periods of the sampled loop from the plant state x (advanced in place): a
  * row (SIM_ROW) at every `every`-th period and the last, with the estimates before and
  * e and tau of that period's step. Returns the number of rows; -1 with *t_fail when the
@@ -153,8 +175,7 @@ long trackslip_sil_run(const double* setup, const double* segments, long n_segme
   sil_plant pl;
   sil_state st;
   trackslip_real tau[SIM_NTAU], e[SIM_NE];
-  double z[SIM_NZ];
-  long n, n_rows = 0, started;
+  long n, n_rows = 0, started, failed;
   int j, rc;
   *t_fail = 0.0;
   *code = sil_host_setup(setup, &params, &ref, &ctl, &pl);
@@ -169,18 +190,8 @@ long trackslip_sil_run(const double* setup, const double* segments, long n_segme
     rc = sil_host_period(&pl, &st, &ctl, &ref, sample, n, n_periods, every,
                          sim_slip(sil_segment(&pl, &st, t), t), rows, &n_rows, tau, e);
     if (rc == TRACKSLIP_OK && n < n_periods) rc = sil_advance(&pl, &st, &ref, tau);
-    if (rc != TRACKSLIP_OK) {
-      *t_fail = t;
-      *code = rc;
-      sil_host_free(&st);
-      return -2;
-    }
-    sil_host_state(&st, &ref, ctl.a_hat, ctl.theta_hat, z);
-    if (sim_diverged(z, bound)) {
-      *t_fail = t + pl.period;
-      sil_host_free(&st);
-      return -1;
-    }
+    failed = sil_host_check(&st, &ref, &ctl, rc, t, pl.period, bound, t_fail, code);
+    if (failed != 0) return failed;
   }
   for (j = 0; j < SIL_NX; ++j) x[j] = st.x[j];
   sil_host_free(&st);
@@ -203,8 +214,8 @@ long trackslip_sil_run_engine(const double* setup, long n_periods, long every, c
   sil_plant pl;
   sil_state st;
   trackslip_real tau[SIM_NTAU], e[SIM_NE];
-  double z[SIM_NZ], measured[SIL_NENGINE], held[SIM_NTAU];
-  long n, n_rows = 0, started;
+  double measured[SIL_NENGINE], held[SIM_NTAU];
+  long n, n_rows = 0, started, failed;
   int j, rc;
   *t_fail = 0.0;
   *code = sil_host_setup(setup, &params, &ref, &ctl, &pl);
@@ -243,18 +254,8 @@ long trackslip_sil_run_engine(const double* setup, long n_periods, long every, c
       for (j = 0; j < SIL_NX; ++j) st.x[j] = measured[j];
       ++st.n;
     }
-    if (rc != TRACKSLIP_OK) {
-      *t_fail = t;
-      *code = rc;
-      sil_host_free(&st);
-      return -2;
-    }
-    sil_host_state(&st, &ref, ctl.a_hat, ctl.theta_hat, z);
-    if (sim_diverged(z, bound)) {
-      *t_fail = t + pl.period;
-      sil_host_free(&st);
-      return -1;
-    }
+    failed = sil_host_check(&st, &ref, &ctl, rc, t, pl.period, bound, t_fail, code);
+    if (failed != 0) return failed;
   }
   sil_host_free(&st);
   return n_rows;
