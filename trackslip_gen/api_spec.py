@@ -30,6 +30,7 @@ LAWS = (
     Law("corrected", 1, "trackslip_controller_corrected",
         "the corrected design of derive/correction.py, proved (recommended)"),
 )
+LAW_BY_NAME = {law.name: law for law in LAWS}
 
 
 @dataclass(frozen=True)

@@ -106,12 +106,18 @@ def test_m4f_controller_size_and_no_heap(build_root, law):
 
 @pytest.mark.parametrize("override, message", [
     ("measurement.noise_v=0.01", "without measurement noise"),
-    ("controller.law=paper", "implements the laws derived, corrected"),
     ("sim.integrator=dopri5", "runs RK4"),
 ])
 def test_firmware_config_rejects_what_it_cannot_run(override, message):
     with pytest.raises(mcu.McuError, match=message):
         closed_loop.config_context(load(report.SCENARIO, [override]), 9, 0)
+
+
+def test_firmware_config_refuses_a_law_the_api_does_not_implement():
+    """The one check of config.validate(api=True), as for the sampled loop on the host."""
+    with pytest.raises(ConfigError, match=r"API implements the laws derived, corrected, not "
+                                          r"controller\.law = 'paper'"):
+        closed_loop.config_context(load(report.SCENARIO, ["controller.law=paper"]), 9, 0)
 
 
 def test_firmware_config_needs_the_slip_switches_on_the_step_grid():

@@ -20,7 +20,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import api, layout
+from trackslip_gen import api_spec, layout
 from trackslip_gen.emit.c import literal
 from trackslip_gen.functions import model_functions
 from trackslip_gen.sim import profile, sil
@@ -57,7 +57,6 @@ REGIONS = {
     **{f"estimator_{call}": (f"cl_estimator_{call}_begin", f"cl_estimator_{call}_end")
        for call in ESTIMATOR_CALLS},
 }
-LAWS = {law.name: law for law in api.LAWS}
 CASADI_LAW = "derived"
 
 
@@ -135,10 +134,7 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     if s.sim.integrator != "rk4" or s.measurement.noise_v or s.measurement.noise_omega:
         raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 without "
                        "measurement noise")
-    if s.controller.law not in LAWS:
-        raise McuError(f"scenario {s.name}: the controller API implements the laws "
-                       f"{', '.join(LAWS)}, not controller.law = {s.controller.law!r}")
-    law = LAWS[s.controller.law]
+    law = api_spec.LAW_BY_NAME[s.controller.law]
     t_end, period = s.sim.t_end, control_period(s)
     segments = sil.segments_array(s, profile.segments(s.slip, t_end))
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from trackslip_gen.api_spec import LAW_BY_NAME
 from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import binder, profile, terrain
 from trackslip_gen.sim.errors import ConfigError
@@ -280,10 +281,11 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = (),
 def validate(s: Scenario, api: bool = False) -> Scenario:
     """Check every physical and numerical range, and the name; return ``s`` unchanged.
 
-    ``api=True`` checks the scenario for the MCU controller API as well (the closed-loop
-    firmware, trackslip_gen.mcu.closed_loop): the API projects â onto [a_min, a_max]
-    under every law, so its init refuses an initial â outside them under the derived law
-    too, where the simulation, which projects under the corrected law only, accepts it.
+    ``api=True`` checks the scenario for the MCU controller API as well (the sampled loop,
+    the closed-loop firmware): its law must be one the API implements (`api_spec.LAWS`), and
+    the API projects â onto [a_min, a_max] under every law, so its init refuses an initial â
+    outside them under the derived law too, where the simulation, which projects under the
+    corrected law only, accepts it.
     """
     check_name(s.name)
     if not all(map(math.isfinite, _floats(s))):  # fast; the slow walk names the key
@@ -319,6 +321,9 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         if not (value > 0 if rule == "> 0" else value >= 0):
             raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
                               f"got {value!r}")
+    if api and s.controller.law not in LAW_BY_NAME:
+        raise ConfigError(f"the MCU controller API implements the laws {', '.join(LAW_BY_NAME)}, "
+                          f"not controller.law = {s.controller.law!r}")
     if not 0 <= s.measurement.seed < SEED_LIMIT:
         raise ConfigError(f"measurement.seed must be an integer in [0, 2**64), got {s.measurement.seed!r}")
     _check_bounds(s, api)

@@ -39,7 +39,6 @@ ODOMETRY = "trackslip_wheel_odometry"
 TRACKING_ERROR = "trackslip_tracking_error"
 # measurement.velocity → sil.c.j2's SIL_TRUE, SIL_ODOMETRY, SIL_ESTIMATED
 VELOCITY_MODES = {"true": 0, "wheel-odometry": 1, "estimated": 2}
-API_LAWS = {law.name: law for law in api.LAWS}
 LIMITS = ("a_min", "a_max", "tau_max")  # trackslip_limits' fields, in the setup's order
 # measurement.seed (a uint64_t) crosses in two exact 32-bit halves, high first: a double
 # holds only 53 bits.
@@ -147,9 +146,6 @@ def setup_array(s: Scenario) -> np.ndarray:
     """The scenario as trackslip_sil_run's setup (`setup_layout`), checked for the controller API
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
-    if s.controller.law not in API_LAWS:
-        raise ConfigError(f"controller.period > 0 runs the MCU API, which implements the laws "
-                          f"{', '.join(API_LAWS)}, not controller.law = {s.controller.law!r}")
     r, c, i, true, m = s.robot, s.controller, s.initial, s.plant, s.measurement
     if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
@@ -158,7 +154,7 @@ def setup_array(s: Scenario) -> np.ndarray:
     values = {"plant_p": (true.b, true.r, true.m, true.I), "params": (r.b, r.r, r.m, r.I),
               "gains": (*c.k, c.gamma, c.gamma2), "limits": (c.a_min, c.a_max, c.tau_max),
               "qr": i.q_r, "eta_r": (s.reference.v_r, s.reference.omega_r),
-              "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (API_LAWS[c.law].value,),
+              "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (api.LAW_BY_NAME[c.law].value,),
               "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
               "delay": (_count(s.measurement.delay, c.period, "measurement.delay"),),
               "velocity": (VELOCITY_MODES[m.velocity],), "pose_sigma": m.pose_sigma,
