@@ -174,10 +174,18 @@ def _assert_within(name, backend, got, exact, scale, tol):
 
 
 def _assert_backends_match(name, args):
-    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of each entry's scale."""
+    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of each entry's scale;
+    Python and C double bit for bit (one IR printed twice, the same operations in the same
+    order: a printer that reorders one of them breaks it, where rows of a whole run can round
+    a last-bit difference away)."""
     exact, scale = _exact(name, args)
-    for backend, got in _backends(name, args).items():
+    backends = _backends(name, args)
+    for backend, got in backends.items():
         _assert_within(name, backend, got, exact, scale, 1e-12)
+    python, c = backends["python"], backends["c"]
+    differ = np.flatnonzero(python != c)
+    assert differ.size == 0, (f"{name}: python and c differ in output entries {differ.tolist()}: "
+                              f"{python[differ].tolist()} against {c[differ].tolist()}")
     f32 = _flat(LIB["float", _basename(name)].function(name)(*args))
     _assert_within(name, "float32", f32, exact, scale, 1e-4)
 
