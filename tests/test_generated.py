@@ -7,7 +7,11 @@ r ∈ [0.05, 0.6] m, m ∈ [0.2, 50] kg, I ∈ [0.01, 5] kg·m²; slip 0 ≤ i �
 Each output entry is measured against the scale of its own computation: |got − exact| ≤
 tol · max(1, |x|) over the entry's value and every input and intermediate value x it depends on
 (through the function's steps) in the SymPy evaluation: cancellation cannot be judged relative to
-a result near zero, and an entry is not judged by the magnitudes of the others.
+a result near zero, and an entry is not judged by the magnitudes of the others. float32 may
+also err by 32 units of its roundoff times the entry's magnitude (`_magnitude`: the expression
+evaluated with absolute values, Higham's bound on the rounding error of evaluating it), where a
+sum inside one formula cancels (ω̇_R at nearly opposite torques: terms of 0.075 leave 4e-5, so
+float32 is 5e-4 off a value of 1.2 with every operation correctly rounded).
 """
 
 import difflib
@@ -18,7 +22,8 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+import sympy as sp
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from trackslip_gen.derive.model import derived_model
 
@@ -148,12 +153,44 @@ def _flat(outputs):
 
 
 def _exact(name, args):
-    """The outputs in 30 digits, and each entry's scale (see the module docstring)."""
-    values = SYMBOLIC[name].evaluate_steps(*args)
-    exact = np.concatenate([np.array(o, dtype=float) for o in SYMBOLIC[name].evaluate(*args)])
+    """The outputs in 30 digits, each entry's scale (see the module docstring) and magnitude."""
+    fn = SYMBOLIC[name]
+    values = fn.evaluate_steps(*args)
+    exact = np.concatenate([np.array(o, dtype=float) for o in fn.evaluate(*args)])
     scale = np.array([max([1.0, abs(x), *(abs(float(values[s])) for s in deps)])
                       for x, deps in zip(exact, DEPENDENCIES[name], strict=True)])
-    return exact, scale
+    memo: dict = {}
+    magnitude = np.array([_magnitude(entry, dict(fn.steps), values, memo)
+                          for _, out in fn.outputs for entry in out])
+    return exact, scale, magnitude
+
+
+def _magnitude(expr, steps, values, memo) -> float:
+    """|expr| with every sum taken over its terms' magnitudes and every product over its
+    factors' (a step by its definition's): float arithmetic errs by at most about (operations)
+    · u times this (Higham, Accuracy and Stability of Numerical Algorithms, §3.1). A power or
+    function of x: its value's size, grown by its sensitivity to x's error where that is larger."""
+    if expr in memo:
+        return memo[expr]
+
+    def value(e) -> float:
+        return abs(float(sp.N(e.xreplace(values), 30)))
+
+    if expr.is_Symbol:
+        result = _magnitude(steps[expr], steps, values, memo) if expr in steps else abs(float(values[expr]))
+    elif expr.is_Number:
+        result = abs(float(expr))
+    elif expr.is_Add or expr.is_Mul:
+        parts = [_magnitude(a, steps, values, memo) for a in expr.args]
+        result = math.fsum(parts) if expr.is_Add else math.prod(parts)
+    elif expr.is_Pow:  # 1/b, sqrt(b): b's relative error times the exponent's size
+        relative = _magnitude(expr.base, steps, values, memo) / max(value(expr.base), 1e-300)
+        result = value(expr) * max(1.0, abs(float(expr.exp)) * relative)
+    else:  # sin, atan2, a branch: at most as sensitive as the identity (conditions left out)
+        result = max([value(expr), *(_magnitude(a, steps, values, memo) for a in expr.args
+                                     if isinstance(a, sp.Expr) and not a.is_Relational)])
+    memo[expr] = result
+    return result
 
 
 def _backends(name, args):
@@ -178,7 +215,7 @@ def _assert_backends_match(name, args):
     Python and C double bit for bit (one IR printed twice, the same operations in the same
     order: a printer that reorders one of them breaks it, where rows of a whole run can round
     a last-bit difference away)."""
-    exact, scale = _exact(name, args)
+    exact, scale, magnitude = _exact(name, args)
     backends = _backends(name, args)
     for backend, got in backends.items():
         _assert_within(name, backend, got, exact, scale, 1e-12)
@@ -187,8 +224,10 @@ def _assert_backends_match(name, args):
     assert differ.size == 0, (f"{name}: python and c differ in output entries {differ.tolist()}: "
                               f"{python[differ].tolist()} against {c[differ].tolist()}")
     f32 = _flat(LIB["float", _basename(name)].function(name)(*args))
-    _assert_within(name, "float32", f32, exact, scale, 1e-4)
+    _assert_within(name, "float32", f32, exact, np.maximum(scale, F32_ROUNDOFF / 1e-4 * magnitude), 1e-4)
 
+
+F32_ROUNDOFF = 32 * 2.0**-24  # float32 may err by this times an entry's magnitude
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -210,6 +249,8 @@ def test_corrected_controller_backends_equal_the_symbolic_model(args, theta_hat,
 
 @SETTINGS
 @given(args=plant_args(), rate=_floats(-2, 2))
+# nearly opposite torques: ω̇_R's numerator cancels from 0.075 to 4e-5 (float32 5e-4 off 1.2)
+@example(args=([0.0] * 5, [5.0, -3.1171875], 0.0, [0.2, 0.0625, 0.23181792601772705, 0.01]), rate=0.0)
 def test_slip_rate_plant_backends_equal_the_symbolic_model(args, rate):
     name = "trackslip_plant_ode_slip_rate"
     args = (*args[:3], rate, args[3])
