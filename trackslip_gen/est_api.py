@@ -93,6 +93,9 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
     context = {"header": header, "api": API_BASENAME, "kernels_file": ESTIMATOR_BASENAME,
                "real": precision, "params": PARAMS, "state": EST_STATE, "n_p": len(EST_UPPER),
                "magic": f"0x{MAGIC:08X}", "theta": EST_THETA,
+               "theta_variance": EST_UPPER.index((EST_THETA, EST_THETA)),
+               "theta_cross": [k for k, (r, c) in enumerate(EST_UPPER)
+                               if (r == EST_THETA) != (c == EST_THETA)],
                "upper_table": _upper_table(),
                "variance_test": " || ".join(f"(next->P[{k}] < TRACKSLIP_ZERO)" for k in EST_DIAGONAL),
                "zero": literal(0.0, precision), "local": "trackslip_est",

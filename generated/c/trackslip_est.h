@@ -37,6 +37,13 @@ extern "C" {
  * TRACKSLIP_EST_NP upper-triangle entries row by row (derive/estimator.py). */
 #define TRACKSLIP_EST_NS 5
 #define TRACKSLIP_EST_NP 15
+/* theta's index in s; among P's stored entries its variance's and its covariances' with the
+ * rest (the standstill freeze of trackslip_est_late.c); zero in the API's precision */
+#define TRACKSLIP_EST_THETA 3
+#define TRACKSLIP_EST_THETA_P 12
+#define TRACKSLIP_EST_N_THETA_CROSS 4
+#define TRACKSLIP_EST_THETA_CROSS {3, 7, 10, 13}
+#define TRACKSLIP_EST_ZERO 0.0
 
 /* The filter's noise: the process noise densities q (the state's variance grows by
  * dt * q per prediction) and the sensors' standard deviations. */

@@ -1,8 +1,4 @@
 /*
-{% for line in header %}
- * {{ line }}
-{% endfor %}
- *
  * Late pose fixes and the standstill freeze, around the estimator of trackslip_est.h.
  *
  * A pose fix arrives late (GNSS: 50-200 ms after its epoch): applied when it arrives it
@@ -25,7 +21,7 @@
 #ifndef TRACKSLIP_EST_LATE_H
 #define TRACKSLIP_EST_LATE_H
 
-#include "{{ est_api }}.h"
+#include "trackslip_est.h"
 
 #ifdef __cplusplus
 extern "C" {

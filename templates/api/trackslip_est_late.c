@@ -1,14 +1,6 @@
-/*
-{% for line in header %}
- * {{ line }}
-{% endfor %}
- */
 #include <stdbool.h>
 #include <stddef.h>
-#include "{{ late_api }}.h"
-
-#define TRACKSLIP_EST_LATE_THETA {{ theta }} /* theta's index in s */
-#define TRACKSLIP_EST_LATE_THETA_P {{ theta_variance }} /* its variance's among P's stored entries */
+#include "trackslip_est_late.h"
 
 /* a stamp newer than `last`: stamp - last in [1, 2^31), modulo 2^32 (as trackslip_est's) */
 static bool trackslip_est_late_newer(uint32_t stamp, uint32_t last)
@@ -18,13 +10,14 @@ static bool trackslip_est_late_newer(uint32_t stamp, uint32_t last)
 
 static trackslip_real trackslip_est_late_abs(trackslip_real x)
 {
-  return (x < {{ zero }}) ? -x : x;
+  return (x < TRACKSLIP_EST_ZERO) ? -x : x;
 }
 
 /* Whether the wheel speeds xi are those of a robot standing still. */
 static bool trackslip_est_late_still(const trackslip_est_late* late, const trackslip_real xi[2])
 {
-  return (late->xi_still > {{ zero }}) && (trackslip_est_late_abs(xi[0]) < late->xi_still) &&
+  return (late->xi_still > TRACKSLIP_EST_ZERO) &&
+         (trackslip_est_late_abs(xi[0]) < late->xi_still) &&
          (trackslip_est_late_abs(xi[1]) < late->xi_still);
 }
 
@@ -32,11 +25,13 @@ static bool trackslip_est_late_still(const trackslip_est_late* late, const track
  * constant of the filter over this step (P stays positive definite). */
 static void trackslip_est_late_hold(trackslip_est_state* next, const trackslip_est_state* before)
 {
-  next->s[TRACKSLIP_EST_LATE_THETA] = before->s[TRACKSLIP_EST_LATE_THETA];
-{% for k in theta_cross %}
-  next->P[{{ k }}] = {{ zero }};
-{% endfor %}
-  next->P[TRACKSLIP_EST_LATE_THETA_P] = before->P[TRACKSLIP_EST_LATE_THETA_P];
+  static const int theta_cross[TRACKSLIP_EST_N_THETA_CROSS] = TRACKSLIP_EST_THETA_CROSS;
+  int j;
+  next->s[TRACKSLIP_EST_THETA] = before->s[TRACKSLIP_EST_THETA];
+  for (j = 0; j < TRACKSLIP_EST_N_THETA_CROSS; ++j) {
+    next->P[theta_cross[j]] = TRACKSLIP_EST_ZERO;
+  }
+  next->P[TRACKSLIP_EST_THETA_P] = before->P[TRACKSLIP_EST_THETA_P];
 }
 
 /* One period on est: prediction (dt != 0; no process noise on theta standing still), gyro
@@ -46,15 +41,15 @@ static int trackslip_est_late_run(trackslip_est* est, const trackslip_est_late* 
                                   const trackslip_real xi[2], trackslip_real z_gyro)
 {
   const bool still = trackslip_est_late_still(late, xi);
-  const trackslip_real q_theta = est->q[TRACKSLIP_EST_LATE_THETA];
+  const trackslip_real q_theta = est->q[TRACKSLIP_EST_THETA];
   trackslip_est_state before;
   int rc = TRACKSLIP_OK;
-  if (dt != {{ zero }}) {
+  if (dt != TRACKSLIP_EST_ZERO) {
     if (still) {
-      est->q[TRACKSLIP_EST_LATE_THETA] = {{ zero }};
+      est->q[TRACKSLIP_EST_THETA] = TRACKSLIP_EST_ZERO;
     }
     rc = trackslip_est_predict(est, xi_predict, dt);
-    est->q[TRACKSLIP_EST_LATE_THETA] = q_theta;
+    est->q[TRACKSLIP_EST_THETA] = q_theta;
   }
   before = est->state;
   if (rc == TRACKSLIP_OK) {
@@ -71,7 +66,7 @@ int trackslip_est_late_init(trackslip_est_late* late, trackslip_real xi_still)
   int rc = TRACKSLIP_OK;
   if (late == NULL) {
     rc = TRACKSLIP_E_NULL;
-  } else if (!((xi_still >= {{ zero }}) && ((xi_still * {{ zero }}) == {{ zero }}))) {
+  } else if (!((xi_still >= TRACKSLIP_EST_ZERO) && ((xi_still * TRACKSLIP_EST_ZERO) == TRACKSLIP_EST_ZERO))) {
     rc = TRACKSLIP_E_XI;
   } else {
     late->count = 0u;
