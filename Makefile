@@ -41,13 +41,10 @@ lint: $(STAMP)
 PYTEST_XDIST := -n auto --dist loadgroup
 FAST         := not slow and not mcu and not certify and not cmake
 
-# everything, the slow studies, MCU, certification and CMake tests included (CI runs this);
-# make mcu's checks run beside pytest (their output in build/mcu.log, shown at the end)
+# everything, the slow studies, MCU, certification and CMake tests included (CI runs this); the
+# MCU tests build, run and count the firmware and assert make mcu's budgets themselves
 test: $(STAMP) lint
-	@mkdir -p build
-	$(BIN)/python -m trackslip_gen.mcu --optional > build/mcu.log 2>&1 & mcu=$$!; \
-	$(BIN)/python -m pytest $(PYTEST_XDIST); status=$$?; \
-	wait $$mcu || status=1; cat build/mcu.log; exit $$status
+	$(BIN)/python -m pytest $(PYTEST_XDIST)
 
 # the everyday loop: lint and the fast tests (no slow, MCU, certification or CMake tests)
 check: $(STAMP) lint
@@ -94,7 +91,7 @@ prove: $(STAMP)
 	$(BIN)/python -m trackslip_gen.certify.prove
 
 # cross-build the closed-loop firmware (Cortex-M3/M4F/M7), run it on QEMU, count, size, stack:
-# build/mcu/report.json (make test runs it, skipped without the toolchain)
+# build/mcu/report.json (its budgets are the MCU tests' too)
 mcu: $(STAMP)
 	$(BIN)/python -m trackslip_gen.mcu
 

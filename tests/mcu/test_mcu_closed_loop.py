@@ -256,3 +256,11 @@ def test_a_true_velocity_period_need_not_divide_the_pose_rate():
     s = load(report.SCENARIO, ["controller.period=0.003", "sim.t_end=0.03"])
     context = closed_loop.config_context(s, 9, 0)
     assert context["velocity"] == sil.VELOCITY_MODES["true"] and context["steps"] == 10
+
+
+def test_m4f_estimator_calls_fit_their_stack_budget(estimated_elf):
+    elf = estimated_elf(report.SLIP_SOURCES[0])
+    for entry in report.EST_ENTRIES:
+        bound = mcu.worst_stack(elf, entry)
+        assert bound.bounded and 0 < bound.bytes <= report.BUDGETS["estimator worst-case stack bytes"], \
+            (entry, bound)

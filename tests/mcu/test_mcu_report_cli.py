@@ -1,4 +1,5 @@
-"""`make mcu` without a toolchain: skipped by default in `make test`, an error in CI."""
+"""`python -m trackslip_gen.mcu --optional` without a toolchain: skipped, or an error under
+TRACKSLIP_REQUIRE_MCU=1."""
 
 import pytest
 

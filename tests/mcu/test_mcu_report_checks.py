@@ -1,0 +1,58 @@
+"""`make mcu`'s verdicts (report.checks) on measurements made up at the budgets: every budget is
+checked, and one over its limit fails that check alone. (The MCU tests measure the firmware
+itself and assert the same budgets; make test does not run make mcu.)"""
+
+import copy
+
+import pytest
+
+from trackslip_gen.mcu import report
+
+
+def _at_the_limits() -> dict:
+    b = report.BUDGETS
+    laws = list(report.SUFFIX)
+    source = {"stack": {entry: b["estimator worst-case stack bytes"] for entry in report.EST_ENTRIES},
+              "deviation": {"max_d_pose": 0.0, "max_d_a_hat": 0.0, "max_d_posture": 0.0}}
+    return {report.BUDGET_TARGET: {
+        "instructions": {
+            "kernel": {"max": b["kernel instructions per call"]},
+            "step": {"max": b["API step instructions per call"]},
+            "kernel_corrected": {"median": b["corrected kernel instructions per call (median)"]},
+            "step_corrected": {"max": b["corrected API step instructions per call"]},
+            "estimated_period_without_fix": {
+                "max": b["estimator + controller instructions per period without a pose fix (max)"]},
+            "estimated_period_mean": b["estimator + controller instructions per period (mean)"],
+            "estimated_period_with_fix": {
+                "max": b["estimator + controller instructions per period with a pose fix (max)"]}},
+        "stack": {"static": {"trackslip_ctl_step": {"bytes": b["worst-case stack bytes"]}}},
+        "size": {law: {"linked_text": b["controller text bytes"], "heap_bytes": 0} for law in laws},
+        "estimated": {s: copy.deepcopy(source) for s in report.SLIP_SOURCES},
+        **{"deviation" + suffix: {"max_d_a_hat": 0.0, "max_d_theta_hat": 0.0, "max_d_posture": 0.0}
+           for suffix in report.SUFFIX.values()}}}
+
+
+def test_every_budget_is_checked_and_met_at_its_limit():
+    verdicts = report.checks(_at_the_limits())
+    names = {v["check"].split(": ", 1)[-1] for v in verdicts}
+    assert set(report.BUDGETS) <= names
+    assert all(v["ok"] for v in verdicts), [v for v in verdicts if not v["ok"]]
+
+
+@pytest.mark.parametrize("path", [
+    ("instructions", "step", "max"),
+    ("instructions", "kernel_corrected", "median"),
+    ("instructions", "estimated_period_with_fix", "max"),
+    ("stack", "static", "trackslip_ctl_step", "bytes"),
+    ("size", "corrected", "heap_bytes"),
+    ("estimated", report.SLIP_SOURCES[0], "stack", report.EST_ENTRIES[-1]),
+    ("deviation_corrected", "max_d_theta_hat"),
+])
+def test_one_value_over_its_limit_fails_that_check_alone(path):
+    results = _at_the_limits()
+    leaf = results[report.BUDGET_TARGET]
+    for key in path[:-1]:
+        leaf = leaf[key]
+    leaf[path[-1]] += 1
+    failed = [v for v in report.checks(results) if not v["ok"]]
+    assert len(failed) == 1, failed
