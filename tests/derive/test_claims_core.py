@@ -1,6 +1,7 @@
 """The claim-checking core: zero test and verdict rules, on toy claims."""
 
 import dataclasses
+import json
 
 import pytest
 import sympy as sp
@@ -8,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from trackslip_gen.derive.paper import CLAIMS, all_claims, claims_as_derived
 
-from trackslip_gen import audit
+from trackslip_gen import audit, layout
 from trackslip_gen.claims import Assumption, Claim, check, zero_test
 
 x, y = sp.symbols("x y", real=True)
@@ -172,10 +173,12 @@ def test_the_paper_checks_each_comparison_once(derivation):
 
 @pytest.mark.slow
 def test_forked_workers_give_the_sequential_audit(derivation):
-    """`make derive` checks the claims in forked workers: the records (what audit.json and
-    report.md hold) are those of one process checking them in order."""
-    claims = all_claims(derivation)
-    assert audit.run(claims, processes=2).records() == audit.run(claims, processes=1).records()
+    """`make derive` checks the claims in forked workers, and the committed audit.json is what
+    it wrote (test_audit regenerates it byte for byte): the records are those of one process
+    checking the claims in order."""
+    sequential = audit.run(all_claims(derivation), processes=1).records()
+    committed = json.loads((layout.DERIVATION_OUT / layout.AUDIT_FILE).read_text(encoding="utf-8"))
+    assert json.loads(json.dumps(sequential)) == {k: v for k, v in committed.items() if k != "written_by"}
 
 
 @pytest.mark.slow
