@@ -99,3 +99,18 @@ def test_the_runtime_c_is_pasted_as_it_is():
     driver = cdriver.driver_source("c")
     for name, text in sources.items():
         assert text in driver, name
+
+
+def test_the_recorded_state_is_checked_against_the_loops_state(monkeypatch):
+    """sil.state_layout places the plant's x, the reference's qr and the two estimates where
+    loop.STATE has them (the host loops write z by it): a state reordered on one side fails."""
+    assert [sil.state_layout().at(name).start for name in ("x", "qr", "a_hat", "theta_hat")] == \
+        [sil.STATE.index(name) for name in ("X", "X_r", "a_hat", "theta_hat")]
+    swapped = (*sil.STATE[:-2], "theta_hat", "a_hat")
+    monkeypatch.setattr(sil, "STATE", swapped)
+    sil.state_layout.cache_clear()
+    try:
+        with pytest.raises(ValueError, match="is not the plant's x, the reference's qr"):
+            sil.state_layout()
+    finally:
+        sil.state_layout.cache_clear()
