@@ -55,21 +55,132 @@ static int trackslip_est_ready(const trackslip_est* est)
   return rc;
 }
 
-/* Take the kernel's state when every entry is finite (one test of the sum of each entry
- * times zero, NaN for a NaN or an infinity) and no variance is negative (rounding at
- * magnitudes far beyond a robot's), else TRACKSLIP_E_OUTPUT and est untouched. */
+/* Take the kernel's state when every entry is finite and no variance is negative (rounding
+ * at magnitudes far beyond a robot's), else TRACKSLIP_E_OUTPUT and est untouched.  The
+ * test of finiteness: the sum of each entry times zero (NaN for a NaN or an infinity). */
 static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* next)
 {
+  const trackslip_real next_s0 = next->s[0];
+  const trackslip_real next_s1 = next->s[1];
+  const trackslip_real next_s2 = next->s[2];
+  const trackslip_real next_s3 = next->s[3];
+  const trackslip_real next_s4 = next->s[4];
+  const trackslip_real next_P0 = next->P[0];
+  const trackslip_real next_P1 = next->P[1];
+  const trackslip_real next_P2 = next->P[2];
+  const trackslip_real next_P3 = next->P[3];
+  const trackslip_real next_P4 = next->P[4];
+  const trackslip_real next_P5 = next->P[5];
+  const trackslip_real next_P6 = next->P[6];
+  const trackslip_real next_P7 = next->P[7];
+  const trackslip_real next_P8 = next->P[8];
+  const trackslip_real next_P9 = next->P[9];
+  const trackslip_real next_P10 = next->P[10];
+  const trackslip_real next_P11 = next->P[11];
+  const trackslip_real next_P12 = next->P[12];
+  const trackslip_real next_P13 = next->P[13];
+  const trackslip_real next_P14 = next->P[14];
   int rc = TRACKSLIP_E_OUTPUT;
-  if ((((next->s[0] * TRACKSLIP_ZERO) + (next->s[1] * TRACKSLIP_ZERO) + (next->s[2] * TRACKSLIP_ZERO) +
-         (next->s[3] * TRACKSLIP_ZERO) + (next->s[4] * TRACKSLIP_ZERO) + (next->P[0] * TRACKSLIP_ZERO) +
-         (next->P[1] * TRACKSLIP_ZERO) + (next->P[2] * TRACKSLIP_ZERO) + (next->P[3] * TRACKSLIP_ZERO) +
-         (next->P[4] * TRACKSLIP_ZERO) + (next->P[5] * TRACKSLIP_ZERO) + (next->P[6] * TRACKSLIP_ZERO) +
-         (next->P[7] * TRACKSLIP_ZERO) + (next->P[8] * TRACKSLIP_ZERO) + (next->P[9] * TRACKSLIP_ZERO) +
-         (next->P[10] * TRACKSLIP_ZERO) + (next->P[11] * TRACKSLIP_ZERO) + (next->P[12] * TRACKSLIP_ZERO) +
-         (next->P[13] * TRACKSLIP_ZERO) + (next->P[14] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO) &&
-      !((next->P[0] < TRACKSLIP_ZERO) || (next->P[5] < TRACKSLIP_ZERO) || (next->P[9] < TRACKSLIP_ZERO) || (next->P[12] < TRACKSLIP_ZERO) || (next->P[14] < TRACKSLIP_ZERO))) {
-    est->state = *next;
+  if ((((next_s0 * TRACKSLIP_ZERO) + (next_s1 * TRACKSLIP_ZERO) + (next_s2 * TRACKSLIP_ZERO) + (next_s3 * TRACKSLIP_ZERO) +
+       (next_s4 * TRACKSLIP_ZERO) + (next_P0 * TRACKSLIP_ZERO) + (next_P1 * TRACKSLIP_ZERO) + (next_P2 * TRACKSLIP_ZERO) +
+       (next_P3 * TRACKSLIP_ZERO) + (next_P4 * TRACKSLIP_ZERO) + (next_P5 * TRACKSLIP_ZERO) + (next_P6 * TRACKSLIP_ZERO) +
+       (next_P7 * TRACKSLIP_ZERO) + (next_P8 * TRACKSLIP_ZERO) + (next_P9 * TRACKSLIP_ZERO) + (next_P10 * TRACKSLIP_ZERO) +
+       (next_P11 * TRACKSLIP_ZERO) + (next_P12 * TRACKSLIP_ZERO) + (next_P13 * TRACKSLIP_ZERO) + (next_P14 * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO) &&
+      !((next_P0 < TRACKSLIP_ZERO) || (next_P5 < TRACKSLIP_ZERO) || (next_P9 < TRACKSLIP_ZERO) || (next_P12 < TRACKSLIP_ZERO) || (next_P14 < TRACKSLIP_ZERO))) {
+    est->state.s[0] = next_s0;
+    est->state.s[1] = next_s1;
+    est->state.s[2] = next_s2;
+    est->state.s[3] = next_s3;
+    est->state.s[4] = next_s4;
+    est->state.P[0] = next_P0;
+    est->state.P[1] = next_P1;
+    est->state.P[2] = next_P2;
+    est->state.P[3] = next_P3;
+    est->state.P[4] = next_P4;
+    est->state.P[5] = next_P5;
+    est->state.P[6] = next_P6;
+    est->state.P[7] = next_P7;
+    est->state.P[8] = next_P8;
+    est->state.P[9] = next_P9;
+    est->state.P[10] = next_P10;
+    est->state.P[11] = next_P11;
+    est->state.P[12] = next_P12;
+    est->state.P[13] = next_P13;
+    est->state.P[14] = next_P14;
+    rc = TRACKSLIP_OK;
+  }
+  return rc;
+}
+
+/* The same for the pose update, finiteness tested by comparisons: v == v (false for NaN)
+ * and v within the largest finite value.  Frama-C's Eva narrows a value's range by them
+ * (not by v * 0 == 0), which lets `make prove` show, for every covariance of its envelope,
+ * that whatever the three sequential updates compute, the state taken is finite. */
+#define TRACKSLIP_EST_LARGEST 1.7976931348623157e+308
+static int trackslip_est_commit_compared(trackslip_est* est, const trackslip_est_state* next)
+{
+  const trackslip_real next_s0 = next->s[0];
+  const trackslip_real next_s1 = next->s[1];
+  const trackslip_real next_s2 = next->s[2];
+  const trackslip_real next_s3 = next->s[3];
+  const trackslip_real next_s4 = next->s[4];
+  const trackslip_real next_P0 = next->P[0];
+  const trackslip_real next_P1 = next->P[1];
+  const trackslip_real next_P2 = next->P[2];
+  const trackslip_real next_P3 = next->P[3];
+  const trackslip_real next_P4 = next->P[4];
+  const trackslip_real next_P5 = next->P[5];
+  const trackslip_real next_P6 = next->P[6];
+  const trackslip_real next_P7 = next->P[7];
+  const trackslip_real next_P8 = next->P[8];
+  const trackslip_real next_P9 = next->P[9];
+  const trackslip_real next_P10 = next->P[10];
+  const trackslip_real next_P11 = next->P[11];
+  const trackslip_real next_P12 = next->P[12];
+  const trackslip_real next_P13 = next->P[13];
+  const trackslip_real next_P14 = next->P[14];
+  int rc = TRACKSLIP_E_OUTPUT;
+  if (((next_s0 == next_s0) && (next_s0 <= TRACKSLIP_EST_LARGEST) && (next_s0 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_s1 == next_s1) && (next_s1 <= TRACKSLIP_EST_LARGEST) && (next_s1 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_s2 == next_s2) && (next_s2 <= TRACKSLIP_EST_LARGEST) && (next_s2 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_s3 == next_s3) && (next_s3 <= TRACKSLIP_EST_LARGEST) && (next_s3 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_s4 == next_s4) && (next_s4 <= TRACKSLIP_EST_LARGEST) && (next_s4 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P0 == next_P0) && (next_P0 <= TRACKSLIP_EST_LARGEST) && (next_P0 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P1 == next_P1) && (next_P1 <= TRACKSLIP_EST_LARGEST) && (next_P1 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P2 == next_P2) && (next_P2 <= TRACKSLIP_EST_LARGEST) && (next_P2 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P3 == next_P3) && (next_P3 <= TRACKSLIP_EST_LARGEST) && (next_P3 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P4 == next_P4) && (next_P4 <= TRACKSLIP_EST_LARGEST) && (next_P4 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P5 == next_P5) && (next_P5 <= TRACKSLIP_EST_LARGEST) && (next_P5 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P6 == next_P6) && (next_P6 <= TRACKSLIP_EST_LARGEST) && (next_P6 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P7 == next_P7) && (next_P7 <= TRACKSLIP_EST_LARGEST) && (next_P7 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P8 == next_P8) && (next_P8 <= TRACKSLIP_EST_LARGEST) && (next_P8 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P9 == next_P9) && (next_P9 <= TRACKSLIP_EST_LARGEST) && (next_P9 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P10 == next_P10) && (next_P10 <= TRACKSLIP_EST_LARGEST) && (next_P10 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P11 == next_P11) && (next_P11 <= TRACKSLIP_EST_LARGEST) && (next_P11 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P12 == next_P12) && (next_P12 <= TRACKSLIP_EST_LARGEST) && (next_P12 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P13 == next_P13) && (next_P13 <= TRACKSLIP_EST_LARGEST) && (next_P13 >= -TRACKSLIP_EST_LARGEST) &&
+      (next_P14 == next_P14) && (next_P14 <= TRACKSLIP_EST_LARGEST) && (next_P14 >= -TRACKSLIP_EST_LARGEST)) &&
+      !((next_P0 < TRACKSLIP_ZERO) || (next_P5 < TRACKSLIP_ZERO) || (next_P9 < TRACKSLIP_ZERO) || (next_P12 < TRACKSLIP_ZERO) || (next_P14 < TRACKSLIP_ZERO))) {
+    est->state.s[0] = next_s0;
+    est->state.s[1] = next_s1;
+    est->state.s[2] = next_s2;
+    est->state.s[3] = next_s3;
+    est->state.s[4] = next_s4;
+    est->state.P[0] = next_P0;
+    est->state.P[1] = next_P1;
+    est->state.P[2] = next_P2;
+    est->state.P[3] = next_P3;
+    est->state.P[4] = next_P4;
+    est->state.P[5] = next_P5;
+    est->state.P[6] = next_P6;
+    est->state.P[7] = next_P7;
+    est->state.P[8] = next_P8;
+    est->state.P[9] = next_P9;
+    est->state.P[10] = next_P10;
+    est->state.P[11] = next_P11;
+    est->state.P[12] = next_P12;
+    est->state.P[13] = next_P13;
+    est->state.P[14] = next_P14;
     rc = TRACKSLIP_OK;
   }
   return rc;
@@ -285,7 +396,7 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
       if (trackslip_estimator_update_pose(arg, res, iw, w, 0) != 0) {
         rc = TRACKSLIP_E_OUTPUT;
       } else {
-        rc = trackslip_est_commit(est, &next);
+        rc = trackslip_est_commit_compared(est, &next);
       }
       if (rc == TRACKSLIP_OK) {
         est->stamp = stamp;

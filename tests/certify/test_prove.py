@@ -25,9 +25,6 @@ def test_every_harness_has_no_alarm_and_proves_its_assertions(report):
     assert {(r["entry"], r["precision"]) for r in report["results"]} == {
         (e.name, t.precision) for e in prove.ENTRIES for t in (layout.C_FLOAT, layout.C_DOUBLE)}
     for r in report["results"]:
-        if (r["entry"], r["precision"]) in prove.NOT_PROVEN:
-            assert r["alarms"] > 0, f"{r['entry']} ({r['precision']}) is proven now: drop it from NOT_PROVEN"
-            continue
         assert r["alarms"] == 0, r
         assert r["assertions"].get("valid", 0) >= 3 and set(r["assertions"]) == {"valid"}, r
         assert r["on_success"], r  # the successful path is reached
@@ -61,3 +58,20 @@ def test_a_division_that_can_reach_zero_is_an_alarm(frama_c, tmp_path):
                                         "(ctl->tau_max - ctl->tau_max);", 1))
     result = prove.analyse(prove.ENTRIES[0], folder, "float")
     assert result["alarms"] > 0
+
+
+def test_the_pose_update_is_proven_by_its_comparisons(frama_c, tmp_path):
+    """The mutation: the pose update commits with the sum-times-zero test, as the others
+    do; its intermediates may overflow (IEEE_INTERMEDIATES), so Eva can no longer prove the
+    state taken finite."""
+    assert ("trackslip_est_update_pose", "float") in prove.IEEE_INTERMEDIATES
+    folder = tmp_path / layout.C_FLOAT.folder
+    shutil.copytree(layout.C_FLOAT.directory(), folder)
+    source = folder / f"{layout.EST_API_BASENAME}.c"
+    text = source.read_text()
+    old = "rc = trackslip_est_commit_compared(est, &next);"
+    assert text.count(old) == 1
+    source.write_text(text.replace(old, "rc = trackslip_est_commit(est, &next);"))
+    pose = next(e for e in prove.ENTRIES if e.name == "trackslip_est_update_pose")
+    result = prove.analyse(pose, folder, "float")
+    assert result["alarms"] == 0 and result["assertions"].get("unknown", 0) > 0, result
