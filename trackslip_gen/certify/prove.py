@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trackslip_gen import layout, outputs
-from trackslip_gen.api_spec import EST_STATE, EST_UPPER
 from trackslip_gen.emit.c import literal
+from trackslip_gen.est_api import COMMITTED
 from trackslip_gen.templating import render
 
 MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
@@ -91,8 +91,9 @@ IEEE_INTERMEDIATES = {
     "-eva-subdivide-non-linear, the equality and octagon domains do not help).  A "
     "covariance's correlation bound |P_ij| <= sqrt(P_ii P_jj) keeps them finite, but "
     "intervals of the entries cannot express it.  So the intermediates may overflow, and the "
-    "call takes the new state only when a comparison of each entry with the largest finite "
-    "value holds (trackslip_est_commit_compared, which Eva narrows by), else returns "
+    "call takes the new state only when each entry equals itself (not NaN) and lies within "
+    "the largest finite value (trackslip_est_commit_compared: comparisons, which Eva narrows "
+    "by), else returns "
     "TRACKSLIP_E_OUTPUT: the assertions prove the state taken finite.  In double the "
     "intermediates stay finite (the default analysis).",
 }
@@ -127,9 +128,7 @@ def harness(entry: Entry, precision: str) -> str:
                   noise={k: ([lit(x) for x in v] if isinstance(v, tuple) else lit(v))
                          for k, v in NOISE.items()},
                   envelope={**envelope, "P": [lit(x) for x in ENVELOPE["P"]]},
-                  state_finite=" && ".join(f"\\is_finite(est.state.{array}[{j}])" for array, n in
-                                           (("s", len(EST_STATE)), ("P", len(EST_UPPER)))
-                                           for j in range(n)))
+                  state_finite=" && ".join(f"\\is_finite(est.state.{path})" for path, _ in COMMITTED))
 
 
 def analyse(entry: Entry, folder: Path, precision: str) -> dict:
