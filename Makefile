@@ -5,7 +5,7 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test check lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu docs clean
+.PHONY: all derive generate sim report test ci check lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu docs clean
 
 # derive, generate, simulate both paper scenarios, report
 all: derive generate sim report
@@ -41,9 +41,13 @@ lint: $(STAMP)
 PYTEST_XDIST := -n auto --dist loadgroup
 FAST         := not slow and not mcu and not certify and not cmake
 
-# everything, the slow studies, MCU, certification and CMake tests included (CI runs this); the
-# MCU tests build, run and count the firmware and assert make mcu's budgets themselves
+# everything but the slow studies (MCU, certification and CMake tests included): the MCU tests
+# build, run and count the firmware and assert make mcu's budgets themselves
 test: $(STAMP) lint
+	$(BIN)/python -m pytest $(PYTEST_XDIST) -m "not slow"
+
+# everything, the slow studies included: what CI runs (.ci/run)
+ci: $(STAMP) lint
 	$(BIN)/python -m pytest $(PYTEST_XDIST)
 
 # the everyday loop: lint and the fast tests (no slow, MCU, certification or CMake tests)
