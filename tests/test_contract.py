@@ -124,6 +124,7 @@ def _firmware(tmp_path: Path, generated: Path | None) -> str:
 
 
 @pytest.mark.mcu
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="no ARM toolchain")
 def test_the_firmware_builds_and_runs_the_same_from_the_changed_tree(tree, tmp_path):
     """Built from the tree it runs; before the kernel calls were part of the tree, the rig

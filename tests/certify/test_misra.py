@@ -22,9 +22,12 @@ pytestmark = pytest.mark.xdist_group("misra")
 
 @pytest.fixture(scope="module")
 def report(cppcheck: str) -> dict:
+    """The whole tree's check: about two CPU-minutes (cppcheck's value flow over the model
+    kernels in each of their configurations), so its tests are slow (make ci)."""
     return misra.check_tree(layout.GENERATED)
 
 
+@pytest.mark.slow
 def test_no_mandatory_or_required_finding_and_every_advisory_one_deviated(report):
     assert report["problems"] == []
     assert {r["status"] for r in report["rules"]} <= {"compliant", "deviation", "not checked"}
@@ -32,6 +35,7 @@ def test_no_mandatory_or_required_finding_and_every_advisory_one_deviated(report
         assert CATEGORIES[finding["rule"]] == ADVISORY, finding
 
 
+@pytest.mark.slow
 def test_every_deviation_is_still_needed(report):
     deviated = {r["rule"]: r["findings"] for r in report["rules"] if r["status"] == "deviation"}
     assert set(deviated) == set(misra.load_deviations())
@@ -45,6 +49,7 @@ def test_every_generated_c_file_is_checked():
         assert units <= checked and "trackslip_kernel_calls.h" in checked
 
 
+@pytest.mark.slow
 def test_committed_page_and_json_are_fresh(report):
     """`make misra` after a change of the generated C; the page comes from this JSON."""
     committed = json.loads((layout.GENERATED / layout.MISRA / layout.MISRA_JSON_FILE).read_text())

@@ -207,6 +207,7 @@ def test_the_estimated_loop_on_the_m4f_matches_the_host_c_f32_run(estimated_elf,
     assert report.estimated_deviation(outcome.samples, other)["max_d_pose"] > report.ESTIMATED_TOLERANCE
 
 
+@pytest.mark.slow  # every instruction of 80,000 periods counted under QEMU
 def test_m4f_estimator_calls_and_the_whole_period_are_counted(estimated_elf):
     s = report.estimated_scenario(report.SLIP_SOURCES[0])
     elf = estimated_elf(report.SLIP_SOURCES[0])
