@@ -13,19 +13,18 @@ import casadi as ca
 import numpy as np
 
 from trackslip_gen import __version__, contract
-from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Law
+from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
 from trackslip_gen.est_late_api import render_est_late_api
+from trackslip_gen.laws import Law
 from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS, MODEL_BASENAME
 from trackslip_gen.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render
 
 KERNEL_CALLS = "trackslip_kernel_calls.h"  # beside the API, for test rigs (fuzzer, MCU firmware)
 REFERENCE_KERNEL = "trackslip_reference_ode"
-STEP_BUDGET_M4F = 400  # instructions per trackslip_ctl_step, derived law, Cortex-M4F (make mcu)
-STEP_BUDGET_M4F_CORRECTED = 480  # the same, corrected law
 MAGIC = 0x7C5C0DE1
 A_MIN_DEFAULT = 1.0
 A_MAX_DEFAULT = 10.0
@@ -182,7 +181,7 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "a_max_default": lit(A_MAX_DEFAULT),
         "i_max_default": f"{1 - 1 / A_MAX_DEFAULT:g}",
         "sincos_range": f"{SINCOS_RANGE:g}" if precision == "float" else "",
-        "step_budgets": {LAWS[0].name: STEP_BUDGET_M4F, LAWS[1].name: STEP_BUDGET_M4F_CORRECTED},
+        "step_budgets": {law.name: law.step_budget for law in LAWS},
         "resolution_40": f"{_resolution(40.0, precision):.1e}",
         "kernels": [*laws, reference],
         "laws": laws,

@@ -1,35 +1,18 @@
-"""The MCU API's tables: its laws, the fields trackslip_ctl_init validates, its error codes
-(shared by the controller and the slip estimator, trackslip_est), the estimator's noise
-fields. Plain data (no CasADi), read by the APIs' renderers (trackslip_gen.api), the
-sampled loop of the simulation (trackslip_gen.sim.sil) and the firmware rigs.
+"""The MCU API's tables: its laws (those of trackslip_gen.laws it offers), the fields
+trackslip_ctl_init validates, its error codes (shared by the controller and the slip
+estimator, trackslip_est), the estimator's noise fields. Plain data (no CasADi), read by
+the APIs' renderers (trackslip_gen.api), the sampled loop of the simulation
+(trackslip_gen.sim.sil) and the firmware rigs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from trackslip_gen.laws import API_LAWS
 
-@dataclass(frozen=True)
-class Law:
-    """A control law the API offers: its `controller.law` name in the harness, the value of
-    its TRACKSLIP_LAW_ macro and its kernel."""
-
-    name: str
-    value: int
-    kernel: str
-    summary: str
-
-    @property
-    def macro(self) -> str:
-        return f"TRACKSLIP_LAW_{self.name.upper()}"
-
-
-LAWS = (
-    Law("derived", 0, "trackslip_controller",
-        "the paper's design (9) with the update law solved for in its section 3.2"),
-    Law("corrected", 1, "trackslip_controller_corrected",
-        "the corrected design of derive/correction.py, proved (recommended)"),
-)
+# The laws the API offers, in the order of their TRACKSLIP_LAW_ values (trackslip_gen.laws).
+LAWS = API_LAWS
 LAW_BY_NAME = {law.name: law for law in LAWS}
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trackslip_gen import layout, native
+from trackslip_gen import api_spec, layout, native
 
 UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
                    for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
@@ -23,7 +23,7 @@ CODES = {name: -n for n, name in enumerate(
      "E_GYRO", "E_FIX", "E_FIX_STAMP"])}
 # the codes trackslip_ctl_init and _step return (the estimator's follow E_OUTPUT)
 CONTROLLER_CODES = {v for v in CODES.values() if v >= CODES["E_OUTPUT"]}
-LAWS = {"derived": 0, "corrected": 1}  # TRACKSLIP_LAW_*
+LAWS = {law.name: law.value for law in api_spec.LAWS}  # TRACKSLIP_LAW_*
 KERNELS = {"derived": "trackslip_controller", "corrected": "trackslip_controller_corrected"}
 
 

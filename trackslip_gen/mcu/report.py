@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from trackslip_gen import outputs
-from trackslip_gen.api import LAWS, STEP_BUDGET_M4F, STEP_BUDGET_M4F_CORRECTED, Law
+from trackslip_gen.api import LAWS
 from trackslip_gen.bench import provenance
+from trackslip_gen.laws import BY_NAME, Law
 from trackslip_gen.layout import (
     API_BASENAME,
     EST_API_BASENAME,
@@ -59,9 +60,9 @@ ESTIMATED_TOLERANCE = 1e-4
 STEP_GOAL = 2000  # instructions per 1 ms control period, estimator and controller (issue 12)
 BUDGETS = {  # on BUDGET_TARGET
     "kernel instructions per call": 290,  # max, derived law
-    "API step instructions per call": STEP_BUDGET_M4F,  # max, derived law; also in the header
+    "API step instructions per call": BY_NAME["derived"].step_budget,  # max; also in the header
     "corrected kernel instructions per call (median)": 350,
-    "corrected API step instructions per call": STEP_BUDGET_M4F_CORRECTED,  # max; header
+    "corrected API step instructions per call": BY_NAME["corrected"].step_budget,  # max; header
     "controller text bytes": 4096,  # one law (TRACKSLIP_LAW_ONLY), each
     "worst-case stack bytes": 512,
     # estimated loop, slip_source = estimator: the estimator's calls and the API step per period

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from trackslip_gen import laws
 from trackslip_gen.api_spec import LAW_BY_NAME
 from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import binder, profile, terrain
@@ -95,7 +96,7 @@ class Controller:
 
     k: tuple[float, float, float, float]
     gamma: float
-    law: Literal["derived", "paper", "corrected"] = "derived"
+    law: Literal[laws.NAMES] = "derived"  # trackslip_gen.laws
     gamma2: float = 0.1
     a_min: float = 1.0
     a_max: float = 10.0

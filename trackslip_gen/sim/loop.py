@@ -24,15 +24,14 @@ from typing import Any
 
 import numpy as np
 
-from trackslip_gen import committed, contract
+from trackslip_gen import committed, contract, laws
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.wiring import ports
 
 STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat", "theta_hat")
 NZ = len(STATE)
-LAWS = ("derived", "paper", "corrected")  # controller.law, by its code in the C driver
-CLOSED_LOOPS = dict(zip(LAWS, ("trackslip_closed_loop", "trackslip_closed_loop_paper",
-                               "trackslip_closed_loop_corrected"), strict=True))
+LAWS = laws.NAMES  # controller.law, by its code in the C driver
+CLOSED_LOOPS = {law.name: law.closed_loop for law in laws.LAWS}
 # The projected estimates: state index and the offset of its (lower, upper) bounds in the
 # closed loop's input "bounds" (contract: (a_min, a_max, 1/a_max, 1/a_min)).
 ESTIMATES = ((STATE.index("a_hat"), 0), (STATE.index("theta_hat"), 2))

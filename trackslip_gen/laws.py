@@ -1,0 +1,45 @@
+"""The control laws, one table (`LAWS`): the name a scenario selects (``controller.law``),
+each law's generated controller and closed loop (derive/model.py, trackslip_gen.functions),
+and for the laws the MCU controller API offers (`API_LAWS`) the value of its
+``TRACKSLIP_LAW_`` macro and its step budget on a Cortex-M4F (``make mcu``).
+
+Plain data (no CasADi): the simulation (its closed loops, by their place in `LAWS`, which is
+the C driver's law code), the scenario schema, the API's renderers and the firmware rigs
+read it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Law:
+    """A control law: its ``controller.law`` name, its two generated functions and, when
+    the MCU API offers it, its TRACKSLIP_LAW_ value and the M4F budget of one step."""
+
+    name: str
+    kernel: str  # the controller: torque, the estimates' rates, the tracking error
+    closed_loop: str  # plant, reference, measurement and this controller: ż
+    summary: str
+    value: int | None = None  # TRACKSLIP_LAW_<NAME>; None: not in the MCU API
+    step_budget: int | None = None  # instructions per trackslip_ctl_step (max), Cortex-M4F
+
+    @property
+    def macro(self) -> str:
+        return f"TRACKSLIP_LAW_{self.name.upper()}"
+
+
+LAWS = (
+    Law("derived", "trackslip_controller", "trackslip_closed_loop",
+        "the paper's design (9) with the update law solved for in its section 3.2",
+        value=0, step_budget=400),
+    Law("paper", "trackslip_controller_paper", "trackslip_closed_loop_paper",
+        "the paper's design with its update law (23) as printed"),
+    Law("corrected", "trackslip_controller_corrected", "trackslip_closed_loop_corrected",
+        "the corrected design of derive/correction.py, proved (recommended)",
+        value=1, step_budget=480),
+)
+NAMES = tuple(law.name for law in LAWS)
+BY_NAME = {law.name: law for law in LAWS}
+API_LAWS = tuple(law for law in LAWS if law.value is not None)  # in TRACKSLIP_LAW_ order
