@@ -113,7 +113,9 @@ def control_period(s: Scenario) -> float:
 
 def host_setup(s: Scenario, period: float) -> dict[str, np.ndarray]:
     """What the host run of s at the firmware's period passes its loop (`sil.setup_array`),
-    by `sil.setup_layout` field: the firmware takes the sensors' and the filter's values from it."""
+    by `sil.setup_layout` field: the firmware takes from it the controller's robot, gains,
+    limits, reference and a_hat0, the plant's robot, the sensors' and the filter's values (one
+    marshalling of the scenario, `sil.setup_array`'s)."""
     sampled = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=period))
     values, setup = sil.setup_array(sampled), sil.setup_layout()
     return {name: values[setup.at(name)] for name, _ in setup.fields}
@@ -138,13 +140,13 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     t_end, period = s.sim.t_end, control_period(s)
     segments = sil.segments_array(s, profile.segments(s.slip, t_end))
 
-    def f32(values: tuple[float, ...] | list[float]) -> list[str]:
-        return [literal(v, "float") for v in values]
+    def f32(values: np.ndarray) -> list[str]:
+        return [literal(float(v), "float") for v in values]
 
     def f64(values: np.ndarray) -> list[str]:
         return [literal(float(v), "double") for v in values]
 
-    r, i, c = s.robot, s.initial, s.controller
+    i = s.initial
     if law.name == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise McuError(f"scenario {s.name}: the controller API starts theta_hat at 1/a_hat0 = "
                        f"{1 / i.a_hat!r}, not initial.theta_hat = {i.theta_hat!r}")
@@ -169,17 +171,17 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "est_sigma0": f64(setup["est_sigma0"]),
         "est_a_hat0": literal(float(setup["a_hat0"][0]), "double"),
         "seed": sil.seed_of(setup["seed"]),
-        "plant_p": f32([s.plant.b, s.plant.r, s.plant.m, s.plant.I]),
+        "plant_p": f32(setup["plant_p"]),
         "segments": [[literal(float(v), "double") for v in row] for row in segments],
         "steps": _steps(t_end, period, "sim.t_end"),
-        "params": f32([r.b, r.r, r.m, r.I]),
-        "gains": f32([*c.k, c.gamma, c.gamma2]),
-        "limits": f32([c.a_min, c.a_max, c.tau_max]),
-        "qr": f32(i.q_r),
-        "eta_r": f32([s.reference.v_r, s.reference.omega_r]),
-        "deta_r": f32([0.0, 0.0]),
+        "params": f32(setup["params"]),
+        "gains": f32(setup["gains"]),
+        "limits": f32(setup["limits"]),
+        "qr": f32(setup["qr"]),
+        "eta_r": f32(setup["eta_r"]),
+        "deta_r": f32(setup["deta_r"]),
         "x0": [literal(v, "double") for v in (*i.q, *i.xi)],
-        "a_hat0": literal(i.a_hat, "float"),
+        "a_hat0": literal(float(setup["a_hat0"][0]), "float"),
         "samples": [_steps(t, period, "sample times") for t in SAMPLE_TIMES if t < t_end],
         "count_every": COUNT_EVERY,
         "casadi_sz_arg": casadi_sz_arg,
