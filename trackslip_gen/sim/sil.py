@@ -23,7 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from trackslip_gen import api_spec as api
-from trackslip_gen import wiring
+from trackslip_gen import contract, wiring
 from trackslip_gen.sim import profile, runtime_c
 from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
@@ -146,15 +146,17 @@ def setup_array(s: Scenario) -> np.ndarray:
     """The scenario as trackslip_sil_run's setup (`setup_layout`), checked for the controller API
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
-    r, c, i, true, m = s.robot, s.controller, s.initial, s.plant, s.measurement
+    c, i, m = s.controller, s.initial, s.measurement
     if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
         raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
                           f"1/initial.a_hat = {1 / i.a_hat!r}, not initial.theta_hat = "
                           f"{i.theta_hat!r}")
-    values = {"plant_p": (true.b, true.r, true.m, true.I), "params": (r.b, r.r, r.m, r.I),
-              "gains": (*c.k, c.gamma, c.gamma2), "limits": (c.a_min, c.a_max, c.tau_max),
-              "qr": i.q_r, "eta_r": (s.reference.v_r, s.reference.omega_r),
-              "deta_r": (0.0, 0.0), "a_hat0": (i.a_hat,), "law": (api.LAW_BY_NAME[c.law].value,),
+    # the robots, the gains and the reference's velocity as the closed loops take them
+    shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
+              (("plant_p", "p_plant"), ("params", "p"), ("gains", "gains"), ("eta_r", "eta_r"),
+               ("deta_r", "deta_r"))}
+    values = {**shared, "limits": (c.a_min, c.a_max, c.tau_max), "qr": i.q_r, "a_hat0": (i.a_hat,),
+              "law": (api.LAW_BY_NAME[c.law].value,),
               "period": (c.period,), "substeps": (_count(c.period, s.sim.dt, "controller.period"),),
               "delay": (_count(s.measurement.delay, c.period, "measurement.delay"),),
               "velocity": (VELOCITY_MODES[m.velocity],), "pose_sigma": m.pose_sigma,
