@@ -32,6 +32,13 @@ API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each 
 EST_API_BASENAME = "trackslip_est"  # the MCU-facing estimator API, beside it
 EST_LATE_BASENAME = "trackslip_est_late"  # its late pose fixes and standstill freeze, beside it
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
+# The C libraries of a C folder (the CMake package's targets): name, the basenames of its
+# sources (each .c beside its .h) and the library it links against
+C_LIBRARIES = (
+    ("model", (MODEL_BASENAME,), None),
+    ("controller", (API_BASENAME,), "model"),
+    ("estimator", (EST_API_BASENAME, EST_LATE_BASENAME, ESTIMATOR_BASENAME), "controller"),
+)
 
 
 def _package_dir(package: str) -> Path:

@@ -36,7 +36,7 @@ target_include_directories(trackslip_controller PUBLIC
     "$<BUILD_INTERFACE:${TRACKSLIP_GENERATED}/c>"
     "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c>")
 target_link_libraries(trackslip_controller PUBLIC trackslip_model)
-add_library(trackslip_estimator STATIC "${TRACKSLIP_GENERATED}/c/trackslip_est.c" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.c")
+add_library(trackslip_estimator STATIC "${TRACKSLIP_GENERATED}/c/trackslip_est.c" "${TRACKSLIP_GENERATED}/c/trackslip_est_late.c" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.c")
 add_library(trackslip::estimator ALIAS trackslip_estimator)
 set_target_properties(trackslip_estimator PROPERTIES EXPORT_NAME estimator C_STANDARD 99
                       C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -48,7 +48,7 @@ target_link_libraries(trackslip_model PUBLIC $<$<NOT:$<C_COMPILER_ID:MSVC>>:m>)
 if(TRACKSLIP_LAW_ONLY)
   target_compile_definitions(trackslip_controller PRIVATE "TRACKSLIP_LAW_ONLY=${TRACKSLIP_LAW_ONLY}")
 endif()
-install(FILES "${TRACKSLIP_GENERATED}/c/trackslip_model.h" "${TRACKSLIP_GENERATED}/c/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c/trackslip_est.h" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.h"
+install(FILES "${TRACKSLIP_GENERATED}/c/trackslip_model.h" "${TRACKSLIP_GENERATED}/c/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c/trackslip_est.h" "${TRACKSLIP_GENERATED}/c/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c")
 
 # -- float: generated/c_f32/
@@ -67,7 +67,7 @@ target_include_directories(trackslip_controller_f32 PUBLIC
     "$<BUILD_INTERFACE:${TRACKSLIP_GENERATED}/c_f32>"
     "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c_f32>")
 target_link_libraries(trackslip_controller_f32 PUBLIC trackslip_model_f32)
-add_library(trackslip_estimator_f32 STATIC "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.c" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.c")
+add_library(trackslip_estimator_f32 STATIC "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.c" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_late.c" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.c")
 add_library(trackslip::estimator_f32 ALIAS trackslip_estimator_f32)
 set_target_properties(trackslip_estimator_f32 PROPERTIES EXPORT_NAME estimator_f32 C_STANDARD 99
                       C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -79,7 +79,7 @@ target_link_libraries(trackslip_model_f32 PUBLIC $<$<NOT:$<C_COMPILER_ID:MSVC>>:
 if(TRACKSLIP_LAW_ONLY)
   target_compile_definitions(trackslip_controller_f32 PRIVATE "TRACKSLIP_LAW_ONLY=${TRACKSLIP_LAW_ONLY}")
 endif()
-install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h"
+install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c_f32")
 
 # As a Zephyr module (generated/zephyr/module.yml): each library compiled with the kernel's

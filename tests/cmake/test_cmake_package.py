@@ -11,9 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from trackslip_gen import cmake_package, layout
+from trackslip_gen import api, cmake_package, layout
 
 MAIN = Path(__file__).with_name("main.c")
+EST_MAIN = Path(__file__).with_name("est_main.c")  # the estimator library's late-fix layer
 PACKAGE = layout.GENERATED / layout.CMAKE
 
 
@@ -33,10 +34,10 @@ def _run(*command: str | Path, cwd: Path | None = None) -> str:
     return done.stdout
 
 
-def _consumer(root: Path, how: str, target: str = "trackslip::controller_f32") -> Path:
-    """A firmware-like project in ``root``: main.c linked against ``target``."""
+def _consumer(root: Path, how: str, target: str = "trackslip::controller_f32", main: Path = MAIN) -> Path:
+    """A firmware-like project in ``root``: ``main`` (as main.c) linked against ``target``."""
     root.mkdir(parents=True)
-    shutil.copy(MAIN, root / "main.c")
+    shutil.copy(main, root / "main.c")
     use = (f'add_subdirectory("{PACKAGE.as_posix()}" trackslip)' if how == "subdirectory"
            else "find_package(trackslip 0.1 CONFIG REQUIRED)")
     (root / "CMakeLists.txt").write_text(
@@ -73,6 +74,21 @@ def test_find_package_after_install(tmp_path):
                                       "trackslip::estimator"), tmp_path / "build64",
                             f"-DCMAKE_PREFIX_PATH={prefix}")
     assert double.startswith("0 ")
+    late = _build_and_run(_consumer(tmp_path / "late", "find_package", "trackslip::estimator_f32",
+                                    EST_MAIN), tmp_path / "build_late", f"-DCMAKE_PREFIX_PATH={prefix}")
+    assert late.startswith("0 ")
+
+
+@pytest.mark.parametrize("target", [layout.C_DOUBLE, layout.C_FLOAT], ids=lambda t: t.folder)
+def test_the_package_builds_and_installs_every_api_file_of_a_folder(target):
+    """Every generated .c of the folder is in one library, every header installed (but the
+    test rigs' kernel calls, which are not part of the API)."""
+    (v,) = [v for v in cmake_package.render_context()["variants"] if v["folder"] == target.folder]
+    folder = target.directory()
+    sources = [src for t in v["targets"] for src in t["sources"]]
+    assert sorted(sources) == sorted(p.name for p in folder.glob("*.c"))
+    assert sorted(v["headers"]) == sorted(p.name for p in folder.glob("*.h")
+                                          if p.name != api.KERNEL_CALLS)
 
 
 def test_cross_build_for_the_cortex_m4f(tmp_path):
