@@ -1,7 +1,9 @@
-"""The MCU-facing estimator API (templates/api/trackslip_est.*.j2): trackslip_est_init,
-_predict, _update_gyro, _update_pose and _output around the generated EKF kernels of
-derive/estimator.py (layout.ESTIMATOR_BASENAME), with the input checks and error codes of
-the controller API (trackslip_gen.api_spec) and its state untouched on error.
+"""The MCU-facing estimator API: trackslip_est_init, _predict, _update_gyro, _update_pose and
+_output around the generated EKF kernels of derive/estimator.py (layout.ESTIMATOR_BASENAME),
+with the input checks and error codes of the controller API (trackslip_gen.api_spec) and its
+state untouched on error. The functions are ordinary C (templates/api/trackslip_est.c); what
+they need of the kernels and of the state's layout is rendered into trackslip_est_wiring.h
+(templates/api/trackslip_est_wiring.h.j2), the public header from trackslip_est.h.j2.
 
 What each call passes a kernel is named here by the kernel's input and output names; the
 lines themselves are rendered in the kernel's own order (`wiring.lines`), so a changed
@@ -19,31 +21,33 @@ from trackslip_gen import __version__
 from trackslip_gen.api_spec import EST_DIAGONAL, EST_STATE, EST_THETA, EST_UPPER, PARAMS
 from trackslip_gen.emit.c import literal
 from trackslip_gen.layout import API_BASENAME, C_TARGETS, EST_API_BASENAME, ESTIMATOR_BASENAME
-from trackslip_gen.templating import render
+from trackslip_gen.templating import render, written_out
 from trackslip_gen.wiring import lines
 
 MAGIC = 0x7C5C0E57
+EST_WIRING = f"{EST_API_BASENAME}_wiring.h"  # the glue trackslip_est.c includes (no API)
+INCLUDES = (f'#include "{EST_API_BASENAME}.h"', f'#include "{EST_WIRING}"')  # of trackslip_est.c
 # kernel → (what each input is given, where each output goes), by port name
 CALLS = {
     "predict": (f"{ESTIMATOR_BASENAME}_predict",
                 {"s": "est->state.s", "P": "est->state.P", "xi": "xi", "dt": "&dt", "q": "est->q",
                  "p": "est->p"},
-                {"s_next": "next.s", "P_next": "next.P"}),
+                {"s_next": "next->s", "P_next": "next->P"}),
     "gyro": (f"{ESTIMATOR_BASENAME}_update_gyro",
              {"s": "est->state.s", "P": "est->state.P", "xi": "xi", "z_gyro": "&z_gyro",
               "sigma_gyro": "&est->sigma_gyro", "p": "est->p"},
-             {"s_next": "next.s", "P_next": "next.P"}),
+             {"s_next": "next->s", "P_next": "next->P"}),
     "pose": (f"{ESTIMATOR_BASENAME}_update_pose",
              {"s": "est->state.s", "P": "est->state.P", "z_pose": "z", "sigma_pose": "est->sigma_pose"},
-             {"s_next": "next.s", "P_next": "next.P"}),
+             {"s_next": "next->s", "P_next": "next->P"}),
     "output": (f"{ESTIMATOR_BASENAME}_output", {"s": "est->state.s", "xi": "xi", "p": "est->p"},
-               {"q": "q_out", "eta": "eta_out", "a_hat": "&a_out"}),
+               {"q": "q_out", "eta": "eta_out", "a_hat": "a_out"}),
 }
 
 # The sizes of the API's arrays that are sized by the state (TRACKSLIP_EST_NS, _NP), by the
 # C expression a port is wired to: a kernel whose port differs is refused at rendering.
 HELD = {"est->state.s": len(EST_STATE), "est->state.P": len(EST_UPPER), "est->q": len(EST_STATE),
-        "next.s": len(EST_STATE), "next.P": len(EST_UPPER)}
+        "next->s": len(EST_STATE), "next->P": len(EST_UPPER)}
 
 
 def _ports(function: ca.Function, side: str) -> tuple[tuple[str, int], ...]:
@@ -53,7 +57,7 @@ def _ports(function: ca.Function, side: str) -> tuple[tuple[str, int], ...]:
     return tuple((name(k), size(k)) for k in range(n))
 
 
-def _call(functions: Mapping[str, ca.Function], kernel: str, arguments: dict[str, str],
+def _call(functions: Mapping[str, ca.Function], key: str, kernel: str, arguments: dict[str, str],
           results: dict[str, str]) -> dict:
     if kernel not in functions:
         raise ValueError(f"the estimator API needs the kernel {kernel}; got {sorted(functions)}")
@@ -64,7 +68,7 @@ def _call(functions: Mapping[str, ca.Function], kernel: str, arguments: dict[str
         if held is not None and size != held:
             raise ValueError(f"{kernel} {name}[{size}]: the estimator API's {wired[name]} holds "
                              f"{held} (api_spec.EST_STATE, EST_UPPER)")
-    return {"name": kernel,
+    return {"key": key, "name": kernel,
             "lines": lines(kernel, _ports(f, "in"), _ports(f, "out"), arguments, results)}
 
 
@@ -90,15 +94,15 @@ def _commit_tests() -> dict[str, str]:
         return (joiner.rstrip() + "\n" + indent).join(rows)
 
     entries = [local for _, local in COMMITTED]
-    zeros = [f"({v} * TRACKSLIP_ZERO)" for v in entries]
+    zeros = [f"({v} * TRACKSLIP_EST_ZERO)" for v in entries]
     compared = [f"({v} == {v}) && ({v} <= TRACKSLIP_EST_LARGEST) && ({v} >= -TRACKSLIP_EST_LARGEST)"
                 for v in entries]
-    return {"zero_test": f"(({lines(zeros, ' + ', ' ' * 7, 4)}) == TRACKSLIP_ZERO)",
+    return {"zero_test": f"(({lines(zeros, ' + ', ' ' * 7, 4)}) == TRACKSLIP_EST_ZERO)",
             "compared_test": f"({lines(compared, ' && ', ' ' * 6, 1)})"}
 
 
 def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict[str, str]:
-    """``{trackslip_est.h: text, trackslip_est.c: text}`` in ``precision``."""
+    """``{trackslip_est.h, trackslip_est_wiring.h, trackslip_est.c: text}`` in ``precision``."""
     header = [
         f"MCU-facing slip estimator API, precision {precision}",
         f"Generator: trackslip_gen {__version__} (CasADi {ca.__version__})",
@@ -115,7 +119,8 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
                "upper_table": _upper_table(),
                "largest": literal(top, precision), "entries": COMMITTED,
                "variances": [dict(COMMITTED)[f"P[{k}]"] for k in EST_DIAGONAL], **_commit_tests(),
-               "zero": literal(0.0, precision), "local": "trackslip_est",
-               **{key: _call(functions, *call) for key, call in CALLS.items()}}
-    return {f"{EST_API_BASENAME}.{ext}": render(f"api/{EST_API_BASENAME}.{ext}.j2", **context)
-            for ext in ("h", "c")}
+               "zero": literal(0.0, precision), "wiring": EST_WIRING,
+               **{key: _call(functions, key, *call) for key, call in CALLS.items()}}
+    return {f"{EST_API_BASENAME}.h": render(f"api/{EST_API_BASENAME}.h.j2", **context),
+            EST_WIRING: render(f"api/{EST_WIRING}.j2", **context),
+            f"{EST_API_BASENAME}.c": written_out(f"api/{EST_API_BASENAME}.c", header, INCLUDES)}

@@ -23,3 +23,14 @@ def environment() -> jinja2.Environment:
 def render(name: str, **context: object) -> str:
     """Render the template ``name`` (a path under ``templates/``)."""
     return environment().get_template(name).render(**context)
+
+
+def written_out(name: str, header: list[str], includes: tuple[str, ...] = ()) -> str:
+    """The ordinary source ``name`` (a path under ``templates/``, no jinja) under a comment
+    of ``header`` lines; each of ``includes`` (an ``#include`` line of a file it needs by
+    name) is checked, so that a renamed file fails here."""
+    text = (TEMPLATES / name).read_text(encoding="utf-8")
+    for include in includes:
+        if include not in text:
+            raise ValueError(f"templates/{name} does not {include}")
+    return "/*\n" + "".join(f" * {line}\n" for line in header) + " */\n" + text

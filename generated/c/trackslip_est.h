@@ -10,8 +10,8 @@
  * speeds and b_g the gyro's bias, driven by the wheel (sprocket) speeds xi of the encoders
  * and corrected by a gyro and by pose fixes (GNSS, a total station, visual odometry).
  * Plain structs, no heap, no globals that hold state.  Copy this file, trackslip_est.c,
- * trackslip_estimator.h and trackslip_estimator.c (which call libm's atan2) beside the
- * controller's files.
+ * trackslip_est_wiring.h (its glue to the kernels), trackslip_estimator.h and trackslip_estimator.c
+ * (which call libm's atan2) beside the controller's files.
  *
  * Each control period: trackslip_est_predict over the period with the encoder speeds,
  * trackslip_est_update_gyro with the gyro's reading, trackslip_est_update_pose when a fix

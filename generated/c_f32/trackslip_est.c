@@ -7,38 +7,31 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include "trackslip_est.h"
-#include "trackslip_estimator.h"
+#include "trackslip_est_wiring.h"
 
 #if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
 #error "trackslip_est.c needs IEEE NaN and Inf: compile it without -ffast-math and -ffinite-math-only"
 #endif
 
-/* The kernels' work arrays, sized at compile time by the _SZ_ macros of trackslip_estimator.h;
- * a size 0 still gets one element.  The typedef is C99's static assertion (MISRA
- * deviation 2.3). */
-#define TRACKSLIP_WORK(n) (((n) > 0) ? (n) : 1)
-typedef char trackslip_est_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)) ? 1 : -1];
+/* The estimator API around the EKF's kernels: each call checks its inputs, runs its kernel
+ * through trackslip_est_wiring.h (generated: the kernels' arguments, work arrays and the
+ * state's commits) and takes the result only when it is finite. */
 
-/* The tests of finiteness (trackslip_est_: one text for the controller API and the
- * estimator API, each with its own names, MISRA C:2012 rule 5.9). */
-#ifndef TRACKSLIP_ZERO
-#define TRACKSLIP_ZERO 0.0F
-#endif
+/* The tests of finiteness (their own names: MISRA C:2012 rule 5.9).  x * 0 is +-0 for
+ * finite x and NaN for NaN and +-Inf. */
+static bool trackslip_est_finite(trackslip_real x) { return (x * TRACKSLIP_EST_ZERO) == TRACKSLIP_EST_ZERO; }
 
-/* x * 0 is +-0 for finite x and NaN for NaN and +-Inf. */
-static bool trackslip_est_finite(trackslip_real x) { return (x * TRACKSLIP_ZERO) == TRACKSLIP_ZERO; }
-
-static bool trackslip_est_positive(trackslip_real x) { return (x > TRACKSLIP_ZERO) && trackslip_est_finite(x); }
+static bool trackslip_est_positive(trackslip_real x) { return (x > TRACKSLIP_EST_ZERO) && trackslip_est_finite(x); }
 
 /* The sum of x[j] * 0 is +-0 when every x[j] is finite, else NaN (no branch a value). */
 static bool trackslip_est_all_finite(const trackslip_real* x, int n)
 {
-  trackslip_real sum = TRACKSLIP_ZERO;
+  trackslip_real sum = TRACKSLIP_EST_ZERO;
   int j;
   for (j = 0; j < n; ++j) {
-    sum += x[j] * TRACKSLIP_ZERO;
+    sum += x[j] * TRACKSLIP_EST_ZERO;
   }
-  return sum == TRACKSLIP_ZERO;
+  return sum == TRACKSLIP_EST_ZERO;
 }
 
 /* TRACKSLIP_OK when est can be used, else its error. */
@@ -55,142 +48,11 @@ static int trackslip_est_ready(const trackslip_est* est)
   return rc;
 }
 
-/* Take the kernel's state when every entry is finite and no variance is negative (rounding
- * at magnitudes far beyond a robot's), else TRACKSLIP_E_OUTPUT and est untouched.  The
- * test of finiteness: the sum of each entry times zero (NaN for a NaN or an infinity). */
-static int trackslip_est_commit(trackslip_est* est, const trackslip_est_state* next)
-{
-  const trackslip_real next_s0 = next->s[0];
-  const trackslip_real next_s1 = next->s[1];
-  const trackslip_real next_s2 = next->s[2];
-  const trackslip_real next_s3 = next->s[3];
-  const trackslip_real next_s4 = next->s[4];
-  const trackslip_real next_P0 = next->P[0];
-  const trackslip_real next_P1 = next->P[1];
-  const trackslip_real next_P2 = next->P[2];
-  const trackslip_real next_P3 = next->P[3];
-  const trackslip_real next_P4 = next->P[4];
-  const trackslip_real next_P5 = next->P[5];
-  const trackslip_real next_P6 = next->P[6];
-  const trackslip_real next_P7 = next->P[7];
-  const trackslip_real next_P8 = next->P[8];
-  const trackslip_real next_P9 = next->P[9];
-  const trackslip_real next_P10 = next->P[10];
-  const trackslip_real next_P11 = next->P[11];
-  const trackslip_real next_P12 = next->P[12];
-  const trackslip_real next_P13 = next->P[13];
-  const trackslip_real next_P14 = next->P[14];
-  int rc = TRACKSLIP_E_OUTPUT;
-  if ((((next_s0 * TRACKSLIP_ZERO) + (next_s1 * TRACKSLIP_ZERO) + (next_s2 * TRACKSLIP_ZERO) + (next_s3 * TRACKSLIP_ZERO) +
-       (next_s4 * TRACKSLIP_ZERO) + (next_P0 * TRACKSLIP_ZERO) + (next_P1 * TRACKSLIP_ZERO) + (next_P2 * TRACKSLIP_ZERO) +
-       (next_P3 * TRACKSLIP_ZERO) + (next_P4 * TRACKSLIP_ZERO) + (next_P5 * TRACKSLIP_ZERO) + (next_P6 * TRACKSLIP_ZERO) +
-       (next_P7 * TRACKSLIP_ZERO) + (next_P8 * TRACKSLIP_ZERO) + (next_P9 * TRACKSLIP_ZERO) + (next_P10 * TRACKSLIP_ZERO) +
-       (next_P11 * TRACKSLIP_ZERO) + (next_P12 * TRACKSLIP_ZERO) + (next_P13 * TRACKSLIP_ZERO) + (next_P14 * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO) &&
-      !((next_P0 < TRACKSLIP_ZERO) || (next_P5 < TRACKSLIP_ZERO) || (next_P9 < TRACKSLIP_ZERO) || (next_P12 < TRACKSLIP_ZERO) || (next_P14 < TRACKSLIP_ZERO))) {
-    est->state.s[0] = next_s0;
-    est->state.s[1] = next_s1;
-    est->state.s[2] = next_s2;
-    est->state.s[3] = next_s3;
-    est->state.s[4] = next_s4;
-    est->state.P[0] = next_P0;
-    est->state.P[1] = next_P1;
-    est->state.P[2] = next_P2;
-    est->state.P[3] = next_P3;
-    est->state.P[4] = next_P4;
-    est->state.P[5] = next_P5;
-    est->state.P[6] = next_P6;
-    est->state.P[7] = next_P7;
-    est->state.P[8] = next_P8;
-    est->state.P[9] = next_P9;
-    est->state.P[10] = next_P10;
-    est->state.P[11] = next_P11;
-    est->state.P[12] = next_P12;
-    est->state.P[13] = next_P13;
-    est->state.P[14] = next_P14;
-    rc = TRACKSLIP_OK;
-  }
-  return rc;
-}
-
-/* The same for the pose update, finiteness tested by comparisons: v == v (false for NaN)
- * and v within the largest finite value.  Frama-C's Eva narrows a value's range by them
- * (not by v * 0 == 0), which lets `make prove` show, for every covariance of its envelope,
- * that whatever the three sequential updates compute, the state taken is finite. */
-#define TRACKSLIP_EST_LARGEST 3.4028235e+38F
-static int trackslip_est_commit_compared(trackslip_est* est, const trackslip_est_state* next)
-{
-  const trackslip_real next_s0 = next->s[0];
-  const trackslip_real next_s1 = next->s[1];
-  const trackslip_real next_s2 = next->s[2];
-  const trackslip_real next_s3 = next->s[3];
-  const trackslip_real next_s4 = next->s[4];
-  const trackslip_real next_P0 = next->P[0];
-  const trackslip_real next_P1 = next->P[1];
-  const trackslip_real next_P2 = next->P[2];
-  const trackslip_real next_P3 = next->P[3];
-  const trackslip_real next_P4 = next->P[4];
-  const trackslip_real next_P5 = next->P[5];
-  const trackslip_real next_P6 = next->P[6];
-  const trackslip_real next_P7 = next->P[7];
-  const trackslip_real next_P8 = next->P[8];
-  const trackslip_real next_P9 = next->P[9];
-  const trackslip_real next_P10 = next->P[10];
-  const trackslip_real next_P11 = next->P[11];
-  const trackslip_real next_P12 = next->P[12];
-  const trackslip_real next_P13 = next->P[13];
-  const trackslip_real next_P14 = next->P[14];
-  int rc = TRACKSLIP_E_OUTPUT;
-  if (((next_s0 == next_s0) && (next_s0 <= TRACKSLIP_EST_LARGEST) && (next_s0 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_s1 == next_s1) && (next_s1 <= TRACKSLIP_EST_LARGEST) && (next_s1 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_s2 == next_s2) && (next_s2 <= TRACKSLIP_EST_LARGEST) && (next_s2 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_s3 == next_s3) && (next_s3 <= TRACKSLIP_EST_LARGEST) && (next_s3 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_s4 == next_s4) && (next_s4 <= TRACKSLIP_EST_LARGEST) && (next_s4 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P0 == next_P0) && (next_P0 <= TRACKSLIP_EST_LARGEST) && (next_P0 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P1 == next_P1) && (next_P1 <= TRACKSLIP_EST_LARGEST) && (next_P1 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P2 == next_P2) && (next_P2 <= TRACKSLIP_EST_LARGEST) && (next_P2 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P3 == next_P3) && (next_P3 <= TRACKSLIP_EST_LARGEST) && (next_P3 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P4 == next_P4) && (next_P4 <= TRACKSLIP_EST_LARGEST) && (next_P4 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P5 == next_P5) && (next_P5 <= TRACKSLIP_EST_LARGEST) && (next_P5 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P6 == next_P6) && (next_P6 <= TRACKSLIP_EST_LARGEST) && (next_P6 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P7 == next_P7) && (next_P7 <= TRACKSLIP_EST_LARGEST) && (next_P7 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P8 == next_P8) && (next_P8 <= TRACKSLIP_EST_LARGEST) && (next_P8 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P9 == next_P9) && (next_P9 <= TRACKSLIP_EST_LARGEST) && (next_P9 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P10 == next_P10) && (next_P10 <= TRACKSLIP_EST_LARGEST) && (next_P10 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P11 == next_P11) && (next_P11 <= TRACKSLIP_EST_LARGEST) && (next_P11 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P12 == next_P12) && (next_P12 <= TRACKSLIP_EST_LARGEST) && (next_P12 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P13 == next_P13) && (next_P13 <= TRACKSLIP_EST_LARGEST) && (next_P13 >= -TRACKSLIP_EST_LARGEST) &&
-      (next_P14 == next_P14) && (next_P14 <= TRACKSLIP_EST_LARGEST) && (next_P14 >= -TRACKSLIP_EST_LARGEST)) &&
-      !((next_P0 < TRACKSLIP_ZERO) || (next_P5 < TRACKSLIP_ZERO) || (next_P9 < TRACKSLIP_ZERO) || (next_P12 < TRACKSLIP_ZERO) || (next_P14 < TRACKSLIP_ZERO))) {
-    est->state.s[0] = next_s0;
-    est->state.s[1] = next_s1;
-    est->state.s[2] = next_s2;
-    est->state.s[3] = next_s3;
-    est->state.s[4] = next_s4;
-    est->state.P[0] = next_P0;
-    est->state.P[1] = next_P1;
-    est->state.P[2] = next_P2;
-    est->state.P[3] = next_P3;
-    est->state.P[4] = next_P4;
-    est->state.P[5] = next_P5;
-    est->state.P[6] = next_P6;
-    est->state.P[7] = next_P7;
-    est->state.P[8] = next_P8;
-    est->state.P[9] = next_P9;
-    est->state.P[10] = next_P10;
-    est->state.P[11] = next_P11;
-    est->state.P[12] = next_P12;
-    est->state.P[13] = next_P13;
-    est->state.P[14] = next_P14;
-    rc = TRACKSLIP_OK;
-  }
-  return rc;
-}
-
 /* Whether the symmetric matrix of P's upper entries is positive definite: its LDL^T
  * factorisation (no square roots) has a positive D; P[upper[r][c]] is entry (r, c). */
 static bool trackslip_est_positive_definite(const trackslip_real P[TRACKSLIP_EST_NP])
 {
-  static const signed char upper[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS] = {{0, 1, 2, 3, 4}, {1, 5, 6, 7, 8}, {2, 6, 9, 10, 11}, {3, 7, 10, 12, 13}, {4, 8, 11, 13, 14}};
+  static const signed char upper[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS] = TRACKSLIP_EST_UPPER;
   trackslip_real L[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS];
   trackslip_real D[TRACKSLIP_EST_NS];
   bool definite = true;
@@ -205,7 +67,7 @@ static bool trackslip_est_positive_definite(const trackslip_real P[TRACKSLIP_EST
       }
       if (c < r) {
         L[r][c] = sum / D[c];
-      } else if ((sum > TRACKSLIP_ZERO) && trackslip_est_finite(sum)) {
+      } else if ((sum > TRACKSLIP_EST_ZERO) && trackslip_est_finite(sum)) {
         D[r] = sum;
       } else {
         definite = false;
@@ -220,22 +82,10 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
                                     const trackslip_real s0[TRACKSLIP_EST_NS],
                                     const trackslip_real P0[TRACKSLIP_EST_NP])
 {
-  int rc = TRACKSLIP_OK;
+  int rc = trackslip_est_params_error(p);
   int j;
-  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(p->b)) {
-    rc = TRACKSLIP_E_B;
-  }
-  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(p->r)) {
-    rc = TRACKSLIP_E_R;
-  }
-  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(p->m)) {
-    rc = TRACKSLIP_E_M;
-  }
-  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(p->I)) {
-    rc = TRACKSLIP_E_I;
-  }
   for (j = 0; (j < TRACKSLIP_EST_NS) && (rc == TRACKSLIP_OK); ++j) {
-    if (!(trackslip_est_finite(noise->q[j]) && (noise->q[j] >= TRACKSLIP_ZERO))) {
+    if (!(trackslip_est_finite(noise->q[j]) && (noise->q[j] >= TRACKSLIP_EST_ZERO))) {
       rc = TRACKSLIP_E_EST_Q;
     }
   }
@@ -248,7 +98,7 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
     }
   }
   if ((rc == TRACKSLIP_OK) &&
-      !(trackslip_est_all_finite(s0, TRACKSLIP_EST_NS) && (s0[3] > TRACKSLIP_ZERO))) {
+      !(trackslip_est_all_finite(s0, TRACKSLIP_EST_NS) && (s0[TRACKSLIP_EST_THETA] > TRACKSLIP_EST_ZERO))) {
     rc = TRACKSLIP_E_EST_STATE;
   }
   if ((rc == TRACKSLIP_OK) &&
@@ -277,10 +127,7 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
       for (j = 0; j < TRACKSLIP_EST_NP; ++j) {
         est->state.P[j] = P0[j];
       }
-      est->p[0] = p->b;
-      est->p[1] = p->r;
-      est->p[2] = p->m;
-      est->p[3] = p->I;
+      trackslip_est_params_store(est, p);
       est->sigma_gyro = noise->sigma_gyro;
       for (j = 0; j < 3; ++j) {
         est->sigma_pose[j] = noise->sigma_pose[j];
@@ -296,10 +143,6 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
 
 int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], trackslip_real dt)
 {
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_estimator_predict_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_estimator_predict_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_estimator_predict_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_estimator_predict_SZ_W)];
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
@@ -307,22 +150,12 @@ int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], tracks
       rc = TRACKSLIP_E_NULL;
     } else if (!trackslip_est_positive(dt)) {
       rc = TRACKSLIP_E_DT;
-    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
+    } else if (trackslip_est_kernel_predict(est, xi, dt, &next) != 0) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-      arg[0] = est->state.s;
-      arg[1] = est->state.P;
-      arg[2] = xi;
-      arg[3] = &dt;
-      arg[4] = est->q;
-      arg[5] = est->p;
-      res[0] = next.s;
-      res[1] = next.P;
-      if (trackslip_estimator_predict(arg, res, iw, w, 0) != 0) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        rc = trackslip_est_commit(est, &next);
-      }
+      rc = trackslip_est_commit(est, &next);
     }
   }
   if (est != NULL) {
@@ -334,33 +167,19 @@ int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], tracks
 int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
                               trackslip_real z_gyro)
 {
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_estimator_update_gyro_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_estimator_update_gyro_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_estimator_update_gyro_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_estimator_update_gyro_SZ_W)];
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
     if (xi == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
     } else if (!trackslip_est_finite(z_gyro)) {
       rc = TRACKSLIP_E_GYRO;
+    } else if (trackslip_est_kernel_gyro(est, xi, z_gyro, &next) != 0) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-      arg[0] = est->state.s;
-      arg[1] = est->state.P;
-      arg[2] = xi;
-      arg[3] = &z_gyro;
-      arg[4] = &est->sigma_gyro;
-      arg[5] = est->p;
-      res[0] = next.s;
-      res[1] = next.P;
-      if (trackslip_estimator_update_gyro(arg, res, iw, w, 0) != 0) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        rc = trackslip_est_commit(est, &next);
-      }
+      rc = trackslip_est_commit(est, &next);
     }
   }
   if (est != NULL) {
@@ -371,29 +190,20 @@ int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
 
 int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uint32_t stamp)
 {
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_estimator_update_pose_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_estimator_update_pose_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_estimator_update_pose_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_estimator_update_pose_SZ_W)];
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
     if (z == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!(((z[0] * TRACKSLIP_ZERO) + (z[1] * TRACKSLIP_ZERO) + (z[2] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
+    } else if (!(((z[0] * TRACKSLIP_EST_ZERO) + (z[1] * TRACKSLIP_EST_ZERO) + (z[2] * TRACKSLIP_EST_ZERO)) ==
+                 TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_FIX;
     /* newer: stamp - last in [1, 2^31), modulo 2^32 */
     } else if ((est->has_fix != 0) &&
                !((stamp != est->stamp) && ((stamp - est->stamp) < 0x80000000u))) {
       rc = TRACKSLIP_E_FIX_STAMP;
     } else {
-      arg[0] = est->state.s;
-      arg[1] = est->state.P;
-      arg[2] = z;
-      arg[3] = est->sigma_pose;
-      res[0] = next.s;
-      res[1] = next.P;
-      if (trackslip_estimator_update_pose(arg, res, iw, w, 0) != 0) {
+      if (trackslip_est_kernel_pose(est, z, &next) != 0) {
         rc = TRACKSLIP_E_OUTPUT;
       } else {
         rc = trackslip_est_commit_compared(est, &next);
@@ -413,10 +223,6 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
 int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], trackslip_real q[3],
                          trackslip_real eta[2], trackslip_real* a_hat)
 {
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_estimator_output_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_estimator_output_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_estimator_output_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_estimator_output_SZ_W)];
   trackslip_real q_out[3];
   trackslip_real eta_out[2];
   trackslip_real a_out;
@@ -425,29 +231,22 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
   if (rc == TRACKSLIP_OK) {
     if ((xi == NULL) || (q == NULL) || (eta == NULL)) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!(((xi[0] * TRACKSLIP_ZERO) + (xi[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
+    } else if ((trackslip_est_kernel_output(est, xi, q_out, eta_out, &a_out) != 0) ||
+               !(((q_out[0] * TRACKSLIP_EST_ZERO) + (q_out[1] * TRACKSLIP_EST_ZERO) +
+                  (q_out[2] * TRACKSLIP_EST_ZERO) + (eta_out[0] * TRACKSLIP_EST_ZERO) +
+                  (eta_out[1] * TRACKSLIP_EST_ZERO) + (a_out * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-      arg[0] = est->state.s;
-      arg[1] = xi;
-      arg[2] = est->p;
-      res[0] = q_out;
-      res[1] = eta_out;
-      res[2] = &a_out;
-      if ((trackslip_estimator_output(arg, res, iw, w, 0) != 0) ||
-          !(((q_out[0] * TRACKSLIP_ZERO) + (q_out[1] * TRACKSLIP_ZERO) + (q_out[2] * TRACKSLIP_ZERO) +
-             (eta_out[0] * TRACKSLIP_ZERO) + (eta_out[1] * TRACKSLIP_ZERO) + (a_out * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        for (j = 0; j < 3; ++j) {
-          q[j] = q_out[j];
-        }
-        for (j = 0; j < 2; ++j) {
-          eta[j] = eta_out[j];
-        }
-        if (a_hat != NULL) {
-          *a_hat = a_out;
-        }
+      for (j = 0; j < 3; ++j) {
+        q[j] = q_out[j];
+      }
+      for (j = 0; j < 2; ++j) {
+        eta[j] = eta_out[j];
+      }
+      if (a_hat != NULL) {
+        *a_hat = a_out;
       }
     }
   }

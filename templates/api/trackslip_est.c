@@ -1,33 +1,32 @@
-/*
-{% for line in header %}
- * {{ line }}
-{% endfor %}
- */
 #include <stdbool.h>
 #include <stddef.h>
 #include "trackslip_est.h"
-#include "{{ kernels_file }}.h"
+#include "trackslip_est_wiring.h"
 
 #if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
 #error "trackslip_est.c needs IEEE NaN and Inf: compile it without -ffast-math and -ffinite-math-only"
 #endif
 
-/* The kernels' work arrays, sized at compile time by the _SZ_ macros of {{ kernels_file }}.h;
- * a size 0 still gets one element.  The typedef is C99's static assertion (MISRA
- * deviation 2.3). */
-#define TRACKSLIP_WORK(n) (((n) > 0) ? (n) : 1)
-typedef char trackslip_est_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)) ? 1 : -1];
+/* The estimator API around the EKF's kernels: each call checks its inputs, runs its kernel
+ * through trackslip_est_wiring.h (generated: the kernels' arguments, work arrays and the
+ * state's commits) and takes the result only when it is finite. */
 
-{% include "api/finite.c.j2" %}
-{# The test of a small input's finiteness in line (no call and no loop on the MCU's
-   period: the same test as trackslip_est_all_finite, the sum of each entry times zero). #}
-{% macro finite(name, n) %}(({% for j in range(n) %}({{ name }}[{{ j }}] * TRACKSLIP_ZERO){{ " + " if not loop.last }}{% endfor %}) == TRACKSLIP_ZERO){% endmacro %}
-{% macro work(kernel) %}
-  const casadi_real* arg[TRACKSLIP_WORK({{ kernel }}_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK({{ kernel }}_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK({{ kernel }}_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK({{ kernel }}_SZ_W)];
-{%- endmacro %}
+/* The tests of finiteness (their own names: MISRA C:2012 rule 5.9).  x * 0 is +-0 for
+ * finite x and NaN for NaN and +-Inf. */
+static bool trackslip_est_finite(trackslip_real x) { return (x * TRACKSLIP_EST_ZERO) == TRACKSLIP_EST_ZERO; }
+
+static bool trackslip_est_positive(trackslip_real x) { return (x > TRACKSLIP_EST_ZERO) && trackslip_est_finite(x); }
+
+/* The sum of x[j] * 0 is +-0 when every x[j] is finite, else NaN (no branch a value). */
+static bool trackslip_est_all_finite(const trackslip_real* x, int n)
+{
+  trackslip_real sum = TRACKSLIP_EST_ZERO;
+  int j;
+  for (j = 0; j < n; ++j) {
+    sum += x[j] * TRACKSLIP_EST_ZERO;
+  }
+  return sum == TRACKSLIP_EST_ZERO;
+}
 
 /* TRACKSLIP_OK when est can be used, else its error. */
 static int trackslip_est_ready(const trackslip_est* est)
@@ -43,42 +42,11 @@ static int trackslip_est_ready(const trackslip_est* est)
   return rc;
 }
 
-{# A commit: next's entries read once into locals (they stay in registers and are stored
-   from there: no 80-byte copy), tested, then stored. #}
-{% macro commit(name, test) %}
-static int {{ name }}(trackslip_est* est, const trackslip_est_state* next)
-{
-{% for path, local in entries %}
-  const trackslip_real {{ local }} = next->{{ path }};
-{% endfor %}
-  int rc = TRACKSLIP_E_OUTPUT;
-  if ({{ test }} &&
-      !({% for local in variances %}({{ local }} < TRACKSLIP_ZERO){{ " || " if not loop.last }}{% endfor %})) {
-{% for path, local in entries %}
-    est->state.{{ path }} = {{ local }};
-{% endfor %}
-    rc = TRACKSLIP_OK;
-  }
-  return rc;
-}
-{%- endmacro %}
-/* Take the kernel's state when every entry is finite and no variance is negative (rounding
- * at magnitudes far beyond a robot's), else TRACKSLIP_E_OUTPUT and est untouched.  The
- * test of finiteness: the sum of each entry times zero (NaN for a NaN or an infinity). */
-{{ commit("trackslip_est_commit", zero_test) }}
-
-/* The same for the pose update, finiteness tested by comparisons: v == v (false for NaN)
- * and v within the largest finite value.  Frama-C's Eva narrows a value's range by them
- * (not by v * 0 == 0), which lets `make prove` show, for every covariance of its envelope,
- * that whatever the three sequential updates compute, the state taken is finite. */
-#define TRACKSLIP_EST_LARGEST {{ largest }}
-{{ commit("trackslip_est_commit_compared", compared_test) }}
-
 /* Whether the symmetric matrix of P's upper entries is positive definite: its LDL^T
  * factorisation (no square roots) has a positive D; P[upper[r][c]] is entry (r, c). */
 static bool trackslip_est_positive_definite(const trackslip_real P[TRACKSLIP_EST_NP])
 {
-  static const signed char upper[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS] = {{ upper_table }};
+  static const signed char upper[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS] = TRACKSLIP_EST_UPPER;
   trackslip_real L[TRACKSLIP_EST_NS][TRACKSLIP_EST_NS];
   trackslip_real D[TRACKSLIP_EST_NS];
   bool definite = true;
@@ -93,7 +61,7 @@ static bool trackslip_est_positive_definite(const trackslip_real P[TRACKSLIP_EST
       }
       if (c < r) {
         L[r][c] = sum / D[c];
-      } else if ((sum > TRACKSLIP_ZERO) && trackslip_est_finite(sum)) {
+      } else if ((sum > TRACKSLIP_EST_ZERO) && trackslip_est_finite(sum)) {
         D[r] = sum;
       } else {
         definite = false;
@@ -108,15 +76,10 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
                                     const trackslip_real s0[TRACKSLIP_EST_NS],
                                     const trackslip_real P0[TRACKSLIP_EST_NP])
 {
-  int rc = TRACKSLIP_OK;
+  int rc = trackslip_est_params_error(p);
   int j;
-{% for f in params %}
-  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(p->{{ f.name }})) {
-    rc = {{ f.error }};
-  }
-{% endfor %}
   for (j = 0; (j < TRACKSLIP_EST_NS) && (rc == TRACKSLIP_OK); ++j) {
-    if (!(trackslip_est_finite(noise->q[j]) && (noise->q[j] >= TRACKSLIP_ZERO))) {
+    if (!(trackslip_est_finite(noise->q[j]) && (noise->q[j] >= TRACKSLIP_EST_ZERO))) {
       rc = TRACKSLIP_E_EST_Q;
     }
   }
@@ -129,7 +92,7 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
     }
   }
   if ((rc == TRACKSLIP_OK) &&
-      !(trackslip_est_all_finite(s0, TRACKSLIP_EST_NS) && (s0[{{ theta }}] > TRACKSLIP_ZERO))) {
+      !(trackslip_est_all_finite(s0, TRACKSLIP_EST_NS) && (s0[TRACKSLIP_EST_THETA] > TRACKSLIP_EST_ZERO))) {
     rc = TRACKSLIP_E_EST_STATE;
   }
   if ((rc == TRACKSLIP_OK) &&
@@ -158,9 +121,7 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
       for (j = 0; j < TRACKSLIP_EST_NP; ++j) {
         est->state.P[j] = P0[j];
       }
-{% for f in params %}
-      est->p[{{ loop.index0 }}] = p->{{ f.name }};
-{% endfor %}
+      trackslip_est_params_store(est, p);
       est->sigma_gyro = noise->sigma_gyro;
       for (j = 0; j < 3; ++j) {
         est->sigma_pose[j] = noise->sigma_pose[j];
@@ -176,7 +137,6 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
 
 int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], trackslip_real dt)
 {
-{{ work(predict.name) }}
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
@@ -184,17 +144,12 @@ int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], tracks
       rc = TRACKSLIP_E_NULL;
     } else if (!trackslip_est_positive(dt)) {
       rc = TRACKSLIP_E_DT;
-    } else if (!{{ finite("xi", 2) }}) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
+    } else if (trackslip_est_kernel_predict(est, xi, dt, &next) != 0) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-{% for line in predict.lines %}
-      {{ line }}
-{% endfor %}
-      if ({{ predict.name }}(arg, res, iw, w, 0) != 0) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        rc = trackslip_est_commit(est, &next);
-      }
+      rc = trackslip_est_commit(est, &next);
     }
   }
   if (est != NULL) {
@@ -206,25 +161,19 @@ int trackslip_est_predict(trackslip_est* est, const trackslip_real xi[2], tracks
 int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
                               trackslip_real z_gyro)
 {
-{{ work(gyro.name) }}
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
     if (xi == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!{{ finite("xi", 2) }}) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
     } else if (!trackslip_est_finite(z_gyro)) {
       rc = TRACKSLIP_E_GYRO;
+    } else if (trackslip_est_kernel_gyro(est, xi, z_gyro, &next) != 0) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-{% for line in gyro.lines %}
-      {{ line }}
-{% endfor %}
-      if ({{ gyro.name }}(arg, res, iw, w, 0) != 0) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        rc = trackslip_est_commit(est, &next);
-      }
+      rc = trackslip_est_commit(est, &next);
     }
   }
   if (est != NULL) {
@@ -235,23 +184,20 @@ int trackslip_est_update_gyro(trackslip_est* est, const trackslip_real xi[2],
 
 int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uint32_t stamp)
 {
-{{ work(pose.name) }}
   trackslip_est_state next;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
     if (z == NULL) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!{{ finite("z", 3) }}) {
+    } else if (!(((z[0] * TRACKSLIP_EST_ZERO) + (z[1] * TRACKSLIP_EST_ZERO) + (z[2] * TRACKSLIP_EST_ZERO)) ==
+                 TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_FIX;
     /* newer: stamp - last in [1, 2^31), modulo 2^32 */
     } else if ((est->has_fix != 0) &&
                !((stamp != est->stamp) && ((stamp - est->stamp) < 0x80000000u))) {
       rc = TRACKSLIP_E_FIX_STAMP;
     } else {
-{% for line in pose.lines %}
-      {{ line }}
-{% endfor %}
-      if ({{ pose.name }}(arg, res, iw, w, 0) != 0) {
+      if (trackslip_est_kernel_pose(est, z, &next) != 0) {
         rc = TRACKSLIP_E_OUTPUT;
       } else {
         rc = trackslip_est_commit_compared(est, &next);
@@ -271,7 +217,6 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
 int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], trackslip_real q[3],
                          trackslip_real eta[2], trackslip_real* a_hat)
 {
-{{ work(output.name) }}
   trackslip_real q_out[3];
   trackslip_real eta_out[2];
   trackslip_real a_out;
@@ -280,26 +225,22 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
   if (rc == TRACKSLIP_OK) {
     if ((xi == NULL) || (q == NULL) || (eta == NULL)) {
       rc = TRACKSLIP_E_NULL;
-    } else if (!{{ finite("xi", 2) }}) {
+    } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
+    } else if ((trackslip_est_kernel_output(est, xi, q_out, eta_out, &a_out) != 0) ||
+               !(((q_out[0] * TRACKSLIP_EST_ZERO) + (q_out[1] * TRACKSLIP_EST_ZERO) +
+                  (q_out[2] * TRACKSLIP_EST_ZERO) + (eta_out[0] * TRACKSLIP_EST_ZERO) +
+                  (eta_out[1] * TRACKSLIP_EST_ZERO) + (a_out * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
+      rc = TRACKSLIP_E_OUTPUT;
     } else {
-{% for line in output.lines %}
-      {{ line }}
-{% endfor %}
-      if (({{ output.name }}(arg, res, iw, w, 0) != 0) ||
-          !(((q_out[0] * TRACKSLIP_ZERO) + (q_out[1] * TRACKSLIP_ZERO) + (q_out[2] * TRACKSLIP_ZERO) +
-             (eta_out[0] * TRACKSLIP_ZERO) + (eta_out[1] * TRACKSLIP_ZERO) + (a_out * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
-        rc = TRACKSLIP_E_OUTPUT;
-      } else {
-        for (j = 0; j < 3; ++j) {
-          q[j] = q_out[j];
-        }
-        for (j = 0; j < 2; ++j) {
-          eta[j] = eta_out[j];
-        }
-        if (a_hat != NULL) {
-          *a_hat = a_out;
-        }
+      for (j = 0; j < 3; ++j) {
+        q[j] = q_out[j];
+      }
+      for (j = 0; j < 2; ++j) {
+        eta[j] = eta_out[j];
+      }
+      if (a_hat != NULL) {
+        *a_hat = a_out;
       }
     }
   }
