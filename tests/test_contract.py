@@ -97,7 +97,7 @@ def test_drivers_run_the_changed_model_with_the_same_results(tree, tmp_path, bac
 @pytest.mark.slow
 def test_the_api_passes_the_new_input_and_the_fuzzer_agrees(tree, tmp_path):
     folder = tree / layout.C_FLOAT.folder
-    for name in ("trackslip_controller.c", api.KERNEL_CALLS):  # deta_r, and dummy from it
+    for name in (api.WIRING, api.KERNEL_CALLS):  # deta_r, and dummy from it
         assert (folder / name).read_text().count("= ref->deta_r;") == 2 * len(api.LAWS), name
     program = tmp_path / "fuzz"
     subprocess.run(["gcc", "-std=c99", "-O1", f"-I{folder}", str(FUZZER),

@@ -7,7 +7,8 @@
  * The adaptive torque controller for a tracked robot with unknown longitudinal slip,
  * for microcontrollers: plain structs, no heap, no globals that hold state (every
  * function is re-entrant; the state lives in the caller's trackslip_ctl), no VLAs, no
- * recursion.  Copy this file, trackslip_controller.c, trackslip_model.h and trackslip_model.c.
+ * recursion.  Copy this file, trackslip_controller.c, trackslip_controller_wiring.h (its glue to the
+ * kernels), trackslip_model.h and trackslip_model.c.
  *
  * Units: SI throughout.  Poses q = (X, Y, psi) in m, m, rad; wheel (sprocket) speeds
  * xi = (omega_L, omega_R) in rad/s; body velocity eta = (v, omega) in m/s, rad/s;

@@ -7,51 +7,19 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include "trackslip_controller.h"
-#include "trackslip_model.h"
+#include "trackslip_controller_wiring.h"
 
 #if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
 #error "trackslip_controller.c needs IEEE NaN and Inf: compile it without -ffast-math and -ffinite-math-only"
 #endif
 
-/* The kernels' work arrays, sized at compile time by the _SZ_ macros of trackslip_model.h
- * (the values their _work functions report); a size 0 still gets one element. */
-#define TRACKSLIP_WORK(n) (((n) > 0) ? (n) : 1)
+/* The controller API around the laws' kernels: each call checks its inputs, runs its kernel
+ * through trackslip_controller_wiring.h (generated: the laws compiled in, their kernels'
+ * arguments and work arrays, the update of their estimates) and takes the result only when
+ * it is finite. */
 
-/* The laws compiled in: all, or TRACKSLIP_LAW_ONLY (trackslip_controller.h). */
-#if defined(TRACKSLIP_LAW_ONLY) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_DERIVED) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_CORRECTED)
-#error "TRACKSLIP_LAW_ONLY must be one of TRACKSLIP_LAW_DERIVED TRACKSLIP_LAW_CORRECTED"
-#endif
-#if !defined(TRACKSLIP_LAW_ONLY) || (TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_DERIVED)
-#define TRACKSLIP_HAS_LAW_DERIVED 1
-#else
-#define TRACKSLIP_HAS_LAW_DERIVED 0
-#endif
-#if !defined(TRACKSLIP_LAW_ONLY) || (TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_CORRECTED)
-#define TRACKSLIP_HAS_LAW_CORRECTED 1
-#else
-#define TRACKSLIP_HAS_LAW_CORRECTED 0
-#endif
-
-/* Compile-time checks: the kernels take at least the arguments filled in below, in this
- * build's precision (the typedef is C99's static assertion: MISRA deviation 2.3). */
-typedef char trackslip_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)) ? 1 : -1];
-#if (trackslip_controller_SZ_ARG < 9) || (trackslip_controller_SZ_RES < 3)
-#error "trackslip_controller takes fewer arguments or results than the API passes"
-#endif
-#if (trackslip_controller_corrected_SZ_ARG < 10) || (trackslip_controller_corrected_SZ_RES < 4)
-#error "trackslip_controller_corrected takes fewer arguments or results than the API passes"
-#endif
-#if (trackslip_reference_ode_SZ_ARG < 2) || (trackslip_reference_ode_SZ_RES < 1)
-#error "trackslip_reference_ode takes fewer arguments or results than the API passes"
-#endif
-
-/* The tests of finiteness (trackslip_: one text for the controller API and the
- * estimator API, each with its own names, MISRA C:2012 rule 5.9). */
-#ifndef TRACKSLIP_ZERO
-#define TRACKSLIP_ZERO 0.0F
-#endif
-
-/* x * 0 is +-0 for finite x and NaN for NaN and +-Inf. */
+/* The tests of finiteness (their own names: MISRA C:2012 rule 5.9).  x * 0 is +-0 for
+ * finite x and NaN for NaN and +-Inf. */
 static bool trackslip_finite(trackslip_real x) { return (x * TRACKSLIP_ZERO) == TRACKSLIP_ZERO; }
 
 static bool trackslip_positive(trackslip_real x) { return (x > TRACKSLIP_ZERO) && trackslip_finite(x); }
@@ -67,52 +35,20 @@ static bool trackslip_all_finite(const trackslip_real* x, int n)
   return sum == TRACKSLIP_ZERO;
 }
 
-/* Whether law names a law compiled into this build. */
-static bool trackslip_law_known(int32_t law)
-{
-  bool known = false;
-#if TRACKSLIP_HAS_LAW_DERIVED
-  if (law == TRACKSLIP_LAW_DERIVED) {
-    known = true;
-  }
-#endif
-#if TRACKSLIP_HAS_LAW_CORRECTED
-  if (law == TRACKSLIP_LAW_CORRECTED) {
-    known = true;
-  }
-#endif
-  return known;
-}
-
 /* The first invalid argument of trackslip_ctl_init (ctl and the pointers not NULL). */
 static int trackslip_init_error(int32_t law, const trackslip_params* p,
                                 const trackslip_gains* gains, const trackslip_limits* limits,
                                 trackslip_real a_hat0)
 {
-  int rc = TRACKSLIP_OK;
+  int rc;
   if (!trackslip_law_known(law)) {
     rc = TRACKSLIP_E_LAW;
-  } else if (!trackslip_positive(p->b)) {
-    rc = TRACKSLIP_E_B;
-  } else if (!trackslip_positive(p->r)) {
-    rc = TRACKSLIP_E_R;
-  } else if (!trackslip_positive(p->m)) {
-    rc = TRACKSLIP_E_M;
-  } else if (!trackslip_positive(p->I)) {
-    rc = TRACKSLIP_E_I;
-  } else if (!trackslip_positive(gains->k1)) {
-    rc = TRACKSLIP_E_K1;
-  } else if (!trackslip_positive(gains->k2)) {
-    rc = TRACKSLIP_E_K2;
-  } else if (!trackslip_positive(gains->k3)) {
-    rc = TRACKSLIP_E_K3;
-  } else if (!trackslip_positive(gains->k4)) {
-    rc = TRACKSLIP_E_K4;
-  } else if (!(trackslip_finite(gains->gamma) && (gains->gamma >= TRACKSLIP_ZERO))) {
-    rc = TRACKSLIP_E_GAMMA;
-  } else if ((law == TRACKSLIP_LAW_CORRECTED) && !(trackslip_finite(gains->gamma2) && (gains->gamma2 >= TRACKSLIP_ZERO))) {
-    rc = TRACKSLIP_E_GAMMA2;
-  } else if (!(trackslip_finite(limits->a_min) && (limits->a_min >= 1.0F))) {
+  } else {
+    rc = trackslip_config_error(law, p, gains);
+  }
+  if (rc != TRACKSLIP_OK) {
+    /* the law, a parameter or a gain */
+  } else if (!(trackslip_finite(limits->a_min) && (limits->a_min >= TRACKSLIP_ONE))) {
     rc = TRACKSLIP_E_A_MIN;
   } else if (!(trackslip_finite(limits->a_max) && (limits->a_max > limits->a_min))) {
     rc = TRACKSLIP_E_A_MAX;
@@ -137,24 +73,15 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
       rc = trackslip_init_error(law, p, gains, limits, a_hat0);
     }
     if (rc == TRACKSLIP_OK) {
-      ctl->p[0] = p->b;
-      ctl->p[1] = p->r;
-      ctl->p[2] = p->m;
-      ctl->p[3] = p->I;
-      ctl->gains[0] = gains->k1;
-      ctl->gains[1] = gains->k2;
-      ctl->gains[2] = gains->k3;
-      ctl->gains[3] = gains->k4;
-      ctl->gains[4] = gains->gamma;
-      ctl->gains[5] = (law == TRACKSLIP_LAW_CORRECTED) ? gains->gamma2 : TRACKSLIP_ZERO;
+      trackslip_config_store(ctl, law, p, gains);
       ctl->a_min = limits->a_min;
       ctl->a_max = limits->a_max;
       ctl->tau_max = limits->tau_max;
-      ctl->theta_min = 1.0F / limits->a_max;
-      ctl->theta_max = 1.0F / limits->a_min;
+      ctl->theta_min = TRACKSLIP_ONE / limits->a_max;
+      ctl->theta_max = TRACKSLIP_ONE / limits->a_min;
       ctl->a_hat = a_hat0;
       ctl->a_hat_dot = TRACKSLIP_ZERO;
-      ctl->theta_hat = 1.0F / a_hat0;
+      ctl->theta_hat = TRACKSLIP_ONE / a_hat0;
       ctl->theta_hat_dot = TRACKSLIP_ZERO;
       ctl->law = law;
       ctl->magic = TRACKSLIP_CTL_MAGIC;
@@ -176,7 +103,7 @@ int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat)
       rc = TRACKSLIP_E_A_HAT;
     } else {
       ctl->a_hat = a_hat;
-      ctl->theta_hat = 1.0F / a_hat;
+      ctl->theta_hat = TRACKSLIP_ONE / a_hat;
       rc = TRACKSLIP_OK;
     }
     ctl->status = rc;
@@ -207,51 +134,20 @@ static int trackslip_step_error(const trackslip_real q[3], const trackslip_real 
   return rc;
 }
 
-#if TRACKSLIP_HAS_LAW_DERIVED
-/* trackslip_ctl_step for TRACKSLIP_LAW_DERIVED: ctl, the pointers and dt are checked. */
-static int trackslip_step_derived(trackslip_ctl* ctl, const trackslip_real q[3],
-                                  const trackslip_real xi[2], const trackslip_real eta[2],
-                                  const trackslip_reference* ref, trackslip_real dt,
-                                  trackslip_real tau[2], trackslip_real e[5])
+/* trackslip_ctl_step once ctl, the pointers and dt are checked: the law's torque, saturated,
+ * and the tracking error. */
+static int trackslip_step(trackslip_ctl* ctl, const trackslip_real q[3], const trackslip_real xi[2],
+                          const trackslip_real eta[2], const trackslip_reference* ref,
+                          trackslip_real dt, trackslip_real tau[2], trackslip_real e[5])
 {
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_controller_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_controller_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_controller_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_controller_SZ_W)];
   trackslip_real torque[2];
-  trackslip_real rate[1];
   trackslip_real error_values[5];
-  trackslip_real estimate;
   trackslip_real tau_l;
   trackslip_real tau_r;
-  trackslip_real* const error = (e != NULL) ? error_values : NULL;
-  int rc = TRACKSLIP_OK;
-  arg[0] = q;
-  arg[1] = xi;
-  arg[2] = eta;
-  arg[3] = ref->qr;
-  arg[4] = ref->eta_r;
-  arg[5] = ref->deta_r;
-  arg[6] = &ctl->a_hat;
-  arg[7] = ctl->gains;
-  arg[8] = ctl->p;
-  res[0] = torque;
-  res[1] = &rate[0];
-  res[2] = error;
-  /* A NaN or infinity in q, xi, eta or ref makes tau or a rate NaN or infinite
-   * (trackslip_gen.api.unguarded_inputs checks it on the kernel), so one test of the
-   * results (and of dt) covers them all on the usual path. */
-  if ((trackslip_controller(arg, res, iw, w, 0) != 0) ||
-      !(((dt * TRACKSLIP_ZERO) + (torque[0] * TRACKSLIP_ZERO) + (torque[1] * TRACKSLIP_ZERO) +
-         (rate[0] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
+  int rc = trackslip_law_step(ctl, q, xi, eta, ref, dt, torque, (e != NULL) ? error_values : NULL);
+  if (rc == TRACKSLIP_E_OUTPUT) {
     rc = trackslip_step_error(q, xi, eta, ref, dt);
-  } else {
-    /* a_hat: explicit Euler over dt, then the projection onto [a_min, a_max]. */
-    estimate = ctl->a_hat + (dt * rate[0]);
-    estimate = (estimate < ctl->a_min) ? ctl->a_min : estimate;
-    estimate = (estimate > ctl->a_max) ? ctl->a_max : estimate;
-    ctl->a_hat = estimate;
-    ctl->a_hat_dot = rate[0];
+  } else if (rc == TRACKSLIP_OK) {
     tau_l = torque[0];
     tau_r = torque[1];
     if (ctl->tau_max > TRACKSLIP_ZERO) {
@@ -268,88 +164,12 @@ static int trackslip_step_derived(trackslip_ctl* ctl, const trackslip_real q[3],
       e[3] = error_values[3];
       e[4] = error_values[4];
     }
-  }
-
-  ctl->status = rc;
-  return rc;
-}
-#endif
-
-#if TRACKSLIP_HAS_LAW_CORRECTED
-/* trackslip_ctl_step for TRACKSLIP_LAW_CORRECTED: ctl, the pointers and dt are checked. */
-static int trackslip_step_corrected(trackslip_ctl* ctl, const trackslip_real q[3],
-                                  const trackslip_real xi[2], const trackslip_real eta[2],
-                                  const trackslip_reference* ref, trackslip_real dt,
-                                  trackslip_real tau[2], trackslip_real e[5])
-{
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_controller_corrected_SZ_W)];
-  trackslip_real torque[2];
-  trackslip_real rate[2];
-  trackslip_real error_values[5];
-  trackslip_real estimate;
-  trackslip_real tau_l;
-  trackslip_real tau_r;
-  trackslip_real* const error = (e != NULL) ? error_values : NULL;
-  int rc = TRACKSLIP_OK;
-  arg[0] = q;
-  arg[1] = xi;
-  arg[2] = eta;
-  arg[3] = ref->qr;
-  arg[4] = ref->eta_r;
-  arg[5] = ref->deta_r;
-  arg[6] = &ctl->a_hat;
-  arg[7] = &ctl->theta_hat;
-  arg[8] = ctl->gains;
-  arg[9] = ctl->p;
-  res[0] = torque;
-  res[1] = &rate[0];
-  res[2] = &rate[1];
-  res[3] = error;
-  /* A NaN or infinity in q, xi, eta or ref makes tau or a rate NaN or infinite
-   * (trackslip_gen.api.unguarded_inputs checks it on the kernel), so one test of the
-   * results (and of dt) covers them all on the usual path. */
-  if ((trackslip_controller_corrected(arg, res, iw, w, 0) != 0) ||
-      !(((dt * TRACKSLIP_ZERO) + (torque[0] * TRACKSLIP_ZERO) + (torque[1] * TRACKSLIP_ZERO) +
-         (rate[0] * TRACKSLIP_ZERO) + (rate[1] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO)) {
-    rc = trackslip_step_error(q, xi, eta, ref, dt);
   } else {
-    /* a_hat: explicit Euler over dt, then the projection onto [a_min, a_max]. */
-    estimate = ctl->a_hat + (dt * rate[0]);
-    estimate = (estimate < ctl->a_min) ? ctl->a_min : estimate;
-    estimate = (estimate > ctl->a_max) ? ctl->a_max : estimate;
-    ctl->a_hat = estimate;
-    ctl->a_hat_dot = rate[0];
-    /* theta_hat: explicit Euler over dt, then the projection onto [theta_min, theta_max]. */
-    estimate = ctl->theta_hat + (dt * rate[1]);
-    estimate = (estimate < ctl->theta_min) ? ctl->theta_min : estimate;
-    estimate = (estimate > ctl->theta_max) ? ctl->theta_max : estimate;
-    ctl->theta_hat = estimate;
-    ctl->theta_hat_dot = rate[1];
-    tau_l = torque[0];
-    tau_r = torque[1];
-    if (ctl->tau_max > TRACKSLIP_ZERO) {
-      const trackslip_real limit = ctl->tau_max;
-      tau_l = (tau_l > limit) ? limit : ((tau_l < -limit) ? -limit : tau_l);
-      tau_r = (tau_r > limit) ? limit : ((tau_r < -limit) ? -limit : tau_r);
-    }
-    tau[0] = tau_l;
-    tau[1] = tau_r;
-    if (e != NULL) {
-      e[0] = error_values[0];
-      e[1] = error_values[1];
-      e[2] = error_values[2];
-      e[3] = error_values[3];
-      e[4] = error_values[4];
-    }
+    /* an input's error, or TRACKSLIP_E_LAW: ctl was overwritten since its init */
   }
-
   ctl->status = rc;
   return rc;
 }
-#endif
 
 int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trackslip_real xi[2],
                        const trackslip_real eta[2], const trackslip_reference* ref,
@@ -366,17 +186,8 @@ int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trac
   } else if (!(dt > TRACKSLIP_ZERO)) {
     rc = TRACKSLIP_E_DT;
     ctl->status = rc;
-#if TRACKSLIP_HAS_LAW_DERIVED
-  } else if (ctl->law == TRACKSLIP_LAW_DERIVED) {
-    rc = trackslip_step_derived(ctl, q, xi, eta, ref, dt, tau, e);
-#endif
-#if TRACKSLIP_HAS_LAW_CORRECTED
-  } else if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
-    rc = trackslip_step_corrected(ctl, q, xi, eta, ref, dt, tau, e);
-#endif
   } else {
-    rc = TRACKSLIP_E_LAW; /* ctl was overwritten since its init */
-    ctl->status = rc;
+    rc = trackslip_step(ctl, q, xi, eta, ref, dt, tau, e);
   }
   return rc;
 }
@@ -390,13 +201,12 @@ static bool trackslip_ref_finite(const trackslip_reference* ref)
 
 int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
 {
-  /* classical Runge-Kutta (trackslip_gen.tableau.RK4): stage s steps by stage[s] dt along k[s - 1] */
-  static const trackslip_real stage[4] = {0.0F, 0.5F, 0.5F, 1.0F};
-  const casadi_real* arg[TRACKSLIP_WORK(trackslip_reference_ode_SZ_ARG)];
-  casadi_real* res[TRACKSLIP_WORK(trackslip_reference_ode_SZ_RES)];
-  casadi_int iw[TRACKSLIP_WORK(trackslip_reference_ode_SZ_IW)];
-  casadi_real w[TRACKSLIP_WORK(trackslip_reference_ode_SZ_W)];
-  trackslip_real k[4][3];
+  static const trackslip_real stage[TRACKSLIP_RK_STAGES] = TRACKSLIP_RK_STEPS;
+  const casadi_real* arg[TRACKSLIP_REF_SZ_ARG];
+  casadi_real* res[TRACKSLIP_REF_SZ_RES];
+  casadi_int iw[TRACKSLIP_REF_SZ_IW];
+  casadi_real w[TRACKSLIP_REF_SZ_W];
+  trackslip_real k[TRACKSLIP_RK_STAGES][3];
   trackslip_real qr[3];
   trackslip_real eta_r[2];
   trackslip_real carry[3];
@@ -410,9 +220,8 @@ int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
   } else if (!trackslip_ref_finite(ref)) {
     rc = TRACKSLIP_E_REF;
   } else {
-    arg[0] = qr;
-    arg[1] = eta_r;
-    for (s = 0; (s < 4) && (rc == TRACKSLIP_OK); ++s) {
+    trackslip_ref_args(arg, qr, eta_r);
+    for (s = 0; (s < TRACKSLIP_RK_STAGES) && (rc == TRACKSLIP_OK); ++s) {
       const trackslip_real h = stage[s] * dt;
       for (j = 0; j < 3; ++j) {
         qr[j] = (s == 0) ? ref->qr[j] : (ref->qr[j] + (h * k[s - 1][j]));
@@ -421,7 +230,7 @@ int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
         eta_r[j] = ref->eta_r[j] + (h * ref->deta_r[j]);
       }
       res[0] = k[s];
-      if (trackslip_reference_ode(arg, res, iw, w, 0) != 0) {
+      if (TRACKSLIP_REF_KERNEL(arg, res, iw, w, 0) != 0) {
         rc = TRACKSLIP_E_OUTPUT;
       }
     }
@@ -429,8 +238,7 @@ int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
   if (rc == TRACKSLIP_OK) {
     for (j = 0; j < 3; ++j) {
       /* Kahan: add the increment less the last rounding error, keep this one's. */
-      const trackslip_real increment =
-          ((dt / 6.0F) * (k[0][j] + (2.0F * k[1][j]) + (2.0F * k[2][j]) + k[3][j])) - ref->qr_carry[j];
+      const trackslip_real increment = trackslip_rk_increment(k, j, dt) - ref->qr_carry[j];
       qr[j] = ref->qr[j] + increment;
       carry[j] = (qr[j] - ref->qr[j]) - increment;
     }
@@ -454,104 +262,5 @@ int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt)
 
 const char* trackslip_strerror(int code)
 {
-  const char* text;
-  switch (code) {
-    case TRACKSLIP_OK:
-      text = "success";
-      break;
-    case TRACKSLIP_E_NULL:
-      text = "a required pointer argument is NULL";
-      break;
-    case TRACKSLIP_E_NOT_INIT:
-      text = "the controller or estimator was not initialised by a successful trackslip_ctl_init or trackslip_est_init";
-      break;
-    case TRACKSLIP_E_LAW:
-      text = "law is not a TRACKSLIP_LAW_ value compiled into this build";
-      break;
-    case TRACKSLIP_E_B:
-      text = "p->b (track separation) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_R:
-      text = "p->r (sprocket radius) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_M:
-      text = "p->m (mass) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_I:
-      text = "p->I (yaw inertia) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_K1:
-      text = "gains->k1 (gain k1) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_K2:
-      text = "gains->k2 (gain k2) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_K3:
-      text = "gains->k3 (gain k3) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_K4:
-      text = "gains->k4 (gain k4) must be finite and > 0";
-      break;
-    case TRACKSLIP_E_GAMMA:
-      text = "gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation)";
-      break;
-    case TRACKSLIP_E_GAMMA2:
-      text = "gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected)";
-      break;
-    case TRACKSLIP_E_A_MIN:
-      text = "limits->a_min must be finite and >= 1";
-      break;
-    case TRACKSLIP_E_A_MAX:
-      text = "limits->a_max must be finite and > a_min";
-      break;
-    case TRACKSLIP_E_TAU_MAX:
-      text = "limits->tau_max must be finite and >= 0";
-      break;
-    case TRACKSLIP_E_A_HAT:
-      text = "a_hat (initial or set) must be finite and in [a_min, a_max]";
-      break;
-    case TRACKSLIP_E_DT:
-      text = "dt must be finite and > 0";
-      break;
-    case TRACKSLIP_E_Q:
-      text = "the pose q has a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_XI:
-      text = "the wheel speeds xi have a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_ETA:
-      text = "the body velocity eta has a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_REF:
-      text = "the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_OUTPUT:
-      text = "the result is not finite (or a variance negative): inputs too large for the precision";
-      break;
-    case TRACKSLIP_E_EST_Q:
-      text = "noise->q (process noise) must be finite and >= 0";
-      break;
-    case TRACKSLIP_E_SIGMA:
-      text = "noise->sigma_gyro and noise->sigma_pose must be finite and > 0";
-      break;
-    case TRACKSLIP_E_EST_STATE:
-      text = "the estimator's initial state s0 must be finite, with theta > 0";
-      break;
-    case TRACKSLIP_E_EST_P:
-      text = "the initial covariance P0 must be finite and positive definite";
-      break;
-    case TRACKSLIP_E_GYRO:
-      text = "the gyro reading has a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_FIX:
-      text = "the pose fix has a NaN or an infinity";
-      break;
-    case TRACKSLIP_E_FIX_STAMP:
-      text = "the pose fix is not newer than the last one accepted";
-      break;
-    default:
-      text = "unknown error code";
-      break;
-  }
-  return text;
+  return trackslip_error_text(code);
 }

@@ -36,11 +36,15 @@ def test_compiles_under_strict_warnings_both_precisions(folder, tmp_path):
 def test_includes_only_stdint_and_the_kernels(folder):
     header = (folder / "trackslip_controller.h").read_text()
     source = (folder / "trackslip_controller.c").read_text()
+    wiring = (folder / api.WIRING).read_text()
     assert re.findall(r"#include.*", header) == ["#include <stdint.h>"]
     assert re.findall(r"#include.*", source) == ["#include <stdbool.h>", "#include <stddef.h>",
                                                  '#include "trackslip_controller.h"',
+                                                 f'#include "{api.WIRING}"']
+    assert re.findall(r"#include.*", wiring) == ["#include <stdbool.h>",
+                                                 '#include "trackslip_controller.h"',
                                                  '#include "trackslip_model.h"']
-    assert not re.search(r"\b(malloc|calloc|realloc|free|alloca|printf)\b", source)
+    assert not re.search(r"\b(malloc|calloc|realloc|free|alloca|printf)\b", source + wiring)
 
 
 def _symbols(folder: Path, obj: Path, *flags: str) -> str:
@@ -100,7 +104,7 @@ def test_error_codes_are_documented_once_each():
 
 
 def test_work_arrays_come_from_the_kernels_sizes(folder):
-    source = (folder / "trackslip_controller.c").read_text()
+    source = (folder / api.WIRING).read_text()
     for kernel in (*(law.kernel for law in api.LAWS), "trackslip_reference_ode"):
         for what in ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W"):
             assert f"TRACKSLIP_WORK({kernel}_{what})" in source
@@ -139,9 +143,9 @@ def test_unguarded_inputs_follow_ieee_propagation():
 
 def test_the_model_needs_no_input_prechecks():
     for target in layout.C_TARGETS.values():
-        source = (target.directory() / "trackslip_controller.c").read_text()
+        source = (target.directory() / api.WIRING).read_text()
         for law in api.LAWS:
-            step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
+            step = source.split(f"static int trackslip_law_{law.name}(", 1)[1].split("\n}\n", 1)[0]
             assert "trackslip_all_finite" not in step and "checks it on the kernel" in step
 
 
@@ -149,9 +153,9 @@ def test_kernel_calls_are_the_steps_own_lines():
     """The test rigs' kernel calls (KERNEL_CALLS) and the step hand each kernel the same
     arguments and results, line for line."""
     calls = api.render_kernel_calls(model_functions())
-    source = (layout.C_FLOAT.directory() / "trackslip_controller.c").read_text()
+    source = (layout.C_FLOAT.directory() / api.WIRING).read_text()
     for law in api.LAWS:
-        step = source.split(f"static int trackslip_step_{law.name}(", 1)[1].split("\n}\n", 1)[0]
+        step = source.split(f"static int trackslip_law_{law.name}(", 1)[1].split("\n}\n", 1)[0]
         rig = calls.split(f"trackslip_kernel_args_{law.name}(", 1)[1].split("\n}\n", 1)[0]
         lines = [line.strip() for line in rig.splitlines() if line.strip().startswith(("arg[", "res["))]
         kernel = model_functions()[law.kernel]
