@@ -242,17 +242,22 @@ static int trackslip_law_step(trackslip_ctl* ctl, const trackslip_real q[3], con
                               const trackslip_real eta[2], const trackslip_reference* ref,
                               trackslip_real dt, trackslip_real torque[2], trackslip_real* error)
 {
-  int rc = TRACKSLIP_E_LAW;
+  int rc;
+  switch (ctl->law) {
 #if TRACKSLIP_HAS_LAW_DERIVED
-  if (ctl->law == TRACKSLIP_LAW_DERIVED) {
-    rc = trackslip_law_derived(ctl, q, xi, eta, ref, dt, torque, error);
-  }
+    case TRACKSLIP_LAW_DERIVED:
+      rc = trackslip_law_derived(ctl, q, xi, eta, ref, dt, torque, error);
+      break;
 #endif
 #if TRACKSLIP_HAS_LAW_CORRECTED
-  if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
-    rc = trackslip_law_corrected(ctl, q, xi, eta, ref, dt, torque, error);
-  }
+    case TRACKSLIP_LAW_CORRECTED:
+      rc = trackslip_law_corrected(ctl, q, xi, eta, ref, dt, torque, error);
+      break;
 #endif
+    default:
+      rc = TRACKSLIP_E_LAW;
+      break;
+  }
   return rc;
 }
 

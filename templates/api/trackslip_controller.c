@@ -139,9 +139,7 @@ static int trackslip_step(trackslip_ctl* ctl, const trackslip_real q[3], const t
   trackslip_real tau_l;
   trackslip_real tau_r;
   int rc = trackslip_law_step(ctl, q, xi, eta, ref, dt, torque, (e != NULL) ? error_values : NULL);
-  if (rc == TRACKSLIP_E_OUTPUT) {
-    rc = trackslip_step_error(q, xi, eta, ref, dt);
-  } else if (rc == TRACKSLIP_OK) {
+  if (rc == TRACKSLIP_OK) {
     tau_l = torque[0];
     tau_r = torque[1];
     if (ctl->tau_max > TRACKSLIP_ZERO) {
@@ -158,6 +156,8 @@ static int trackslip_step(trackslip_ctl* ctl, const trackslip_real q[3], const t
       e[3] = error_values[3];
       e[4] = error_values[4];
     }
+  } else if (rc == TRACKSLIP_E_OUTPUT) {
+    rc = trackslip_step_error(q, xi, eta, ref, dt);
   } else {
     /* an input's error, or TRACKSLIP_E_LAW: ctl was overwritten since its init */
   }
