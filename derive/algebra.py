@@ -33,12 +33,17 @@ class DerivationError(RuntimeError):
     """A step of the derivation has no (unique) result, e.g. a singular system."""
 
 
-def solve_unique(equations: list[sp.Expr], unknowns: list[sp.Basic], what: str) -> list[sp.Expr]:
+def solve_unique(equations: list[sp.Expr], unknowns: list[sp.Basic], what: str,
+                 simplify: bool = True) -> list[sp.Expr]:
     """The unique solution of ``equations = 0`` for ``unknowns``, in their order.
 
-    ``what`` names the step for the error raised when there is none or many.
+    ``what`` names the step for the error raised when there is none or many. ``simplify``
+    False leaves the solutions as solve finds them (many times faster on many small
+    systems; the caller normalises them).
     """
-    solutions = sp.solve(equations, unknowns, dict=True)
+    # solve's own default differs by path (some simplify unless told): pass only an explicit False
+    flags = {} if simplify else {"simplify": False}
+    solutions = sp.solve(equations, unknowns, dict=True, **flags)
     if len(solutions) != 1 or set(solutions[0]) != set(unknowns):
         raise DerivationError(f"{what}: no unique solution for {', '.join(map(str, unknowns))}")
     return [solutions[0][x] for x in unknowns]
