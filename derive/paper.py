@@ -16,13 +16,15 @@ from . import (
     observability,
     projection,
     repair,
+    skid,
 )
 
 
 @dataclass(frozen=True)
 class Derivation:
     """The derived objects of §2.1, §2.2, §3.1 and §3.2, the corrected design with its
-    projection, and the repaired proof of the paper's design."""
+    projection, the repaired proof of the paper's design, and trackslip-gen's extension to
+    a skid-steered robot with two slips."""
 
     kinematics: kinematics.Kinematics
     dynamics: dynamics.Dynamics
@@ -32,6 +34,7 @@ class Derivation:
     projection: projection.Projection
     repair: repair.Repair
     observability: observability.Observability
+    skid: skid.Skid
 
 
 # The sections in the paper's order, each derived from the ones before (by field name).
@@ -45,6 +48,7 @@ SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("projection", lambda p: projection.derive(p["correction"])),
     ("repair", lambda p: repair.derive(p["kinematics"], p["backstepping"], p["adaptation"])),
     ("observability", lambda p: observability.derive(p["kinematics"])),
+    ("skid", lambda p: skid.derive()),  # the extension: needs no other section
 )
 
 
@@ -69,6 +73,7 @@ CLAIMS: tuple[tuple[tuple[str, ...], Callable[[dict], list[Claim]]], ...] = (
     (("projection",), lambda p: projection.claims(p["projection"])),
     (("observability",), lambda p: observability.claims(p["observability"])),
     ((), lambda p: estimator.claims()),
+    (("kinematics", "dynamics", "skid"), lambda p: skid.claims(p["kinematics"], p["dynamics"], p["skid"])),
 )
 
 

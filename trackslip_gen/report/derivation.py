@@ -19,6 +19,8 @@ SECTIONS = {
     "3.2": "§3.2 Update law and Lyapunov analysis",
     "obs": "Beyond the paper: can real sensors tell the slip? (observability)",
     "EKF": "Beyond the paper: the slip estimator (EKF)",
+    "skid": "trackslip-gen's extension, beyond the paper: two track slips, lateral skid and "
+            "turning resistance",
 }
 
 
