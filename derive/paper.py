@@ -17,6 +17,7 @@ from . import (
     projection,
     repair,
     skid,
+    skid_control,
 )
 
 
@@ -35,6 +36,7 @@ class Derivation:
     repair: repair.Repair
     observability: observability.Observability
     skid: skid.Skid
+    skid_control: skid_control.SkidControl
 
 
 # The sections in the paper's order, each derived from the ones before (by field name).
@@ -49,6 +51,7 @@ SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("repair", lambda p: repair.derive(p["kinematics"], p["backstepping"], p["adaptation"])),
     ("observability", lambda p: observability.derive(p["kinematics"])),
     ("skid", lambda p: skid.derive()),  # the extension: needs no other section
+    ("skid_control", lambda p: skid_control.derive(p["skid"])),
 )
 
 
@@ -74,6 +77,7 @@ CLAIMS: tuple[tuple[tuple[str, ...], Callable[[dict], list[Claim]]], ...] = (
     (("observability",), lambda p: observability.claims(p["observability"])),
     ((), lambda p: estimator.claims()),
     (("kinematics", "dynamics", "skid"), lambda p: skid.claims(p["kinematics"], p["dynamics"], p["skid"])),
+    (("skid_control",), lambda p: skid_control.claims(p["skid_control"])),
 )
 
 

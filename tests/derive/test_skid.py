@@ -1,10 +1,14 @@
-"""The skid extension: the model reduces to the paper's, and mutations of the model are caught."""
+"""The skid extension: the model reduces to the paper's, the controller's V̇ is exact, and
+mutations of the model or of the update laws are caught."""
 
 import dataclasses
+import random
 
 import pytest
-from trackslip_gen.derive import printed, skid
-from trackslip_gen.derive.symbols import r
+import sympy as sp
+from trackslip_gen.derive import printed, skid, skid_control
+from trackslip_gen.derive.skid_control import close_loop
+from trackslip_gen.derive.symbols import e4, e5, k4, r
 
 from trackslip_gen.claims import check
 
@@ -14,6 +18,11 @@ REDUCTIONS = ("skid-reduces-to-paper-S", "skid-reduces-to-paper-A", "skid-reduce
 def model_claim(derivation, claim_id, model=None):
     model = model or derivation.skid
     (c,) = [c for c in skid.claims(derivation.kinematics, derivation.dynamics, model) if c.id == claim_id]
+    return c
+
+
+def control_claim(control, claim_id):
+    (c,) = [c for c in skid_control.claims(control) if c.id == claim_id]
     return c
 
 
@@ -43,3 +52,67 @@ def test_a_slip_ratio_of_the_ground_speed_breaks_the_reduction(derivation, monke
     monkeypatch.setattr(printed, "slip_ratio", lambda w, g: (r * w - g) / g)
     broken = skid.derive()
     assert check(model_claim(derivation, "skid-reduces-to-paper-S", broken)).verdict == "erratum"
+
+
+def test_lyapunov_derivative_at_the_icr_holds_exactly(derivation):
+    for claim_id in ("skid-V-dot-at-ICR", "skid-unmatched", "skid-projection-weights"):
+        result = check(control_claim(derivation.skid_control, claim_id))
+        assert result.verdict == "holds" and result.evidence == "symbolic", claim_id
+
+
+def _mutated(control, a_laws=None, p_laws=None):
+    a_laws = a_laws or control.a_hat_laws
+    p_laws = p_laws or control.p_hat_laws
+    closed = close_loop(control.V_dot, a_laws, p_laws, control.p_hat_dot)
+    return dataclasses.replace(control, a_hat_laws=a_laws, p_hat_laws=p_laws, V_dot_closed=closed)
+
+
+def test_a_flipped_slip_update_law_makes_the_lyapunov_claim_fail(derivation):
+    sc = derivation.skid_control
+    flipped = _mutated(sc, a_laws=(-sc.a_hat_laws[0], sc.a_hat_laws[1]))
+    result = check(control_claim(flipped, "skid-V-dot-at-ICR"))
+    assert result.verdict == "erratum" and result.residual != 0
+
+
+def test_a_dropped_term_of_a_parameter_law_makes_the_lyapunov_claim_fail(derivation):
+    sc = derivation.skid_control
+    rows = [list(row) for row in sc.p_hat_laws]
+    rows[1][0] = 0  # the estimate of p_R0 no longer adapts
+    dropped = _mutated(sc, p_laws=tuple(tuple(row) for row in rows))
+    assert check(control_claim(dropped, "skid-V-dot-at-ICR")).verdict == "erratum"
+
+
+def test_the_regressor_reproduces_what_the_torque_must_supply(derivation):
+    sc = derivation.skid_control
+    for row, Y, p in zip(sc.F, sc.regressor, sc.parameters, strict=True):
+        assert sp.expand(row - sum(y * x for y, x in zip(Y, p, strict=True))) == 0
+        assert not any(y.has(*skid_control.UNKNOWNS) for y in Y)
+
+
+def test_parameter_laws_are_the_gradient_laws(derivation):
+    sc = derivation.skid_control
+    for side, e_side in enumerate((e4, e5)):
+        for law, Y in zip(sc.p_hat_laws[side], sc.regressor[side], strict=True):
+            assert sp.expand(law + skid_control.gamma_p * e_side * Y / k4) == 0
+
+
+def flipped(estimate, y, lo, hi):
+    inwards = ((estimate >= hi) & (y < 0)) | ((estimate <= lo) & (y > 0))
+    return sp.Piecewise((0, inwards), (y, True))
+
+
+def test_a_broken_projection_makes_the_projection_claim_fail(derivation, monkeypatch):
+    monkeypatch.setattr(skid_control, "project", flipped)
+    result = check(control_claim(derivation.skid_control, "skid-projection"))
+    assert result.verdict == "erratum"
+    assert result.evidence.startswith("numeric counterexample in the case")
+
+
+def test_lyapunov_derivative_at_the_icr_is_never_positive(derivation):
+    sc = derivation.skid_control
+    V_dot = sc.V_dot_closed.xreplace({skid_control.d: skid.x_0})
+    rng = random.Random(5)
+    for _ in range(100):
+        point = {s: rng.uniform(0.1, 3) if s.is_positive else rng.uniform(-3, 3)
+                 for s in V_dot.free_symbols}
+        assert float(V_dot.xreplace(point)) <= 1e-9

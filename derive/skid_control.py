@@ -1,0 +1,290 @@
+"""trackslip-gen's extension, not the paper's: an adaptive controller for the skid model, proved.
+
+The corrected design (``derive/correction.py``) carried over to ``derive/skid.py``'s model
+with both slips, the ICR offset x_0 and the turning resistance c_t unknown. The robot
+measures its pose and its wheel speeds ξ (not its body velocity: η = T(θ)ξ needs the
+slips), as in the paper. Write θ_k = 1 − i_k = 1/a_k for each track k ∈ {L, R}; then
+T(θ) = T(0)·D_θ with D_θ = diag(θ_L, θ_R).
+
+Kinematics. The point P of the body at a design offset d on the x_m axis (d = x_0 would be
+the ICR's point, which moves like a unicycle) has body-frame velocity (v, (d − x_0)ω). Its
+tracking error e_c (13) and the Fierro–Lewis law (15) are the paper's; the wheel command is
+ξ_d = T(î)⁻¹η_c at the estimated slips î_k = 1 − 1/â_k, so η = T(θ)(ξ_d + e_d).
+
+Dynamics. The reduced equations M̄ξ̇ + N(ξ) = B̄τ have B̄ = D_θ·B̄(0) and
+N + M̄ξ̇_d = D_θ·F with each row F_k a polynomial in the unknowns (θ_L, θ_R, x_0, c_t):
+F_k = Y_k·p_k, p_k the monomials, Y_k known (Slotine & Li's regressor, with ξ̇_d kept
+symbolic as in the corrected design). The torque at zero slip, τ = B̄(0)⁻¹w, with
+
+    w_k = −k4·e_dk + k4·(T(0)ᵀc)_k + Y_k·p̂_k,   c = −∂V̇0/∂η at x_0 = d,
+
+and the Lyapunov function (θ_k > 0 weighs each row: the unknown input gain of row k)
+
+    V = V0 + Σ_k θ_k ã_k²/(2γ) + e_dᵀM̄e_d/(2k4) + Σ_k θ_k |p̂_k − p_k|²/(2γ_p),
+
+M̄ = SᵀMS constant and positive definite. The update laws are solved for as the â̇_k and
+p̂̇_k that remove every ã_k and p̃_k term; what remains is checked to be
+−k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² + (x_0 − d)·e2·ω: the skid term (x_0 − d)e2ω of
+the tracked point's lateral velocity cannot be matched (x_0 enters the kinematics through
+the point the pose error refers to; the estimate's error would multiply e2ω, which neither
+v nor ω can cancel without dividing by a quantity that vanishes), and vanishes when d = x_0.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import sympy as sp
+
+from trackslip_gen.claims import Assumption, Claim
+
+from . import printed
+from .adaptation import COMMAND_15, eta_c
+from .algebra import DerivationError, solve_unique
+from .backstepping import e_c, e_d, eta, q, xi_d_dot
+from .kinematics import rotation
+from .projection import project
+from .skid import EXTENSION, SECTION, Skid, c_t, i_L, i_R, x_0
+from .symbols import DOMAIN, e2, e4, e5, gamma, k4, psi, psi_r
+
+theta = sp.Matrix(sp.symbols("theta_L theta_R", positive=True))  # 1 − i of each track
+a_hat = sp.Matrix(sp.symbols("a_hat_L a_hat_R", positive=True))  # estimates of 1/θ
+a_hat_dot = sp.Matrix(sp.symbols("a_hat_dot_L a_hat_dot_R", real=True))
+a_tilde = sp.Matrix(sp.symbols("a_tilde_L a_tilde_R", real=True))
+d, delta = sp.symbols("d delta_x", real=True)  # tracked point's offset; x_0 − d
+gamma_p = sp.Symbol("gamma_p", positive=True)
+UNKNOWNS = (theta[0], theta[1], x_0, c_t)
+SLIP_OF_THETA = {i_L: 1 - theta[0], i_R: 1 - theta[1]}
+NO_SLIP = {theta[0]: 1, theta[1]: 1}
+SIDES = ("L", "R")
+CONSTANT_PARAMETERS = Assumption("slips, x_0 and c_t constant (the design's premise)", {},
+                                 stated=True)
+ICR_TRACKED = Assumption("the tracked point is the ICR's: d = x_0 (x_0 known; the claim's premise)",
+                         {d: x_0}, stated=True)
+
+
+@dataclass(frozen=True)
+class SkidControl:
+    """The derived objects of the skid controller."""
+
+    e_c_dot: sp.Matrix  # ė_c of the point P, for any η, with x_0 = d + δ
+    c: sp.Matrix  # −∂V̇0/∂η at δ = 0
+    eta_robot: sp.Matrix  # η = T(θ)(ξ_d + e_d), ξ_d at the estimates
+    input_gain: sp.Matrix  # B̄ = D_θ·B̄(0): the diagonal D_θ
+    F: sp.Matrix  # D_θ⁻¹(N + M̄ξ̇_d): what the torque must supply besides the feedback
+    regressor: tuple[tuple[sp.Expr, ...], ...]  # Y_k, per row
+    parameters: tuple[tuple[sp.Expr, ...], ...]  # p_k (monomials of the unknowns), per row
+    p_hat: tuple[tuple[sp.Symbol, ...], ...]  # their estimates
+    p_hat_dot: tuple[tuple[sp.Symbol, ...], ...]  # the estimates' rates, symbolic
+    w: sp.Matrix  # τ = B̄(0)⁻¹w
+    V: sp.Expr
+    V_dot: sp.Expr  # dV/dt, nothing dropped, laws symbolic
+    a_hat_laws: tuple[sp.Expr, ...]
+    p_hat_laws: tuple[tuple[sp.Expr, ...], ...]
+    V_dot_closed: sp.Expr  # V̇ under the laws and (15)
+    omega_robot: sp.Expr  # the true yaw rate under (15)
+
+
+def _point_error_dynamics(sk: Skid) -> sp.Matrix:
+    """ė_c (13) of P = (X, Y) + R(ψ)(d, 0) for the body velocity η, x_0 = d + δ.
+
+    Ṗ follows from the body origin's q̇ = S_aη; with q_r − P = R(ψ)e_c,
+    ė_c = (dRᵀ/dψ)ψ̇R(ψ)e_c + Rᵀ(ψ)(q̇_r − Ṗ), ψ_r = ψ + e3, and ψ cancels.
+    """
+    P_of_origin = sp.Matrix([q[0] + d * sp.cos(psi), q[1] + d * sp.sin(psi), psi])
+    P_dot = P_of_origin.jacobian(q) * (sk.S_a.subs(x_0, d + delta) * eta)
+    q_r_dot = sk.S_a.subs({x_0: 0, psi: psi_r}) * sp.Matrix(sp.symbols("v_r omega_r", real=True))
+    R = rotation(psi)
+    e_dot = R.T.diff(psi) * P_dot[2] * R * e_c + R.T * (q_r_dot - P_dot)
+    return e_dot.subs(psi_r, psi + e_c[2]).applyfunc(_free_of_heading)
+
+
+def _free_of_heading(expr: sp.Expr) -> sp.Expr:
+    """``expr`` with sin²ψ = 1 − cos²ψ applied; an error if ψ remains."""
+    expanded = sp.expand(sp.expand_trig(expr))
+    reduced = sp.expand(expanded.subs(sp.sin(psi) ** 2, 1 - sp.cos(psi) ** 2))
+    if reduced.has(psi):
+        raise DerivationError(f"skid control: the error dynamics depend on ψ: {reduced}")
+    return reduced
+
+
+def _regressor(F: sp.Matrix) -> tuple[tuple[tuple[sp.Expr, ...], tuple[sp.Expr, ...]], ...]:
+    """Each row F_k as Y_k·p_k: p_k the monomials of the unknowns, Y_k their coefficients."""
+    rows = []
+    for k, row in enumerate(F):
+        try:
+            poly = sp.Poly(sp.expand(row), *UNKNOWNS)
+        except sp.PolynomialError as error:
+            raise DerivationError(f"skid control: row {k} of F is not polynomial in the unknowns") from error
+        monomials = [sp.Mul(*(u**n for u, n in zip(UNKNOWNS, powers, strict=True)))
+                     for powers in poly.monoms()]
+        rows.append((tuple(poly.coeffs()), tuple(monomials)))
+    return tuple(rows)
+
+
+def _estimates(parameters: tuple[tuple[sp.Expr, ...], ...], name: str) -> tuple[tuple[sp.Symbol, ...], ...]:
+    """Symbols name_L0, name_L1, … and name_R0, … for the parameters of each row."""
+    return tuple(tuple(sp.Symbol(f"{name}_{side}{j}", real=True) for j in range(len(row)))
+                 for side, row in zip(SIDES, parameters, strict=True))
+
+
+def _lyapunov(estimates: list[tuple[sp.Expr, ...]], M_bar: sp.Matrix) -> sp.Expr:
+    """V = V0 + Σθ_kã_k²/(2γ) + e_dᵀM̄e_d/(2k4) + Σθ_k(p̂ − p)²/(2γ_p), ã_k = â_k − 1/θ_k."""
+    slips = sum(th * (ah - 1 / th)**2 for th, ah in zip(theta, a_hat, strict=True)) / (2 * gamma)
+    dynamic = sum(th * (ph - p)**2 for th, p, ph, _ in estimates) / (2 * gamma_p)
+    return printed.V0 + slips + (e_d.T * M_bar * e_d)[0] / (2 * k4) + dynamic
+
+
+def _plant(sk: Skid) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix, sp.Matrix]:
+    """M̄, N, B̄ in θ, and B̄(0), checked to give B̄ = D_θ·B̄(0)."""
+    M_bar, B_bar, N = (x.xreplace(SLIP_OF_THETA) for x in (sk.M_bar, sk.B_bar, sk.N))
+    B0 = B_bar.xreplace(NO_SLIP)
+    gain = (B_bar * B0.inv()).applyfunc(sp.factor)
+    if gain != sp.diag(*theta):
+        raise DerivationError(f"skid control: B̄·B̄(0)⁻¹ = {gain} is not diag(θ_L, θ_R)")
+    return M_bar, N, B_bar, B0
+
+
+def derive(sk: Skid) -> SkidControl:
+    """The skid controller's laws and its Lyapunov derivative, nothing dropped."""
+    e_c_dot = _point_error_dynamics(sk)
+    V0_dot = (sp.Matrix([printed.V0]).jacobian(e_c) * e_c_dot)[0]
+    c = -sp.Matrix([V0_dot.xreplace({delta: 0})]).jacobian(eta).T
+    T = sk.T.xreplace(SLIP_OF_THETA)
+    xi_d = T.xreplace({theta[0]: 1 / a_hat[0], theta[1]: 1 / a_hat[1]}).inv() * eta_c
+    eta_robot = (T * (xi_d + e_d)).applyfunc(sp.expand)
+    M_bar, N, B_bar, B0 = _plant(sk)
+    F = (sp.diag(*(1 / th for th in theta)) * (N + M_bar * xi_d_dot)).applyfunc(sp.cancel)
+    regressor, parameters = zip(*_regressor(F), strict=True)
+    p_hat, p_hat_dot = _estimates(parameters, "p_hat"), _estimates(parameters, "p_hat_dot")
+    feedforward = sp.Matrix([sum(y * ph for y, ph in zip(*row, strict=True))
+                             for row in zip(regressor, p_hat, strict=True)])  # Y_k·p̂_k
+    w = -k4 * e_d + k4 * T.xreplace(NO_SLIP).T * c + feedforward
+    M_e_d_dot = B_bar * B0.inv() * w - N - M_bar * xi_d_dot  # M̄ė_d by the reduced equations
+    estimates = [(th, *x) for th, *rows in zip(theta, parameters, p_hat, p_hat_dot, strict=True)
+                 for x in zip(*rows, strict=True)]
+    V = _lyapunov(estimates, M_bar)
+    velocity = dict(zip(eta, eta_robot, strict=True))
+    kinematic = sp.expand(V0_dot.xreplace(velocity).xreplace({delta: x_0 - d})
+                          + sum(V.diff(ah) * rate for ah, rate in zip(a_hat, a_hat_dot, strict=True)))
+    dynamic = (e_d.T * M_e_d_dot)[0] / k4 + sum(V.diff(ph) * rate for _, _, ph, rate in estimates)
+    V_dot = kinematic + dynamic  # â enters only the first part, p̂ only the second
+    a_laws, p_laws = _update_laws(kinematic, dynamic, p_hat, p_hat_dot)
+    closed = close_loop(V_dot, a_laws, p_laws, p_hat_dot)
+    omega_robot = sp.expand(eta_robot[1].xreplace(COMMAND_15.subs))
+    return SkidControl(e_c_dot, c, eta_robot, sp.diag(*theta), F, regressor, parameters, p_hat, p_hat_dot,
+                       w, V, V_dot, a_laws, p_laws, closed, omega_robot)
+
+
+def close_loop(V_dot: sp.Expr, a_laws, p_laws, p_hat_dot) -> sp.Expr:
+    """V̇ under the update laws and the velocity law (15)."""
+    laws = dict(zip(a_hat_dot, a_laws, strict=True)) | dict(zip(itertools.chain(*p_hat_dot),
+                                                                itertools.chain(*p_laws), strict=True))
+    return sp.expand(V_dot.xreplace(laws).xreplace(COMMAND_15.subs))
+
+
+def _update_laws(kinematic: sp.Expr, dynamic: sp.Expr, p_hat, p_hat_dot):
+    """The rates that remove every ã_k term of V̇'s kinematic part (at d = x_0: the skid
+    term is not matched) and every p̃ term of its dynamic part (V̇ is affine in each p̂,
+    so ∂V̇/∂p̂ is the coefficient of p̃ = p̂ − p)."""
+    matched = kinematic.xreplace({d: x_0})
+    shifted = sp.expand(matched.xreplace({ah: at + 1 / th
+                                          for ah, at, th in zip(a_hat, a_tilde, theta, strict=True)}))
+    a_laws = solve_unique([sp.expand(shifted.diff(at)) for at in a_tilde], list(a_hat_dot),
+                          "skid control: the â̇ that cancel the ã terms", simplify=False)
+    estimates, rates = list(itertools.chain(*p_hat)), list(itertools.chain(*p_hat_dot))
+    solved = iter(solve_unique([sp.expand(dynamic.diff(ph))], [rate],
+                               f"skid control: the {rate} that cancels the error terms of {ph}",
+                               simplify=False)[0]
+                  for ph, rate in zip(estimates, rates, strict=True))
+    p_laws = tuple(tuple(sp.factor(next(solved)) for _ in row) for row in p_hat)
+    return tuple(sp.factor(x) for x in a_laws), p_laws
+
+
+# The projection of one estimate x̂ of x ∈ [lo, hi] whose rate enters V̇ as w·(x̂ − x)·x̂̇.
+x_hat, x_true, y_x, lo, hi = sp.symbols("x_hat x y lo hi", real=True)
+_w, _h, _p = sp.symbols("w h p", positive=True)
+_g, _s = sp.symbols("g s", nonnegative=True)
+_u = sp.Symbol("u", real=True)
+
+
+def projection_cases() -> tuple[Assumption, ...]:
+    """Where x and x̂ lie and which way y points (cf. ``derive/projection.py``): x = lo + g
+    with hi = x + h, or x = hi = lo + h; x̂ at/above hi, at/below lo or inside; y ≷ 0."""
+    truths = [("lo ≤ x < hi", {x_true: lo + _g, hi: lo + _g + _h}),
+              ("x = hi", {x_true: lo + _h, hi: lo + _h})]
+    inside = lo + (hi - lo) * sp.exp(_u) / (1 + sp.exp(_u))  # onto (lo, hi) as u runs over R
+    estimates = [("x̂ ≥ hi, y > 0", {x_hat: hi + _s, y_x: _p}),
+                 ("x̂ ≥ hi, y < 0", {x_hat: hi + _s, y_x: -_p}),
+                 ("x̂ ≤ lo, y < 0", {x_hat: lo - _s, y_x: -_p}),
+                 ("x̂ ≤ lo, y > 0", {x_hat: lo - _s, y_x: _p}),
+                 ("y = 0", {y_x: 0}), ("x̂ inside, any y", {x_hat: inside})]
+    out = []
+    for (truth, t_subs), (where, subs) in itertools.product(truths, estimates):
+        # the estimate's bounds first, the truth's substitution last (one set of symbols)
+        case = {k: sp.sympify(v).subs(t_subs) for k, v in subs.items()} | t_subs
+        out.append(Assumption(f"{truth}; {where}", case, stated=True))
+    return tuple(out)
+
+
+def _rates_and_errors(sc: SkidControl) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """Each estimate's rate and the weight × error its projection's term carries."""
+    slips = [(rate, th * (ah - 1 / th) / gamma) for rate, th, ah in zip(a_hat_dot, theta, a_hat, strict=True)]
+    dynamic = [(rate, th * (ph - p) / gamma_p)
+               for th, r_h, r_p, r_dot in zip(theta, sc.p_hat, sc.parameters, sc.p_hat_dot, strict=True)
+               for ph, p, rate in zip(r_h, r_p, r_dot, strict=True)]
+    return slips + dynamic
+
+
+def claims(sc: SkidControl) -> list[Claim]:
+    """The skid controller's Lyapunov derivative, what stays unmatched, and its projection."""
+    decay = printed.V0_DOT_FINAL - theta[0] * e4**2 - theta[1] * e5**2
+    domain = {**DOMAIN, x_hat: (-3.0, 3.0)}
+    stated = "The 'printed' form here is the statement trackslip-gen makes, not the paper's."
+    laws = (f"Torque τ = B̄(0)⁻¹w, w = {sp.sstr(list(sc.w))}; update laws (solved) "
+            f"â̇_L = {sp.sstr(sc.a_hat_laws[0])}, â̇_R = {sp.sstr(sc.a_hat_laws[1])}, "
+            f"p̂̇_kj = −γ_p·e_dk·Y_kj/k4 for the monomials p_L = {sp.sstr(sc.parameters[0])}, "
+            f"p_R = {sp.sstr(sc.parameters[1])} of (θ_L, θ_R, x_0, c_t), Y_k their coefficients "
+            f"in D_θ⁻¹(N + M̄ξ̇_d) (B̄ = D_θ·B̄(0), D_θ = {sp.sstr(sc.input_gain.tolist())}).")
+    rates = _rates_and_errors(sc)
+    return [
+        Claim("skid-V-dot-at-ICR", "", SECTION,
+              f"{EXTENSION} skid controller tracking the ICR's point (d = x_0): "
+              "V̇ = −k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² ≤ 0, nothing dropped",
+              decay, sc.V_dot_closed, (CONSTANT_PARAMETERS, ICR_TRACKED), domain=domain,
+              note=laws + " V = V0 + Σθ_kã_k²/(2γ) + e_dᵀM̄e_d/(2k4) + Σθ_k|p̃_k|²/(2γ_p) with "
+                   "M̄ = SᵀMS; θ_k = 1 − i_k > 0 weighs each row (its unknown input gain). ξ̇_d is "
+                   "kept symbolic as in the corrected design. " + stated),
+        Claim("skid-unmatched", "", SECTION,
+              f"{EXTENSION} with the tracked point at d ≠ x_0, all that V̇ keeps besides that "
+              "decay is the skid term (x_0 − d)·e2·ω", (x_0 - d) * e2 * sc.omega_robot,
+              sp.expand(sc.V_dot_closed - decay), (CONSTANT_PARAMETERS,), domain=domain,
+              note="ω = the true yaw rate "
+                   f"{sp.sstr(sp.factor(sc.omega_robot))} (under (15)). The point P at d has the "
+                   "lateral velocity (d − x_0)ω, so ė2 gains (x_0 − d)ω and V̇0 gains "
+                   "(x_0 − d)e2ω. It cannot be matched: an estimate x̂_0 would leave "
+                   "(x̂_0 − x_0)e2ω, which no update law cancels unless the inputs can produce "
+                   "an e2ω term, and v enters V̇ only through e1, ω only through "
+                   "sin e3/k2 + (x_0 − d)e2 (the lateral direction is not actuated). Bound: "
+                   "with x_0 ∈ [x_min, x_max] and d their midpoint, |(x_0 − d)e2ω| ≤ "
+                   "(x_max − x_min)|e2||ω|/2, so V̇ ≤ −k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² "
+                   "+ (x_max − x_min)|e2||ω|/2: no sign, e2 is not in the decay; the errors are "
+                   "not shown to converge unless x_0 is known (d = x_0). " + stated),
+        Claim("skid-projection-weights", "", SECTION,
+              f"{EXTENSION} V̇ is affine in every estimate's rate, with ∂V̇/∂â̇_k = θ_kã_k/γ "
+              "and ∂V̇/∂p̂̇_kj = θ_kp̃_kj/γ_p", sp.Matrix([e for _, e in rates]),
+              sp.Matrix([sc.V_dot.diff(rate) for rate, _ in rates]), domain=domain,
+              note="So projecting the rates adds Σ(weight·error)·(Proj − y) to V̇, each term an "
+                   "instance of skid-projection with w = θ_k/γ or θ_k/γ_p > 0. " + stated),
+        Claim("skid-projection", "", SECTION,
+              f"{EXTENSION} projecting an estimate onto an interval that holds the true value "
+              "does not increase V̇: w(x̂ − x)(Proj(x̂, y) − y) ≤ 0 for x ∈ [lo, hi], w > 0",
+              sp.S.Zero, _w * (x_hat - x_true) * (project(x_hat, y_x, lo, hi) - y_x),
+              (CONSTANT_PARAMETERS,), domain=domain, relation="<=", cases=projection_cases(),
+              note="With skid-projection-weights, the projected laws keep V̇ ≤ the unprojected "
+                   "V̇. Intervals: â_k on [a_min, a_max] (i_k ∈ [0, 1): a_k = 1/θ_k ≥ 1), each "
+                   "monomial p_kj on its range over the box θ_k ∈ [1/a_max, 1/a_min], x_0 ∈ "
+                   "[x_min, x_max], c_t ∈ [0, c_max] (resistance ≥ 0). Proj as in "
+                   "derive/projection.py (Ioannou & Sun §4.6), continuous time. " + stated),
+    ]
