@@ -50,7 +50,7 @@ SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("projection", lambda p: projection.derive(p["correction"])),
     ("repair", lambda p: repair.derive(p["kinematics"], p["backstepping"], p["adaptation"])),
     ("observability", lambda p: observability.derive(p["kinematics"])),
-    ("skid", lambda p: skid.derive()),  # the extension: needs no other section
+    ("skid", lambda p: skid.derive(p["dynamics"].B)),  # the extension: needs §2.2's B only
     ("skid_control", lambda p: skid_control.derive(p["skid"])),
 )
 

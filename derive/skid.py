@@ -37,7 +37,7 @@ from trackslip_gen.claims import Assumption, Claim
 
 from . import printed
 from .algebra import DerivationError, simplified, solve_unique, trig_reduced
-from .dynamics import Dynamics, input_matrix, q_t, tau
+from .dynamics import Dynamics, q_t, tau
 from .kinematics import GROUND, TRACK_OFFSET, Kinematics, rotation
 from .symbols import DOMAIN, Iz, b, i, m, omega_L, omega_R, psi, psit, r, t
 
@@ -88,16 +88,16 @@ def _kinematics() -> tuple[sp.Matrix, sp.Matrix]:
     return track_speed, sp.Matrix(body)
 
 
-def _lagrange_residual(A: sp.Matrix, resistance: sp.Matrix) -> sp.Matrix:
+def _lagrange_residual(B: sp.Matrix, A: sp.Matrix, resistance: sp.Matrix) -> sp.Matrix:
     """d/dt ∂T/∂q̇ − ∂T/∂q − Bτ − Q_res + Aᵀλ with T = ½q̇ᵀMq̇, q as functions of time."""
     q_dot = q_t.diff(t)
     kinetic = (q_dot.T * sp.diag(m, m, Iz) * q_dot)[0] / 2
     lhs = sp.Matrix([kinetic.diff(qd).diff(t) - kinetic.diff(qc) for qd, qc in zip(q_dot, q_t, strict=True)])
     timed = {psi: psit}
-    return lhs - input_matrix().subs(timed) * tau - resistance + A.subs(timed).T * LAMBDA
+    return lhs - B.subs(timed) * tau - resistance + A.subs(timed).T * LAMBDA
 
 
-def _body_velocity_form(S_a: sp.Matrix, A: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+def _body_velocity_form(B: sp.Matrix, S_a: sp.Matrix, A: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
     """The reduction by S_a (q̇ = S_aη, S_aᵀAᵀ = 0): Sᵀ_a·(Lagrange) with η = (v, ω) as
     functions of time, in plain symbols, and η̇ solved from it."""
     eta_t = sp.Matrix([sp.Function("v")(t), sp.Function("w")(t)])
@@ -105,7 +105,7 @@ def _body_velocity_form(S_a: sp.Matrix, A: sp.Matrix) -> tuple[sp.Matrix, sp.Mat
     q_dot = S_t * eta_t
     q_ddot = q_dot.diff(t).subs(psit.diff(t), q_dot[2])  # ψ̇ = ω
     resistance = sp.Matrix([0, 0, -c_t * eta_t[1]])  # the moment −c_tω on ψ (virtual work)
-    residual = _lagrange_residual(A, resistance)
+    residual = _lagrange_residual(B, A, resistance)
     reduced = S_t.T * residual.subs(dict(zip(q_t.diff(t, 2), q_ddot, strict=True)))
     static = {eta_t[0].diff(t): eta_dot[0], eta_t[1].diff(t): eta_dot[1], eta_t[0]: v_x,
               eta_t[1]: w_z, psit: psi}
@@ -117,25 +117,26 @@ def _body_velocity_form(S_a: sp.Matrix, A: sp.Matrix) -> tuple[sp.Matrix, sp.Mat
     return reduced, sp.Matrix(solved)
 
 
-def derive() -> Skid:
-    """Derive the skid-steering model: kinematics, constraint, reduced dynamics."""
+def derive(B: sp.Matrix) -> Skid:
+    """Derive the skid-steering model: kinematics, constraint, reduced dynamics, for the
+    generalised force B(q)τ of the track thrusts (§2.2's derived B: the same geometry)."""
     track_speed, body_velocity = _kinematics()
-    q_dot = rotation(psi) * body_velocity
-    S = q_dot.jacobian(xi)
+    S = (rotation(psi) * body_velocity).jacobian(xi)
     eta = sp.Matrix([body_velocity[0], body_velocity[2]])
     T = eta.jacobian(xi)
-    S_a = simplified(S * T.inv())
+    S_a = rotation(psi) * simplified(body_velocity.jacobian(xi) * T.inv())  # S = R(ψ)·∂(v, v_y, ω)/∂ξ
     body_of_q_dot = rotation(psi).T * q_dot_values
     A = sp.Matrix([body_of_q_dot[1] + x_0 * body_of_q_dot[2]]).jacobian(q_dot_values)
-    reduced_eta, eta_dot_solved = _body_velocity_form(S_a, A)
-    # S = S_a·T with T constant: the reduction by S is Tᵀ times the one by S_a, η̇ = Tξ̇.
+    reduced_eta, eta_dot_solved = _body_velocity_form(B, S_a, A)
+    # S = S_a·T with T constant: the reduction by S is Tᵀ times the one by S_a at η̇ = Tξ̇,
+    # η = Tξ, so M̄ = TᵀM̄_ηT, B̄ = TᵀB̄_η and N = Tᵀ·(the rest at η = Tξ).
     at_xi = dict(zip((v_x, w_z), T * xi, strict=True))
-    reduced = (T.T * reduced_eta.subs(dict(zip(eta_dot, T * xi_dot, strict=True))).subs(at_xi))
-    reduced = reduced.applyfunc(sp.expand)
-    M_bar = reduced.jacobian(xi_dot).applyfunc(sp.factor)
-    B_bar = (-reduced.jacobian(tau)).applyfunc(sp.factor)
-    N = (reduced - M_bar * xi_dot + B_bar * tau).applyfunc(sp.expand)
-    xi_dot_solved = (T.inv() * eta_dot_solved.subs(at_xi)).applyfunc(sp.cancel)
+    M_eta, B_eta = reduced_eta.jacobian(eta_dot), -reduced_eta.jacobian(tau)
+    rest = reduced_eta.xreplace({eta_dot[0]: 0, eta_dot[1]: 0, tau[0]: 0, tau[1]: 0})
+    M_bar = (T.T * M_eta * T).applyfunc(sp.factor)
+    B_bar = (T.T * B_eta).applyfunc(sp.factor)
+    N = (T.T * rest.xreplace(at_xi)).applyfunc(sp.expand)
+    xi_dot_solved = T.inv() * eta_dot_solved.xreplace(at_xi)
     return Skid(track_speed, body_velocity, S, T, S_a, A, reduced_eta, M_bar, B_bar, N,
                 xi_dot_solved, eta_dot_solved)
 

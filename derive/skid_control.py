@@ -45,8 +45,8 @@ from .algebra import DerivationError, solve_unique
 from .backstepping import e_c, e_d, eta, q, xi_d_dot
 from .kinematics import rotation
 from .projection import project
-from .skid import EXTENSION, SECTION, Skid, c_t, i_L, i_R, x_0
-from .symbols import DOMAIN, e2, e4, e5, gamma, k4, psi, psi_r
+from .skid import EXTENSION, SECTION, Skid, c_t, eta_dot, i_L, i_R, v_x, w_z, x_0, xi
+from .symbols import DOMAIN, e2, e4, e5, gamma, k4, psi, psi_r, tau_L, tau_R
 
 theta = sp.Matrix(sp.symbols("theta_L theta_R", positive=True))  # 1 − i of each track
 a_hat = sp.Matrix(sp.symbols("a_hat_L a_hat_R", positive=True))  # estimates of 1/θ
@@ -155,7 +155,10 @@ def derive(sk: Skid) -> SkidControl:
     xi_d = T.xreplace({theta[0]: 1 / a_hat[0], theta[1]: 1 / a_hat[1]}).inv() * eta_c
     eta_robot = (T * (xi_d + e_d)).applyfunc(sp.expand)
     M_bar, N, B_bar, B0 = _plant(sk)
-    F = (sp.diag(*(1 / th for th in theta)) * (N + M_bar * xi_d_dot)).applyfunc(sp.cancel)
+    # N + M̄ξ̇_d = Tᵀ(C(η)η + R + M̄_ηTξ̇_d) = D_θ·F with F = T(0)ᵀ(…) at η = Tξ (S = S_aT)
+    at_xi = {**dict(zip(eta_dot, T * xi_d_dot, strict=True)), **dict(zip((v_x, w_z), T * xi, strict=True))}
+    F = T.xreplace(NO_SLIP).T * sk.reduced_eta.xreplace(SLIP_OF_THETA).xreplace(
+        {tau_L: 0, tau_R: 0, **at_xi})
     regressor, parameters = zip(*_regressor(F), strict=True)
     p_hat, p_hat_dot = _estimates(parameters, "p_hat"), _estimates(parameters, "p_hat_dot")
     feedforward = sp.Matrix([sum(y * ph for y, ph in zip(*row, strict=True))
@@ -168,7 +171,7 @@ def derive(sk: Skid) -> SkidControl:
     velocity = dict(zip(eta, eta_robot, strict=True))
     kinematic = sp.expand(V0_dot.xreplace(velocity).xreplace({delta: x_0 - d})
                           + sum(V.diff(ah) * rate for ah, rate in zip(a_hat, a_hat_dot, strict=True)))
-    dynamic = (e_d.T * M_e_d_dot)[0] / k4 + sum(V.diff(ph) * rate for _, _, ph, rate in estimates)
+    dynamic = sp.expand((e_d.T * M_e_d_dot)[0] / k4 + sum(V.diff(ph) * rate for _, _, ph, rate in estimates))
     V_dot = kinematic + dynamic  # â enters only the first part, p̂ only the second
     a_laws, p_laws = _update_laws(kinematic, dynamic, p_hat, p_hat_dot)
     closed = close_loop(V_dot, a_laws, p_laws, p_hat_dot)
@@ -194,11 +197,11 @@ def _update_laws(kinematic: sp.Expr, dynamic: sp.Expr, p_hat, p_hat_dot):
     a_laws = solve_unique([sp.expand(shifted.diff(at)) for at in a_tilde], list(a_hat_dot),
                           "skid control: the â̇ that cancel the ã terms", simplify=False)
     estimates, rates = list(itertools.chain(*p_hat)), list(itertools.chain(*p_hat_dot))
-    solved = iter(solve_unique([sp.expand(dynamic.diff(ph))], [rate],
+    solved = iter(solve_unique([dynamic.diff(ph)], [rate],
                                f"skid control: the {rate} that cancels the error terms of {ph}",
                                simplify=False)[0]
                   for ph, rate in zip(estimates, rates, strict=True))
-    p_laws = tuple(tuple(sp.factor(next(solved)) for _ in row) for row in p_hat)
+    p_laws = tuple(tuple(next(solved) for _ in row) for row in p_hat)
     return tuple(sp.factor(x) for x in a_laws), p_laws
 
 

@@ -39,10 +39,9 @@ def test_the_reduction_needs_the_limit(derivation, claim_id):
     assert check(claim).verdict == "erratum"
 
 
-def test_the_printed_input_matrix_breaks_the_reduction(derivation, monkeypatch):
+def test_the_printed_input_matrix_breaks_the_reduction(derivation):
     # A plausible bug: the model built with the paper's B (yaw row (b/2, b/2)/r, claim 6-B).
-    monkeypatch.setattr(skid, "input_matrix", lambda: printed.EQ6_B)
-    broken = skid.derive()
+    broken = skid.derive(printed.EQ6_B)
     assert check(model_claim(derivation, "skid-reduces-to-paper-xi-dot", broken)).verdict == "erratum"
     assert check(model_claim(derivation, "skid-dynamics", broken)).verdict == "erratum"
 
@@ -50,7 +49,7 @@ def test_the_printed_input_matrix_breaks_the_reduction(derivation, monkeypatch):
 def test_a_slip_ratio_of_the_ground_speed_breaks_the_reduction(derivation, monkeypatch):
     # A plausible bug: the slip taken relative to the ground speed, i = (rω − v)/v.
     monkeypatch.setattr(printed, "slip_ratio", lambda w, g: (r * w - g) / g)
-    broken = skid.derive()
+    broken = skid.derive(derivation.dynamics.B)
     assert check(model_claim(derivation, "skid-reduces-to-paper-S", broken)).verdict == "erratum"
 
 
