@@ -29,7 +29,7 @@ def written_out(name: str, header: list[str], includes: tuple[str, ...] = ()) ->
     """The ordinary source ``name`` (a path under ``templates/``, no jinja) under a comment
     of ``header`` lines; each of ``includes`` (an ``#include`` line of a file it needs by
     name) is checked, so that a renamed file fails here."""
-    text = (TEMPLATES / name).read_text(encoding="utf-8")
+    text, _, _ = environment().loader.get_source(environment(), name)  # where templates are found
     for include in includes:
         if include not in text:
             raise ValueError(f"templates/{name} does not {include}")

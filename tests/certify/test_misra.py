@@ -61,10 +61,10 @@ def test_committed_page_and_json_are_fresh(report):
 
 def _mutated_controller(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, old: str,
                         new: str) -> Path:
-    """generated/c_f32 with trackslip_controller.c rendered from a changed template."""
+    """generated/c_f32 with trackslip_controller.c written out from a changed source."""
     templates = tmp_path / "templates"
     shutil.copytree(layout.TEMPLATES, templates)
-    source = templates / "api" / "trackslip_controller.c.j2"
+    source = templates / "api" / "trackslip_controller.c"
     text = source.read_text()
     assert old in text
     source.write_text(text.replace(old, new, 1))
