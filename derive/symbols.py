@@ -1,14 +1,19 @@
 """The paper's symbols, declared once with the signs the paper gives them.
 
-Time-dependent quantities used in differentiation are SymPy dynamic symbols
-(functions of ``t``); everything the controller or plant sees as a value is a
-plain symbol.
+Time-dependent quantities used in differentiation are undefined SymPy functions of
+``t`` (what ``sympy.physics.mechanics.dynamicsymbols`` makes, without importing
+sympy.physics: about 0.4 s of every ``trackslip derive``); everything the controller
+or plant sees as a value is a plain symbol.
 """
 
 import sympy as sp
-from sympy.physics.mechanics import dynamicsymbols
 
-t = dynamicsymbols._t
+t = sp.Symbol("t")
+
+
+def _of_time(names: str) -> tuple:
+    return tuple(f(t) for f in sp.symbols(names, cls=sp.Function, seq=True))
+
 
 # Physical parameters (§2, §4): track separation, wheel radius, mass, yaw inertia.
 b, r, m = sp.symbols("b r m", positive=True)
@@ -49,9 +54,9 @@ Delta_v, Delta_omega, Delta_4, Delta_5 = sp.symbols("Delta_v Delta_omega Delta_4
 a_dot = sp.Symbol("a_dot", real=True)  # da/dt: zero only between slip changes
 
 # Generalised coordinates as functions of time for the Lagrangian (§2.2).
-Xt, Yt, psit = dynamicsymbols("X Y psi")
-omega_Lt, omega_Rt = dynamicsymbols("omega_L omega_R")
-it = dynamicsymbols("i")
+Xt, Yt, psit = _of_time("X Y psi")
+omega_Lt, omega_Rt = _of_time("omega_L omega_R")
+(it,) = _of_time("i")
 di = sp.Symbol("di", real=True)  # di/dt as a value (the plant with a time-varying slip)
 lam = sp.Symbol("lambda", real=True)
 
