@@ -46,6 +46,7 @@ nav:
       - Scenario keys: reference/scenario-keys.md
       - Generated functions: reference/functions.md
       - "C API: laws and error codes": reference/error-codes.md
+      - "Who passes what": reference/contract.md
       - "make targets": reference/make-targets.md
       - Modules: reference/modules.md
   - Reports:

@@ -25,9 +25,14 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from trackslip_gen.sim.config import Scenario
 
-# The inputs every closed loop takes first, which the integrator supplies at each stage:
-# the state z, the slip i and its rate di/dt at the stage's time, the measurement noise.
-DRIVEN = ("z", "i", "di", "noise")
+# The inputs every closed loop takes first, in this order, which the integrator supplies at
+# each stage, with their meanings.
+DRIVEN = {
+    "z": "the closed loop's state at the stage",
+    "i": "the slip at the stage's time",
+    "di": "its rate di/dt",
+    "noise": "the measurement noise sample of the period",
+}
 
 
 @dataclass(frozen=True)

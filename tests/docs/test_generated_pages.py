@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from trackslip_gen import cli, outputs
-from trackslip_gen.docs import cli_reference, scenario_reference, site
+from trackslip_gen import cli, contract, outputs
+from trackslip_gen.docs import cli_reference, contract_reference, scenario_reference, site
 from trackslip_gen.sim import config
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,3 +64,18 @@ def test_a_changed_default_makes_the_scenario_reference_stale(monkeypatch):
     assert scenario_reference.render() == committed
     monkeypatch.setattr(dataclasses.fields(config.Sim)[1], "default", 2e-3)  # sim.dt
     assert "| `sim.dt` | number | `0.002` |" in scenario_reference.render()
+
+
+def test_the_contract_page_has_a_row_per_input_with_who_passes_it(monkeypatch):
+    """Rendered from the table and the kernels: an input one law takes is named with that
+    law, an input with no API pointer shows none, and a row added to the table appears."""
+    page = contract_reference.render()
+    assert "| `theta_hat` | estimate of 1 - i (corrected design) | controller: corrected | " \
+           "`&ctl->theta_hat` | — (computed inside, from z) |" in page
+    assert "| `z` | the closed loop's state at the stage | closed loop: every law | — | " \
+           "the integrator, at each stage |" in page
+    extra = contract.Source("tau_min", "a new input", api="limits->tau_min", scenario=lambda s: (0.0,))
+    monkeypatch.setattr(contract, "TABLE", (*contract.TABLE, extra))
+    monkeypatch.setattr(contract, "SOURCES", {**contract.SOURCES, "tau_min": extra})
+    assert "| `tau_min` | a new input | — | `limits->tau_min` | the scenario's values |" \
+           in contract_reference.render()

@@ -1,7 +1,7 @@
 """Every generated page of the site, by folder, and writing them.
 
 ``docs/reference/`` (the command line, the scenario keys, the generated functions, the C
-API's error codes, the make targets, the modules) and ``docs/benchmarks/`` (from
+API's error codes, the contract table, the make targets, the modules) and ``docs/benchmarks/`` (from
 ``docs/data/bench/``) are tool-owned folders: written whole through a temporary sibling
 (trackslip_gen.outputs), never edited by hand. The hand-written pages link into them.
 """
@@ -17,6 +17,7 @@ from trackslip_gen.docs import (
     api_reference,
     bench_pages,
     cli_reference,
+    contract_reference,
     make_reference,
     module_reference,
     scenario_reference,
@@ -28,6 +29,7 @@ REFERENCE: dict[str, Callable[[], str]] = {
     "scenario-keys.md": scenario_reference.render,
     "functions.md": api_reference.functions,
     "error-codes.md": api_reference.errors,
+    "contract.md": contract_reference.render,
     "make-targets.md": make_reference.render,
     "modules.md": module_reference.render,
 }
