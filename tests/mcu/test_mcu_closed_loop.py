@@ -152,7 +152,7 @@ def test_the_firmware_config_carries_ramps_odometry_delays_and_periods(override)
 
 def test_firmware_config_starts_theta_hat_where_the_api_does():
     s = load(report.SCENARIO, ["controller.law=corrected", "initial.theta_hat=0.5"])
-    with pytest.raises(mcu.McuError, match=r"starts theta_hat at 1/a_hat0 = 1.0"):
+    with pytest.raises(ConfigError, match=r"API starts theta_hat at 1/initial.a_hat = 1.0"):
         closed_loop.config_context(s, 9, 0)
     context = closed_loop.config_context(report.scenario("corrected"), 9, 0)
     assert context["law"] == "TRACKSLIP_LAW_CORRECTED" and context["casadi"] == 0

@@ -8,7 +8,7 @@ import tomllib
 
 import pytest
 
-from trackslip_gen.sim import config
+from trackslip_gen.sim import config, sil
 from trackslip_gen.sim.binder import build, dumps, parse_override
 from trackslip_gen.sim.config import Scenario, load
 from trackslip_gen.sim.errors import ConfigError
@@ -195,3 +195,18 @@ def test_the_controller_api_bounds_a_hat_under_every_law():
                                           r"MCU controller API, got 1.0"):
         config.validate(s, api=True)
     assert config.validate(load("paper-circular"), api=True).initial.a_hat == 1.0
+
+
+def test_the_controller_api_starts_theta_hat_at_one_over_a_hat():
+    """One check for the sampled loop and the firmware alike (both validate with api=True);
+    the continuous simulation starts θ̂ wherever the scenario says."""
+    s = load("paper-circular", ["controller.law=corrected", "initial.theta_hat=0.5"])
+    with pytest.raises(ConfigError, match=r"API starts theta_hat at 1/initial.a_hat = 1.0, "
+                                          r"not initial.theta_hat = 0.5"):
+        config.validate(s, api=True)
+    with pytest.raises(ConfigError, match=r"API starts theta_hat"):
+        sil.setup_array(load("paper-circular", ["controller.law=corrected", "initial.theta_hat=0.5",
+                                                "controller.period=0.001"]))
+    assert config.validate(s).initial.theta_hat == 0.5
+    assert config.validate(load("paper-circular", ["controller.law=corrected", "initial.a_hat=2",
+                                                   "initial.theta_hat=0.5"]), api=True)

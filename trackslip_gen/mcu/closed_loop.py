@@ -146,10 +146,6 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     def f64(values: np.ndarray) -> list[str]:
         return [literal(float(v), "double") for v in values]
 
-    i = s.initial
-    if law.name == "corrected" and i.theta_hat != 1 / i.a_hat:
-        raise McuError(f"scenario {s.name}: the controller API starts theta_hat at 1/a_hat0 = "
-                       f"{1 / i.a_hat!r}, not initial.theta_hat = {i.theta_hat!r}")
     setup = host_setup(s, period)  # after the firmware's own checks, for their errors
     return {
         "scenario": s.name,
@@ -180,7 +176,7 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
         "qr": f32(setup["qr"]),
         "eta_r": f32(setup["eta_r"]),
         "deta_r": f32(setup["deta_r"]),
-        "x0": [literal(v, "double") for v in (*i.q, *i.xi)],
+        "x0": [literal(v, "double") for v in (*s.initial.q, *s.initial.xi)],
         "a_hat0": literal(float(setup["a_hat0"][0]), "float"),
         "samples": [_steps(t, period, "sample times") for t in SAMPLE_TIMES if t < t_end],
         "count_every": COUNT_EVERY,

@@ -468,7 +468,8 @@ def check_name(name: str) -> str:
 
 def _check_bounds(s: Scenario, api: bool) -> None:
     """1 ≤ a_min < a_max; the initial estimates lie in the bounds they are projected onto:
-    â and θ̂ under the corrected law, and (``api``) â under every law."""
+    â and θ̂ under the corrected law, and (``api``) â under every law; (``api``) θ̂(0) is
+    1/â(0), where ``trackslip_ctl_init`` starts it."""
     c, i = s.controller, s.initial
     if not c.a_min >= 1:
         raise ConfigError(f"controller.a_min must be at least 1 (a = 1/(1 - i) >= 1 for a slip "
@@ -485,6 +486,9 @@ def _check_bounds(s: Scenario, api: bool) -> None:
         raise ConfigError(f"initial.theta_hat must lie in [1/controller.a_max, 1/controller.a_min] "
                           f"= [{1 / c.a_max!r}, {1 / c.a_min!r}] for controller.law = corrected, "
                           f"got {i.theta_hat!r}")
+    if corrected and api and i.theta_hat != 1 / i.a_hat:
+        raise ConfigError(f"the MCU controller API starts theta_hat at 1/initial.a_hat = "
+                          f"{1 / i.a_hat!r}, not initial.theta_hat = {i.theta_hat!r}")
 
 
 @functools.cache

@@ -147,10 +147,6 @@ def setup_array(s: Scenario) -> np.ndarray:
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
     c, i, m = s.controller, s.initial, s.measurement
-    if c.law == "corrected" and i.theta_hat != 1 / i.a_hat:
-        raise ConfigError(f"controller.period > 0: the controller API starts theta_hat at "
-                          f"1/initial.a_hat = {1 / i.a_hat!r}, not initial.theta_hat = "
-                          f"{i.theta_hat!r}")
     # the robots, the gains and the reference's velocity as the closed loops take them
     shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
               (("plant_p", "p_plant"), ("params", "p"), ("gains", "gains"), ("eta_r", "eta_r"),
