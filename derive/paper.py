@@ -4,6 +4,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cache
 
+import sympy as sp
+
 from trackslip_gen.claims import Claim
 
 from . import (
@@ -81,6 +83,14 @@ CLAIMS: tuple[tuple[tuple[str, ...], Callable[[dict], list[Claim]]], ...] = (
 )
 
 
+def _seeded() -> None:
+    """Seed SymPy's random choices before a derivation: multivariate factorisation (Wang's
+    EEZ algorithm, behind ``factor``) evaluates at random integer points, drawn from a
+    generator that Python seeds afresh in each process. The factors do not depend on the
+    points, the time can; seeded, every run draws the same points and takes the same path."""
+    sp.core.random.seed(0)
+
+
 def _derivation(p: dict) -> Derivation:
     return Derivation(**{name: p[name] for name, _ in SECTIONS})
 
@@ -88,6 +98,7 @@ def _derivation(p: dict) -> Derivation:
 @cache
 def derive_all() -> Derivation:
     """Run the derivation in the paper's order (each section uses the ones before)."""
+    _seeded()
     p: dict = {}
     for name, derive in SECTIONS:
         p[name] = derive(p)
@@ -104,6 +115,7 @@ def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
     """(index in `CLAIMS`, its claims) for every group, each as soon as the sections it
     needs are derived, so that a caller can check them while the next sections are
     derived. The groups in index order are `all_claims`' list."""
+    _seeded()
     p: dict = {}
     done: set[int] = set()
 

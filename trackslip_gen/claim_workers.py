@@ -18,6 +18,7 @@ import multiprocessing
 import os
 import pickle
 import sys
+import zlib
 from multiprocessing.pool import AsyncResult
 
 import sympy as sp
@@ -28,10 +29,13 @@ NICE = 10  # the workers' niceness increment
 
 
 def check_fresh(claim: Claim) -> Result:
-    """``check`` from an empty SymPy cache: the form of a result can depend on what SymPy has
-    cached (seen: a residual factored or expanded after other claims), so a claim's record
-    must not depend on which claims were checked before it, nor in which process."""
+    """``check`` from an empty SymPy cache and a random generator seeded by the claim's id:
+    the form of a result can depend on what SymPy has cached (seen: a residual factored or
+    expanded after other claims), and its path on a factorisation's random points
+    (``paper._seeded``), so neither may depend on which claims were checked before it,
+    nor in which process."""
     sp.core.cache.clear_cache()
+    sp.core.random.seed(zlib.crc32(claim.id.encode()))
     return check(claim)
 
 

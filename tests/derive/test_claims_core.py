@@ -206,3 +206,37 @@ def test_a_claim_that_cannot_be_checked_fails_the_audit_in_a_worker_too():
     for processes in (1, 2):
         with pytest.raises(sp.ShapeError, match="size mismatch"):
             audit.run_groups([(0, [broken])], processes=processes)
+
+
+def test_a_claim_is_checked_with_the_same_random_draws_whatever_ran_before(monkeypatch):
+    """A factorisation's path depends on SymPy's random evaluation points (`paper._seeded`):
+    `check_fresh` seeds the generator by the claim's id, so the draws do not depend on what
+    the process did before; two claims draw differently."""
+    from trackslip_gen import claim_workers, claims
+
+    draws = []
+    real_check = claims.check
+    monkeypatch.setattr(claim_workers, "check", lambda c: (draws.append(sp.core.random.rng.random()),
+                                                           real_check(c))[1])
+    first, other = toy(x + x, 2 * x), dataclasses.replace(toy(x + x, 2 * x), id="other")
+    claim_workers.check_fresh(first)
+    sp.core.random.rng.random()  # whatever else the process drew in between
+    claim_workers.check_fresh(first)
+    claim_workers.check_fresh(other)
+    assert draws[0] == draws[1] != draws[2]
+
+
+def test_every_derivation_starts_from_the_same_random_state(monkeypatch):
+    """Both ways into the derivation seed SymPy's generator first (`paper._seeded`)."""
+    from trackslip_gen.derive import paper
+
+    states = []
+    monkeypatch.setattr(paper, "SECTIONS", (("kinematics", lambda p: states.append(
+        sp.core.random.rng.random())),))
+    monkeypatch.setattr(paper, "CLAIMS", ())
+    monkeypatch.setattr(paper, "Derivation", lambda **sections: sections)
+    sp.core.random.rng.random()
+    paper.derive_all.__wrapped__()
+    sp.core.random.rng.random()
+    list(paper.claims_as_derived())
+    assert states[0] == states[1]
