@@ -12,9 +12,12 @@ tracking error e_c (13) and the Fierro–Lewis law (15) are the paper's; the whe
 ξ_d = T(î)⁻¹η_c at the estimated slips î_k = 1 − 1/â_k, so η = T(θ)(ξ_d + e_d).
 
 Dynamics. The reduced equations M̄ξ̇ + N(ξ) = B̄τ have B̄ = D_θ·B̄(0) and
-N + M̄ξ̇_d = D_θ·F with each row F_k a polynomial in the unknowns (θ_L, θ_R, x_0, c_t):
-F_k = Y_k·p_k, p_k the monomials, Y_k known (Slotine & Li's regressor, with ξ̇_d kept
-symbolic as in the corrected design). The torque at zero slip, τ = B̄(0)⁻¹w, with
+N + M̄ξ̇_d = D_θ·F with each row F_k a polynomial in the signals (ξ, ξ̇_d): F_k = Y_k·p_k,
+Y_k the signals' monomials, p_k their coefficients (Slotine & Li's regressor, with ξ̇_d kept
+symbolic as in the corrected design). The p_k are lumped parameters: constant functions of
+the unknowns (θ_L, θ_R, x_0, c_t) and of the robot's (b, r, m, I), one per monomial of the
+signals, so the regressor holds no constant to recompute at each step and monomials of the
+unknowns that share a signal share an estimate. The torque at zero slip, τ = B̄(0)⁻¹w, with
 
     w_k = −k4·e_dk + k4·(T(0)ᵀc)_k + Y_k·p̂_k,   c = −∂V̇0/∂η at x_0 = d,
 
@@ -55,6 +58,7 @@ a_tilde = sp.Matrix(sp.symbols("a_tilde_L a_tilde_R", real=True))
 d, delta = sp.symbols("d delta_x", real=True)  # tracked point's offset; x_0 − d
 gamma_p = sp.Symbol("gamma_p", positive=True)
 UNKNOWNS = (theta[0], theta[1], x_0, c_t)
+SIGNALS = (*xi, *xi_d_dot)  # what the regressor is made of: known at every step
 SLIP_OF_THETA = {i_L: 1 - theta[0], i_R: 1 - theta[1]}
 NO_SLIP = {theta[0]: 1, theta[1]: 1}
 SIDES = ("L", "R")
@@ -74,7 +78,7 @@ class SkidControl:
     input_gain: sp.Matrix  # B̄ = D_θ·B̄(0): the diagonal D_θ
     F: sp.Matrix  # D_θ⁻¹(N + M̄ξ̇_d): what the torque must supply besides the feedback
     regressor: tuple[tuple[sp.Expr, ...], ...]  # Y_k, per row
-    parameters: tuple[tuple[sp.Expr, ...], ...]  # p_k (monomials of the unknowns), per row
+    parameters: tuple[tuple[sp.Expr, ...], ...]  # p_k (the lumped parameters), per row
     p_hat: tuple[tuple[sp.Symbol, ...], ...]  # their estimates
     p_hat_dot: tuple[tuple[sp.Symbol, ...], ...]  # the estimates' rates, symbolic
     w: sp.Matrix  # τ = B̄(0)⁻¹w
@@ -110,16 +114,17 @@ def _free_of_heading(expr: sp.Expr) -> sp.Expr:
 
 
 def _regressor(F: sp.Matrix) -> tuple[tuple[tuple[sp.Expr, ...], tuple[sp.Expr, ...]], ...]:
-    """Each row F_k as Y_k·p_k: p_k the monomials of the unknowns, Y_k their coefficients."""
+    """Each row F_k as Y_k·p_k: Y_k the monomials of the signals, p_k their coefficients (the
+    lumped parameters, free of the signals)."""
     rows = []
     for k, row in enumerate(F):
         try:
-            poly = sp.Poly(sp.expand(row), *UNKNOWNS)
+            poly = sp.Poly(sp.expand(row), *SIGNALS)
         except sp.PolynomialError as error:
-            raise DerivationError(f"skid control: row {k} of F is not polynomial in the unknowns") from error
-        monomials = [sp.Mul(*(u**n for u, n in zip(UNKNOWNS, powers, strict=True)))
+            raise DerivationError(f"skid control: row {k} of F is not polynomial in the signals") from error
+        monomials = [sp.Mul(*(s**n for s, n in zip(SIGNALS, powers, strict=True)))
                      for powers in poly.monoms()]
-        rows.append((tuple(poly.coeffs()), tuple(monomials)))
+        rows.append((tuple(monomials), tuple(sp.factor(c) for c in poly.coeffs())))
     return tuple(rows)
 
 
@@ -247,9 +252,11 @@ def claims(sc: SkidControl) -> list[Claim]:
     stated = "The 'printed' form here is the statement trackslip-gen makes, not the paper's."
     laws = (f"Torque τ = B̄(0)⁻¹w, w = {sp.sstr(list(sc.w))}; update laws (solved) "
             f"â̇_L = {sp.sstr(sc.a_hat_laws[0])}, â̇_R = {sp.sstr(sc.a_hat_laws[1])}, "
-            f"p̂̇_kj = −γ_p·e_dk·Y_kj/k4 for the monomials p_L = {sp.sstr(sc.parameters[0])}, "
-            f"p_R = {sp.sstr(sc.parameters[1])} of (θ_L, θ_R, x_0, c_t), Y_k their coefficients "
-            f"in D_θ⁻¹(N + M̄ξ̇_d) (B̄ = D_θ·B̄(0), D_θ = {sp.sstr(sc.input_gain.tolist())}).")
+            f"p̂̇_kj = −γ_p·e_dk·Y_kj/k4 for the regressor Y_L = {sp.sstr(sc.regressor[0])}, "
+            f"Y_R = {sp.sstr(sc.regressor[1])} of the signals (ξ, ξ̇_d) and their coefficients "
+            f"in D_θ⁻¹(N + M̄ξ̇_d), the lumped parameters p_L = {sp.sstr(sc.parameters[0])}, "
+            f"p_R = {sp.sstr(sc.parameters[1])} (B̄ = D_θ·B̄(0), "
+            f"D_θ = {sp.sstr(sc.input_gain.tolist())}).")
     rates = _rates_and_errors(sc)
     return [
         Claim("skid-V-dot-at-ICR", "", SECTION,
@@ -287,7 +294,8 @@ def claims(sc: SkidControl) -> list[Claim]:
               (CONSTANT_PARAMETERS,), domain=domain, relation="<=", cases=projection_cases(),
               note="With skid-projection-weights, the projected laws keep V̇ ≤ the unprojected "
                    "V̇. Intervals: â_k on [a_min, a_max] (i_k ∈ [0, 1): a_k = 1/θ_k ≥ 1), each "
-                   "monomial p_kj on its range over the box θ_k ∈ [1/a_max, 1/a_min], x_0 ∈ "
-                   "[x_min, x_max], c_t ∈ [0, c_max] (resistance ≥ 0). Proj as in "
+                   "lumped parameter p_kj on its range over the box θ_k ∈ [1/a_max, 1/a_min], "
+                   "x_0 ∈ [x_min, x_max], c_t ∈ [0, c_max] (resistance ≥ 0) at the robot's "
+                   "(b, r, m, I). Proj as in "
                    "derive/projection.py (Ioannou & Sun §4.6), continuous time. " + stated),
     ]

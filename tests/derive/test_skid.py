@@ -85,7 +85,8 @@ def test_the_regressor_reproduces_what_the_torque_must_supply(derivation):
     sc = derivation.skid_control
     for row, Y, p in zip(sc.F, sc.regressor, sc.parameters, strict=True):
         assert sp.expand(row - sum(y * x for y, x in zip(Y, p, strict=True))) == 0
-        assert not any(y.has(*skid_control.UNKNOWNS) for y in Y)
+        assert all(y.free_symbols <= set(skid_control.SIGNALS) for y in Y)  # nothing to lump
+        assert not any(x.has(*skid_control.SIGNALS) for x in p)  # constants
 
 
 def test_parameter_laws_are_the_gradient_laws(derivation):
