@@ -7,13 +7,14 @@ generated code computes e_c, η_c, ξ_d, … once each, as the paper does.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
 
-from . import closed_loop, estimator, printed
+from . import closed_loop, estimator, printed, skid_control
 from .adaptation import SLIP_OF_A, eta_c
 from .algebra import simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
@@ -109,6 +110,7 @@ class DerivedModel:
     controller: SymbolicFunction  # update law solved for in §3.2
     controller_paper: SymbolicFunction  # update law (23) as printed
     controller_corrected: SymbolicFunction  # the corrected design (derive/correction.py)
+    controller_skid: SymbolicFunction  # the skid extension (derive/skid_control.py)
     closed_loop: SymbolicFunction  # ż of the plant under `controller` (derive/closed_loop.py)
     closed_loop_paper: SymbolicFunction  # … under `controller_paper`
     closed_loop_corrected: SymbolicFunction  # … under `controller_corrected`, projected
@@ -280,6 +282,43 @@ def _controller_corrected(p: Derivation) -> SymbolicFunction:
         "gains = (k1, k2, k3, k4, γ, γ2), p = (b, r, m, I).")
 
 
+def _controller_skid(p: Derivation) -> SymbolicFunction:
+    """The skid controller of derive/skid_control.py, with ξ̇_d by the chain rule as in
+    `_desired_velocity_steps`, ė_c being that of the tracked point at x_0 = d."""
+    sc = p.skid_control
+    a_hat2, a_hat2_dot = skid_control.a_hat, skid_control.a_hat_dot
+    p_hat, p_hat_dot = (sp.Matrix([*itertools.chain(*x)]) for x in (sc.p_hat, sc.p_hat_dot))
+    eta_c_law = printed.EQ15_ETA_C
+    eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
+    xi_d_rate = sc.xi_d.jacobian(sp.Matrix([*eta_c, *a_hat2])) * sp.Matrix([*eta_c_dot, *a_hat2_dot])
+    steps = [
+        *zip(e_c, tracking_error(sc.point, q_r), strict=True),
+        *zip(eta_c, eta_c_law, strict=True),
+        *zip(a_hat2_dot, sc.a_hat_laws, strict=True),
+        *zip(xi_d, sc.xi_d, strict=True),
+        *zip(e_d, xi - xi_d, strict=True),
+        *zip(e_dot[:3], sc.e_c_dot.xreplace({skid_control.delta: 0}), strict=True),
+        *zip(eta_c_dot, eta_c_rate, strict=True),
+        *zip(xi_d_dot, xi_d_rate, strict=True),
+        *zip(p_hat_dot, itertools.chain(*sc.p_hat_laws), strict=True),
+    ]
+    inputs = (*MEASUREMENTS[:-1], ("a_hat", a_hat2), ("p_hat", p_hat),
+              ("gains", sp.Matrix([*GAINS, skid_control.gamma_p])), ("p", PARAMETERS),
+              ("d", sp.Matrix([skid_control.d])))
+    outputs = (("tau", sc.torque), ("a_hat_dot", a_hat2_dot), ("p_hat_dot", p_hat_dot),
+               ("e", sp.Matrix([*e_c, *e_d])))
+    return SymbolicFunction(
+        "trackslip_controller_skid", inputs, tuple(steps), outputs,
+        "trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose "
+        "error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R, the wheel "
+        "command ξ_d = T(î)⁻¹η_c at a slip estimate per track, e_d (17), ξ̇_d by the chain rule "
+        "with ė_c of P at the measured body velocity η (exact when d is the ICR's offset x_0), "
+        "and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4 T(0)ᵀc + Y p̂ with the "
+        "regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped parameters' estimates p̂, "
+        "p̂̇ = −γ_p e_d Y/k4 row by row; it returns τ, â̇, p̂̇ and e = (e_c, e_d). "
+        "gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I).")
+
+
 def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunction,
                  reference: SymbolicFunction, body_velocity: SymbolicFunction,
                  wheel_odometry: SymbolicFunction, projected: bool) -> SymbolicFunction:
@@ -315,6 +354,7 @@ def derived_model() -> DerivedModel:
         "controller_paper": _controller(p, "trackslip_controller_paper", paper_law,
                                         "the update law (23) exactly as printed"),
         "controller_corrected": _controller_corrected(p),
+        "controller_skid": _controller_skid(p),
         **_estimator(p),
     }
     return assemble(parts, p.kinematics.S, p.dynamics.M_bar, p.dynamics.B_bar)

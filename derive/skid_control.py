@@ -72,8 +72,10 @@ ICR_TRACKED = Assumption("the tracked point is the ICR's: d = x_0 (x_0 known; th
 class SkidControl:
     """The derived objects of the skid controller."""
 
+    point: sp.Matrix  # the tracked point P = (X, Y) + R(ψ)(d, 0), with the heading ψ
     e_c_dot: sp.Matrix  # ė_c of the point P, for any η, with x_0 = d + δ
     c: sp.Matrix  # −∂V̇0/∂η at δ = 0
+    xi_d: sp.Matrix  # the wheel command T(î)⁻¹η_c at the estimated slips
     eta_robot: sp.Matrix  # η = T(θ)(ξ_d + e_d), ξ_d at the estimates
     input_gain: sp.Matrix  # B̄ = D_θ·B̄(0): the diagonal D_θ
     F: sp.Matrix  # D_θ⁻¹(N + M̄ξ̇_d): what the torque must supply besides the feedback
@@ -82,6 +84,7 @@ class SkidControl:
     p_hat: tuple[tuple[sp.Symbol, ...], ...]  # their estimates
     p_hat_dot: tuple[tuple[sp.Symbol, ...], ...]  # the estimates' rates, symbolic
     w: sp.Matrix  # τ = B̄(0)⁻¹w
+    torque: sp.Matrix  # B̄(0)⁻¹w
     V: sp.Expr
     V_dot: sp.Expr  # dV/dt, nothing dropped, laws symbolic
     a_hat_laws: tuple[sp.Expr, ...]
@@ -90,14 +93,16 @@ class SkidControl:
     omega_robot: sp.Expr  # the true yaw rate under (15)
 
 
+POINT = sp.Matrix([q[0] + d * sp.cos(psi), q[1] + d * sp.sin(psi), psi])  # P of the pose q
+
+
 def _point_error_dynamics(sk: Skid) -> sp.Matrix:
     """ė_c (13) of P = (X, Y) + R(ψ)(d, 0) for the body velocity η, x_0 = d + δ.
 
     Ṗ follows from the body origin's q̇ = S_aη; with q_r − P = R(ψ)e_c,
     ė_c = (dRᵀ/dψ)ψ̇R(ψ)e_c + Rᵀ(ψ)(q̇_r − Ṗ), ψ_r = ψ + e3, and ψ cancels.
     """
-    P_of_origin = sp.Matrix([q[0] + d * sp.cos(psi), q[1] + d * sp.sin(psi), psi])
-    P_dot = P_of_origin.jacobian(q) * (sk.S_a.subs(x_0, d + delta) * eta)
+    P_dot = POINT.jacobian(q) * (sk.S_a.subs(x_0, d + delta) * eta)
     q_r_dot = sk.S_a.subs({x_0: 0, psi: psi_r}) * sp.Matrix(sp.symbols("v_r omega_r", real=True))
     R = rotation(psi)
     e_dot = R.T.diff(psi) * P_dot[2] * R * e_c + R.T * (q_r_dot - P_dot)
@@ -181,8 +186,9 @@ def derive(sk: Skid) -> SkidControl:
     a_laws, p_laws = _update_laws(kinematic, dynamic, p_hat, p_hat_dot)
     closed = close_loop(V_dot, a_laws, p_laws, p_hat_dot)
     omega_robot = sp.expand(eta_robot[1].xreplace(COMMAND_15.subs))
-    return SkidControl(e_c_dot, c, eta_robot, sp.diag(*theta), F, regressor, parameters, p_hat, p_hat_dot,
-                       w, V, V_dot, a_laws, p_laws, closed, omega_robot)
+    return SkidControl(POINT, e_c_dot, c, xi_d, eta_robot, sp.diag(*theta), F, regressor, parameters,
+                       p_hat, p_hat_dot, w, B0.inv() * w, V, V_dot, a_laws, p_laws, closed,
+                       omega_robot)
 
 
 def close_loop(V_dot: sp.Expr, a_laws, p_laws, p_hat_dot) -> sp.Expr:

@@ -120,7 +120,8 @@ CASADI = model_functions()
 MODEL = derived_model()
 SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
                                    MODEL.controller_paper, MODEL.controller_corrected,
-                                   MODEL.reference_ode, MODEL.body_velocity, MODEL.wheel_odometry,
+                                   MODEL.controller_skid, MODEL.reference_ode, MODEL.body_velocity,
+                                   MODEL.wheel_odometry,
                                    MODEL.tracking_error, MODEL.closed_loop,
                                    MODEL.closed_loop_paper, MODEL.closed_loop_corrected,
                                    MODEL.estimator_predict, MODEL.estimator_update_gyro,
@@ -244,6 +245,15 @@ def test_controller_backends_equal_the_symbolic_model(name, args):
 def test_corrected_controller_backends_equal_the_symbolic_model(args, theta_hat, gamma_2):
     name = "trackslip_controller_corrected"
     args = (*args[:7], theta_hat, [*args[7], gamma_2], args[8])
+    _assert_backends_match(name, args)
+
+
+@SETTINGS
+@given(args=controller_args(), a_hat=_floats(1, 3, 2), p_hat=_floats(-2, 2, 12),
+       gamma_p=_floats(0.5, 20), d=_floats(-0.5, 0.5))
+def test_skid_controller_backends_equal_the_symbolic_model(args, a_hat, p_hat, gamma_p, d):
+    name = "trackslip_controller_skid"
+    args = (*args[:6], a_hat, p_hat, [*args[7], gamma_p], args[8], d)
     _assert_backends_match(name, args)
 
 

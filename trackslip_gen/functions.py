@@ -1,8 +1,9 @@
 """The public CasADi Functions, translated from the derived model (derive/model.py).
 
 Names, argument order and meaning are a contract shared by every backend: the plant (with
-and without the slip-rate term), the three controllers, the reference, the two velocity
-measurements and the closed loop of each controller. Each function's meaning is its
+and without the slip-rate term), the three controllers of the paper's model and the skid
+extension's, the reference, the two velocity measurements and the closed loop of each of
+the paper's controllers. Each function's meaning is its
 ``doc`` in derive/model.py (carried into the generated code's comments and, with the
 signatures, into docs/reference/functions.md); trackslip_gen/contract.py says what every
 caller passes.
@@ -24,6 +25,7 @@ PYTHON_NAMES = {
     "trackslip_controller": "controller",
     "trackslip_controller_paper": "controller_paper",
     "trackslip_controller_corrected": "controller_corrected",
+    "trackslip_controller_skid": "controller_skid",
     "trackslip_reference_ode": "reference_ode",
     "trackslip_tracking_error": "tracking_error",
     "trackslip_body_velocity": "body_velocity",
@@ -56,7 +58,7 @@ def to_function(fn: SymbolicFunction) -> ca.Function:
 def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
     """The model's public functions, in a fixed order."""
     return (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-            model.controller_corrected, model.reference_ode, model.tracking_error,
+            model.controller_corrected, model.controller_skid, model.reference_ode, model.tracking_error,
             model.body_velocity,
             model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
             model.closed_loop_corrected, model.estimator_predict, model.estimator_update_gyro,

@@ -13,6 +13,8 @@
  *     add 19, cos 2, div 9, mul 52, sin 2, sub 17
  *   trackslip_controller_corrected: 152 operations
  *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
+ *   trackslip_controller_skid: 189 operations
+ *     add 30, cos 2, div 25, mul 96, neg 13, sin 2, sub 21
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
  *   trackslip_tracking_error: 11 operations
@@ -186,6 +188,37 @@ int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define trackslip_controller_corrected_SZ_RES 4
 #define trackslip_controller_corrected_SZ_IW 0
 #define trackslip_controller_corrected_SZ_W 0
+
+/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat[2], p_hat[12], gains[6], p[4], d) -> (tau[2], a_hat_dot[2], p_hat_dot[12], e[5]); 189 operations
+ *
+ * trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
+ * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L,
+ * a_hat_dot_R, the wheel command xi_d = T(i_hat)^-1 eta_c at a slip estimate per track,
+ * e_d (17), xi_dot_d by the chain rule with e_dot_c of P at the measured body velocity eta
+ * (exact when d is the ICR's offset x_0), and the torque at zero slip tau = B_bar(0)^-1w,
+ * w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the regressor Y of the signals (xi, xi_dot_d)
+ * and the 12 lumped parameters' estimates p_hat, p_hat_dot = -gamma_p e_d Y/k4 row by row;
+ * it returns tau, a_hat_dot, p_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4, gamma,
+ * gamma_p), p = (b, r, m, I).
+ */
+int trackslip_controller_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int trackslip_controller_skid_checkout(void);
+void trackslip_controller_skid_release(int mem);
+void trackslip_controller_skid_incref(void);
+void trackslip_controller_skid_decref(void);
+casadi_int trackslip_controller_skid_n_in(void);
+casadi_int trackslip_controller_skid_n_out(void);
+casadi_real trackslip_controller_skid_default_in(casadi_int i);
+const char* trackslip_controller_skid_name_in(casadi_int i);
+const char* trackslip_controller_skid_name_out(casadi_int i);
+const casadi_int* trackslip_controller_skid_sparsity_in(casadi_int i);
+const casadi_int* trackslip_controller_skid_sparsity_out(casadi_int i);
+int trackslip_controller_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int trackslip_controller_skid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define trackslip_controller_skid_SZ_ARG 11
+#define trackslip_controller_skid_SZ_RES 4
+#define trackslip_controller_skid_SZ_IW 0
+#define trackslip_controller_skid_SZ_W 0
 
 /* trackslip_reference_ode: (qr[3], eta_r[2]) -> (qr_dot[3]); 4 operations
  *

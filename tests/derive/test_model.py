@@ -4,6 +4,7 @@ import math
 
 import pytest
 import sympy as sp
+from trackslip_gen.derive import skid_control
 from trackslip_gen.derive.model import derived_model, xi_d
 from trackslip_gen.derive.symbols import a_hat_dot, xi_d_dot_L, xi_d_dot_R
 
@@ -81,3 +82,29 @@ def test_a_changing_slip_conserves_momentum_without_torque():
     assert rate == pytest.approx([0.0, 0.0], abs=1e-8)
     (constant,) = model.plant_ode.evaluate(x, [0.0, 0.0], i, PARAMS)
     assert constant[3:] == [0.0, 0.0] and xdot[3:] != [0.0, 0.0]
+
+
+def test_the_skid_controllers_xi_d_dot_is_the_time_derivative_of_its_xi_d():
+    """The same for the skid controller, the body skidding sideways at v_y = −dω (the ICR's
+    offset x_0 = d, where its ė_c holds) and each slip estimate moving at its rate."""
+    c = derived_model().controller_skid
+    q, qr, eta_r, a_hat, d = [0.2, -0.5, 0.3], [0.4, 0.1, 0.1], [0.5, 0.3], [1.2, 1.5], 0.15
+    (v, w), deta_r = (0.45, 0.08), (0.1, -0.05)
+    gains, p_hat = [*GAINS, 4.0], [0.1 * k - 0.5 for k in range(12)]
+
+    def steps(s, a):
+        v_y = -d * w
+        qs = [q[0] + s * (v * math.cos(q[2]) - v_y * math.sin(q[2])),
+              q[1] + s * (v * math.sin(q[2]) + v_y * math.cos(q[2])), q[2] + s * w]
+        qrs = [qr[0] + s * eta_r[0] * math.cos(qr[2]), qr[1] + s * eta_r[0] * math.sin(qr[2]),
+               qr[2] + s * eta_r[1]]
+        ers = [eta_r[0] + s * deta_r[0], eta_r[1] + s * deta_r[1]]
+        return c.evaluate_steps(qs, [1.0, 1.3], [v, w], qrs, ers, list(deta_r), a, p_hat, gains,
+                                PARAMS, d)
+
+    base = steps(0.0, a_hat)
+    rates = [float(base[x]) for x in skid_control.a_hat_dot]
+    h = 1e-6
+    ahead, behind = (steps(s, [a + s * r for a, r in zip(a_hat, rates, strict=True)]) for s in (h, -h))
+    numeric = [float(ahead[x] - behind[x]) / (2 * h) for x in xi_d]
+    assert numeric == pytest.approx([float(base[xi_d_dot_L]), float(base[xi_d_dot_R])], rel=1e-6)
