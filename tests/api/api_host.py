@@ -24,7 +24,7 @@ CODES = {name: -n for n, name in enumerate(
 # the codes trackslip_ctl_init and _step return (the estimator's follow E_OUTPUT)
 CONTROLLER_CODES = {v for v in CODES.values() if v >= CODES["E_OUTPUT"]}
 LAWS = {law.name: law.value for law in api_spec.LAWS}  # TRACKSLIP_LAW_*
-KERNELS = {"derived": "trackslip_controller", "corrected": "trackslip_controller_corrected"}
+KERNELS = {law.name: law.kernel for law in api_spec.LAWS}  # each law's generated controller
 
 
 def unit_source(folder: Path) -> str:
