@@ -6,8 +6,9 @@ itself: the C driver links ``generated/<backend>/trackslip_controller.c`` and ca
 the estimates, saturation), holds the torque over the period (zero-order hold) and
 integrates the plant in between by RK4 steps of ``sim.dt``; ``measurement.delay`` hands
 the controller the sample of that long ago (a ring buffer). The loop's code
-(templates/sim/sil.c.j2, its kernel calls, with the runtime C of templates/sim/runtime/
-sil_loop.c and sil_period.c: sampling, delay, hold, the plant's steps) is the same text in
+(templates/sim/sil.c.j2: its sizes, tables and kernel wiring, with the runtime C of
+templates/sim/runtime/sil_loop.c, sil_kernels.c and sil_period.c: slip, sampling, delay,
+hold, the kernels' calls, the plant's steps) is the same text in
 the closed-loop firmware (templates/mcu/closed_loop.c), so a float32 run here and the
 emulated Cortex-M4F compare sample by sample. The estimates evolve only through the API.
 """
@@ -101,27 +102,26 @@ def velocity_macro(velocity: str) -> str:
 
 
 def loop_context(fixed: dict) -> dict:
-    """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver)."""
+    """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver); the
+    kernels' calls (``calls``: macro, kernel, lines) on the locals of
+    templates/sim/runtime/sil_kernels.c."""
     plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
-    kernels = [PLANT, VELOCITY, ODOMETRY, TRACKING_ERROR]
+    calls = [("SIL_CALL_PLANT", PLANT, wiring.call(PLANT, plant_args, {"xdot": "dxc"})),
+             ("SIL_CALL_VELOCITY", VELOCITY,
+              wiring.call(VELOCITY, {"xi": "xi", "i": "&slip", "p": "pl->p"}, {"eta": "eta"})),
+             ("SIL_CALL_ODOMETRY", ODOMETRY,
+              wiring.call(ODOMETRY, {"xi": "xi", "a_hat": "&a_hat", "p": "pl->p"}, {"eta": "eta"})),
+             ("SIL_CALL_TRACKING_ERROR", TRACKING_ERROR,
+              wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"}, {"e": "e"}))]
     slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
             "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
     slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
     return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES, "runtime": runtime_c.sources(),
             "est_index": {name: api.EST_STATE.index(name) for name in ("theta", "b_g")},
-            "sil_work": wiring.work_sizes(kernels, "SIL"),
+            "sil_work": wiring.work_sizes([kernel for _, kernel, _ in calls], "SIL"),
             "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
-            "tracking_error_kernel": TRACKING_ERROR,
-            "tracking_error": wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"},
-                                          {"e": "e"}),
-            "plant_kernel": PLANT, "plant": wiring.call(PLANT, plant_args, {"xdot": "dxc"}),
-            "velocity_kernel": VELOCITY,
-            "velocity": wiring.call(VELOCITY, {"xi": "xi", "i": "&slip", "p": "pl->p"},
-                                    {"eta": "eta"}),
-            "odometry_kernel": ODOMETRY,
-            "odometry": wiring.call(ODOMETRY, {"xi": "xi", "a_hat": "&a_hat", "p": "pl->p"},
-                                    {"eta": "eta"})}
+            "calls": calls}
 
 
 def render_loop(fixed: dict) -> str:

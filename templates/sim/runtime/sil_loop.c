@@ -1,10 +1,34 @@
-/* The sampled loop's state and what needs no generated code: the sensors', the filter's
- * and the plant's records, the slip segment of a time, the noise generator (splitmix64,
- * Box-Muller) and the estimator's period (fixes on time, or late through
- * trackslip_est_late). Runtime C, not a template: templates/sim/sil.c.j2 pastes it after
- * its definitions, which it uses (SIL_NX, SIL_NQ, SIL_NXI, SIL_NETA, SIL_NP, SIL_NSEGMENT,
- * SIL_NMEAS, SIL_SAMPLE_*, SIL_PENDING, SIL_TRUE/ODOMETRY/ESTIMATED, the estimator hooks
- * SIL_ESTIMATOR_BEGIN/END), before the functions that call kernels. */
+/* The sampled loop's state and what needs no generated code: the slip of a segment, the
+ * sensors', the filter's and the plant's records, the slip segment of a time, the noise
+ * generator (splitmix64, Box-Muller) and the estimator's period (fixes on time, or late
+ * through trackslip_est_late). Runtime C, not a template: templates/sim/sil.c.j2 pastes it
+ * after its definitions, which it uses (SIL_NX, SIL_NQ, SIL_NXI, SIL_NETA, SIL_NP,
+ * SIL_NSEGMENT, SIL_NMEAS, SIL_SAMPLE_*, SIL_PENDING, SIL_TRUE/ODOMETRY/ESTIMATED, the slip's
+ * terms SIM_SLIP_*), before the functions that call kernels. */
+
+/* Hooks around each estimator call of sil_estimate (`call`: predict, update_gyro,
+ * update_pose, output): empty here; the firmware counts the instructions between them. */
+#ifndef SIL_ESTIMATOR_BEGIN
+#define SIL_ESTIMATOR_BEGIN(call) ((void) 0)
+#define SIL_ESTIMATOR_END(call) ((void) 0)
+#endif
+
+/* The slip i(t) of a segment (its coefficients: SIM_SLIP_*, rendered from
+ * trackslip_gen.sim.profile.SLIP), the sine part only when it has one. */
+static double sim_slip(const double* segment, double t)
+{
+  double value = SIM_SLIP_LINEAR;
+  if (SIM_SLIP_HAS_SINE) value = value + SIM_SLIP_SINE;
+  return value;
+}
+
+/* di/dt of sim_slip (trackslip_gen.sim.profile.SLIP_RATE) */
+static double sim_slip_rate(const double* segment, double t)
+{
+  double rate = SIM_SLIP_RATE_LINEAR;
+  if (SIM_SLIP_HAS_SINE) rate = rate + SIM_SLIP_RATE_SINE;
+  return rate;
+}
 
 /* The sensors of the estimated loop (SIL_ESTIMATED): a gyro every period, a pose fix every
  * pose_every periods, Gaussian noise of these deviations (seeded, sil_gauss). */

@@ -1,8 +1,50 @@
-/* The continuous loop's record, clamp, divergence test and fixed-step chunk (trackslip_gen.sim.loop): runtime
- * C after the driver's glue, which defines the sizes (SIM_NZ, SIM_ROW, SIM_NE, SIM_NTAU), the
- * row's fields (SIM_ROW_*), the fixed-step tableau (sim_fixed_*, sim_step_increment: sil.c.j2 and
- * runtime/sil_period.c), the laws' bounds and estimates (sim_bounds_at, sim_estimate,
- * sim_estimate_bounds) and sim_rhs, the law's closed loop. */
+/* The continuous loop's right-hand side, record, clamp, divergence test and fixed-step chunk
+ * (trackslip_gen.sim.loop): runtime C after the driver's glue, which defines the sizes
+ * (SIM_NZ, SIM_NNOISE, SIM_NC, SIM_ROW, SIM_NE, SIM_NTAU, SIM_SZ_*), the row's fields
+ * (SIM_ROW_*), the fixed-step tableau (sim_fixed_*, sim_step_increment: sil.c.j2 and
+ * runtime/sil_period.c), the laws' constants, bounds and estimates (sim_n_constants,
+ * sim_bounds_at, sim_estimate, sim_estimate_bounds) and their closed loops' calls
+ * (SIM_LAW_CALLS). */
+
+/* The loop's constant inputs: those of the law's closed-loop function after (z, i, di,
+ * noise), in its order (trackslip_gen.sim.loop.Loop.array), in the kernels' precision in
+ * c and as given (double, for the bounds of sim_clamp) in constants. */
+typedef struct {
+  casadi_real c[SIM_NC];
+  const double* constants;
+  int law; /* an index of trackslip_gen.sim.loop.LAWS (SIM_LAW_CALLS names them) */
+} sim_loop;
+
+static void sim_loop_init(sim_loop* loop, const double* constants, int law)
+{
+  int j;
+  for (j = 0; j < sim_n_constants[law]; ++j) loop->c[j] = (casadi_real) constants[j];
+  loop->constants = constants;
+  loop->law = law;
+}
+
+/* dz = f(z) at time t of the segment (slip i and di/dt from it): the law's generated
+ * closed loop (SIM_LAW_CALLS, on these locals); e and tau are its other outputs. */
+static void sim_rhs(const sim_loop* loop, const double* segment, double t, const double* noise,
+                    const double* z, double* dz, casadi_real* e, casadi_real* tau)
+{
+  const casadi_real* arg[SIM_SZ_ARG];
+  casadi_real* res[SIM_SZ_RES];
+  casadi_int iw[SIM_SZ_IW];
+  casadi_real w[SIM_SZ_W];
+  casadi_real zc[SIM_NZ], dzc[SIM_NZ], slip, slip_rate, noise_c[SIM_NNOISE] = {0};
+  int j;
+  for (j = 0; j < SIM_NZ; ++j) zc[j] = (casadi_real) z[j];
+  slip = (casadi_real) sim_slip(segment, t);
+  slip_rate = (casadi_real) sim_slip_rate(segment, t);
+  if (noise) {
+    for (j = 0; j < SIM_NNOISE; ++j) noise_c[j] = (casadi_real) noise[j];
+  }
+  switch (loop->law) {
+  SIM_LAW_CALLS
+  }
+  for (j = 0; j < SIM_NZ; ++j) dz[j] = (double) dzc[j];
+}
 
 /* The estimates of z clamped onto their bounds, when the law projects them
  * (trackslip_gen.sim.loop.Loop.clamp); returns whether one moved */
