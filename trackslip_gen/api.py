@@ -1,10 +1,12 @@
 """The MCU-facing controller API (templates/api/), rendered beside the generated kernels.
 
 `render_api` checks that the controller and reference kernels take and return what the
-API passes them (names and sizes, in order) and renders, for one precision, the header
-``trackslip_controller.h`` and ``trackslip_controller_wiring.h``, what the ordinary C of
-``trackslip_controller.c`` (templates/api/trackslip_controller.c, written out as it is)
-needs of the laws and kernels; `render_api_tree` renders both precisions.
+API passes them (names and sizes, in order) and renders, for one precision,
+``trackslip_controller_config.h``, the build's facts that the public header
+``trackslip_controller.h`` (ordinary C, templates/api/trackslip_controller.h) includes, and
+``trackslip_controller_wiring.h``, what the ordinary C of ``trackslip_controller.c``
+(templates/api/trackslip_controller.c) needs of the laws and kernels; both ordinary files are
+written out as they are. `render_api_tree` renders both precisions.
 """
 
 from __future__ import annotations
@@ -21,13 +23,22 @@ from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
 from trackslip_gen.est_late_api import render_est_late_api
 from trackslip_gen.laws import Law
-from trackslip_gen.layout import API_BASENAME, C_DOUBLE, C_FLOAT, C_TARGETS, MODEL_BASENAME
+from trackslip_gen.layout import (
+    API_BASENAME,
+    API_CONFIG_BASENAME,
+    C_DOUBLE,
+    C_FLOAT,
+    C_TARGETS,
+    MODEL_BASENAME,
+)
 from trackslip_gen.tableau import RK4, increment, previous_stage_steps
 from trackslip_gen.templating import render, written_out
 
 KERNEL_CALLS = "trackslip_kernel_calls.h"  # beside the API, for test rigs (fuzzer, MCU firmware)
 WIRING = f"{API_BASENAME}_wiring.h"  # the glue trackslip_controller.c includes (no API)
 INCLUDES = (f'#include "{API_BASENAME}.h"', f'#include "{WIRING}"')  # of trackslip_controller.c
+CONFIG = f"{API_CONFIG_BASENAME}.h"  # the build's facts, which trackslip_controller.h includes
+HEADER_INCLUDES = (f'#include "{CONFIG}"',)  # of trackslip_controller.h
 REFERENCE_KERNEL = "trackslip_reference_ode"
 MAGIC = 0x7C5C0DE1
 A_MIN_DEFAULT = 1.0
@@ -158,8 +169,8 @@ def _resolution(x: float, precision: str) -> float:
 
 
 def render_api(functions: Mapping[str, ca.Function], precision: str, model: str) -> dict[str, str]:
-    """``{trackslip_controller.h, trackslip_controller_wiring.h, trackslip_controller.c: text}``
-    over ``model``.[ch]."""
+    """``{trackslip_controller.h, trackslip_controller_config.h, trackslip_controller_wiring.h,
+    trackslip_controller.c: text}`` over ``model``.[ch]."""
     laws = law_contexts(functions)
     reference = _kernel(functions, REFERENCE_KERNEL, REFERENCE_INPUTS, REFERENCE_OUTPUTS)
 
@@ -198,7 +209,8 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "rk": {"title": RK4.title, "stages": [lit(float(c)) for c in previous_stage_steps(RK4)],
                "result": increment(RK4.b, "dt", lambda m: f"k[{m}][j]", lambda n: lit(float(n)))},
     }
-    return {f"{API_BASENAME}.h": render(f"api/{API_BASENAME}.h.j2", **context),
+    return {f"{API_BASENAME}.h": written_out(f"api/{API_BASENAME}.h", header, HEADER_INCLUDES),
+            CONFIG: render(f"api/{CONFIG}.j2", **context),
             WIRING: render(f"api/{WIRING}.j2", **context),
             f"{API_BASENAME}.c": written_out(f"api/{API_BASENAME}.c", header, INCLUDES)}
 

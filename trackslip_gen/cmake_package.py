@@ -26,9 +26,10 @@ def variant(folder: str, precision: str) -> dict:
     targets = [{"name": f"trackslip_{name}{s}", "export": f"{name}{s}",
                 "sources": [f"{base}.c" for base in bases],
                 "links": [f"trackslip_{link}{s}"] if link else []}
-               for name, bases, link in layout.C_LIBRARIES]
+               for name, bases, link, _ in layout.C_LIBRARIES]
     return {"folder": folder, "what": precision, "targets": targets,
-            "headers": [f"{base}.h" for _, bases, _ in layout.C_LIBRARIES for base in bases]}
+            "headers": [f"{base}.h" for _, bases, _, headers in layout.C_LIBRARIES
+                        for base in (*bases, *headers)]}
 
 
 def render_context() -> dict:

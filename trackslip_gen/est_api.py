@@ -3,7 +3,9 @@ _output around the generated EKF kernels of derive/estimator.py (layout.ESTIMATO
 with the input checks and error codes of the controller API (trackslip_gen.api_spec) and its
 state untouched on error. The functions are ordinary C (templates/api/trackslip_est.c); what
 they need of the kernels and of the state's layout is rendered into trackslip_est_wiring.h
-(templates/api/trackslip_est_wiring.h.j2), the public header from trackslip_est.h.j2.
+(templates/api/trackslip_est_wiring.h.j2); the public header is ordinary C too
+(templates/api/trackslip_est.h), over the state's layout and sizes that
+trackslip_est_config.h (templates/api/trackslip_est_config.h.j2) renders.
 
 What each call passes a kernel is named here by the kernel's input and output names; the
 lines themselves are rendered in the kernel's own order (`wiring.lines`), so a changed
@@ -20,13 +22,21 @@ import numpy as np
 from trackslip_gen import __version__
 from trackslip_gen.api_spec import EST_DIAGONAL, EST_STATE, EST_THETA, EST_UPPER, PARAMS
 from trackslip_gen.emit.c import literal
-from trackslip_gen.layout import API_BASENAME, C_TARGETS, EST_API_BASENAME, ESTIMATOR_BASENAME
+from trackslip_gen.layout import (
+    API_BASENAME,
+    C_TARGETS,
+    EST_API_BASENAME,
+    EST_CONFIG_BASENAME,
+    ESTIMATOR_BASENAME,
+)
 from trackslip_gen.templating import render, written_out
 from trackslip_gen.wiring import lines
 
 MAGIC = 0x7C5C0E57
 EST_WIRING = f"{EST_API_BASENAME}_wiring.h"  # the glue trackslip_est.c includes (no API)
 INCLUDES = (f'#include "{EST_API_BASENAME}.h"', f'#include "{EST_WIRING}"')  # of trackslip_est.c
+EST_CONFIG = f"{EST_CONFIG_BASENAME}.h"  # the build's facts, which trackslip_est.h includes
+HEADER_INCLUDES = (f'#include "{API_BASENAME}.h"', f'#include "{EST_CONFIG}"')  # of trackslip_est.h
 # kernel → (what each input is given, where each output goes), by port name
 CALLS = {
     "predict": (f"{ESTIMATOR_BASENAME}_predict",
@@ -102,7 +112,8 @@ def _commit_tests() -> dict[str, str]:
 
 
 def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict[str, str]:
-    """``{trackslip_est.h, trackslip_est_wiring.h, trackslip_est.c: text}`` in ``precision``."""
+    """``{trackslip_est.h, trackslip_est_config.h, trackslip_est_wiring.h, trackslip_est.c:
+    text}`` in ``precision``."""
     header = [
         f"MCU-facing slip estimator API, precision {precision}",
         f"Generator: trackslip_gen {__version__} (CasADi {ca.__version__})",
@@ -121,6 +132,7 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
                "variances": [dict(COMMITTED)[f"P[{k}]"] for k in EST_DIAGONAL], **_commit_tests(),
                "zero": literal(0.0, precision), "wiring": EST_WIRING,
                **{key: _call(functions, key, *call) for key, call in CALLS.items()}}
-    return {f"{EST_API_BASENAME}.h": render(f"api/{EST_API_BASENAME}.h.j2", **context),
+    return {f"{EST_API_BASENAME}.h": written_out(f"api/{EST_API_BASENAME}.h", header, HEADER_INCLUDES),
+            EST_CONFIG: render(f"api/{EST_CONFIG}.j2", **context),
             EST_WIRING: render(f"api/{EST_WIRING}.j2", **context),
             f"{EST_API_BASENAME}.c": written_out(f"api/{EST_API_BASENAME}.c", header, INCLUDES)}

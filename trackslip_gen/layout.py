@@ -31,13 +31,17 @@ ESTIMATOR_BASENAME = "trackslip_estimator"  # the generated EKF, apart (it calls
 API_BASENAME = "trackslip_controller"  # the MCU-facing controller API, in each C folder
 EST_API_BASENAME = "trackslip_est"  # the MCU-facing estimator API, beside it
 EST_LATE_BASENAME = "trackslip_est_late"  # its late pose fixes and standstill freeze, beside it
+API_CONFIG_BASENAME = f"{API_BASENAME}_config"  # the controller API's generated facts (a header)
+EST_CONFIG_BASENAME = f"{EST_API_BASENAME}_config"  # and the estimator API's
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
 # The C libraries of a C folder (the CMake package's targets): name, the basenames of its
-# sources (each .c beside its .h) and the library it links against
+# sources (each .c beside its .h), the library it links against and the basenames of its
+# public headers without a source (the generated facts that its headers include)
 C_LIBRARIES = (
-    ("model", (MODEL_BASENAME,), None),
-    ("controller", (API_BASENAME,), "model"),
-    ("estimator", (EST_API_BASENAME, EST_LATE_BASENAME, ESTIMATOR_BASENAME), "controller"),
+    ("model", (MODEL_BASENAME,), None, ()),
+    ("controller", (API_BASENAME,), "model", (API_CONFIG_BASENAME,)),
+    ("estimator", (EST_API_BASENAME, EST_LATE_BASENAME, ESTIMATOR_BASENAME), "controller",
+     (EST_CONFIG_BASENAME,)),
 )
 
 

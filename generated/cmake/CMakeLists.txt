@@ -48,7 +48,7 @@ target_link_libraries(trackslip_model PUBLIC $<$<NOT:$<C_COMPILER_ID:MSVC>>:m>)
 if(TRACKSLIP_LAW_ONLY)
   target_compile_definitions(trackslip_controller PRIVATE "TRACKSLIP_LAW_ONLY=${TRACKSLIP_LAW_ONLY}")
 endif()
-install(FILES "${TRACKSLIP_GENERATED}/c/trackslip_model.h" "${TRACKSLIP_GENERATED}/c/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c/trackslip_est.h" "${TRACKSLIP_GENERATED}/c/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.h"
+install(FILES "${TRACKSLIP_GENERATED}/c/trackslip_model.h" "${TRACKSLIP_GENERATED}/c/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c/trackslip_controller_config.h" "${TRACKSLIP_GENERATED}/c/trackslip_est.h" "${TRACKSLIP_GENERATED}/c/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c/trackslip_estimator.h" "${TRACKSLIP_GENERATED}/c/trackslip_est_config.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c")
 
 # -- float: generated/c_f32/
@@ -79,7 +79,7 @@ target_link_libraries(trackslip_model_f32 PUBLIC $<$<NOT:$<C_COMPILER_ID:MSVC>>:
 if(TRACKSLIP_LAW_ONLY)
   target_compile_definitions(trackslip_controller_f32 PRIVATE "TRACKSLIP_LAW_ONLY=${TRACKSLIP_LAW_ONLY}")
 endif()
-install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h"
+install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller_config.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_config.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c_f32")
 
 # As a Zephyr module (generated/zephyr/module.yml): each library compiled with the kernel's

@@ -11,10 +11,11 @@ import numpy as np
 
 from trackslip_gen import api_spec, layout, native
 
-UNIT_FILES = tuple(f"{name}.{ext}" for ext in ("h", "c")
-                   for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
-                                layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME,
-                                layout.EST_LATE_BASENAME))
+UNIT_FILES = (f"{layout.API_CONFIG_BASENAME}.h", f"{layout.EST_CONFIG_BASENAME}.h",
+              *(f"{name}.{ext}" for ext in ("h", "c")
+                for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
+                             layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME,
+                             layout.EST_LATE_BASENAME)))
 LATE_N = 128  # TRACKSLIP_EST_LATE_N's default
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",

@@ -35,9 +35,11 @@ def test_compiles_under_strict_warnings_both_precisions(folder, tmp_path):
 
 def test_includes_only_stdint_and_the_kernels(folder):
     header = (folder / "trackslip_controller.h").read_text()
+    config = (folder / api.CONFIG).read_text()
     source = (folder / "trackslip_controller.c").read_text()
     wiring = (folder / api.WIRING).read_text()
-    assert re.findall(r"#include.*", header) == ["#include <stdint.h>"]
+    assert re.findall(r"#include.*", header) == ["#include <stdint.h>", f'#include "{api.CONFIG}"']
+    assert re.findall(r"#include.*", config) == []
     assert re.findall(r"#include.*", source) == ["#include <stdbool.h>", "#include <stddef.h>",
                                                  '#include "trackslip_controller.h"',
                                                  f'#include "{api.WIRING}"']
@@ -98,7 +100,7 @@ def test_error_codes_are_documented_once_each():
     values = [e.value for e in api.ERRORS]
     assert values == list(range(0, -len(values), -1))
     assert {e.name.removeprefix("TRACKSLIP_") for e in api.ERRORS} == set(CODES)
-    header = (layout.C_FLOAT.directory() / "trackslip_controller.h").read_text()
+    header = (layout.C_FLOAT.directory() / api.CONFIG).read_text()
     for e in api.ERRORS:
         assert f"#define {e.name} ({e.value}) /* {e.meaning} */" in header
 

@@ -1,8 +1,8 @@
 """`make misra`: cppcheck's MISRA C:2012 addon on every generated C file, both precisions.
 
 Each C folder of the generated tree is checked as one project: its ``.c`` files and the
-headers no ``.c`` of the folder includes (the test rigs' kernel calls), with
-``--std=c99``.  A finding is a problem when its rule is Mandatory or Required
+headers no ``.c`` of the folder includes, directly or through a header (the test rigs'
+kernel calls), with ``--std=c99``.  A finding is a problem when its rule is Mandatory or Required
 (`misra_rules`) or when it is Advisory and not deviated in ``deviations.toml`` (one
 reason per rule).  The findings, the problems and, per rule, compliant / deviation /
 not checked by the tool (the rules the addon does not implement) are written as JSON
@@ -76,9 +76,17 @@ def checked_rules() -> list[str]:
 
 
 def sources(folder: Path) -> list[Path]:
-    """The files to check in ``folder``: every ``.c`` and each header no ``.c`` includes."""
+    """The files to check in ``folder``: every ``.c`` and each header no ``.c`` includes,
+    directly or through the headers it includes (a public header's generated configuration
+    is checked where it is used, not alone)."""
     units = sorted(folder.glob("*.c"))
-    included = {name for unit in units for name in _INCLUDE.findall(unit.read_text())}
+    included: set[str] = set()
+    texts = [unit.read_text() for unit in units]
+    while texts:
+        for name in _INCLUDE.findall(texts.pop()):
+            if name not in included and (folder / name).is_file():
+                included.add(name)
+                texts.append((folder / name).read_text())
     return units + [h for h in sorted(folder.glob("*.h")) if h.name not in included]
 
 

@@ -1,16 +1,12 @@
 /*
-{% for line in header %}
- * {{ line }}
-{% endfor %}
- *
  * The slip estimator for the controller of trackslip_controller.h when the body velocity
  * is not measured: an extended Kalman filter (derive/estimator.py) on
  * s = (X, Y, psi, theta, b_g), theta = 1 - i = 1/a the factor the slip leaves on the track
  * speeds and b_g the gyro's bias, driven by the wheel (sprocket) speeds xi of the encoders
  * and corrected by a gyro and by pose fixes (GNSS, a total station, visual odometry).
- * Plain structs, no heap, no globals that hold state.  Copy this file, trackslip_est.c,
- * {{ wiring }} (its glue to the kernels), trackslip_estimator.h and trackslip_estimator.c
- * (which call libm's atan2{{ "f" if real == "float" else "" }}) beside the controller's files.
+ * Plain structs, no heap, no globals that hold state.  The files to copy, the state's
+ * layout and sizes are in trackslip_est_config.h, generated with the kernels and included
+ * here.
  *
  * Each control period: trackslip_est_predict over the period with the encoder speeds,
  * trackslip_est_update_gyro with the gyro's reading, trackslip_est_update_pose when a fix
@@ -26,23 +22,12 @@
 #ifndef TRACKSLIP_EST_H
 #define TRACKSLIP_EST_H
 
-#include "{{ api }}.h"
+#include "trackslip_controller.h"
+#include "trackslip_est_config.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* The filter's state s = ({{ state | join(", ") }}) and its covariance P, stored as its
- * TRACKSLIP_EST_NP upper-triangle entries row by row (derive/estimator.py). */
-#define TRACKSLIP_EST_NS {{ state | length }}
-#define TRACKSLIP_EST_NP {{ n_p }}
-/* theta's index in s; among P's stored entries its variance's and its covariances' with the
- * rest (the standstill freeze of trackslip_est_late.c); zero in the API's precision */
-#define TRACKSLIP_EST_THETA {{ theta }}
-#define TRACKSLIP_EST_THETA_P {{ theta_variance }}
-#define TRACKSLIP_EST_N_THETA_CROSS {{ theta_cross | length }}
-#define TRACKSLIP_EST_THETA_CROSS {{ '{' }}{{ theta_cross | join(", ") }}{{ '}' }}
-#define TRACKSLIP_EST_ZERO {{ zero }}
 
 /* The filter's noise: the process noise densities q (the state's variance grows by
  * dt * q per prediction) and the sensors' standard deviations. */
@@ -62,7 +47,7 @@ typedef struct {
  * freely but write nothing: to change a value, call trackslip_est_init again. */
 typedef struct {
   trackslip_est_state state;
-  trackslip_real p[4];  /* b, r, m, I (the kinematics use b and r) */
+  trackslip_real p[TRACKSLIP_N_PARAMS]; /* trackslip_params' (the kinematics use b and r) */
   trackslip_real q[TRACKSLIP_EST_NS];
   trackslip_real sigma_gyro;
   trackslip_real sigma_pose[3];
@@ -71,8 +56,6 @@ typedef struct {
   int32_t status;       /* the value the last call returned */
   uint32_t magic;       /* TRACKSLIP_EST_MAGIC once initialised */
 } trackslip_est;
-
-#define TRACKSLIP_EST_MAGIC {{ magic }}u
 
 /* Validate p, noise, the initial state s0 (finite, theta > 0: theta = 1 when the slip is
  * unknown) and covariance P0 (its upper-triangle entries, finite, positive definite) and

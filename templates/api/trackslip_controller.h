@@ -1,88 +1,39 @@
-/*
-{% for line in header %}
- * {{ line }}
-{% endfor %}
- *
- * The adaptive torque controller for a tracked robot with unknown longitudinal slip,
+/* The adaptive torque controller for a tracked robot with unknown longitudinal slip,
  * for microcontrollers: plain structs, no heap, no globals that hold state (every
  * function is re-entrant; the state lives in the caller's trackslip_ctl), no VLAs, no
- * recursion.  Copy this file, trackslip_controller.c, {{ wiring }} (its glue to the
- * kernels), {{ model }}.h and {{ model }}.c.
+ * recursion.  This build's precision, laws, error codes, parameters and gains, its cost
+ * per call and the files to copy are in trackslip_controller_config.h, generated with the
+ * kernels and included here.
  *
  * Units: SI throughout.  Poses q = (X, Y, psi) in m, m, rad; wheel (sprocket) speeds
  * xi = (omega_L, omega_R) in rad/s; body velocity eta = (v, omega) in m/s, rad/s;
  * torques tau = (tau_L, tau_R) in N m; dt in s.  a = 1/(1 - i) >= 1 is the slip
  * parameter the controller estimates (a_hat); the slip itself is i = 1 - 1/a.
  *
- * Laws (chosen by trackslip_ctl_init; both are compiled in unless TRACKSLIP_LAW_ONLY is
- * defined, see below):
-{% for law in laws %}
- *   {{ law.macro }} ({{ law.value }}): {{ law.summary }};
- *     kernel {{ law.name }} of {{ model }}.c.
-{% endfor %}
+ * Laws: chosen by trackslip_ctl_init among the TRACKSLIP_LAW_ values; all are compiled in
+ * unless TRACKSLIP_LAW_ONLY is defined, see below.
  *
  * Call rate: trackslip_ctl_step once per control period, at a fixed rate of 100 Hz to
  * a few kHz (it is checked on an emulated Cortex-M at 1 kHz); the torque it returns is
-{% if sincos_range %}
- * meant to be held until the next call.  Cost per call on a Cortex-M4F at -Os: under
-{% for law in laws %}
- * {{ step_budgets[law.law] }} instructions with {{ law.macro }}{{ "," if not loop.last else "" }}
-{% endfor %}
- * (checked by `make mcu`, build/mcu/report.json); no libm call (the float kernels evaluate
- * sine and cosine themselves, fastest for angles within +-{{ sincos_range }} rad).
-{% else %}
- * meant to be held until the next call.  This double build calls libm's sin and cos;
- * on a microcontroller use the float build (generated/c_f32/).
-{% endif %}
+ * meant to be held until the next call.
  *
- * Precision: {{ real }}.  The code needs IEEE 754 arithmetic with NaN and Inf (never
- * -ffast-math or -ffinite-math-only: the NaN/Inf guards rely on them).
+ * The code needs IEEE 754 arithmetic with NaN and Inf (never -ffast-math or
+ * -ffinite-math-only: the NaN/Inf guards rely on them).
  */
 #ifndef TRACKSLIP_CONTROLLER_H
 #define TRACKSLIP_CONTROLLER_H
 
 #include <stdint.h>
+#include "trackslip_controller_config.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* The working precision of this build (that of {{ model }}.c). */
-typedef {{ real }} trackslip_real;
-
-/* Return values: TRACKSLIP_OK or one of the negative error codes below. */
-{% for e in errors %}
-#define {{ e.name }} ({{ e.value }}) /* {{ e.meaning }} */
-{% endfor %}
-
-/* The control laws, the law argument of trackslip_ctl_init. */
-{% for law in laws %}
-#define {{ law.macro }} {{ law.value }} /* {{ law.summary }} */
-{% endfor %}
-
-/* Define TRACKSLIP_LAW_ONLY to one of the values above when compiling trackslip_controller.c
- * to leave the other law (and its kernel) out of the build: init then rejects it with
- * TRACKSLIP_E_LAW.  With both compiled in, -Wl,--gc-sections cannot drop either kernel. */
-
-/* Default bounds of a_hat: a >= 1 because the slip i >= 0; a_max = {{ a_max_default }} allows
- * slip up to i = {{ i_max_default }}. */
-#define TRACKSLIP_A_MIN_DEFAULT {{ a_min_default }}
-#define TRACKSLIP_A_MAX_DEFAULT {{ a_max_default }}
-
-/* Physical parameters: every value finite and > 0. */
-typedef struct {
-{% for f in params %}
-  trackslip_real {{ f.name }}; /* {{ f.meaning }}, {{ f.unit }} */
-{% endfor %}
-} trackslip_params;
-
-/* Controller gains: every value finite and > 0, gamma and gamma2 >= 0 (0: no adaptation;
- * gamma2: read by the corrected law only). */
-typedef struct {
-{% for f in gains %}
-  trackslip_real {{ f.name }}; /* {{ f.meaning }}, {{ f.unit }} */
-{% endfor %}
-} trackslip_gains;
+/* Define TRACKSLIP_LAW_ONLY to one of the TRACKSLIP_LAW_ values when compiling
+ * trackslip_controller.c to leave the other laws (and their kernels) out of the build: init
+ * then rejects them with TRACKSLIP_E_LAW.  With all compiled in, -Wl,--gc-sections cannot
+ * drop any kernel. */
 
 /* Limits: 1 <= a_min < a_max, both finite; tau_max finite and >= 0.  The estimates are
  * kept in a_hat in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie
@@ -107,8 +58,8 @@ typedef struct {
  * and state.  Read a_hat and status freely but write nothing: to change a value, call
  * trackslip_ctl_init again. */
 typedef struct {
-  trackslip_real p[{{ n_params }}];     /* {{ params | map(attribute="name") | join(", ") }} */
-  trackslip_real gains[{{ n_gains }}]; /* {{ gains | map(attribute="name") | join(", ") }} */
+  trackslip_real p[TRACKSLIP_N_PARAMS];    /* trackslip_params' fields, in their order */
+  trackslip_real gains[TRACKSLIP_N_GAINS]; /* trackslip_gains' fields, in their order */
   trackslip_real a_min;
   trackslip_real a_max;
   trackslip_real tau_max;
@@ -124,8 +75,6 @@ typedef struct {
   int32_t status;           /* the value the last init or step returned */
   uint32_t magic;           /* TRACKSLIP_CTL_MAGIC once initialised */
 } trackslip_ctl;
-
-#define TRACKSLIP_CTL_MAGIC {{ magic }}u
 
 /* Validate the law, p, gains, limits and the initial estimate a_hat0 (in [a_min, a_max];
  * 1 when the slip is unknown) and initialise ctl, with theta_hat = 1/a_hat0.  Returns
@@ -163,12 +112,12 @@ int trackslip_ctl_step(trackslip_ctl* ctl, const trackslip_real q[3], const trac
  * reference kinematics with eta_r moving linearly, eta_r(t) = eta_r + t deta_r (exact for
  * constant deta_r), then eta_r <- eta_r + dt deta_r.  The increment of q_r is added by
  * compensated (Kahan) summation, qr_carry keeping the rounding error for the next step:
- * in {{ real }}, X_r = 40 m has a resolution of {{ resolution_40 }} m, so plain sums of 1 ms
- * increments would drift (by up to half a unit each step).  psi_r is not wrapped: the controller
- * depends on psi and psi_r through sin and cos only, so the caller may wrap both angles
- * into [-pi, pi) to keep their {{ real }} resolution.  Returns TRACKSLIP_OK,
- * TRACKSLIP_E_NULL, TRACKSLIP_E_DT, TRACKSLIP_E_REF (a value not finite) or
- * TRACKSLIP_E_OUTPUT; on error ref is untouched. */
+ * X_r = 40 m has a coarse resolution in single precision (this build's: trackslip_real
+ * in trackslip_controller_config.h), so plain sums of 1 ms increments would drift (by up
+ * to half a unit each step).  psi_r is not wrapped: the controller depends on psi and psi_r
+ * through sin and cos only, so the caller may wrap both angles into [-pi, pi) to keep
+ * their resolution.  Returns TRACKSLIP_OK, TRACKSLIP_E_NULL, TRACKSLIP_E_DT,
+ * TRACKSLIP_E_REF (a value not finite) or TRACKSLIP_E_OUTPUT; on error ref is untouched. */
 int trackslip_ref_step(trackslip_reference* ref, trackslip_real dt);
 
 /* A short English description of a return value ("unknown error code" for others). */
