@@ -1,6 +1,7 @@
 """`make prove`: Frama-C's Eva on harnesses of the public C API, both precisions.
 
-Each harness (templates/certify/harness.c.j2) calls one entry point with every input an
+Each harness (templates/certify/harness.c, ordinary C, over the harness.h that
+templates/certify/harness.h.j2 renders for its entry) calls one entry point with every input an
 interval of `ENVELOPE` (the robot and gains of the paper's Section 4, the estimates
 anywhere in their bounds) and asserts what the API promises: a successful call's results
 finite, |tau| <= tau_max, a_hat in [a_min, a_max], theta_hat in [1/a_max, 1/a_min]; a
@@ -28,7 +29,7 @@ from pathlib import Path
 from trackslip_gen import layout, outputs
 from trackslip_gen.emit.c import literal
 from trackslip_gen.est_api import COMMITTED
-from trackslip_gen.templating import render
+from trackslip_gen.templating import render, written_out
 
 MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
 PARAMS = (0.65, 0.35, 0.80, 0.0608)  # b, r, m, I: the README's robot
@@ -66,6 +67,7 @@ class Entry:
     law: str = ""
 
 
+HARNESS = "harness"  # templates/certify/: the harness (C) and what it analyses (its header)
 _API = (f"{layout.API_BASENAME}.c", f"{layout.MODEL_BASENAME}.c")
 _EST = (f"{layout.EST_API_BASENAME}.c", f"{layout.ESTIMATOR_BASENAME}.c")
 ENTRIES = (
@@ -117,12 +119,13 @@ def frama_c() -> str:
 
 
 def harness(entry: Entry, precision: str) -> str:
+    """The harness.h of ``entry`` in ``precision``: its header, kind and inputs' ranges."""
     def lit(x: float) -> str:
         return literal(x, precision)
 
     envelope = {key: [(n, lit(lo), lit(hi)) for n, lo, hi in value] for key, value in
                 ENVELOPE.items() if key != "P"}
-    return render("certify/harness.c.j2", entry=entry, precision=precision,
+    return render(f"certify/{HARNESS}.h.j2", entry=entry, precision=precision,
                   params=[lit(x) for x in PARAMS], gains=[lit(x) for x in GAINS],
                   limits={k: lit(v) for k, v in LIMITS.items()},
                   noise={k: ([lit(x) for x in v] if isinstance(v, tuple) else lit(v))
@@ -136,7 +139,9 @@ def analyse(entry: Entry, folder: Path, precision: str) -> dict:
     coverage and the ranges of the results."""
     with tempfile.TemporaryDirectory(prefix="trackslip-prove-") as scratch:
         source = Path(scratch) / f"{entry.name}.c"
-        source.write_text(harness(entry, precision))
+        source.write_text(written_out(f"certify/{HARNESS}.c", [f"{entry.name} ({precision})"],
+                                      (f'#include "{HARNESS}.h"',)))
+        (Path(scratch) / f"{HARNESS}.h").write_text(harness(entry, precision))
         command = [frama_c(), "-machdep", MACHDEP, f"-cpp-extra-args=-I{folder}",
                    *(str(folder / s) for s in entry.sources), str(source), "-main", "main",
                    "-eva", "-eva-precision", "3",
