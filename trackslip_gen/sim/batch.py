@@ -21,7 +21,6 @@ run by `run.simulate`, one call per run.
 
 from __future__ import annotations
 
-import ctypes
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,6 +30,7 @@ import numpy as np
 from trackslip_gen.layout import C_BACKENDS
 from trackslip_gen.sim import cdriver, profile
 from trackslip_gen.sim.config import Scenario
+from trackslip_gen.sim.entry_points import doubles
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import LAWS, Loop, initial_state
 from trackslip_gen.sim.records import RESULT, RUN, SEGMENT, SEGMENT_RESULT
@@ -91,7 +91,7 @@ def run(scenarios: Sequence[Scenario], backend: str, last: float) -> list[Outcom
     results = np.full((len(scenarios), stride), math.nan)
     flat_times = np.concatenate(times) if times else np.zeros(1)
     cdriver.library(backend).trackslip_sim_batch(
-        len(scenarios), width, _ptr(runs), _ptr(segments), _ptr(flat_times), _ptr(results))
+        len(scenarios), width, doubles(runs), doubles(segments), doubles(flat_times), doubles(results))
     return [_outcome(s, len(plan), results[n])
             for n, (s, plan) in enumerate(zip(scenarios, plans, strict=True))]
 
@@ -105,7 +105,3 @@ def _outcome(s: Scenario, n_segments: int, result: np.ndarray) -> Outcome:
     fields = [SEGMENT_RESULT.at(name).start for name in ("a_hat", "a_true", "max_e")]
     return Outcome(None, float(result[RESULT.at("peak_abs_tau")][0]),
                    tuple(tuple(float(v) for v in row[fields]) for row in per))
-
-
-def _ptr(array: np.ndarray) -> ctypes.c_void_p:
-    return array.ctypes.data_as(ctypes.POINTER(ctypes.c_double))

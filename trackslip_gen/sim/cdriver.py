@@ -29,6 +29,7 @@ import numpy as np
 from trackslip_gen import contract, layout, native, wiring
 from trackslip_gen.sim import engine, entry_points, profile, records, sil
 from trackslip_gen.sim.config import Scenario, Sim
+from trackslip_gen.sim.entry_points import doubles
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import CLOSED_LOOPS, ESTIMATES, LAWS, NZ, ROW, STATE, Loop, initial_state
 from trackslip_gen.sim.profile import Segment
@@ -37,7 +38,6 @@ from trackslip_gen.tableau import DOPRI5, RK4, Tableau, over_common_denominator
 from trackslip_gen.templating import render
 from trackslip_gen.wiring import ports
 
-_D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
 
 
@@ -180,9 +180,6 @@ def library(backend: str) -> ctypes.CDLL:
     return entry_points.bind(ctypes.CDLL(str(built.path)))
 
 
-def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
-    return None if array is None else array.ctypes.data_as(_D)
-
 
 class CStepper:
     """The `PythonStepper` interface run by the compiled driver, and its DOPRI5."""
@@ -200,8 +197,8 @@ class CStepper:
         """The recorded row (t, z, i, e, τ) at the k-th grid point of the segment."""
         row = np.empty(len(ROW))
         coefficients = np.array(seg.coefficients())
-        self.dll.trackslip_sim_sample(_ptr(self.constants), self.law, _ptr(coefficients), h, k,
-                                      _ptr(noise), _ptr(z), _ptr(row))
+        self.dll.trackslip_sim_sample(doubles(self.constants), self.law, doubles(coefficients), h, k,
+                                      doubles(noise), doubles(z), doubles(row))
         return row
 
     def chunk(self, seg: Segment, h: float, n: int, every: int, k_begin: int, k_end: int,
@@ -210,9 +207,9 @@ class CStepper:
         coefficients = np.array(seg.coefficients())
         t_fail = np.zeros(1)
         count = self.dll.trackslip_sim_chunk(
-            _ptr(self.constants), self.law, _ptr(coefficients), h, n, every, k_begin, k_end,
-            _ptr(None if noise is None else np.ascontiguousarray(noise)), self.sim.state_bound,
-            _ptr(z), _ptr(rows), _ptr(t_fail))
+            doubles(self.constants), self.law, doubles(coefficients), h, n, every, k_begin, k_end,
+            doubles(None if noise is None else np.ascontiguousarray(noise)), self.sim.state_bound,
+            doubles(z), doubles(rows), doubles(t_fail))
         if count < 0:
             raise diverged(float(t_fail[0]), self.sim.state_bound)
         return count
@@ -224,9 +221,9 @@ class CStepper:
         coefficients = np.array(seg.coefficients())
         steps, t_fail = np.zeros(2, dtype=ctypes.c_long), np.zeros(1)
         count = self.dll.trackslip_sim_dopri5(
-            _ptr(self.constants), self.law, _ptr(coefficients), _ptr(times), len(times),
-            _ptr(rtol), _ptr(atol), _ptr(self.limits), _ptr(z), _ptr(rows),
-            steps.ctypes.data_as(_L), _ptr(t_fail))
+            doubles(self.constants), self.law, doubles(coefficients), doubles(times), len(times),
+            doubles(rtol), doubles(atol), doubles(self.limits), doubles(z), doubles(rows),
+            steps.ctypes.data_as(_L), doubles(t_fail))
         if count < 0:
             raise failure(count, float(t_fail[0]), self.sim)
         return int(steps[0]), int(steps[1])

@@ -25,6 +25,7 @@ import numpy as np
 from trackslip_gen.sim import entry_points, sil
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.engine import MEASURED, SAMPLE, LostError, MujocoPlant
+from trackslip_gen.sim.entry_points import doubles
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.profile import Segment
@@ -81,8 +82,8 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
     t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
     start = time.perf_counter()
     count = dll.trackslip_sil_run_engine(
-        sil._ptr(setup), n_periods, every, sil._ptr(None if noise is None else np.ascontiguousarray(noise)),
-        s.sim.state_bound, callback, sil._ptr(rows), sil._ptr(t_fail),
+        doubles(setup), n_periods, every, doubles(None if noise is None else np.ascontiguousarray(noise)),
+        s.sim.state_bound, callback, doubles(rows), doubles(t_fail),
         code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
     if failure and not isinstance(failure[0], LostError):
@@ -93,7 +94,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
         raise diverged(float(t_fail[0]), s.sim.state_bound, "milder gains or a torque limit")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
-                              f"{sil._meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
+                              f"{sil.error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
     if progress is not None:
         progress(n_periods, n_periods)
     rows = rows[:count]

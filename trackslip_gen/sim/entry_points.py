@@ -12,6 +12,8 @@ from __future__ import annotations
 import ctypes
 from dataclasses import dataclass
 
+import numpy as np
+
 _D = ctypes.POINTER(ctypes.c_double)
 
 
@@ -77,6 +79,11 @@ def declarations(entry_points: dict[str, Signature] = ENTRY_POINTS) -> list[str]
     """The C typedefs of `CALLBACKS` and the prototypes of ``entry_points``."""
     return ([f"typedef {s.returns} (*{name})({s.arguments()});" for name, s in CALLBACKS.items()]
             + [f"{s.returns} {name}({s.arguments()});" for name, s in entry_points.items()])
+
+
+def doubles(array: np.ndarray | None) -> ctypes.c_void_p | None:
+    """A contiguous float64 array as the ``double*`` argument of an entry point (None: NULL)."""
+    return None if array is None else array.ctypes.data_as(_D)
 
 
 def bind(dll: ctypes.CDLL) -> ctypes.CDLL:

@@ -27,6 +27,7 @@ from trackslip_gen import api_spec as api
 from trackslip_gen import contract, wiring
 from trackslip_gen.sim import profile, runtime_c
 from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
+from trackslip_gen.sim.entry_points import doubles
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
 from trackslip_gen.sim.profile import Segment
@@ -209,9 +210,9 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     coefficients = segments_array(s, segments)
     start = time.perf_counter()
     count = dll.trackslip_sil_run(
-        _ptr(setup), _ptr(coefficients), len(coefficients), n_periods, every,
-        _ptr(None if noise is None else np.ascontiguousarray(noise)), s.sim.state_bound, _ptr(x),
-        _ptr(rows), _ptr(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        doubles(setup), doubles(coefficients), len(coefficients), n_periods, every,
+        doubles(None if noise is None else np.ascontiguousarray(noise)), s.sim.state_bound, doubles(x),
+        doubles(rows), doubles(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
     if count == -3:
         raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
@@ -221,7 +222,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
                        "a shorter controller.period or measurement.delay, or milder gains")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
-                              f"{_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
+                              f"{error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
     if progress is not None:
         progress(1, 1)
     rows = rows[:count]
@@ -238,12 +239,6 @@ def seed_of(halves: np.ndarray) -> int:
     return int(halves[0]) * SEED_HALF + int(halves[1])
 
 
-def _meaning(code: int) -> str:
+def error_meaning(code: int) -> str:
+    """The text of the controller API's error ``code`` (api_spec.ERRORS)."""
     return next((e.meaning for e in api.ERRORS if e.value == code), "unknown error code")
-
-
-_D = ctypes.POINTER(ctypes.c_double)
-
-
-def _ptr(array: np.ndarray | None) -> ctypes.c_void_p | None:
-    return None if array is None else array.ctypes.data_as(_D)
