@@ -2,7 +2,7 @@
 
 `build` compiles with ``$CC`` (else ``cc`` or ``gcc``) and the warning flags the emitters
 promise to satisfy (cached under the user's cache directory, `layout.cache_dir`, keyed by
-source, flags and compiler);
+the source, every header it reads, the flags and the compiler);
 `Library.function` wraps one kernel in CasADi's calling convention
 `int f(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem)`.
 """
@@ -70,8 +70,7 @@ def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None =
     build_dir = build_dir if build_dir is not None else layout.cache_dir() / "native"
     flags = [*WARNINGS[precision], "-O2", "-fPIC", "-shared", *extra_flags]
     version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
-    header = source.with_suffix(".h")  # a generated .c includes its own header
-    included = header.read_bytes() if header.exists() else b""
+    included = b"\0".join(header.read_bytes() for header in _headers(cc, flags, source))
     key = hashlib.sha256(b"\0".join([text, included, " ".join(flags).encode(), version.encode()]))
     target = build_dir / f"{source.stem}-{key.hexdigest()[:16]}.so"
     if not target.exists():
@@ -83,6 +82,17 @@ def build(source: Path, extra_flags: Sequence[str] = (), precision: str | None =
             raise CompileError(f"{' '.join(command)}\n{done.stderr}")
         os.replace(partial, target)
     return Library(target, precision, source.stem)
+
+
+def _headers(cc: str, flags: Sequence[str], source: Path) -> list[Path]:
+    """Every header outside the system's that compiling ``source`` with ``flags`` reads (the
+    compiler's own list, ``-MM``): the key of a cached library covers them, so a changed
+    header found through ``-I`` is never compiled from a stale copy."""
+    done = subprocess.run([cc, *flags, "-MM", str(source)], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise CompileError(f"{cc} -MM {source}\n{done.stderr}")
+    rule = done.stdout.replace("\\\n", " ").split()
+    return [Path(name) for name in rule[2:]]  # after "target.o:" and the source
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,22 @@ def test_build_is_cached_by_source_and_flags(generated, tmp_path):
     assert first.path.stat().st_mtime_ns == stamp
     assert native.build(source, ["-DEXTRA"], build_dir=tmp_path).path != first.path
     assert first.path.parent == tmp_path and first.path.name.startswith("toys-")
+
+
+def test_a_changed_header_found_through_an_include_path_is_rebuilt(tmp_path):
+    """The cache key covers every header the compile reads, not only the source's own."""
+    include, source = tmp_path / "include", tmp_path / "uses.c"
+    include.mkdir()
+    (include / "value.h").write_text("#define VALUE 1.0\n")
+    source.write_text('#include "value.h"\ndouble value(void) { return VALUE; }\n')
+    flags = [f"-I{include}"]
+    first = native.build(source, flags, precision="double", build_dir=tmp_path)
+    (include / "value.h").write_text("#define VALUE 2.0\n")
+    second = native.build(source, flags, precision="double", build_dir=tmp_path)
+    assert second.path != first.path
+    value = ctypes.CDLL(str(second.path)).value
+    value.restype = ctypes.c_double
+    assert value() == 2.0
 
 
 def test_compile_error_carries_the_diagnostics(tmp_path):
