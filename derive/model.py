@@ -14,7 +14,7 @@ from functools import cache
 
 import sympy as sp
 
-from . import closed_loop, estimator, printed, skid_control
+from . import closed_loop, estimator, printed, skid, skid_control
 from .adaptation import SLIP_OF_A, eta_c
 from .algebra import simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
@@ -99,6 +99,7 @@ class DerivedModel:
 
     plant_ode: SymbolicFunction
     plant_ode_slip_rate: SymbolicFunction  # the plant for a time-varying slip i(t)
+    plant_ode_skid: SymbolicFunction  # the skid extension's plant (derive/skid.py)
     body_velocity: SymbolicFunction  # η = T(i)ξ: a body-velocity sensor
     wheel_odometry: SymbolicFunction  # η̂ = T(î)ξ at the estimate î = 1 − 1/â
     estimator_predict: SymbolicFunction  # the slip-aware EKF (derive/estimator.py)
@@ -142,6 +143,21 @@ def _plant_slip_rate(p: Derivation) -> SymbolicFunction:
         "The plant for a slip changing at the rate di = di/dt: (7) and the reduced Lagrange "
         "equations with the Ṡ term the derivation finds, M̄ ξ̇ = B̄ τ + (di/dt)/(1 − i)·M̄ ξ; "
         "x, τ, i and p as for trackslip_plant_ode.")
+
+
+def _plant_skid(p: Derivation) -> SymbolicFunction:
+    sk = p.skid
+    x = sp.Matrix([*q, *xi])
+    return SymbolicFunction(
+        "trackslip_plant_ode_skid",
+        (("x", x), ("tau", sp.Matrix([tau_L, tau_R])), ("slips", sp.Matrix([skid.i_L, skid.i_R])),
+         ("skid", sp.Matrix([skid.x_0, skid.c_t])), ("p", PARAMETERS)),
+        (), (("xdot", sp.Matrix([sk.S * xi, sk.xi_dot])),),
+        "trackslip-gen's skid-steering plant (derive/skid.py, not in the paper): ẋ = (S(q)ξ, ξ̇) "
+        "for x = (X, Y, ψ, ω_L, ω_R) with a slip ratio per track, slips = (i_L, i_R), the lateral "
+        "skid of the ICR's longitudinal offset and the turning resistance, skid = (x_0, c_t), "
+        "torques τ and p = (b, r, m, I); with i_L = i_R = i and x_0 = c_t = 0 it is "
+        "trackslip_plant_ode (claims skid-reduces-to-paper-*).")
 
 
 def _body_velocity(p: Derivation) -> SymbolicFunction:
@@ -345,6 +361,7 @@ def derived_model() -> DerivedModel:
     parts = {
         "plant_ode": _plant(p),
         "plant_ode_slip_rate": _plant_slip_rate(p),
+        "plant_ode_skid": _plant_skid(p),
         "body_velocity": _body_velocity(p),
         "wheel_odometry": _wheel_odometry(p),
         "reference_ode": _reference(p),

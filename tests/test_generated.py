@@ -118,7 +118,8 @@ def _basename(name: str) -> str:
     return layout.ESTIMATOR_BASENAME if name in ESTIMATOR_NAMES else layout.MODEL_BASENAME
 CASADI = model_functions()
 MODEL = derived_model()
-SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.controller,
+SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, MODEL.plant_ode_skid,
+                                   MODEL.controller,
                                    MODEL.controller_paper, MODEL.controller_corrected,
                                    MODEL.controller_skid, MODEL.reference_ode, MODEL.body_velocity,
                                    MODEL.wheel_odometry,
@@ -271,6 +272,24 @@ def test_slip_rate_plant_backends_equal_the_symbolic_model(args, rate):
 @given(args=plant_args())
 def test_plant_backends_equal_the_symbolic_model(args):
     _assert_backends_match("trackslip_plant_ode", args)
+
+
+@SETTINGS
+@given(args=plant_args(), slips=_floats(0, 0.9, 2), skid=st.tuples(_floats(-0.5, 0.5), _floats(0, 5)))
+def test_skid_plant_backends_equal_the_symbolic_model(args, slips, skid):
+    x, tau, _, p = args
+    _assert_backends_match("trackslip_plant_ode_skid", (x, tau, slips, list(skid), p))
+
+
+@SETTINGS
+@given(args=plant_args())
+def test_the_generated_skid_plant_is_the_papers_at_one_slip_without_skid_or_resistance(args):
+    """The claims skid-reduces-to-paper-* on the generated code: C double, the two plants."""
+    x, tau, slip, p = args
+    skid = LIB["double", layout.MODEL_BASENAME].function("trackslip_plant_ode_skid")(x, tau, [slip, slip],
+                                                                                     [0.0, 0.0], p)
+    paper = LIB["double", layout.MODEL_BASENAME].function("trackslip_plant_ode")(x, tau, slip, p)
+    np.testing.assert_allclose(skid, paper, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(paper).max()))
 
 
 @st.composite

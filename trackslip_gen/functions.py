@@ -1,10 +1,10 @@
 """The public CasADi Functions, translated from the derived model (derive/model.py).
 
 Names, argument order and meaning are a contract shared by every backend: the plant (with
-and without the slip-rate term), the three controllers of the paper's model and the skid
-extension's, the reference, the two velocity measurements and the closed loop of each of
-the paper's controllers. Each function's meaning is its
-``doc`` in derive/model.py (carried into the generated code's comments and, with the
+and without the slip-rate term), the three controllers of the paper's model, the skid
+extension's plant and controller, the reference, the two velocity measurements and the
+closed loop of each of the paper's controllers. Each function's meaning is its ``doc`` in
+derive/model.py (carried into the generated code's comments and, with the
 signatures, into docs/reference/functions.md); trackslip_gen/contract.py says what every
 caller passes.
 """
@@ -22,6 +22,7 @@ from trackslip_gen.derive.model import DerivedModel, SymbolicFunction, derived_m
 PYTHON_NAMES = {
     "trackslip_plant_ode": "plant_ode",
     "trackslip_plant_ode_slip_rate": "plant_ode_slip_rate",
+    "trackslip_plant_ode_skid": "plant_ode_skid",
     "trackslip_controller": "controller",
     "trackslip_controller_paper": "controller_paper",
     "trackslip_controller_corrected": "controller_corrected",
@@ -57,12 +58,12 @@ def to_function(fn: SymbolicFunction) -> ca.Function:
 
 def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
     """The model's public functions, in a fixed order."""
-    return (model.plant_ode, model.plant_ode_slip_rate, model.controller, model.controller_paper,
-            model.controller_corrected, model.controller_skid, model.reference_ode, model.tracking_error,
-            model.body_velocity,
-            model.wheel_odometry, model.closed_loop, model.closed_loop_paper,
-            model.closed_loop_corrected, model.estimator_predict, model.estimator_update_gyro,
-            model.estimator_update_pose, model.estimator_output)
+    return (model.plant_ode, model.plant_ode_slip_rate, model.plant_ode_skid, model.controller,
+            model.controller_paper, model.controller_corrected, model.controller_skid,
+            model.reference_ode, model.tracking_error, model.body_velocity, model.wheel_odometry,
+            model.closed_loop, model.closed_loop_paper, model.closed_loop_corrected,
+            model.estimator_predict, model.estimator_update_gyro, model.estimator_update_pose,
+            model.estimator_output)
 
 
 # The estimator's functions, generated into their own files (layout.ESTIMATOR_BASENAME) so

@@ -7,6 +7,8 @@
  *     add 6, cos 1, div 4, mul 27, neg 2, sin 1, sub 6
  *   trackslip_plant_ode_slip_rate: 58 operations
  *     add 8, cos 1, div 4, mul 36, neg 2, sin 1, sub 6
+ *   trackslip_plant_ode_skid: 97 operations
+ *     add 17, cos 1, div 10, mul 52, neg 1, sin 1, sub 15
  *   trackslip_controller: 102 operations
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
@@ -526,6 +528,235 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work(casadi_int *sz_arg, 
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg != NULL) {
+    *sz_arg = 5 * (casadi_int)sizeof(const casadi_real*);
+  }
+  if (sz_res != NULL) {
+    *sz_res = (casadi_int)sizeof(casadi_real*);
+  }
+  if (sz_iw != NULL) {
+    *sz_iw = 0;
+  }
+  if (sz_w != NULL) {
+    *sz_w = 0;
+  }
+  return 0;
+}
+
+/* trackslip_plant_ode_skid: (x[5], tau[2], slips[2], skid[2], p[4]) -> (xdot[5]); 97 operations
+ *
+ * trackslip-gen's skid-steering plant (derive/skid.py, not in the paper): x_dot = (S(q)xi,
+ * xi_dot) for x = (X, Y, psi, omega_L, omega_R) with a slip ratio per track, slips = (i_L,
+ * i_R), the lateral skid of the ICR's longitudinal offset and the turning resistance, skid
+ * = (x_0, c_t), torques tau and p = (b, r, m, I); with i_L = i_R = i and x_0 = c_t = 0 it
+ * is trackslip_plant_ode (claims skid-reduces-to-paper-*).
+ */
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real* a4 = (arg[4] != NULL) ? arg[4] : trackslip_model_zeros;
+  const casadi_real x4_1 = a4[1];
+  const casadi_real t0 = 0.5F * x4_1;
+  const casadi_real* a2 = (arg[2] != NULL) ? arg[2] : trackslip_model_zeros;
+  const casadi_real x2_0 = a2[0];
+  const casadi_real t1 = 0.5F * x2_0;
+  const casadi_real t2 = t1 * x4_1;
+  const casadi_real t3 = t0 - t2;
+  const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
+  const casadi_real x0_2 = a0[2];
+  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const casadi_real t4 = sc0.c;
+  const casadi_real t5 = t3 * t4;
+  const casadi_real* a3 = (arg[3] != NULL) ? arg[3] : trackslip_model_zeros;
+  const casadi_real x3_0 = a3[0];
+  const casadi_real t6 = x3_0 * x4_1;
+  const casadi_real t7 = x3_0 * x2_0;
+  const casadi_real t8 = t7 * x4_1;
+  const casadi_real t9 = t6 - t8;
+  const casadi_real t10 = sc0.s;
+  const casadi_real t11 = t9 * t10;
+  const casadi_real x4_0 = a4[0];
+  const casadi_real t12 = t11 / x4_0;
+  const casadi_real t13 = t5 - t12;
+  const casadi_real x0_3 = a0[3];
+  const casadi_real t14 = x0_3 * t13;
+  const casadi_real x2_1 = a2[1];
+  const casadi_real t15 = 0.5F * x2_1;
+  const casadi_real t16 = t15 * x4_1;
+  const casadi_real t17 = t0 - t16;
+  const casadi_real t18 = t17 * t4;
+  const casadi_real t19 = x3_0 * x2_1;
+  const casadi_real t20 = t19 * x4_1;
+  const casadi_real t21 = t20 - t6;
+  const casadi_real t22 = t21 * t10;
+  const casadi_real t23 = t22 / x4_0;
+  const casadi_real t24 = t18 - t23;
+  const casadi_real x0_4 = a0[4];
+  const casadi_real t25 = x0_4 * t24;
+  const casadi_real t26 = t14 + t25;
+  const casadi_real t27 = t3 * t10;
+  const casadi_real t28 = t9 * t4;
+  const casadi_real t29 = t28 / x4_0;
+  const casadi_real t30 = t27 + t29;
+  const casadi_real t31 = x0_3 * t30;
+  const casadi_real t32 = t17 * t10;
+  const casadi_real t33 = t21 * t4;
+  const casadi_real t34 = t33 / x4_0;
+  const casadi_real t35 = t32 + t34;
+  const casadi_real t36 = x0_4 * t35;
+  const casadi_real t37 = t31 + t36;
+  const casadi_real t38 = x2_0 * x4_1;
+  const casadi_real t39 = t38 - x4_1;
+  const casadi_real t40 = x0_3 * t39;
+  const casadi_real t41 = t40 / x4_0;
+  const casadi_real t42 = x2_1 * x4_1;
+  const casadi_real t43 = x4_1 - t42;
+  const casadi_real t44 = x0_4 * t43;
+  const casadi_real t45 = t44 / x4_0;
+  const casadi_real t46 = t41 + t45;
+  const casadi_real* a1 = (arg[1] != NULL) ? arg[1] : trackslip_model_zeros;
+  const casadi_real x1_1 = a1[1];
+  const casadi_real t47 = x1_1 * x4_0;
+  const casadi_real t48 = x3_0 + x3_0;
+  const casadi_real x4_2 = a4[2];
+  const casadi_real t49 = t48 * x4_2;
+  const casadi_real t50 = t49 * x4_1;
+  const casadi_real t51 = x0_3 * t3;
+  const casadi_real t52 = x0_4 * t17;
+  const casadi_real t53 = t51 + t52;
+  const casadi_real t54 = t50 * t53;
+  const casadi_real t55 = t54 * t46;
+  const casadi_real t56 = t47 + t55;
+  const casadi_real x1_0 = a1[0];
+  const casadi_real t57 = x1_0 * x4_0;
+  const casadi_real t58 = t56 - t57;
+  const casadi_real x3_1 = a3[1];
+  const casadi_real t59 = x3_1 + x3_1;
+  const casadi_real t60 = t59 * x4_1;
+  const casadi_real t61 = t60 * t46;
+  const casadi_real t62 = t58 - t61;
+  const casadi_real t63 = x4_0 * t62;
+  const casadi_real t64 = x2_0 + x2_0;
+  const casadi_real t65 = t64 * x4_1;
+  const casadi_real t66 = x4_1 + x4_1;
+  const casadi_real t67 = t65 - t66;
+  const casadi_real x4_3 = a4[3];
+  const casadi_real t68 = x4_3 + x4_3;
+  const casadi_real t69 = t68 * x4_1;
+  const casadi_real t70 = x4_2 + x4_2;
+  const casadi_real t71 = t70 * x4_1;
+  const casadi_real t72 = x3_0 * x3_0;
+  const casadi_real t73 = t71 * t72;
+  const casadi_real t74 = t69 + t73;
+  const casadi_real t75 = t67 * t74;
+  const casadi_real t76 = t63 / t75;
+  const casadi_real t77 = x1_0 + x1_1;
+  const casadi_real t78 = x3_0 * x4_2;
+  const casadi_real t79 = t78 * x4_1;
+  const casadi_real t80 = t46 * t46;
+  const casadi_real t81 = t79 * t80;
+  const casadi_real t82 = t77 - t81;
+  const casadi_real t83 = x4_2 * x4_1;
+  const casadi_real t84 = t83 * t39;
+  const casadi_real t85 = t82 / t84;
+  const casadi_real t86 = t76 - t85;
+  const casadi_real t87 = x2_1 + x2_1;
+  const casadi_real t88 = t87 * x4_1;
+  const casadi_real t89 = t88 - t66;
+  const casadi_real t90 = t89 * t74;
+  const casadi_real t91 = t63 / t90;
+  const casadi_real t92 = t42 - x4_1;
+  const casadi_real t93 = t83 * t92;
+  const casadi_real t94 = t82 / t93;
+  const casadi_real t95 = t91 + t94;
+  const casadi_real t96 = -t95;
+  if (res[0] != NULL) {
+    res[0][0] = t26;
+    res[0][1] = t37;
+    res[0][2] = t46;
+    res[0][3] = t86;
+    res[0][4] = t96;
+  }
+  (void)iw;
+  (void)w;
+  (void)mem;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_skid_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_skid_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void trackslip_plant_ode_skid_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_plant_ode_skid_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int trackslip_plant_ode_skid_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real trackslip_plant_ode_skid_default_in(casadi_int i) {
+  (void)i;
+  return 0.0F;
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_skid_name_in(casadi_int i) {
+  static const char* const names[5] = {"x", "tau", "slips", "skid", "p"};
+  const char* name = NULL;
+  if ((i >= 0) && (i < 5)) {
+    name = names[i];
+  }
+  return name;
+}
+
+CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_skid_name_out(casadi_int i) {
+  static const char* const names[1] = {"xdot"};
+  const char* name = NULL;
+  if ((i >= 0) && (i < 1)) {
+    name = names[i];
+  }
+  return name;
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_skid_sparsity_in(casadi_int i) {
+  static const casadi_int* const patterns[5] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s3};
+  const casadi_int* pattern = NULL;
+  if ((i >= 0) && (i < 5)) {
+    pattern = patterns[i];
+  }
+  return pattern;
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_skid_sparsity_out(casadi_int i) {
+  static const casadi_int* const patterns[1] = {trackslip_model_s0};
+  const casadi_int* pattern = NULL;
+  if ((i >= 0) && (i < 1)) {
+    pattern = patterns[i];
+  }
+  return pattern;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg != NULL) {
+    *sz_arg = trackslip_plant_ode_skid_SZ_ARG;
+  }
+  if (sz_res != NULL) {
+    *sz_res = trackslip_plant_ode_skid_SZ_RES;
+  }
+  if (sz_iw != NULL) {
+    *sz_iw = trackslip_plant_ode_skid_SZ_IW;
+  }
+  if (sz_w != NULL) {
+    *sz_w = trackslip_plant_ode_skid_SZ_W;
+  }
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg != NULL) {
     *sz_arg = 5 * (casadi_int)sizeof(const casadi_real*);
   }

@@ -7,6 +7,8 @@
  *     add 6, cos 1, div 4, mul 27, neg 2, sin 1, sub 6
  *   trackslip_plant_ode_slip_rate: 58 operations
  *     add 8, cos 1, div 4, mul 36, neg 2, sin 1, sub 6
+ *   trackslip_plant_ode_skid: 97 operations
+ *     add 17, cos 1, div 10, mul 52, neg 1, sin 1, sub 15
  *   trackslip_controller: 102 operations
  *     add 19, cos 2, div 9, mul 53, sin 2, sub 17
  *   trackslip_controller_paper: 101 operations
@@ -101,6 +103,33 @@ int trackslip_plant_ode_slip_rate_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define trackslip_plant_ode_slip_rate_SZ_RES 1
 #define trackslip_plant_ode_slip_rate_SZ_IW 0
 #define trackslip_plant_ode_slip_rate_SZ_W 0
+
+/* trackslip_plant_ode_skid: (x[5], tau[2], slips[2], skid[2], p[4]) -> (xdot[5]); 97 operations
+ *
+ * trackslip-gen's skid-steering plant (derive/skid.py, not in the paper): x_dot = (S(q)xi,
+ * xi_dot) for x = (X, Y, psi, omega_L, omega_R) with a slip ratio per track, slips = (i_L,
+ * i_R), the lateral skid of the ICR's longitudinal offset and the turning resistance, skid
+ * = (x_0, c_t), torques tau and p = (b, r, m, I); with i_L = i_R = i and x_0 = c_t = 0 it
+ * is trackslip_plant_ode (claims skid-reduces-to-paper-*).
+ */
+int trackslip_plant_ode_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int trackslip_plant_ode_skid_checkout(void);
+void trackslip_plant_ode_skid_release(int mem);
+void trackslip_plant_ode_skid_incref(void);
+void trackslip_plant_ode_skid_decref(void);
+casadi_int trackslip_plant_ode_skid_n_in(void);
+casadi_int trackslip_plant_ode_skid_n_out(void);
+casadi_real trackslip_plant_ode_skid_default_in(casadi_int i);
+const char* trackslip_plant_ode_skid_name_in(casadi_int i);
+const char* trackslip_plant_ode_skid_name_out(casadi_int i);
+const casadi_int* trackslip_plant_ode_skid_sparsity_in(casadi_int i);
+const casadi_int* trackslip_plant_ode_skid_sparsity_out(casadi_int i);
+int trackslip_plant_ode_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int trackslip_plant_ode_skid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define trackslip_plant_ode_skid_SZ_ARG 5
+#define trackslip_plant_ode_skid_SZ_RES 1
+#define trackslip_plant_ode_skid_SZ_IW 0
+#define trackslip_plant_ode_skid_SZ_W 0
 
 /* trackslip_controller: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat, gains[5], p[4]) -> (tau[2], a_hat_dot, e[5]); 102 operations
  *
