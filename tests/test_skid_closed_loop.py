@@ -1,0 +1,69 @@
+"""The generated skid controller closing the loop on the generated skid plant (issue 20):
+the Lyapunov function of derive/skid_control.py, with the true slips, ICR offset and turning
+resistance, never increases along the run, as claim skid-V-dot-at-ICR says; e1, e3 and e_d
+go to zero. e2 and the estimates need not: with a slip estimate per track, η = T(0)·diag(θ_kâ_k)
+·T(0)⁻¹η_c has a one-parameter family of equilibria with e1 = e3 = e_d = 0 and e2 ≠ 0 (two
+gains, one more unknown than the single-slip design's, whose only equilibrium near 0 has
+e2 = 0). Run for 40 s, this loop ends at e2 = 0.032 with â = (1.43, 1.35) against the true
+(1.25, 1.43). Tracking the body's origin (d = 0) instead of the ICR's point makes V grow:
+the unmatched term of claim skid-unmatched."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+from trackslip_gen.derive import paper, skid, skid_control
+from trackslip_gen.derive.symbols import Iz, b, e1, e2, e3, e4, e5, gamma, k2, k4, m, r
+
+from trackslip_gen import committed, layout
+
+P = [0.65, 0.35, 8.0, 0.6]  # b, r, m, I
+SLIPS, X0, C_T = (0.2, 0.3), 0.1, 0.5
+GAINS = [2.0, 8.0, 3.0, 10.0, 2.0, 20.0]  # k1..k4, gamma, gamma_p
+ETA_R = [0.5, 0.3]  # a circle
+
+
+def _lyapunov():
+    """V of the run's true parameters as a function of (e, a_hat, p_hat)."""
+    sc = paper.derive_all().skid_control
+    theta = skid_control.theta
+    truth = {theta[0]: 1 - SLIPS[0], theta[1]: 1 - SLIPS[1], skid.x_0: X0, skid.c_t: C_T,
+             b: P[0], r: P[1], m: P[2], Iz: P[3], k2: GAINS[1], k4: GAINS[3], gamma: GAINS[4],
+             skid_control.gamma_p: GAINS[5]}
+    p_hat = [x for row in sc.p_hat for x in row]
+    arguments = [e1, e2, e3, e4, e5, *skid_control.a_hat, *p_hat]
+    return sp.lambdify(arguments, sc.V.xreplace(truth), modules="math")
+
+
+def test_the_skid_loop_on_its_own_model_decreases_its_lyapunov_function():
+    lib = committed.c_library("double", basename=layout.MODEL_BASENAME)
+    plant, controller, reference = (lib.function(name) for name in (
+        "trackslip_plant_ode_skid", "trackslip_controller_skid", "trackslip_reference_ode"))
+    skid_args = ([*SLIPS], [X0, C_T], P)
+
+    def rates(z):
+        q, xi, qr, a_hat, p_hat = z[:3], z[3:5], z[5:8], z[8:10], z[10:]
+        q_dot = np.ravel(plant(z[:5], [0.0, 0.0], *skid_args))[:3]  # q̇ = S(q)ξ needs no τ
+        eta = [q_dot[0] * math.cos(q[2]) + q_dot[1] * math.sin(q[2]), q_dot[2]]  # (v, ω) measured
+        tau, a_dot, p_dot, e = controller(q, xi, eta, qr, ETA_R, [0.0, 0.0], a_hat, p_hat, GAINS, P, X0)
+        x_dot = np.ravel(plant(z[:5], np.ravel(tau), *skid_args))
+        return np.r_[x_dot, np.ravel(reference(qr, ETA_R)), np.ravel(a_dot), np.ravel(p_dot)], np.ravel(e)
+
+    V = _lyapunov()
+    z = np.r_[0.0, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, np.zeros(12)]
+    dt, values, errors = 5e-3, [], []
+    for _ in range(2000):  # 10 s, RK4
+        k1, e = rates(z)
+        values.append(V(*e, *z[8:]))
+        errors.append(e)
+        k2_, _ = rates(z + dt / 2 * k1)
+        k3_, _ = rates(z + dt / 2 * k2_)
+        k4_, _ = rates(z + dt * k3_)
+        z = z + dt / 6 * (k1 + 2 * k2_ + 2 * k3_ + k4_)
+    steps = np.diff(values)
+    assert steps.max() <= 1e-9 * values[0], f"V grows by {steps.max():.3g} in one step"
+    assert values[-1] < 0.05 * values[0]
+    last = np.abs(errors[-1])
+    assert last[0] < 0.05 and last[2] < 0.02 and max(last[3:]) < 1e-3, last
