@@ -91,6 +91,8 @@ class SkidControl:
     p_hat_laws: tuple[tuple[sp.Expr, ...], ...]
     V_dot_closed: sp.Expr  # V̇ under the laws and (15)
     omega_robot: sp.Expr  # the true yaw rate under (15)
+    equilibrium_gains: sp.Matrix  # θ_kâ_k at which e1 = e3 = e_d = 0 is at rest, for any e2
+    equilibrium_rates: sp.Matrix  # ė_c there (zero: `_equilibria`)
 
 
 POINT = sp.Matrix([q[0] + d * sp.cos(psi), q[1] + d * sp.sin(psi), psi])  # P of the pose q
@@ -188,7 +190,25 @@ def derive(sk: Skid) -> SkidControl:
     omega_robot = sp.expand(eta_robot[1].xreplace(COMMAND_15.subs))
     return SkidControl(POINT, e_c_dot, c, xi_d, eta_robot, sp.diag(*theta), F, regressor, parameters,
                        p_hat, p_hat_dot, w, B0.inv() * w, V, V_dot, a_laws, p_laws, closed,
-                       omega_robot)
+                       omega_robot, *_equilibria(e_c_dot, eta_robot))
+
+
+GAIN = sp.Matrix(sp.symbols("g_L g_R", positive=True))  # θ_kâ_k: each track's gain error
+
+
+def _equilibria(e_c_dot: sp.Matrix, eta_robot: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+    """The gains θ_kâ_k at which the loop rests with e1 = e3 = e_d = 0 and any e2, and ė_c
+    there. At e_d = 0 the robot moves at η = T(0)·diag(θ_kâ_k)·T(0)⁻¹η_c; ė1 = ė3 = 0 are two
+    equations linear in the two gains, so each e2 has its own (the estimates' laws, ∝ e1 and
+    sin e3, and the p̂ laws, ∝ e_d, are at rest there too)."""
+    moving = eta_robot.xreplace({e_d[0]: 0, e_d[1]: 0}).xreplace(
+        {a_hat[k]: GAIN[k] / theta[k] for k in range(2)})
+    on_line = {e_c[0]: 0, e_c[2]: 0}
+    rates = (e_c_dot.xreplace({delta: 0}).xreplace(dict(zip(eta, moving, strict=True)))
+             .xreplace(COMMAND_15.subs).xreplace(on_line))
+    gains = sp.Matrix(solve_unique([rates[0], rates[2]], list(GAIN),
+                                   "skid control: the gains at rest with e1 = e3 = e_d = 0"))
+    return gains.applyfunc(sp.factor), rates.xreplace(dict(zip(GAIN, gains, strict=True)))
 
 
 def close_loop(V_dot: sp.Expr, a_laws, p_laws, p_hat_dot) -> sp.Expr:
@@ -287,6 +307,17 @@ def claims(sc: SkidControl) -> list[Claim]:
                    "(x_max − x_min)|e2||ω|/2, so V̇ ≤ −k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² "
                    "+ (x_max − x_min)|e2||ω|/2: no sign, e2 is not in the decay; the errors are "
                    "not shown to converge unless x_0 is known (d = x_0). " + stated),
+        Claim("skid-e2-equilibria", "", SECTION,
+              f"{EXTENSION} with a slip estimate per track the loop rests at e1 = e3 = e_d = 0 "
+              "for any e2: ė_c = 0 at the track gains θ_kâ_k = g_k(e2)",
+              sp.zeros(3, 1), sc.equilibrium_rates, (CONSTANT_PARAMETERS, ICR_TRACKED),
+              domain=domain,
+              note=f"g_L(e2) = {sp.sstr(sc.equilibrium_gains[0])}, g_R(e2) = "
+                   f"{sp.sstr(sc.equilibrium_gains[1])}, both 1 (the true slips) at e2 = 0 only. "
+                   "V̇ ≤ 0 (skid-V-dot-at-ICR) gives e1, e3, e_d → 0, not e2 → 0: the single-slip "
+                   "design has one gain for the two equations, this one two. "
+                   "tests/test_skid_closed_loop.py runs the generated loop into such a rest. "
+                   + stated),
         Claim("skid-projection-weights", "", SECTION,
               f"{EXTENSION} V̇ is affine in every estimate's rate, with ∂V̇/∂â̇_k = θ_kã_k/γ "
               "and ∂V̇/∂p̂̇_kj = θ_kp̃_kj/γ_p", sp.Matrix([e for _, e in rates]),

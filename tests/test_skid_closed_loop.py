@@ -1,12 +1,12 @@
 """The generated skid controller closing the loop on the generated skid plant (issue 20):
 the Lyapunov function of derive/skid_control.py, with the true slips, ICR offset and turning
 resistance, never increases along the run, as claim skid-V-dot-at-ICR says; e1, e3 and e_d
-go to zero. e2 and the estimates need not: with a slip estimate per track, η = T(0)·diag(θ_kâ_k)
-·T(0)⁻¹η_c has a one-parameter family of equilibria with e1 = e3 = e_d = 0 and e2 ≠ 0 (two
-gains, one more unknown than the single-slip design's, whose only equilibrium near 0 has
-e2 = 0). Run for 40 s, this loop ends at e2 = 0.032 with â = (1.43, 1.35) against the true
-(1.25, 1.43). Tracking the body's origin (d = 0) instead of the ICR's point makes V grow:
-the unmatched term of claim skid-unmatched."""
+go to zero. e2 and the estimates need not: the loop rests at e1 = e3 = e_d = 0 for any e2
+(claim skid-e2-equilibria: two track gains θ_kâ_k for the two equations). Run for 40 s,
+this loop ends at e2 = 0.032 with â = (1.43, 1.35) against the true (1.25, 1.43), where that
+claim's gains g_k(0.032) = (1.144, 0.949) are θ_kâ_k = (1.142, 0.947). Tracking the body's
+origin (d = 0) instead of the ICR's point makes V grow: the unmatched term of claim
+skid-unmatched."""
 
 from __future__ import annotations
 

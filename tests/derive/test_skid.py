@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 from trackslip_gen.derive import printed, skid, skid_control
 from trackslip_gen.derive.skid_control import close_loop
-from trackslip_gen.derive.symbols import e4, e5, k4, r
+from trackslip_gen.derive.symbols import b, e2, e4, e5, k2, k4, omega_r, r, v_r
 
 from trackslip_gen.claims import check
 
@@ -116,3 +116,15 @@ def test_lyapunov_derivative_at_the_icr_is_never_positive(derivation):
         point = {s: rng.uniform(0.1, 3) if s.is_positive else rng.uniform(-3, 3)
                  for s in V_dot.free_symbols}
         assert float(V_dot.xreplace(point)) <= 1e-9
+
+
+def test_any_lateral_error_is_a_rest_of_the_two_slip_loop(derivation):
+    """skid-e2-equilibria holds, and it is not the trivial rest: the gains are the true ones
+    (θ_kâ_k = 1) at e2 = 0 and differ from them at any other e2."""
+    sc = derivation.skid_control
+    result = check(control_claim(sc, "skid-e2-equilibria"))
+    assert result.verdict == "holds" and result.evidence == "symbolic"
+    values = {b: 0.65, k2: 8.0, v_r: 0.5, omega_r: 0.3}
+    assert sc.equilibrium_gains.xreplace({e2: 0}) == sp.Matrix([1, 1])
+    off = sc.equilibrium_gains.xreplace({**values, e2: 0.05})
+    assert all(abs(g - 1) > 0.01 for g in off)
