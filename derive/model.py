@@ -318,7 +318,8 @@ def _controller_skid(p: Derivation) -> SymbolicFunction:
         *zip(xi_d_dot, xi_d_rate, strict=True),
         *zip(p_hat_dot, itertools.chain(*sc.p_hat_laws), strict=True),
     ]
-    inputs = (*MEASUREMENTS[:-1], ("a_hat", a_hat2), ("p_hat", p_hat),
+    measured = [(name, x) for name, x in MEASUREMENTS if name != "a_hat"]  # â: one per track
+    inputs = (*measured, ("a_hat", a_hat2), ("p_hat", p_hat),
               ("gains", sp.Matrix([*GAINS, skid_control.gamma_p])), ("p", PARAMETERS),
               ("d", sp.Matrix([skid_control.d])))
     outputs = (("tau", sc.torque), ("a_hat_dot", a_hat2_dot), ("p_hat_dot", p_hat_dot),
