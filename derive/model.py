@@ -236,12 +236,17 @@ def _tracking_error(p: Derivation) -> SymbolicFunction:
         "estimated pose).")
 
 
+def _velocity_law() -> tuple[sp.Matrix, sp.Matrix]:
+    """(15), adopted as printed, and its rate by the chain rule with ė_c kept symbolic."""
+    law = printed.EQ15_ETA_C
+    return law, law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
+
+
 def _desired_velocity_steps(p: Derivation, update_law: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
     """(13), (15), the update law, ξ_d with â, (17), and ξ̇_d by the chain rule with ė from
     (14) at the measured body velocity η: the steps both designs share."""
     s, ad = p.backstepping, p.adaptation
-    eta_c_law = printed.EQ15_ETA_C  # (15), adopted as printed
-    eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
+    eta_c_law, eta_c_rate = _velocity_law()
     xi_d_law = ad.T_inv_hat * eta_c
     xi_d_rate = xi_d_law.jacobian(sp.Matrix([*eta_c, a_hat])) * sp.Matrix([*eta_c_dot, a_hat_dot])
     return [
@@ -304,8 +309,7 @@ def _controller_skid(p: Derivation) -> SymbolicFunction:
     sc = p.skid_control
     a_hat2, a_hat2_dot = skid_control.a_hat, skid_control.a_hat_dot
     p_hat, p_hat_dot = (sp.Matrix([*itertools.chain(*x)]) for x in (sc.p_hat, sc.p_hat_dot))
-    eta_c_law = printed.EQ15_ETA_C
-    eta_c_rate = eta_c_law.jacobian(sp.Matrix([*e_c, *eta_r])) * sp.Matrix([*e_dot[:3], dv_r, domega_r])
+    eta_c_law, eta_c_rate = _velocity_law()
     xi_d_rate = sc.xi_d.jacobian(sp.Matrix([*eta_c, *a_hat2])) * sp.Matrix([*eta_c_dot, *a_hat2_dot])
     steps = [
         *zip(e_c, tracking_error(sc.point, q_r), strict=True),
