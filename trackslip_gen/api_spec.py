@@ -92,6 +92,11 @@ def _errors() -> tuple[Error, ...]:
 ERRORS = _errors()
 
 
+def error_meaning(code: int) -> str:
+    """The text of the C API's return ``code`` (`ERRORS`)."""
+    return next((e.meaning for e in ERRORS if e.value == code), "unknown error code")
+
+
 # The estimator's state s and the storage of its covariance P (derive/estimator.py's STATE
 # and UPPER, as plain data for the renderers; tests/derive/test_estimator.py checks them):
 # P travels as its upper triangle, row by row.

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trackslip_gen import api_spec
 from trackslip_gen.sim import entry_points, sil
 from trackslip_gen.sim.config import Scenario
 from trackslip_gen.sim.engine import MEASURED, SAMPLE, LostError, MujocoPlant
@@ -94,7 +95,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
         raise diverged(float(t_fail[0]), s.sim.state_bound, "milder gains or a torque limit")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
-                              f"{sil.error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
+                              f"{api_spec.error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
     if progress is not None:
         progress(n_periods, n_periods)
     rows = rows[:count]

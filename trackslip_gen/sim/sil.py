@@ -222,7 +222,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
                        "a shorter controller.period or measurement.delay, or milder gains")
     if count < 0:
         raise DivergenceError(f"the controller API failed at t = {t_fail[0]:.6g} s: "
-                              f"{error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
+                              f"{api.error_meaning(int(code[0]))} ({int(code[0])})", float(t_fail[0]))
     if progress is not None:
         progress(1, 1)
     rows = rows[:count]
@@ -237,8 +237,3 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
 def seed_of(halves: np.ndarray) -> int:
     """measurement.seed from its two halves in the setup array."""
     return int(halves[0]) * SEED_HALF + int(halves[1])
-
-
-def error_meaning(code: int) -> str:
-    """The text of the controller API's error ``code`` (api_spec.ERRORS)."""
-    return next((e.meaning for e in api.ERRORS if e.value == code), "unknown error code")
