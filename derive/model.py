@@ -323,10 +323,10 @@ def _controller_skid(p: Derivation) -> SymbolicFunction:
         *zip(p_hat_dot, itertools.chain(*sc.p_hat_laws), strict=True),
     ]
     measured = [(name, x) for name, x in MEASUREMENTS if name != "a_hat"]  # â: one per track
-    inputs = (*measured, ("a_hat", a_hat2), ("p_hat", p_hat),
-              ("gains", sp.Matrix([*GAINS, skid_control.gamma_p])), ("p", PARAMETERS),
-              ("d", sp.Matrix([skid_control.d])))
-    outputs = (("tau", sc.torque), ("a_hat_dot", a_hat2_dot), ("p_hat_dot", p_hat_dot),
+    inputs = (*measured, ("a_hat_lr", a_hat2), ("p_hat", p_hat),
+              ("gains", sp.Matrix([*GAINS, skid_control.gamma_p])),
+              ("p", sp.Matrix([*PARAMETERS, skid_control.d])))
+    outputs = (("tau", sc.torque), ("a_hat_lr_dot", a_hat2_dot), ("p_hat_dot", p_hat_dot),
                ("e", sp.Matrix([*e_c, *e_d])))
     return SymbolicFunction(
         "trackslip_controller_skid", inputs, tuple(steps), outputs,
@@ -336,8 +336,8 @@ def _controller_skid(p: Derivation) -> SymbolicFunction:
         "with ė_c of P at the measured body velocity η (exact when d is the ICR's offset x_0), "
         "and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4 T(0)ᵀc + Y p̂ with the "
         "regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped parameters' estimates p̂, "
-        "p̂̇ = −γ_p e_d Y/k4 row by row; it returns τ, â̇, p̂̇ and e = (e_c, e_d). "
-        "gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I).")
+        "p̂̇ = −γ_p e_d Y/k4 row by row; it returns τ, (â̇_L, â̇_R), p̂̇ and e = (e_c, e_d). "
+        "a_hat_lr = (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I, d).")
 
 
 def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunction,

@@ -254,7 +254,7 @@ def test_corrected_controller_backends_equal_the_symbolic_model(args, theta_hat,
        gamma_p=_floats(0.5, 20), d=_floats(-0.5, 0.5))
 def test_skid_controller_backends_equal_the_symbolic_model(args, a_hat, p_hat, gamma_p, d):
     name = "trackslip_controller_skid"
-    args = (*args[:6], a_hat, p_hat, [*args[7], gamma_p], args[8], d)
+    args = (*args[:6], a_hat, p_hat, [*args[7], gamma_p], [*args[8], d])
     _assert_backends_match(name, args)
 
 

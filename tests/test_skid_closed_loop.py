@@ -47,7 +47,7 @@ def test_the_skid_loop_on_its_own_model_decreases_its_lyapunov_function():
         q, xi, qr, a_hat, p_hat = z[:3], z[3:5], z[5:8], z[8:10], z[10:]
         q_dot = np.ravel(plant(z[:5], [0.0, 0.0], *skid_args))[:3]  # q̇ = S(q)ξ needs no τ
         eta = [q_dot[0] * math.cos(q[2]) + q_dot[1] * math.sin(q[2]), q_dot[2]]  # (v, ω) measured
-        tau, a_dot, p_dot, e = controller(q, xi, eta, qr, ETA_R, [0.0, 0.0], a_hat, p_hat, GAINS, P, X0)
+        tau, a_dot, p_dot, e = controller(q, xi, eta, qr, ETA_R, [0.0, 0.0], a_hat, p_hat, GAINS, [*P, X0])
         x_dot = np.ravel(plant(z[:5], np.ravel(tau), *skid_args))
         return np.r_[x_dot, np.ravel(reference(qr, ETA_R)), np.ravel(a_dot), np.ravel(p_dot)], np.ravel(e)
 

@@ -16,8 +16,8 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from trackslip_gen import __version__, contract
-from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS
+from trackslip_gen import __version__, api_spec, contract
+from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Field
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
@@ -46,12 +46,15 @@ A_MAX_DEFAULT = 10.0
 
 # What the API passes each controller input (trackslip_ctl_step, and the test rigs' kernel
 # calls of KERNEL_CALLS) is the contract table's (trackslip_gen.contract); the inputs, their
-# order and sizes are the kernel's. Where each output goes (the step's locals and the kernel
-# calls' parameters), with the size the API reads.
-RESULTS = {"tau": ("torque", 2), "a_hat_dot": ("&rate[0]", 1), "theta_hat_dot": ("&rate[1]", 1),
-           "e": ("error", 5)}
-# The adapted estimates, in the order of `rate`, with the bounds they are projected onto.
-ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max")}
+# order and sizes are the kernel's. Where the torque and the tracking error go (the step's
+# locals and the kernel calls' parameters), with the size the API reads; each estimate's
+# rate ``<estimate>_dot`` goes to the step's ``rate``, the estimates one after another.
+RESULTS = {"tau": ("torque", 2), "e": ("error", 5)}
+# The adapted estimates (the ctl fields of that name, with their rates ``<name>_dot``), in
+# the order of `rate`, with the ctl fields of the bounds each entry is projected onto (None:
+# not projected). Their sizes are the kernels' ports (an array when larger than 1).
+ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max"),
+             "a_hat_lr": ("a_min", "a_max"), "p_hat": (None, None)}
 # Inputs that change every step (a_hat, theta_hat, gains and p are validated by
 # trackslip_ctl_init), with the error code of a NaN or infinity in them.
 STEP_RUNTIME = (("q", "TRACKSLIP_E_Q"), ("xi", "TRACKSLIP_E_XI"), ("eta", "TRACKSLIP_E_ETA"),
@@ -120,33 +123,78 @@ def _signature(functions: Mapping[str, ca.Function], kernel: str
                    for i in range(f.n_in()))
     outputs = tuple((f.name_out(i), f.numel_out(i)) for i in range(f.n_out()))
     for name, size in outputs:
-        if name not in RESULTS or RESULTS[name][1] != size:
+        if name in RESULTS:
+            known = RESULTS[name][1] == size
+        else:
+            estimate = name.removesuffix("_dot")
+            known = estimate in ESTIMATES and (estimate, size) in {(n, s) for n, s, _ in inputs}
+        if not known:
             raise ValueError(f"{kernel} output {name}[{size}]: the controller API reads "
-                             + ", ".join(f"{n}[{s}]" for n, (_, s) in RESULTS.items()))
+                             + ", ".join(f"{n}[{s}]" for n, (_, s) in RESULTS.items())
+                             + " and the rate <estimate>_dot of each estimate it adapts, of "
+                             f"the estimate's size ({', '.join(ESTIMATES)})")
     missing = {"tau", "e"} - {name for name, _ in outputs}
     if missing:
         raise ValueError(f"{kernel} has no output {', '.join(sorted(missing))}")
     return inputs, outputs
 
 
+def _layout(functions: Mapping[str, ca.Function], law: Law, port: str,
+            fields: tuple[Field, ...]) -> tuple[Field, ...]:
+    """The fields of trackslip_params or trackslip_gains that ``law`` reads, in its kernel's
+    order (`api_spec.used`); a ValueError unless the kernel's ``port`` has that size."""
+    used = api_spec.used(fields, law.name)
+    size = functions[law.kernel].numel_in(functions[law.kernel].index_in(port))
+    if size != len(used):
+        raise ValueError(f"{law.kernel} takes {port}[{size}]; law {law.name} reads the "
+                         f"{len(used)} fields {', '.join(f.name for f in used)} (api_spec)")
+    return used
+
+
 def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
-    """The template context of one law: its kernel's call and the step's input prechecks."""
+    """The template context of one law: its kernel's call, the step's input prechecks, its
+    estimates (name, offset in ``rate``, size, the C of an entry and of its rate, bounds) and
+    its parameters' and gains' layout."""
     inputs, outputs = _signature(functions, law.kernel)
     step = _kernel(functions, law.kernel, inputs, outputs)
     sizes = {name: size for name, size, _ in inputs}
     where = {name: expr for name, _, expr in inputs}
     codes = dict(STEP_RUNTIME)
     names = {name for name, _ in outputs}
-    estimates = [e for e in ESTIMATES if f"{e}_dot" in names]
+    estimates, at = [], 0
+    for name in (e for e in ESTIMATES if f"{e}_dot" in names):
+        size, index = sizes[name], "[j]" if sizes[name] > 1 else ""
+        rate = f"rate[{at}]" if size == 1 else f"rate[{at} + j]" if at else "rate[j]"
+        estimates.append({"name": name, "at": at, "size": size, "field": name + index,
+                          "rate_field": f"{name}_dot{index}", "rate": rate,
+                          "bounds": ESTIMATES[name]})
+        at += size
+    offset = {f"{e['name']}_dot": e["at"] for e in estimates}
     (kernel,) = kernels([functions[law.kernel]])
-    tested = ("tau", *(f"{e}_dot" for e in estimates))
+    tested = ("tau", *offset)
     step["prechecks"] = [(where[name], sizes[name], codes[name]) for name in
                          unguarded_inputs(kernel, [n for n, _ in STEP_RUNTIME if n in sizes], tested)]
-    step["results"] = [f"res[{i}] = {RESULTS[name][0]};" for i, (name, _) in enumerate(outputs)]
-    step["estimates"] = [(name, n, *ESTIMATES[name]) for n, name in enumerate(estimates)]
-    step["rate_test"] = " + ".join(f"(rate[{n}] * TRACKSLIP_ZERO)" for n in range(len(estimates)))
+    step["results"] = [f"res[{i}] = {RESULTS[name][0] if name in RESULTS else f'&rate[{offset[name]}]'};"
+                       for i, (name, _) in enumerate(outputs)]
+    step["estimates"] = estimates
+    step["n_rates"] = at
+    terms = [f"(rate[{n}] * TRACKSLIP_ZERO)" for n in range(at)]
+    step["rate_test"] = " +\n          ".join(" + ".join(terms[k:k + 3]) for k in range(0, at, 3))
     return {**step, "law": law.name, "macro": law.macro, "value": law.value,
-            "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}"}
+            "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}",
+            "params": _layout(functions, law, "p", PARAMS),
+            "gains": _layout(functions, law, "gains", GAINS)}
+
+
+def _arrays(laws: Sequence[dict]) -> list[tuple[str, int]]:
+    """The estimates kept as arrays in trackslip_ctl (size > 1), with their sizes."""
+    sizes = {}
+    for law in laws:
+        for e in law["estimates"]:
+            if sizes.setdefault(e["name"], e["size"]) != e["size"]:
+                raise ValueError(f"the estimate {e['name']} has the sizes {sizes[e['name']]} and "
+                                 f"{e['size']} in two laws' kernels")
+    return [(name, size) for name, size in sizes.items() if size > 1]
 
 
 def law_contexts(functions: Mapping[str, ca.Function]) -> list[dict]:
@@ -201,7 +249,8 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "resolution_40": f"{_resolution(40.0, precision):.1e}",
         "kernels": [*laws, reference],
         "laws": laws,
-        "estimates": ESTIMATES,
+        "arrays": _arrays(laws),
+        "n_rates": max(law["n_rates"] for law in laws),
         "ref_step": reference,
         "zero": lit(0.0),
         "one": lit(1.0),

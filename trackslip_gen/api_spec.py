@@ -34,6 +34,9 @@ PARAMS = (
     Field("r", "sprocket radius", "radius of the driving sprockets (wheels)", "m", "TRACKSLIP_E_R"),
     Field("m", "mass", "mass of the robot", "kg", "TRACKSLIP_E_M"),
     Field("I", "yaw inertia", "moment of inertia about the vertical axis", "kg m^2", "TRACKSLIP_E_I"),
+    Field("d", "tracked point", "offset ahead of the body origin of the point the skid law tracks "
+          "(the ICR's longitudinal offset x_0 when known)", "m", "TRACKSLIP_E_D", "skid",
+          zero="the body origin"),
 )
 GAINS = (
     Field("k1", "gain k1", "gain of the along-track error e1", "1/s", "TRACKSLIP_E_K1"),
@@ -44,7 +47,18 @@ GAINS = (
           zero="no adaptation"),
     Field("gamma2", "adaptation gain", "adaptation gain of theta_hat (corrected law only)",
           "s", "TRACKSLIP_E_GAMMA2", "corrected", zero="no adaptation"),
+    Field("gamma_p", "adaptation gain", "adaptation gain of the lumped parameters p_hat (skid law "
+          "only)", "1", "TRACKSLIP_E_GAMMA_P", "skid", zero="no adaptation"),
 )
+
+
+ROBOT = tuple(f for f in PARAMS if not f.law)  # the robot's own: every law's, the estimator's
+
+
+def used(fields: tuple[Field, ...], law: str) -> tuple[Field, ...]:
+    """The fields of ``fields`` that ``law`` reads, in table order: its kernel's layout of
+    trackslip_params (p) or trackslip_gains (gains)."""
+    return tuple(f for f in fields if f.law in ("", law))
 
 
 @dataclass(frozen=True)
@@ -54,6 +68,7 @@ class Error:
     name: str
     value: int
     meaning: str
+    law: str = ""  # returned only by this law's init: its text is in builds with that law only
 
 
 def _errors() -> tuple[Error, ...]:
@@ -63,10 +78,10 @@ def _errors() -> tuple[Error, ...]:
         ("TRACKSLIP_E_NOT_INIT", "the controller or estimator was not initialised by a successful "
                                  "trackslip_ctl_init or trackslip_est_init"),
         ("TRACKSLIP_E_LAW", "law is not a TRACKSLIP_LAW_ value compiled into this build"),
-        *((f.error, f"p->{f.name} ({f.label}) must be finite and > 0") for f in PARAMS),
-        *((f.error, f"gains->{f.name} ({f.label}) must be finite and "
+        *((f.error, f"{struct}->{f.name} ({f.label}) must be finite and "
            + (f">= 0 (0: {f.zero})" if f.zero else "> 0")
-           + (f" (law {f.law})" if f.law else "")) for f in GAINS),
+           + (f" (law {f.law})" if f.law else ""))
+          for struct, fields in (("p", PARAMS), ("gains", GAINS)) for f in fields),
         ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
         ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
@@ -86,7 +101,9 @@ def _errors() -> tuple[Error, ...]:
         ("TRACKSLIP_E_FIX", "the pose fix has a NaN or an infinity"),
         ("TRACKSLIP_E_FIX_STAMP", "the pose fix is not newer than the last one accepted"),
     ]
-    return tuple(Error(name, -n, meaning) for n, (name, meaning) in enumerate(listed))
+    law_of = {f.error: f.law for f in (*PARAMS, *GAINS)}
+    return tuple(Error(name, -n, meaning, law_of.get(name, ""))
+                 for n, (name, meaning) in enumerate(listed))
 
 
 ERRORS = _errors()

@@ -47,7 +47,7 @@ class Source:
 
 def _gains(s: Scenario) -> tuple[float, ...]:
     c = s.controller
-    return (*c.k, c.gamma, c.gamma2)
+    return (*c.k, c.gamma, c.gamma2, c.gamma_p)
 
 
 def _bounds(s: Scenario) -> tuple[float, ...]:
@@ -66,10 +66,13 @@ TABLE = (
            scenario=lambda s: (0.0, 0.0)),
     Source("a_hat", "estimate of a = 1/(1 - i)", api="&ctl->a_hat"),
     Source("theta_hat", "estimate of 1 - i (corrected design)", api="&ctl->theta_hat"),
-    Source("gains", "(k1, k2, k3, k4, gamma, gamma2), the first n a law takes",
-           api="ctl->gains", scenario=_gains),
-    Source("p", "robot parameters (b, r, m, I)", api="ctl->p",
-           scenario=lambda s: (s.robot.b, s.robot.r, s.robot.m, s.robot.I)),
+    Source("gains", "(k1, k2, k3, k4, gamma, gamma2, gamma_p): a closed loop takes the first n; "
+           "the API keeps the law's own (api_spec.used)", api="ctl->gains", scenario=_gains),
+    Source("p", "robot parameters (b, r, m, I) and the skid law's tracked point d: as gains",
+           api="ctl->p",
+           scenario=lambda s: (s.robot.b, s.robot.r, s.robot.m, s.robot.I, s.controller.d)),
+    Source("a_hat_lr", "estimates of a_L, a_R, one per track (skid law)", api="ctl->a_hat_lr"),
+    Source("p_hat", "estimates of the 12 lumped parameters (skid law)", api="ctl->p_hat"),
     Source("p_plant", "the true robot's parameters (b, r, m, I): the plant and its sensor",
            scenario=lambda s: (s.plant.b, s.plant.r, s.plant.m, s.plant.I)),
     Source("tau_max", "torque saturation, N m (0: none)", scenario=lambda s: (s.controller.tau_max,)),

@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from trackslip_gen import __version__
-from trackslip_gen.api_spec import EST_DIAGONAL, EST_STATE, EST_THETA, EST_UPPER, PARAMS
+from trackslip_gen.api_spec import EST_DIAGONAL, EST_STATE, EST_THETA, EST_UPPER, ROBOT
 from trackslip_gen.emit.c import literal
 from trackslip_gen.layout import (
     API_BASENAME,
@@ -122,7 +122,7 @@ def render_est_api(functions: Mapping[str, ca.Function], precision: str) -> dict
     ]
     top = float(np.finfo(np.float32 if precision == "float" else np.float64).max)
     context = {"header": header, "api": API_BASENAME, "kernels_file": ESTIMATOR_BASENAME,
-               "real": precision, "params": PARAMS, "state": EST_STATE, "n_p": len(EST_UPPER),
+               "real": precision, "params": ROBOT, "state": EST_STATE, "n_p": len(EST_UPPER),
                "magic": f"0x{MAGIC:08X}", "theta": EST_THETA,
                "theta_variance": EST_UPPER.index((EST_THETA, EST_THETA)),
                "theta_cross": [k for k, (r, c) in enumerate(EST_UPPER)

@@ -3,8 +3,8 @@ each law's generated controller and closed loop (derive/model.py, trackslip_gen.
 and for the laws the MCU controller API offers (`API_LAWS`) the value of its
 ``TRACKSLIP_LAW_`` macro and its step budget on a Cortex-M4F (``make mcu``).
 
-Plain data (no CasADi): the simulation (its closed loops, by their place in `LAWS`, which is
-the C driver's law code), the scenario schema, the API's renderers and the firmware rigs
+Plain data (no CasADi): the simulation (its closed loops, by their place in `CONTINUOUS`,
+which is the C driver's law code), the scenario schema, the API's renderers and the firmware rigs
 read it.
 """
 
@@ -20,7 +20,8 @@ class Law:
 
     name: str
     kernel: str  # the controller: torque, the estimates' rates, the tracking error
-    closed_loop: str  # plant, reference, measurement and this controller: ż
+    closed_loop: str | None  # plant, reference, measurement and this controller: ż; None:
+    # the law runs only through the MCU API (the sampled loop, controller.period > 0)
     summary: str
     value: int | None = None  # TRACKSLIP_LAW_<NAME>; None: not in the MCU API
     step_budget: int | None = None  # instructions per trackslip_ctl_step (max), Cortex-M4F
@@ -39,7 +40,12 @@ LAWS = (
     Law("corrected", "trackslip_controller_corrected", "trackslip_closed_loop_corrected",
         "the corrected design of derive/correction.py, proved (recommended)",
         value=1, step_budget=480),
+    Law("skid", "trackslip_controller_skid", None,
+        "trackslip-gen's skid-steering design of derive/skid_control.py (not in the paper): a "
+        "slip estimate per track and 12 lumped dynamic parameters, tracking the point at the "
+        "offset d", value=2, step_budget=650),
 )
 NAMES = tuple(law.name for law in LAWS)
+CONTINUOUS = tuple(law.name for law in LAWS if law.closed_loop)  # with a generated closed loop
 BY_NAME = {law.name: law for law in LAWS}
 API_LAWS = tuple(law for law in LAWS if law.value is not None)  # in TRACKSLIP_LAW_ order

@@ -14,6 +14,8 @@
  *     kernel trackslip_controller of trackslip_model.c.
  *   TRACKSLIP_LAW_CORRECTED (1): the corrected design of derive/correction.py, proved (recommended);
  *     kernel trackslip_controller_corrected of trackslip_model.c.
+ *   TRACKSLIP_LAW_SKID (2): trackslip-gen's skid-steering design of derive/skid_control.py (not in the paper): a slip estimate per track and 12 lumped dynamic parameters, tracking the point at the offset d;
+ *     kernel trackslip_controller_skid of trackslip_model.c.
  *
  * This double build calls libm's sin and cos; on a microcontroller use the float build
  * (generated/c_f32/).
@@ -34,51 +36,56 @@ typedef double trackslip_real;
 #define TRACKSLIP_E_R (-5) /* p->r (sprocket radius) must be finite and > 0 */
 #define TRACKSLIP_E_M (-6) /* p->m (mass) must be finite and > 0 */
 #define TRACKSLIP_E_I (-7) /* p->I (yaw inertia) must be finite and > 0 */
-#define TRACKSLIP_E_K1 (-8) /* gains->k1 (gain k1) must be finite and > 0 */
-#define TRACKSLIP_E_K2 (-9) /* gains->k2 (gain k2) must be finite and > 0 */
-#define TRACKSLIP_E_K3 (-10) /* gains->k3 (gain k3) must be finite and > 0 */
-#define TRACKSLIP_E_K4 (-11) /* gains->k4 (gain k4) must be finite and > 0 */
-#define TRACKSLIP_E_GAMMA (-12) /* gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation) */
-#define TRACKSLIP_E_GAMMA2 (-13) /* gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected) */
-#define TRACKSLIP_E_A_MIN (-14) /* limits->a_min must be finite and >= 1 */
-#define TRACKSLIP_E_A_MAX (-15) /* limits->a_max must be finite and > a_min */
-#define TRACKSLIP_E_TAU_MAX (-16) /* limits->tau_max must be finite and >= 0 */
-#define TRACKSLIP_E_A_HAT (-17) /* a_hat (initial or set) must be finite and in [a_min, a_max] */
-#define TRACKSLIP_E_DT (-18) /* dt must be finite and > 0 */
-#define TRACKSLIP_E_Q (-19) /* the pose q has a NaN or an infinity */
-#define TRACKSLIP_E_XI (-20) /* the wheel speeds xi have a NaN or an infinity */
-#define TRACKSLIP_E_ETA (-21) /* the body velocity eta has a NaN or an infinity */
-#define TRACKSLIP_E_REF (-22) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
-#define TRACKSLIP_E_OUTPUT (-23) /* the result is not finite (or a variance negative): inputs too large for the precision */
-#define TRACKSLIP_E_EST_Q (-24) /* noise->q (process noise) must be finite and >= 0 */
-#define TRACKSLIP_E_SIGMA (-25) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
-#define TRACKSLIP_E_EST_STATE (-26) /* the estimator's initial state s0 must be finite, with theta > 0 */
-#define TRACKSLIP_E_EST_P (-27) /* the initial covariance P0 must be finite and positive definite */
-#define TRACKSLIP_E_GYRO (-28) /* the gyro reading has a NaN or an infinity */
-#define TRACKSLIP_E_FIX (-29) /* the pose fix has a NaN or an infinity */
-#define TRACKSLIP_E_FIX_STAMP (-30) /* the pose fix is not newer than the last one accepted */
+#define TRACKSLIP_E_D (-8) /* p->d (tracked point) must be finite and >= 0 (0: the body origin) (law skid) */
+#define TRACKSLIP_E_K1 (-9) /* gains->k1 (gain k1) must be finite and > 0 */
+#define TRACKSLIP_E_K2 (-10) /* gains->k2 (gain k2) must be finite and > 0 */
+#define TRACKSLIP_E_K3 (-11) /* gains->k3 (gain k3) must be finite and > 0 */
+#define TRACKSLIP_E_K4 (-12) /* gains->k4 (gain k4) must be finite and > 0 */
+#define TRACKSLIP_E_GAMMA (-13) /* gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation) */
+#define TRACKSLIP_E_GAMMA2 (-14) /* gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected) */
+#define TRACKSLIP_E_GAMMA_P (-15) /* gains->gamma_p (adaptation gain) must be finite and >= 0 (0: no adaptation) (law skid) */
+#define TRACKSLIP_E_A_MIN (-16) /* limits->a_min must be finite and >= 1 */
+#define TRACKSLIP_E_A_MAX (-17) /* limits->a_max must be finite and > a_min */
+#define TRACKSLIP_E_TAU_MAX (-18) /* limits->tau_max must be finite and >= 0 */
+#define TRACKSLIP_E_A_HAT (-19) /* a_hat (initial or set) must be finite and in [a_min, a_max] */
+#define TRACKSLIP_E_DT (-20) /* dt must be finite and > 0 */
+#define TRACKSLIP_E_Q (-21) /* the pose q has a NaN or an infinity */
+#define TRACKSLIP_E_XI (-22) /* the wheel speeds xi have a NaN or an infinity */
+#define TRACKSLIP_E_ETA (-23) /* the body velocity eta has a NaN or an infinity */
+#define TRACKSLIP_E_REF (-24) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
+#define TRACKSLIP_E_OUTPUT (-25) /* the result is not finite (or a variance negative): inputs too large for the precision */
+#define TRACKSLIP_E_EST_Q (-26) /* noise->q (process noise) must be finite and >= 0 */
+#define TRACKSLIP_E_SIGMA (-27) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
+#define TRACKSLIP_E_EST_STATE (-28) /* the estimator's initial state s0 must be finite, with theta > 0 */
+#define TRACKSLIP_E_EST_P (-29) /* the initial covariance P0 must be finite and positive definite */
+#define TRACKSLIP_E_GYRO (-30) /* the gyro reading has a NaN or an infinity */
+#define TRACKSLIP_E_FIX (-31) /* the pose fix has a NaN or an infinity */
+#define TRACKSLIP_E_FIX_STAMP (-32) /* the pose fix is not newer than the last one accepted */
 
 /* The control laws, the law argument of trackslip_ctl_init. */
 #define TRACKSLIP_LAW_DERIVED 0 /* the paper's design (9) with the update law solved for in its section 3.2 */
 #define TRACKSLIP_LAW_CORRECTED 1 /* the corrected design of derive/correction.py, proved (recommended) */
+#define TRACKSLIP_LAW_SKID 2 /* trackslip-gen's skid-steering design of derive/skid_control.py (not in the paper): a slip estimate per track and 12 lumped dynamic parameters, tracking the point at the offset d */
 
 /* Default bounds of a_hat: a >= 1 because the slip i >= 0; a_max = 10.0 allows
  * slip up to i = 0.9. */
 #define TRACKSLIP_A_MIN_DEFAULT 1.0
 #define TRACKSLIP_A_MAX_DEFAULT 10.0
 
-/* Physical parameters: every value finite and > 0. */
-#define TRACKSLIP_N_PARAMS 4
+/* Physical parameters: every value finite and > 0 (d >= 0: 0 is the body origin; read by
+ * the skid law only). */
+#define TRACKSLIP_N_PARAMS 5
 typedef struct {
   trackslip_real b; /* distance between the track centre lines, m */
   trackslip_real r; /* radius of the driving sprockets (wheels), m */
   trackslip_real m; /* mass of the robot, kg */
   trackslip_real I; /* moment of inertia about the vertical axis, kg m^2 */
+  trackslip_real d; /* offset ahead of the body origin of the point the skid law tracks (the ICR's longitudinal offset x_0 when known), m */
 } trackslip_params;
 
-/* Controller gains: every value finite and > 0, gamma and gamma2 >= 0 (0: no adaptation;
- * gamma2: read by the corrected law only). */
-#define TRACKSLIP_N_GAINS 6
+/* Controller gains: every value finite and > 0, gamma, gamma2 and gamma_p >= 0 (0: no
+ * adaptation; gamma2: read by the corrected law only, gamma_p by the skid law only). */
+#define TRACKSLIP_N_GAINS 7
 typedef struct {
   trackslip_real k1; /* gain of the along-track error e1, 1/s */
   trackslip_real k2; /* gain of the lateral error e2, 1/m^2 */
@@ -86,7 +93,12 @@ typedef struct {
   trackslip_real k4; /* gain of the wheel-speed errors e4, e5, 1/s */
   trackslip_real gamma; /* adaptation gain of a_hat, 1/m^2 */
   trackslip_real gamma2; /* adaptation gain of theta_hat (corrected law only), s */
+  trackslip_real gamma_p; /* adaptation gain of the lumped parameters p_hat (skid law only), 1 */
 } trackslip_gains;
+
+/* The sizes of the estimates kept as arrays (the laws' kernels' ports). */
+#define TRACKSLIP_N_A_HAT_LR 2
+#define TRACKSLIP_N_P_HAT 12
 
 #define TRACKSLIP_CTL_MAGIC 0x7C5C0DE1u
 

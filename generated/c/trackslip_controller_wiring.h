@@ -26,8 +26,8 @@
 #define TRACKSLIP_WORK(n) (((n) > 0) ? (n) : 1)
 
 /* The laws compiled in: all, or TRACKSLIP_LAW_ONLY (trackslip_controller.h). */
-#if defined(TRACKSLIP_LAW_ONLY) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_DERIVED) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_CORRECTED)
-#error "TRACKSLIP_LAW_ONLY must be one of TRACKSLIP_LAW_DERIVED TRACKSLIP_LAW_CORRECTED"
+#if defined(TRACKSLIP_LAW_ONLY) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_DERIVED) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_CORRECTED) && (TRACKSLIP_LAW_ONLY != TRACKSLIP_LAW_SKID)
+#error "TRACKSLIP_LAW_ONLY must be one of TRACKSLIP_LAW_DERIVED TRACKSLIP_LAW_CORRECTED TRACKSLIP_LAW_SKID"
 #endif
 #if !defined(TRACKSLIP_LAW_ONLY) || (TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_DERIVED)
 #define TRACKSLIP_HAS_LAW_DERIVED 1
@@ -39,6 +39,11 @@
 #else
 #define TRACKSLIP_HAS_LAW_CORRECTED 0
 #endif
+#if !defined(TRACKSLIP_LAW_ONLY) || (TRACKSLIP_LAW_ONLY == TRACKSLIP_LAW_SKID)
+#define TRACKSLIP_HAS_LAW_SKID 1
+#else
+#define TRACKSLIP_HAS_LAW_SKID 0
+#endif
 
 /* Compile-time checks: the kernels take at least the arguments filled in below, in this
  * build's precision (the typedef is C99's static assertion: MISRA deviation 2.3). */
@@ -48,6 +53,9 @@ typedef char trackslip_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)
 #endif
 #if (trackslip_controller_corrected_SZ_ARG < 10) || (trackslip_controller_corrected_SZ_RES < 4)
 #error "trackslip_controller_corrected takes fewer arguments or results than the API passes"
+#endif
+#if (trackslip_controller_skid_SZ_ARG < 10) || (trackslip_controller_skid_SZ_RES < 4)
+#error "trackslip_controller_skid takes fewer arguments or results than the API passes"
 #endif
 #if (trackslip_reference_ode_SZ_ARG < 2) || (trackslip_reference_ode_SZ_RES < 1)
 #error "trackslip_reference_ode takes fewer arguments or results than the API passes"
@@ -67,26 +75,41 @@ static bool trackslip_law_known(int32_t law)
     known = true;
   }
 #endif
+#if TRACKSLIP_HAS_LAW_SKID
+  if (law == TRACKSLIP_LAW_SKID) {
+    known = true;
+  }
+#endif
   return known;
 }
 
 /* The first parameter or gain of law that is invalid (not finite, or not > 0, or < 0 where
- * 0 is allowed), else TRACKSLIP_OK; law is known. */
+ * 0 is allowed), else TRACKSLIP_OK; law is known.  A field another law reads is not tested. */
 static int trackslip_config_error(int32_t law, const trackslip_params* p, const trackslip_gains* gains)
 {
   int rc = TRACKSLIP_OK;
-  if ((rc == TRACKSLIP_OK) && !((p->b > TRACKSLIP_ZERO) && ((p->b * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+  if ((rc == TRACKSLIP_OK) &&
+      !((p->b > TRACKSLIP_ZERO) && ((p->b * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_B;
   }
-  if ((rc == TRACKSLIP_OK) && !((p->r > TRACKSLIP_ZERO) && ((p->r * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+  if ((rc == TRACKSLIP_OK) &&
+      !((p->r > TRACKSLIP_ZERO) && ((p->r * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_R;
   }
-  if ((rc == TRACKSLIP_OK) && !((p->m > TRACKSLIP_ZERO) && ((p->m * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+  if ((rc == TRACKSLIP_OK) &&
+      !((p->m > TRACKSLIP_ZERO) && ((p->m * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_M;
   }
-  if ((rc == TRACKSLIP_OK) && !((p->I > TRACKSLIP_ZERO) && ((p->I * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+  if ((rc == TRACKSLIP_OK) &&
+      !((p->I > TRACKSLIP_ZERO) && ((p->I * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_I;
   }
+#if TRACKSLIP_HAS_LAW_SKID
+  if ((rc == TRACKSLIP_OK) && (law == TRACKSLIP_LAW_SKID) &&
+      !((p->d >= TRACKSLIP_ZERO) && ((p->d * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+    rc = TRACKSLIP_E_D;
+  }
+#endif
   if ((rc == TRACKSLIP_OK) &&
       !((gains->k1 > TRACKSLIP_ZERO) && ((gains->k1 * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_K1;
@@ -107,32 +130,79 @@ static int trackslip_config_error(int32_t law, const trackslip_params* p, const 
       !((gains->gamma >= TRACKSLIP_ZERO) && ((gains->gamma * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_GAMMA;
   }
+#if TRACKSLIP_HAS_LAW_CORRECTED
   if ((rc == TRACKSLIP_OK) && (law == TRACKSLIP_LAW_CORRECTED) &&
       !((gains->gamma2 >= TRACKSLIP_ZERO) && ((gains->gamma2 * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
     rc = TRACKSLIP_E_GAMMA2;
   }
+#endif
+#if TRACKSLIP_HAS_LAW_SKID
+  if ((rc == TRACKSLIP_OK) && (law == TRACKSLIP_LAW_SKID) &&
+      !((gains->gamma_p >= TRACKSLIP_ZERO) && ((gains->gamma_p * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+    rc = TRACKSLIP_E_GAMMA_P;
+  }
+#endif
   return rc;
 }
 
-/* The parameters and gains in the kernels' layout (a gain law does not read: 0). */
+/* The parameters and gains law reads, in its kernel's layout (api_spec.used); 0 after them. */
 static void trackslip_config_store(trackslip_ctl* ctl, int32_t law, const trackslip_params* p,
                                    const trackslip_gains* gains)
 {
-  ctl->p[0] = p->b;
-  ctl->p[1] = p->r;
-  ctl->p[2] = p->m;
-  ctl->p[3] = p->I;
-  ctl->gains[0] = gains->k1;
-  ctl->gains[1] = gains->k2;
-  ctl->gains[2] = gains->k3;
-  ctl->gains[3] = gains->k4;
-  ctl->gains[4] = gains->gamma;
-  ctl->gains[5] = (law == TRACKSLIP_LAW_CORRECTED) ? gains->gamma2 : TRACKSLIP_ZERO;
+  int j;
+  for (j = 0; j < TRACKSLIP_N_PARAMS; ++j) {
+    ctl->p[j] = TRACKSLIP_ZERO;
+  }
+  for (j = 0; j < TRACKSLIP_N_GAINS; ++j) {
+    ctl->gains[j] = TRACKSLIP_ZERO;
+  }
+#if TRACKSLIP_HAS_LAW_DERIVED
+  if (law == TRACKSLIP_LAW_DERIVED) {
+    ctl->p[0] = p->b;
+    ctl->p[1] = p->r;
+    ctl->p[2] = p->m;
+    ctl->p[3] = p->I;
+    ctl->gains[0] = gains->k1;
+    ctl->gains[1] = gains->k2;
+    ctl->gains[2] = gains->k3;
+    ctl->gains[3] = gains->k4;
+    ctl->gains[4] = gains->gamma;
+  }
+#endif
+#if TRACKSLIP_HAS_LAW_CORRECTED
+  if (law == TRACKSLIP_LAW_CORRECTED) {
+    ctl->p[0] = p->b;
+    ctl->p[1] = p->r;
+    ctl->p[2] = p->m;
+    ctl->p[3] = p->I;
+    ctl->gains[0] = gains->k1;
+    ctl->gains[1] = gains->k2;
+    ctl->gains[2] = gains->k3;
+    ctl->gains[3] = gains->k4;
+    ctl->gains[4] = gains->gamma;
+    ctl->gains[5] = gains->gamma2;
+  }
+#endif
+#if TRACKSLIP_HAS_LAW_SKID
+  if (law == TRACKSLIP_LAW_SKID) {
+    ctl->p[0] = p->b;
+    ctl->p[1] = p->r;
+    ctl->p[2] = p->m;
+    ctl->p[3] = p->I;
+    ctl->p[4] = p->d;
+    ctl->gains[0] = gains->k1;
+    ctl->gains[1] = gains->k2;
+    ctl->gains[2] = gains->k3;
+    ctl->gains[3] = gains->k4;
+    ctl->gains[4] = gains->gamma;
+    ctl->gains[5] = gains->gamma_p;
+  }
+#endif
 }
 
 #if TRACKSLIP_HAS_LAW_DERIVED
 /* TRACKSLIP_LAW_DERIVED: trackslip_controller on the step's inputs; when its torque and rates are finite,
- * each estimate integrated over dt by explicit Euler and projected onto its bounds and
+ * each estimate integrated over dt by explicit Euler (and projected onto its bounds) and
  * TRACKSLIP_OK, else TRACKSLIP_E_OUTPUT and ctl untouched. */
 static int trackslip_law_derived(trackslip_ctl* ctl, const trackslip_real q[3],
                                   const trackslip_real xi[2], const trackslip_real eta[2],
@@ -181,7 +251,7 @@ static int trackslip_law_derived(trackslip_ctl* ctl, const trackslip_real q[3],
 
 #if TRACKSLIP_HAS_LAW_CORRECTED
 /* TRACKSLIP_LAW_CORRECTED: trackslip_controller_corrected on the step's inputs; when its torque and rates are finite,
- * each estimate integrated over dt by explicit Euler and projected onto its bounds and
+ * each estimate integrated over dt by explicit Euler (and projected onto its bounds) and
  * TRACKSLIP_OK, else TRACKSLIP_E_OUTPUT and ctl untouched. */
 static int trackslip_law_corrected(trackslip_ctl* ctl, const trackslip_real q[3],
                                   const trackslip_real xi[2], const trackslip_real eta[2],
@@ -236,6 +306,70 @@ static int trackslip_law_corrected(trackslip_ctl* ctl, const trackslip_real q[3]
 }
 #endif
 
+#if TRACKSLIP_HAS_LAW_SKID
+/* TRACKSLIP_LAW_SKID: trackslip_controller_skid on the step's inputs; when its torque and rates are finite,
+ * each estimate integrated over dt by explicit Euler (and projected onto its bounds) and
+ * TRACKSLIP_OK, else TRACKSLIP_E_OUTPUT and ctl untouched. */
+static int trackslip_law_skid(trackslip_ctl* ctl, const trackslip_real q[3],
+                                  const trackslip_real xi[2], const trackslip_real eta[2],
+                                  const trackslip_reference* ref, trackslip_real dt,
+                                  trackslip_real torque[2], trackslip_real* error)
+{
+  const casadi_real* arg[TRACKSLIP_WORK(trackslip_controller_skid_SZ_ARG)];
+  casadi_real* res[TRACKSLIP_WORK(trackslip_controller_skid_SZ_RES)];
+  casadi_int iw[TRACKSLIP_WORK(trackslip_controller_skid_SZ_IW)];
+  casadi_real w[TRACKSLIP_WORK(trackslip_controller_skid_SZ_W)];
+  trackslip_real rate[14];
+  trackslip_real estimate;
+  int j;
+  int rc = TRACKSLIP_OK;
+  arg[0] = q;
+  arg[1] = xi;
+  arg[2] = eta;
+  arg[3] = ref->qr;
+  arg[4] = ref->eta_r;
+  arg[5] = ref->deta_r;
+  arg[6] = ctl->a_hat_lr;
+  arg[7] = ctl->p_hat;
+  arg[8] = ctl->gains;
+  arg[9] = ctl->p;
+  res[0] = torque;
+  res[1] = &rate[0];
+  res[2] = &rate[2];
+  res[3] = error;
+  /* A NaN or infinity in q, xi, eta or ref makes tau or a rate NaN or infinite
+   * (trackslip_gen.api.unguarded_inputs checks it on the kernel), so one test of the
+   * results (and of dt) covers them all on the usual path. */
+  if ((rc == TRACKSLIP_OK) &&
+      ((trackslip_controller_skid(arg, res, iw, w, 0) != 0) ||
+       !(((dt * TRACKSLIP_ZERO) + (torque[0] * TRACKSLIP_ZERO) + (torque[1] * TRACKSLIP_ZERO) +
+          (rate[0] * TRACKSLIP_ZERO) + (rate[1] * TRACKSLIP_ZERO) + (rate[2] * TRACKSLIP_ZERO) +
+          (rate[3] * TRACKSLIP_ZERO) + (rate[4] * TRACKSLIP_ZERO) + (rate[5] * TRACKSLIP_ZERO) +
+          (rate[6] * TRACKSLIP_ZERO) + (rate[7] * TRACKSLIP_ZERO) + (rate[8] * TRACKSLIP_ZERO) +
+          (rate[9] * TRACKSLIP_ZERO) + (rate[10] * TRACKSLIP_ZERO) + (rate[11] * TRACKSLIP_ZERO) +
+          (rate[12] * TRACKSLIP_ZERO) + (rate[13] * TRACKSLIP_ZERO)) == TRACKSLIP_ZERO))) {
+    rc = TRACKSLIP_E_OUTPUT;
+  }
+  if (rc == TRACKSLIP_OK) {
+    /* a_hat_lr: explicit Euler over dt, then the projection onto [a_min, a_max], entry by entry. */
+    for (j = 0; j < 2; ++j) {
+      estimate = ctl->a_hat_lr[j] + (dt * rate[j]);
+      estimate = (estimate < ctl->a_min) ? ctl->a_min : estimate;
+      estimate = (estimate > ctl->a_max) ? ctl->a_max : estimate;
+      ctl->a_hat_lr[j] = estimate;
+      ctl->a_hat_lr_dot[j] = rate[j];
+    }
+    /* p_hat: explicit Euler over dt, entry by entry. */
+    for (j = 0; j < 12; ++j) {
+      estimate = ctl->p_hat[j] + (dt * rate[2 + j]);
+      ctl->p_hat[j] = estimate;
+      ctl->p_hat_dot[j] = rate[2 + j];
+    }
+  }
+  return rc;
+}
+#endif
+
 /* ctl's law (TRACKSLIP_E_LAW when it names none compiled in: ctl was overwritten since its
  * init), its result as trackslip_law_<law>'s. */
 static int trackslip_law_step(trackslip_ctl* ctl, const trackslip_real q[3], const trackslip_real xi[2],
@@ -252,6 +386,11 @@ static int trackslip_law_step(trackslip_ctl* ctl, const trackslip_real q[3], con
 #if TRACKSLIP_HAS_LAW_CORRECTED
     case TRACKSLIP_LAW_CORRECTED:
       rc = trackslip_law_corrected(ctl, q, xi, eta, ref, dt, torque, error);
+      break;
+#endif
+#if TRACKSLIP_HAS_LAW_SKID
+    case TRACKSLIP_LAW_SKID:
+      rc = trackslip_law_skid(ctl, q, xi, eta, ref, dt, torque, error);
       break;
 #endif
     default:
@@ -315,6 +454,11 @@ static const char* trackslip_error_text(int code)
     case TRACKSLIP_E_I:
       text = "p->I (yaw inertia) must be finite and > 0";
       break;
+#if TRACKSLIP_HAS_LAW_SKID
+    case TRACKSLIP_E_D:
+      text = "p->d (tracked point) must be finite and >= 0 (0: the body origin) (law skid)";
+      break;
+#endif
     case TRACKSLIP_E_K1:
       text = "gains->k1 (gain k1) must be finite and > 0";
       break;
@@ -330,9 +474,16 @@ static const char* trackslip_error_text(int code)
     case TRACKSLIP_E_GAMMA:
       text = "gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation)";
       break;
+#if TRACKSLIP_HAS_LAW_CORRECTED
     case TRACKSLIP_E_GAMMA2:
       text = "gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected)";
       break;
+#endif
+#if TRACKSLIP_HAS_LAW_SKID
+    case TRACKSLIP_E_GAMMA_P:
+      text = "gains->gamma_p (adaptation gain) must be finite and >= 0 (0: no adaptation) (law skid)";
+      break;
+#endif
     case TRACKSLIP_E_A_MIN:
       text = "limits->a_min must be finite and >= 1";
       break;

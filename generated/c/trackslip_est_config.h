@@ -24,6 +24,8 @@
 #define TRACKSLIP_EST_N_THETA_CROSS 4
 #define TRACKSLIP_EST_THETA_CROSS {3, 7, 10, 13}
 #define TRACKSLIP_EST_ZERO 0.0
+/* the trackslip_params fields the filter reads, in their order: b, r, m, I */
+#define TRACKSLIP_EST_N_PARAMS 4
 
 #define TRACKSLIP_EST_MAGIC 0x7C5C0E57u
 

@@ -13,7 +13,8 @@
 #include "trackslip_controller.h"
 #include "trackslip_model.h"
 
-#define TRACKSLIP_N_LAWS 2
+#define TRACKSLIP_N_LAWS 3
+#define TRACKSLIP_N_RATES_MAX 14 /* the most rates of one law */
 
 /* TRACKSLIP_LAW_DERIVED: trackslip_controller(arg, res, ...) after this call computes torque[2],
  * rate[1] (the rates of a_hat) and, unless error is NULL, error[5]. */
@@ -62,6 +63,32 @@ static void trackslip_kernel_args_corrected(const trackslip_ctl* ctl, const trac
   res[0] = torque;
   res[1] = &rate[0];
   res[2] = &rate[1];
+  res[3] = error;
+}
+
+/* TRACKSLIP_LAW_SKID: trackslip_controller_skid(arg, res, ...) after this call computes torque[2],
+ * rate[14] (the rates of a_hat_lr[2], p_hat[12]) and, unless error is NULL, error[5]. */
+#define TRACKSLIP_KERNEL_SKID trackslip_controller_skid
+#define TRACKSLIP_N_RATES_SKID 14
+static void trackslip_kernel_args_skid(const trackslip_ctl* ctl, const trackslip_real q[3],
+                                         const trackslip_real xi[2], const trackslip_real eta[2],
+                                         const trackslip_reference* ref, const casadi_real** arg,
+                                         casadi_real** res, trackslip_real torque[2],
+                                         trackslip_real rate[], trackslip_real error[5])
+{
+  arg[0] = q;
+  arg[1] = xi;
+  arg[2] = eta;
+  arg[3] = ref->qr;
+  arg[4] = ref->eta_r;
+  arg[5] = ref->deta_r;
+  arg[6] = ctl->a_hat_lr;
+  arg[7] = ctl->p_hat;
+  arg[8] = ctl->gains;
+  arg[9] = ctl->p;
+  res[0] = torque;
+  res[1] = &rate[0];
+  res[2] = &rate[2];
   res[3] = error;
 }
 

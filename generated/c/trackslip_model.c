@@ -1496,7 +1496,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work_bytes(casadi_int *s
   return 0;
 }
 
-/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat[2], p_hat[12], gains[6], p[4], d) -> (tau[2], a_hat_dot[2], p_hat_dot[12], e[5]); 189 operations
+/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations
  *
  * trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
  * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L,
@@ -1505,8 +1505,8 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work_bytes(casadi_int *s
  * (exact when d is the ICR's offset x_0), and the torque at zero slip tau = B_bar(0)^-1w,
  * w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the regressor Y of the signals (xi, xi_dot_d)
  * and the 12 lumped parameters' estimates p_hat, p_hat_dot = -gamma_p e_d Y/k4 row by row;
- * it returns tau, a_hat_dot, p_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4, gamma,
- * gamma_p), p = (b, r, m, I).
+ * it returns tau, (a_hat_dot_L, a_hat_dot_R), p_hat_dot and e = (e_c, e_d). a_hat_lr =
+ * (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4, gamma, gamma_p), p = (b, r, m, I, d).
  */
 CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
@@ -1519,7 +1519,6 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real* a7 = (arg[7] != NULL) ? arg[7] : trackslip_model_zeros;
   const casadi_real* a8 = (arg[8] != NULL) ? arg[8] : trackslip_model_zeros;
   const casadi_real* a9 = (arg[9] != NULL) ? arg[9] : trackslip_model_zeros;
-  const casadi_real* a10 = (arg[10] != NULL) ? arg[10] : trackslip_model_zeros;
   const casadi_real x0_0 = a0[0];
   const casadi_real x0_1 = a0[1];
   const casadi_real x0_2 = a0[2];
@@ -1556,7 +1555,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real x8_5 = a8[5];
   const casadi_real x9_0 = a9[0];
   const casadi_real x9_1 = a9[1];
-  const casadi_real x10_0 = a10[0];
+  const casadi_real x9_4 = a9[4];
   const casadi_real t0 = x1_0 * x7_1;
   const casadi_real t1 = x1_1 * x7_3;
   const casadi_real t2 = t0 + t1;
@@ -1568,12 +1567,12 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real t8 = x5_0 * t7;
   const casadi_real t9 = x3_1 - x0_1;
   const casadi_real t10 = sin(x0_2);
-  const casadi_real t11 = x10_0 * t10;
+  const casadi_real t11 = x9_4 * t10;
   const casadi_real t12 = t9 - t11;
   const casadi_real t13 = cos(x0_2);
   const casadi_real t14 = t12 * t13;
   const casadi_real t15 = x3_0 - x0_0;
-  const casadi_real t16 = x10_0 * t13;
+  const casadi_real t16 = x9_4 * t13;
   const casadi_real t17 = t15 - t16;
   const casadi_real t18 = t17 * t10;
   const casadi_real t19 = t14 - t18;
@@ -1795,7 +1794,7 @@ CASADI_SYMBOL_EXPORT void trackslip_controller_skid_incref(void) {
 CASADI_SYMBOL_EXPORT void trackslip_controller_skid_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int trackslip_controller_skid_n_in(void) { return 11;}
+CASADI_SYMBOL_EXPORT casadi_int trackslip_controller_skid_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int trackslip_controller_skid_n_out(void) { return 4;}
 
@@ -1805,16 +1804,16 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_skid_default_in(casadi_int
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_in(casadi_int i) {
-  static const char* const names[11] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "p_hat", "gains", "p", "d"};
+  static const char* const names[10] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat_lr", "p_hat", "gains", "p"};
   const char* name = NULL;
-  if ((i >= 0) && (i < 11)) {
+  if ((i >= 0) && (i < 10)) {
     name = names[i];
   }
   return name;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_out(casadi_int i) {
-  static const char* const names[4] = {"tau", "a_hat_dot", "p_hat_dot", "e"};
+  static const char* const names[4] = {"tau", "a_hat_lr_dot", "p_hat_dot", "e"};
   const char* name = NULL;
   if ((i >= 0) && (i < 4)) {
     name = names[i];
@@ -1823,9 +1822,9 @@ CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_out(casadi_int i
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_skid_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[11] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s5, trackslip_model_s3, trackslip_model_s2};
+  static const casadi_int* const patterns[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s5, trackslip_model_s0};
   const casadi_int* pattern = NULL;
-  if ((i >= 0) && (i < 11)) {
+  if ((i >= 0) && (i < 10)) {
     pattern = patterns[i];
   }
   return pattern;
@@ -1858,7 +1857,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid_work(casadi_int *sz_arg, casa
 
 CASADI_SYMBOL_EXPORT int trackslip_controller_skid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg != NULL) {
-    *sz_arg = 11 * (casadi_int)sizeof(const casadi_real*);
+    *sz_arg = 10 * (casadi_int)sizeof(const casadi_real*);
   }
   if (sz_res != NULL) {
     *sz_res = 4 * (casadi_int)sizeof(casadi_real*);

@@ -67,6 +67,9 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
                        trackslip_real a_hat0)
 {
   int rc = TRACKSLIP_E_NULL;
+#if TRACKSLIP_HAS_LAW_SKID
+  int j;
+#endif
   if (ctl != NULL) {
     ctl->magic = 0u;
     if ((p != NULL) && (gains != NULL) && (limits != NULL)) {
@@ -83,6 +86,16 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
       ctl->a_hat_dot = TRACKSLIP_ZERO;
       ctl->theta_hat = TRACKSLIP_ONE / a_hat0;
       ctl->theta_hat_dot = TRACKSLIP_ZERO;
+#if TRACKSLIP_HAS_LAW_SKID /* its estimates: set only in a build that has the law */
+      for (j = 0; j < TRACKSLIP_N_A_HAT_LR; ++j) {
+        ctl->a_hat_lr[j] = a_hat0;
+        ctl->a_hat_lr_dot[j] = TRACKSLIP_ZERO;
+      }
+      for (j = 0; j < TRACKSLIP_N_P_HAT; ++j) {
+        ctl->p_hat[j] = TRACKSLIP_ZERO;
+        ctl->p_hat_dot[j] = TRACKSLIP_ZERO;
+      }
+#endif
       ctl->law = law;
       ctl->magic = TRACKSLIP_CTL_MAGIC;
     }
@@ -94,6 +107,9 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
 int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat)
 {
   int rc;
+#if TRACKSLIP_HAS_LAW_SKID
+  int j;
+#endif
   if (ctl == NULL) {
     rc = TRACKSLIP_E_NULL;
   } else if (ctl->magic != TRACKSLIP_CTL_MAGIC) {
@@ -104,6 +120,11 @@ int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat)
     } else {
       ctl->a_hat = a_hat;
       ctl->theta_hat = TRACKSLIP_ONE / a_hat;
+#if TRACKSLIP_HAS_LAW_SKID
+      for (j = 0; j < TRACKSLIP_N_A_HAT_LR; ++j) {
+        ctl->a_hat_lr[j] = a_hat;
+      }
+#endif
       rc = TRACKSLIP_OK;
     }
     ctl->status = rc;

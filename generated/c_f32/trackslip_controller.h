@@ -42,7 +42,7 @@ extern "C" {
  * drop any kernel. */
 
 /* Limits: 1 <= a_min < a_max, both finite; tau_max finite and >= 0.  The estimates are
- * kept in a_hat in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie
+ * kept in a_hat and a_hat_lr in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie
  * in [a_min, a_max] for the corrected law's proof to hold (derive/correction.py). */
 typedef struct {
   trackslip_real a_min;   /* lower bound of a (default TRACKSLIP_A_MIN_DEFAULT) */
@@ -64,8 +64,10 @@ typedef struct {
  * and state.  Read a_hat and status freely but write nothing: to change a value, call
  * trackslip_ctl_init again. */
 typedef struct {
-  trackslip_real p[TRACKSLIP_N_PARAMS];    /* trackslip_params' fields, in their order */
-  trackslip_real gains[TRACKSLIP_N_GAINS]; /* trackslip_gains' fields, in their order */
+  trackslip_real p[TRACKSLIP_N_PARAMS];    /* the trackslip_params fields the law reads, in
+                                              their order; 0 after them */
+  trackslip_real gains[TRACKSLIP_N_GAINS]; /* the trackslip_gains fields the law reads, in
+                                              their order; 0 after them */
   trackslip_real a_min;
   trackslip_real a_max;
   trackslip_real tau_max;
@@ -77,13 +79,25 @@ typedef struct {
                                    [theta_min, theta_max]; 1/a_hat0 and constant under
                                    the derived law */
   trackslip_real theta_hat_dot; /* its rate at the last successful step, 1/s */
+  trackslip_real a_hat_lr[TRACKSLIP_N_A_HAT_LR];     /* the skid law's estimates of a_L and
+                                                        a_R, one per track, kept in [a_min,
+                                                        a_max]; a_hat0 and constant under the
+                                                        other laws (unset in a build without
+                                                        the skid law, as p_hat) */
+  trackslip_real a_hat_lr_dot[TRACKSLIP_N_A_HAT_LR]; /* their rates at the last step, 1/s */
+  trackslip_real p_hat[TRACKSLIP_N_P_HAT];     /* the skid law's estimates of its lumped
+                                                  dynamic parameters (derive/skid_control.py),
+                                                  from 0, not projected */
+  trackslip_real p_hat_dot[TRACKSLIP_N_P_HAT]; /* their rates at the last step */
   int32_t law;              /* the TRACKSLIP_LAW_ value given to init */
   int32_t status;           /* the value the last init or step returned */
   uint32_t magic;           /* TRACKSLIP_CTL_MAGIC once initialised */
 } trackslip_ctl;
 
 /* Validate the law, p, gains, limits and the initial estimate a_hat0 (in [a_min, a_max];
- * 1 when the slip is unknown) and initialise ctl, with theta_hat = 1/a_hat0.  Returns
+ * 1 when the slip is unknown) and initialise ctl, with theta_hat = 1/a_hat0, both entries of
+ * a_hat_lr = a_hat0 and p_hat = 0.  Only the fields of p and gains the law reads are
+ * checked (api_spec: d and gamma_p by the skid law, gamma2 by the corrected law).  Returns
  * TRACKSLIP_OK or the code of the first invalid value, checked in the order of the error
  * list; on failure ctl cannot step. */
 int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* p,
@@ -91,7 +105,8 @@ int trackslip_ctl_init(trackslip_ctl* ctl, int32_t law, const trackslip_params* 
                        trackslip_real a_hat0);
 
 /* Set the slip estimate from outside (certainty equivalence: a slip estimator's a, e.g.
- * trackslip_est_output's): a_hat <- a_hat and theta_hat <- 1/a_hat, the next step's torque
+ * trackslip_est_output's): a_hat <- a_hat, theta_hat <- 1/a_hat and both entries of
+ * a_hat_lr <- a_hat (the skid law's, one slip for both tracks), the next step's torque
  * computed at them.  The step still integrates its update law from there; set the estimate
  * before every step to use the outside one alone.  Returns TRACKSLIP_OK,
  * TRACKSLIP_E_NULL, TRACKSLIP_E_NOT_INIT or TRACKSLIP_E_A_HAT (a_hat not finite or outside
@@ -103,6 +118,8 @@ int trackslip_ctl_set_slip(trackslip_ctl* ctl, trackslip_real a_hat);
  * and projected (clamped) onto its bounds:
  *   a_hat     <- min(a_max, max(a_min, a_hat + dt * a_hat_dot)),
  *   theta_hat <- min(1/a_min, max(1/a_max, theta_hat + dt * theta_hat_dot))  (corrected law),
+ *   a_hat_lr[k] <- min(a_max, max(a_min, a_hat_lr[k] + dt * a_hat_lr_dot[k])),
+ *   p_hat[j] <- p_hat[j] + dt * p_hat_dot[j]  (skid law),
  * the rates evaluated at the same instant as tau (the sampled-data form of the continuous
  * update laws with projection; its error is O(dt)).
  * e (may be NULL) receives the tracking error (e1, e2, e3, e4, e5) = (posture error in

@@ -218,7 +218,7 @@ int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define trackslip_controller_corrected_SZ_IW 0
 #define trackslip_controller_corrected_SZ_W 0
 
-/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat[2], p_hat[12], gains[6], p[4], d) -> (tau[2], a_hat_dot[2], p_hat_dot[12], e[5]); 189 operations
+/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations
  *
  * trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
  * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L,
@@ -227,8 +227,8 @@ int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * (exact when d is the ICR's offset x_0), and the torque at zero slip tau = B_bar(0)^-1w,
  * w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the regressor Y of the signals (xi, xi_dot_d)
  * and the 12 lumped parameters' estimates p_hat, p_hat_dot = -gamma_p e_d Y/k4 row by row;
- * it returns tau, a_hat_dot, p_hat_dot and e = (e_c, e_d). gains = (k1, k2, k3, k4, gamma,
- * gamma_p), p = (b, r, m, I).
+ * it returns tau, (a_hat_dot_L, a_hat_dot_R), p_hat_dot and e = (e_c, e_d). a_hat_lr =
+ * (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4, gamma, gamma_p), p = (b, r, m, I, d).
  */
 int trackslip_controller_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int trackslip_controller_skid_checkout(void);
@@ -244,7 +244,7 @@ const casadi_int* trackslip_controller_skid_sparsity_in(casadi_int i);
 const casadi_int* trackslip_controller_skid_sparsity_out(casadi_int i);
 int trackslip_controller_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int trackslip_controller_skid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define trackslip_controller_skid_SZ_ARG 11
+#define trackslip_controller_skid_SZ_ARG 10
 #define trackslip_controller_skid_SZ_RES 4
 #define trackslip_controller_skid_SZ_IW 0
 #define trackslip_controller_skid_SZ_W 0

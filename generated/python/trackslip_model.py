@@ -57,7 +57,7 @@ KERNELS = {
     "trackslip_controller": ("controller", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('gains', 5), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('e', 5))),
     "trackslip_controller_paper": ("controller_paper", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('gains', 5), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('e', 5))),
     "trackslip_controller_corrected": ("controller_corrected", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('theta_hat', 1), ('gains', 6), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('theta_hat_dot', 1), ('e', 5))),
-    "trackslip_controller_skid": ("controller_skid", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 2), ('p_hat', 12), ('gains', 6), ('p', 4), ('d', 1)), (('tau', 2), ('a_hat_dot', 2), ('p_hat_dot', 12), ('e', 5))),
+    "trackslip_controller_skid": ("controller_skid", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat_lr', 2), ('p_hat', 12), ('gains', 6), ('p', 5)), (('tau', 2), ('a_hat_lr_dot', 2), ('p_hat_dot', 12), ('e', 5))),
     "trackslip_reference_ode": ("reference_ode", (('qr', 3), ('eta_r', 2)), (('qr_dot', 3),)),
     "trackslip_tracking_error": ("tracking_error", (('q', 3), ('qr', 3)), (('e', 3),)),
     "trackslip_body_velocity": ("body_velocity", (('xi', 2), ('i', 1), ('p', 4)), (('eta', 2),)),
@@ -770,8 +770,8 @@ def controller_corrected(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayL
     return np.array([_t107, _t112]), _t26, _t151, np.array([_t17, _t10, _t0, _t73, _t98])
 
 
-def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat: ArrayLike, p_hat: ArrayLike, gains: ArrayLike, p: ArrayLike, d: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat[2], p_hat[12], gains[6], p[4], d) -> (tau[2], a_hat_dot[2], p_hat_dot[12], e[5]); 189 operations.
+def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat_lr: ArrayLike, p_hat: ArrayLike, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations.
 
     trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
     error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R, the wheel
@@ -779,8 +779,8 @@ def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, 
     with ė_c of P at the measured body velocity η (exact when d is the ICR's offset x_0),
     and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4 T(0)ᵀc + Y p̂ with the
     regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped parameters' estimates p̂, p̂̇ =
-    −γ_p e_d Y/k4 row by row; it returns τ, â̇, p̂̇ and e = (e_c, e_d). gains = (k1, k2, k3,
-    k4, γ, γ_p), p = (b, r, m, I).
+    −γ_p e_d Y/k4 row by row; it returns τ, (â̇_L, â̇_R), p̂̇ and e = (e_c, e_d). a_hat_lr =
+    (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I, d).
     """
     _x0_0, _x0_1, _x0_2 = _array(q, "controller_skid", "q", (3,))
     _x1_0, _x1_1 = _array(xi, "controller_skid", "xi", (2,))
@@ -788,11 +788,10 @@ def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, 
     _x3_0, _x3_1, _x3_2 = _array(qr, "controller_skid", "qr", (3,))
     _x4_0, _x4_1 = _array(eta_r, "controller_skid", "eta_r", (2,))
     _x5_0, _x5_1 = _array(deta_r, "controller_skid", "deta_r", (2,))
-    _x6_0, _x6_1 = _array(a_hat, "controller_skid", "a_hat", (2,))
+    _x6_0, _x6_1 = _array(a_hat_lr, "controller_skid", "a_hat_lr", (2,))
     _x7_0, _x7_1, _x7_2, _x7_3, _x7_4, _x7_5, _x7_6, _x7_7, _x7_8, _x7_9, _x7_10, _x7_11 = _array(p_hat, "controller_skid", "p_hat", (12,))
     _x8_0, _x8_1, _x8_2, _x8_3, _x8_4, _x8_5 = _array(gains, "controller_skid", "gains", (6,))
-    _x9_0, _x9_1, _, _ = _array(p, "controller_skid", "p", (4,))
-    _x10_0 = _scalar(d, "controller_skid", "d")
+    _x9_0, _x9_1, _, _, _x9_4 = _array(p, "controller_skid", "p", (5,))
     _t0 = _x1_0 * _x7_1
     _t1 = _x1_1 * _x7_3
     _t2 = _t0 + _t1
@@ -804,12 +803,12 @@ def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, 
     _t8 = _x5_0 * _t7
     _t9 = _x3_1 - _x0_1
     _t10 = math.sin(_x0_2)
-    _t11 = _x10_0 * _t10
+    _t11 = _x9_4 * _t10
     _t12 = _t9 - _t11
     _t13 = math.cos(_x0_2)
     _t14 = _t12 * _t13
     _t15 = _x3_0 - _x0_0
-    _t16 = _x10_0 * _t13
+    _t16 = _x9_4 * _t13
     _t17 = _t15 - _t16
     _t18 = _t17 * _t10
     _t19 = _t14 - _t18

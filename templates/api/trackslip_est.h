@@ -47,7 +47,8 @@ typedef struct {
  * freely but write nothing: to change a value, call trackslip_est_init again. */
 typedef struct {
   trackslip_est_state state;
-  trackslip_real p[TRACKSLIP_N_PARAMS]; /* trackslip_params' (the kinematics use b and r) */
+  trackslip_real p[TRACKSLIP_EST_N_PARAMS]; /* the robot's trackslip_params (the kinematics use
+                                               b and r; not d) */
   trackslip_real q[TRACKSLIP_EST_NS];
   trackslip_real sigma_gyro;
   trackslip_real sigma_pose[3];

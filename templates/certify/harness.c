@@ -19,11 +19,19 @@ int main(void)
   trackslip_real tau[2];
   trackslip_real e[5];
   trackslip_real dt;
+  int j;
   int rc = trackslip_ctl_init(&ctl, HARNESS_LAW, &p, &g, &limits, HARNESS_A_HAT0);
   /*@ assert rc == TRACKSLIP_OK; */
-  /* any state init accepts: the estimates anywhere in their intervals */
+  /* any state init accepts: the estimates anywhere in their intervals (the skid law's lumped
+   * parameters within the envelope's) */
   ctl.a_hat = IN(ctl.a_min, ctl.a_max);
   ctl.theta_hat = IN(ctl.theta_min, ctl.theta_max);
+  for (j = 0; j < TRACKSLIP_N_A_HAT_LR; ++j) {
+    ctl.a_hat_lr[j] = IN(ctl.a_min, ctl.a_max);
+  }
+  for (j = 0; j < TRACKSLIP_N_P_HAT; ++j) {
+    ctl.p_hat[j] = IN(HARNESS_P_HAT_MIN, HARNESS_P_HAT_MAX);
+  }
   HARNESS_INPUTS
   rc = trackslip_ctl_step(&ctl, q, xi, eta, &ref, dt, tau, e);
   /*@ assert rc == TRACKSLIP_OK || rc == TRACKSLIP_E_OUTPUT; */
@@ -32,6 +40,12 @@ int main(void)
     /*@ assert -ctl.tau_max <= tau[0] <= ctl.tau_max && -ctl.tau_max <= tau[1] <= ctl.tau_max; */
     /*@ assert ctl.a_min <= ctl.a_hat <= ctl.a_max; */
     /*@ assert ctl.theta_min <= ctl.theta_hat <= ctl.theta_max; */
+    for (j = 0; j < TRACKSLIP_N_A_HAT_LR; ++j) {
+      /*@ assert ctl.a_min <= ctl.a_hat_lr[j] <= ctl.a_max; */
+    }
+    for (j = 0; j < TRACKSLIP_N_P_HAT; ++j) {
+      /*@ assert \is_finite(ctl.p_hat[j]); */
+    }
     Frama_C_show_each_ok(rc, tau[0], tau[1], ctl.a_hat, ctl.theta_hat);
   }
   Frama_C_show_each_rc(rc);

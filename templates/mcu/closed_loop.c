@@ -76,7 +76,7 @@ static void count_kernels(const trackslip_ctl* ctl, const float x[SIL_SAMPLE_ETA
 #endif
     const float* arg[CL_SZ_ARG];
     float* res[CL_KERNEL_SZ_RES];
-    float tau[SIL_NTAU], rate[2], e[SIL_NE];
+    float tau[SIL_NTAU], rate[TRACKSLIP_N_RATES_MAX], e[SIL_NE];
     CL_KERNEL_ARGS(ctl, x, x + SIL_SAMPLE_XI, eta, ref, arg, res, tau, rate, e);
     trackslip_kernel_begin();
     CL_KERNEL(arg, res, 0, 0, 0);

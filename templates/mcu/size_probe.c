@@ -13,8 +13,9 @@ static volatile float input[16];
 
 int main(void)
 {
-    const trackslip_params params = {input[0], input[1], input[2], input[3]};
-    const trackslip_gains gains = {input[4], input[5], input[6], input[7], input[8], input[9]};
+    const trackslip_params params = {input[0], input[1], input[2], input[3], input[13]};
+    const trackslip_gains gains = {input[4], input[5], input[6], input[7], input[8], input[9],
+                                   input[14]};
     const trackslip_limits limits = {input[10], input[11], input[12]};
     trackslip_reference ref = {{input[12], input[13], input[14]}, {input[15], 0.0f},
                                {0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}};

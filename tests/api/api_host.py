@@ -18,10 +18,10 @@ UNIT_FILES = (f"{layout.API_CONFIG_BASENAME}.h", f"{layout.EST_CONFIG_BASENAME}.
                              layout.EST_LATE_BASENAME)))
 LATE_N = 128  # TRACKSLIP_EST_LATE_N's default
 CODES = {name: -n for n, name in enumerate(
-    ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_K1", "E_K2", "E_K3",
-     "E_K4", "E_GAMMA", "E_GAMMA2", "E_A_MIN", "E_A_MAX", "E_TAU_MAX", "E_A_HAT", "E_DT", "E_Q",
-     "E_XI", "E_ETA", "E_REF", "E_OUTPUT", "E_EST_Q", "E_SIGMA", "E_EST_STATE", "E_EST_P",
-     "E_GYRO", "E_FIX", "E_FIX_STAMP"])}
+    ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_D", "E_K1", "E_K2",
+     "E_K3", "E_K4", "E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_A_MIN", "E_A_MAX", "E_TAU_MAX",
+     "E_A_HAT", "E_DT", "E_Q", "E_XI", "E_ETA", "E_REF", "E_OUTPUT", "E_EST_Q", "E_SIGMA",
+     "E_EST_STATE", "E_EST_P", "E_GYRO", "E_FIX", "E_FIX_STAMP"])}
 # the codes trackslip_ctl_init and _step return (the estimator's follow E_OUTPUT)
 CONTROLLER_CODES = {v for v in CODES.values() if v >= CODES["E_OUTPUT"]}
 LAWS = {law.name: law.value for law in api_spec.LAWS}  # TRACKSLIP_LAW_*
@@ -47,15 +47,18 @@ class Api:
         def struct(name: str, fields: Sequence[tuple[str, object]]) -> type:
             return type(name, (ctypes.Structure,), {"_fields_": list(fields)})
 
-        self.Params = struct("Params", [(n, real) for n in ("b", "r", "m", "I")])
-        self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma", "gamma2")])
+        self.Params = struct("Params", [(n, real) for n in ("b", "r", "m", "I", "d")])
+        self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma", "gamma2",
+                                                          "gamma_p")])
         self.Limits = struct("Limits", [(n, real) for n in ("a_min", "a_max", "tau_max")])
         self.Reference = struct("Reference", [("qr", real * 3), ("eta_r", real * 2),
                                               ("deta_r", real * 2), ("qr_carry", real * 3)])
-        self.Ctl = struct("Ctl", [("p", real * 4), ("gains", real * 6), ("a_min", real),
+        self.Ctl = struct("Ctl", [("p", real * 5), ("gains", real * 7), ("a_min", real),
                                   ("a_max", real), ("tau_max", real), ("theta_min", real),
                                   ("theta_max", real), ("a_hat", real), ("a_hat_dot", real),
                                   ("theta_hat", real), ("theta_hat_dot", real),
+                                  ("a_hat_lr", real * 2), ("a_hat_lr_dot", real * 2),
+                                  ("p_hat", real * 12), ("p_hat_dot", real * 12),
                                   ("law", ctypes.c_int32), ("status", ctypes.c_int32),
                                   ("magic", ctypes.c_uint32)])
         dll = ctypes.CDLL(str(self.library.path))

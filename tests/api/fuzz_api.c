@@ -5,7 +5,7 @@
  * Each iteration calls trackslip_ctl_init, trackslip_ctl_step or trackslip_ref_step (or a
  * step on a controller that was never initialised) with random and adversarial values:
  * NaN, +-Inf, the largest finite value, huge, denormal, +-0, NULL pointers, unknown laws,
- * a_hat and theta_hat at their bounds, for both laws.  The documented outcome is computed
+ * the estimates at their bounds, for every law.  The documented outcome is computed
  * independently (the validation order of the header; for valid inputs, the law's kernel
  * called directly with the arguments of trackslip_kernel_calls.h, which
  * trackslip_gen.api renders from the table the step is rendered from), and checked: the
@@ -26,11 +26,12 @@
 #include "trackslip_model.h"
 #include "trackslip_kernel_calls.h"
 
-#define N_CODES 24
-#define SZ_ARG (trackslip_controller_SZ_ARG > trackslip_controller_corrected_SZ_ARG ? \
-                trackslip_controller_SZ_ARG : trackslip_controller_corrected_SZ_ARG)
-#define SZ_RES (trackslip_controller_SZ_RES > trackslip_controller_corrected_SZ_RES ? \
-                trackslip_controller_SZ_RES : trackslip_controller_corrected_SZ_RES)
+#define N_CODES (1 - TRACKSLIP_E_OUTPUT) /* the controller's codes */
+#define MAX(a, b) ((a) > (b) ? (a) : (b))
+#define SZ_ARG MAX(MAX(trackslip_controller_SZ_ARG, trackslip_controller_corrected_SZ_ARG), \
+                   trackslip_controller_skid_SZ_ARG)
+#define SZ_RES MAX(MAX(trackslip_controller_SZ_RES, trackslip_controller_corrected_SZ_RES), \
+                   trackslip_controller_skid_SZ_RES)
 #define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
 #define REAL_TINY (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)1e-40f : (trackslip_real)4e-320)
 
@@ -98,6 +99,7 @@ static trackslip_params random_params(unsigned percent_special)
     p.r = maybe(0.05, 0.6, percent_special);
     p.m = maybe(0.2, 50, percent_special);
     p.I = maybe(0.01, 5, percent_special);
+    p.d = chance(10) ? 0 : maybe(0, 0.5, percent_special);
     return p;
 }
 
@@ -110,6 +112,7 @@ static trackslip_gains random_gains(unsigned percent_special)
     g.k4 = maybe(0.5, 20, percent_special);
     g.gamma = maybe(0.5, 20, percent_special);
     g.gamma2 = maybe(0.01, 20, percent_special);
+    g.gamma_p = maybe(0.01, 20, percent_special);
     return g;
 }
 
@@ -120,17 +123,21 @@ static int expected_init(int32_t law, const trackslip_params* p, const trackslip
                          const trackslip_limits* l, trackslip_real a0)
 {
     if (!p || !g || !l) return TRACKSLIP_E_NULL;
-    if (law != TRACKSLIP_LAW_DERIVED && law != TRACKSLIP_LAW_CORRECTED) return TRACKSLIP_E_LAW;
+    if (law != TRACKSLIP_LAW_DERIVED && law != TRACKSLIP_LAW_CORRECTED && law != TRACKSLIP_LAW_SKID) {
+        return TRACKSLIP_E_LAW;
+    }
     if (!positive(p->b)) return TRACKSLIP_E_B;
     if (!positive(p->r)) return TRACKSLIP_E_R;
     if (!positive(p->m)) return TRACKSLIP_E_M;
     if (!positive(p->I)) return TRACKSLIP_E_I;
+    if (law == TRACKSLIP_LAW_SKID && !(isfinite(p->d) && p->d >= 0)) return TRACKSLIP_E_D; /* 0: the origin */
     if (!positive(g->k1)) return TRACKSLIP_E_K1;
     if (!positive(g->k2)) return TRACKSLIP_E_K2;
     if (!positive(g->k3)) return TRACKSLIP_E_K3;
     if (!positive(g->k4)) return TRACKSLIP_E_K4;
     if (!(isfinite(g->gamma) && g->gamma >= 0)) return TRACKSLIP_E_GAMMA; /* 0: no adaptation */
     if (law == TRACKSLIP_LAW_CORRECTED && !(isfinite(g->gamma2) && g->gamma2 >= 0)) return TRACKSLIP_E_GAMMA2;
+    if (law == TRACKSLIP_LAW_SKID && !(isfinite(g->gamma_p) && g->gamma_p >= 0)) return TRACKSLIP_E_GAMMA_P;
     if (!(isfinite(l->a_min) && l->a_min >= 1)) return TRACKSLIP_E_A_MIN;
     if (!(isfinite(l->a_max) && l->a_max > l->a_min)) return TRACKSLIP_E_A_MAX;
     if (!(isfinite(l->tau_max) && l->tau_max >= 0)) return TRACKSLIP_E_TAU_MAX;
@@ -138,23 +145,38 @@ static int expected_init(int32_t law, const trackslip_params* p, const trackslip
     return TRACKSLIP_OK;
 }
 
-/* A law: mostly one of the two, sometimes an unknown value. */
+/* A law: mostly one of the three, sometimes an unknown value. */
 static int32_t random_law(void)
 {
-    static const int32_t unknown[] = {-1, 2, 3, 0x7FFFFFFF, -0x7FFFFFFF - 1};
-    if (chance(95)) return (int32_t)(rnd() % 2u);
+    static const int32_t unknown[] = {-1, 3, 4, 0x7FFFFFFF, -0x7FFFFFFF - 1};
+    if (chance(95)) return (int32_t)(rnd() % (unsigned)TRACKSLIP_N_LAWS);
     return unknown[rnd() % 5u];
 }
 
-/* Whether init filled ctl with exactly the validated values. */
+static int all_equal(const trackslip_real* x, int n, trackslip_real value)
+{
+    int j;
+    for (j = 0; j < n; ++j) {
+        if (x[j] != value) return 0;
+    }
+    return 1;
+}
+
+/* Whether init filled ctl with exactly the validated values: the parameters and gains the
+ * law reads, in the order of their structs, then zeros (the header's layout). */
 static int init_copied(const trackslip_ctl* c, int32_t law, const trackslip_params* p,
                        const trackslip_gains* g, const trackslip_limits* l, trackslip_real a0)
 {
-    const trackslip_real gamma2 = law == TRACKSLIP_LAW_CORRECTED ? g->gamma2 : 0;
-    const trackslip_real want[] = {p->b, p->r, p->m, p->I, g->k1, g->k2, g->k3, g->k4, g->gamma,
-                                   gamma2};
+    const int skid = law == TRACKSLIP_LAW_SKID;
+    const trackslip_real sixth = law == TRACKSLIP_LAW_CORRECTED ? g->gamma2 : skid ? g->gamma_p : 0;
+    const trackslip_real want_p[] = {p->b, p->r, p->m, p->I, skid ? p->d : 0};
+    const trackslip_real want_gains[] = {g->k1, g->k2, g->k3, g->k4, g->gamma, sixth, 0};
     const trackslip_real one = 1;
-    return memcmp(want, c->p, sizeof c->p) == 0 && memcmp(want + 4, c->gains, sizeof c->gains) == 0 &&
+    return sizeof want_p == sizeof c->p && sizeof want_gains == sizeof c->gains &&
+           memcmp(want_p, c->p, sizeof c->p) == 0 && memcmp(want_gains, c->gains, sizeof c->gains) == 0 &&
+           all_equal(c->a_hat_lr, TRACKSLIP_N_A_HAT_LR, a0) &&
+           all_equal(c->a_hat_lr_dot, TRACKSLIP_N_A_HAT_LR, 0) &&
+           all_equal(c->p_hat, TRACKSLIP_N_P_HAT, 0) && all_equal(c->p_hat_dot, TRACKSLIP_N_P_HAT, 0) &&
            c->a_min == l->a_min && c->a_max == l->a_max && c->tau_max == l->tau_max &&
            c->theta_min == one / l->a_max && c->theta_max == one / l->a_min && c->a_hat == a0 &&
            c->a_hat_dot == 0 && c->theta_hat == one / a0 && c->theta_hat_dot == 0 &&
@@ -249,18 +271,43 @@ static void valid_controller(trackslip_ctl* ctl, int32_t law)
         if (ctl->theta_hat < ctl->theta_min) ctl->theta_hat = ctl->theta_min;
         if (ctl->theta_hat > ctl->theta_max) ctl->theta_hat = ctl->theta_max;
     }
+    if (law == TRACKSLIP_LAW_SKID) { /* both tracks' a_hat_lr = a_hat0, p_hat = 0 by init: move them */
+        int j;
+        for (j = 0; j < TRACKSLIP_N_A_HAT_LR; ++j) {
+            switch (rnd() % 4u) {
+            case 0: ctl->a_hat_lr[j] = ctl->a_min; break;
+            case 1: ctl->a_hat_lr[j] = ctl->a_max; break;
+            case 2: ctl->a_hat_lr[j] = uniform(ctl->a_min, ctl->a_max); break;
+            default: break;
+            }
+            if (ctl->a_hat_lr[j] > ctl->a_max) ctl->a_hat_lr[j] = ctl->a_max;
+        }
+        for (j = 0; j < TRACKSLIP_N_P_HAT; ++j) {
+            if (chance(70)) ctl->p_hat[j] = uniform(-5, 5);
+        }
+    }
+}
+
+/* How many rates the law's kernel returns. */
+static int n_rates(int32_t law)
+{
+    return law == TRACKSLIP_LAW_SKID ? TRACKSLIP_N_RATES_SKID
+         : law == TRACKSLIP_LAW_CORRECTED ? TRACKSLIP_N_RATES_CORRECTED : TRACKSLIP_N_RATES_DERIVED;
 }
 
 /* The law's kernel on the step's inputs (the arguments of trackslip_kernel_calls.h). */
 static void law_kernel(const trackslip_ctl* ctl, const trackslip_real q[3],
                        const trackslip_real xi[2], const trackslip_real eta[2],
                        const trackslip_reference* ref, trackslip_real tau[2],
-                       trackslip_real rate[2], trackslip_real e[5])
+                       trackslip_real rate[TRACKSLIP_N_RATES_MAX], trackslip_real e[5])
 {
     const trackslip_real* arg[SZ_ARG];
     trackslip_real* res[SZ_RES];
-    rate[0] = rate[1] = 0;
-    if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
+    memset(rate, 0, TRACKSLIP_N_RATES_MAX * sizeof rate[0]);
+    if (ctl->law == TRACKSLIP_LAW_SKID) {
+        trackslip_kernel_args_skid(ctl, q, xi, eta, ref, arg, res, tau, rate, e);
+        TRACKSLIP_KERNEL_SKID(arg, res, 0, 0, 0);
+    } else if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
         trackslip_kernel_args_corrected(ctl, q, xi, eta, ref, arg, res, tau, rate, e);
         TRACKSLIP_KERNEL_CORRECTED(arg, res, 0, 0, 0);
     } else {
@@ -281,9 +328,9 @@ static void fuzz_step(long it)
     trackslip_ctl ctl, before;
     trackslip_reference ref;
     trackslip_real q[3], xi[2], eta[2], dt, tau[2], e[5], tau0[2], e0[5];
-    trackslip_real k_tau[2], k_rate[2], k_e[5];
+    trackslip_real k_tau[2], k_rate[TRACKSLIP_N_RATES_MAX], k_e[5];
     int j, rc, expected;
-    const int32_t law = (int32_t)(rnd() % 2u);
+    const int32_t law = (int32_t)(rnd() % (unsigned)TRACKSLIP_N_LAWS);
     const trackslip_real *qp, *xip, *etap;
     const trackslip_reference* refp;
     trackslip_real *taup, *ep;
@@ -319,8 +366,8 @@ static void fuzz_step(long it)
         expected = TRACKSLIP_E_REF;
     } else {
         law_kernel(&ctl, q, xi, eta, &ref, k_tau, k_rate, k_e);
-        expected = isfinite(k_tau[0]) && isfinite(k_tau[1]) && isfinite(k_rate[0]) &&
-                   isfinite(k_rate[1]) ? TRACKSLIP_OK : TRACKSLIP_E_OUTPUT;
+        expected = finite_all(k_tau, 2) && finite_all(k_rate, n_rates(law)) ? TRACKSLIP_OK
+                                                                            : TRACKSLIP_E_OUTPUT;
     }
     memcpy(&before, &ctl, sizeof ctl);
     rc = trackslip_ctl_step(&ctl, qp, xip, etap, refp, dt, taup, ep);
@@ -336,7 +383,10 @@ static void fuzz_step(long it)
     }
     ++law_steps[law];
     {
-        const trackslip_real a = clamp(before.a_hat + dt * k_rate[0], before.a_min, before.a_max);
+        const int skid = law == TRACKSLIP_LAW_SKID;
+        const trackslip_real a = skid ? before.a_hat
+                                      : clamp(before.a_hat + dt * k_rate[0], before.a_min, before.a_max);
+        const trackslip_real a_dot = skid ? before.a_hat_dot : k_rate[0];
         const trackslip_real theta = law == TRACKSLIP_LAW_CORRECTED
             ? clamp(before.theta_hat + dt * k_rate[1], before.theta_min, before.theta_max)
             : before.theta_hat;
@@ -345,13 +395,26 @@ static void fuzz_step(long it)
             if (before.tau_max > 0) t = t > before.tau_max ? before.tau_max : (t < -before.tau_max ? -before.tau_max : t);
             if (tau[j] != t) mismatch("step torque", it, rc, expected);
         }
-        if (ctl.a_hat != a || ctl.a_hat_dot != k_rate[0] || ctl.status != TRACKSLIP_OK ||
+        if (ctl.a_hat != a || ctl.a_hat_dot != a_dot || ctl.status != TRACKSLIP_OK ||
             !(ctl.a_hat >= ctl.a_min && ctl.a_hat <= ctl.a_max)) {
             mismatch("step a_hat", it, rc, expected);
         }
-        if (ctl.theta_hat != theta || ctl.theta_hat_dot != k_rate[1] ||
+        if (ctl.theta_hat != theta ||
+            ctl.theta_hat_dot != (law == TRACKSLIP_LAW_CORRECTED ? k_rate[1] : before.theta_hat_dot) ||
             !(ctl.theta_hat >= ctl.theta_min && ctl.theta_hat <= ctl.theta_max)) {
             mismatch("step theta_hat", it, rc, expected);
+        }
+        for (j = 0; skid && j < TRACKSLIP_N_A_HAT_LR; ++j) {
+            const trackslip_real a_k = clamp(before.a_hat_lr[j] + dt * k_rate[j], before.a_min, before.a_max);
+            if (ctl.a_hat_lr[j] != a_k || ctl.a_hat_lr_dot[j] != k_rate[j]) mismatch("step a_hat_lr", it, rc, expected);
+            before.a_hat_lr[j] = ctl.a_hat_lr[j]; before.a_hat_lr_dot[j] = ctl.a_hat_lr_dot[j];
+        }
+        for (j = 0; skid && j < TRACKSLIP_N_P_HAT; ++j) {
+            const trackslip_real rate = k_rate[TRACKSLIP_N_A_HAT_LR + j];
+            if (ctl.p_hat[j] != before.p_hat[j] + dt * rate || ctl.p_hat_dot[j] != rate) {
+                mismatch("step p_hat", it, rc, expected);
+            }
+            before.p_hat[j] = ctl.p_hat[j]; before.p_hat_dot[j] = ctl.p_hat_dot[j];
         }
         /* nothing else changed: the configuration, the law, the magic */
         before.a_hat = ctl.a_hat; before.a_hat_dot = ctl.a_hat_dot;

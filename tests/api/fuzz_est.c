@@ -23,7 +23,7 @@
 
 #include "trackslip_est.h"
 
-#define N_CODES 31
+#define N_CODES (1 - TRACKSLIP_E_FIX_STAMP) /* every code */
 #define REAL_MAX (sizeof(trackslip_real) == sizeof(float) ? (trackslip_real)FLT_MAX : (trackslip_real)DBL_MAX)
 
 static long mismatches, successes, counts[N_CODES];
@@ -125,7 +125,7 @@ int main(int argc, char** argv)
     rng_state = 0x9E3779B97F4A7C15ULL ^ (unsigned long long)(argc > 2 ? atol(argv[2]) : 1);
     for (it = 0; it < iterations; ++it) {
         trackslip_est est, before;
-        trackslip_params p = {0.65f, 0.35f, 0.8f, 0.0608f};
+        trackslip_params p = {0.65f, 0.35f, 0.8f, 0.0608f, 0.0f};
         trackslip_est_noise noise = {{1e-6f, 1e-6f, 1e-6f, 1e-4f, 1e-8f}, 0.005f, {0.01f, 0.01f, 0.01f}};
         trackslip_real s0[5] = {0, 0, 0, 1, 0}, P0[15] = {1e-4f, 0, 0, 0, 0, 1e-4f, 0, 0, 0, 1e-4f, 0, 0, 0.04f, 0, 1e-4f};
         int rc, k, verdict;

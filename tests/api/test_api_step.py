@@ -14,6 +14,7 @@ from trackslip_gen.sim.run import simulate
 P = (0.65, 0.35, 0.8, 0.0608)
 GAINS = (6.0, 8.0, 6.0, 10.0, 10.0)
 GAMMA2 = 10.0
+D, GAMMA_P = 0.1, 4.0  # the skid law's tracked point and lumped-parameter gain
 LIMITS = (1.0, 10.0, 0.0)
 Q, XI, ETA = (0.1, -0.9, 0.4), (1.2, 1.3), (0.45, 0.1)
 QR, ETA_R = (0.0, 0.05, 0.1), (0.5, 0.3)
@@ -21,46 +22,60 @@ DT = 1e-3
 
 
 def kernel(api, ctl, q=Q, xi=XI, eta=ETA, qr=QR, eta_r=ETA_R, deta_r=(0.0, 0.0)):
-    """The kernel on the inputs the step passes it: (tau, a_hat_dot, e), or for the
-    corrected law (tau, a_hat_dot, theta_hat_dot, e)."""
+    """The kernel on the inputs the step passes it: (tau, a_hat_dot, e), for the corrected
+    law (tau, a_hat_dot, theta_hat_dot, e), for the skid law (tau, a_hat_lr_dot, p_hat_dot, e)."""
     inputs = [np.array(v) for v in (q, xi, eta, qr, eta_r, deta_r)]
+    if ctl.law == LAWS["skid"]:
+        return api.kernels["skid"](*inputs, np.array(ctl.a_hat_lr[:]), np.array(ctl.p_hat[:]),
+                                   np.array(ctl.gains[:6]), np.array(ctl.p[:5]))
     if ctl.law == LAWS["corrected"]:
-        return api.kernels["corrected"](*inputs, ctl.a_hat, ctl.theta_hat, np.array(ctl.gains[:]),
-                                        np.array(ctl.p[:]))
-    return api.kernel(*inputs, ctl.a_hat, np.array(ctl.gains[:5]), np.array(ctl.p[:]))
+        return api.kernels["corrected"](*inputs, ctl.a_hat, ctl.theta_hat, np.array(ctl.gains[:6]),
+                                        np.array(ctl.p[:4]))
+    return api.kernel(*inputs, ctl.a_hat, np.array(ctl.gains[:5]), np.array(ctl.p[:4]))
 
 
 def ready(api, limits=LIMITS, a_hat0=1.0, law="derived", gamma2=GAMMA2):
-    rc, ctl = api.init(P, (*GAINS, gamma2), limits, a_hat0, law)
+    rc, ctl = api.init((*P, D), (*GAINS, gamma2, GAMMA_P), limits, a_hat0, law)
     assert rc == CODES["OK"] == ctl.status and ctl.a_hat == a_hat0 and ctl.law == LAWS[law]
     return ctl
 
 
-@pytest.mark.parametrize("law, gamma2", [("derived", 0.0), ("corrected", GAMMA2)])
-def test_init_copies_every_value(api, law, gamma2):
+# what init keeps of p and gains: the fields the law reads, in their order, then zeros
+KEPT = {"derived": ((*P, 0.0), (*GAINS, 0.0, 0.0)), "corrected": ((*P, 0.0), (*GAINS, GAMMA2, 0.0)),
+        "skid": ((*P, D), (*GAINS, GAMMA_P, 0.0))}
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_init_copies_every_value(api, law):
     ctl = ready(api, (1.25, 4.0, 2.5), 2.0, law)
     got = [*ctl.p[:], *ctl.gains[:], ctl.a_min, ctl.a_max, ctl.tau_max, ctl.theta_min,
-           ctl.theta_max, ctl.a_hat, ctl.a_hat_dot, ctl.theta_hat, ctl.theta_hat_dot]
-    expected = np.array([*P, *GAINS, gamma2, 1.25, 4.0, 2.5, 0.25, 0.8, 2.0, 0.0, 0.5, 0.0],
-                        dtype=api.dtype)
+           ctl.theta_max, ctl.a_hat, ctl.a_hat_dot, ctl.theta_hat, ctl.theta_hat_dot,
+           *ctl.a_hat_lr[:], *ctl.a_hat_lr_dot[:], *ctl.p_hat[:], *ctl.p_hat_dot[:]]
+    p, gains = KEPT[law]
+    expected = np.array([*p, *gains, 1.25, 4.0, 2.5, 0.25, 0.8, 2.0, 0.0, 0.5, 0.0, 2.0, 2.0,
+                         *[0.0] * 26], dtype=api.dtype)
     np.testing.assert_array_equal(np.array(got, dtype=api.dtype), expected)
 
 
-FIELDS = [("p", k, f"E_{n}") for k, n in enumerate("BRMI")] + [
-    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA", "GAMMA2"])]
+FIELDS = [("p", k, f"E_{n}") for k, n in enumerate("BRMID")] + [
+    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA", "GAMMA2", "GAMMA_P"])]
+READ_BY = {"E_GAMMA2": "corrected", "E_D": "skid", "E_GAMMA_P": "skid"}  # else by every law
+ZERO_ALLOWED = {"E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_D"}  # no adaptation; the body origin
 
 
-@pytest.mark.parametrize("law", ["derived", "corrected"])
+@pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("where, index, code", FIELDS)
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
 def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, code, bad, law):
-    values = {"p": list(P), "gains": [*GAINS, GAMMA2]}
+    values = {"p": [*P, D], "gains": [*GAINS, GAMMA2, GAMMA_P]}
     values[where][index] = bad
     rc, ctl = api.init(values["p"], values["gains"], LIMITS, 1.0, law)
-    if code == "E_GAMMA2" and law == "derived":  # the derived law reads no gamma2
-        assert rc == ctl.status == CODES["OK"] and ctl.gains[5] == 0.0
+    if READ_BY.get(code, law) != law:  # a field this law does not read: not checked, not kept
+        assert rc == ctl.status == CODES["OK"]
+        for got, kept in zip((ctl.p[:], ctl.gains[:]), KEPT[law], strict=True):
+            np.testing.assert_array_equal(np.array(got, dtype=api.dtype), np.array(kept, dtype=api.dtype))
         return
-    if code in ("E_GAMMA", "E_GAMMA2") and bad == 0.0:  # 0: no adaptation (test below)
+    if code in ZERO_ALLOWED and bad == 0.0:  # (test below)
         assert rc == ctl.status == CODES["OK"]
         return
     assert rc == ctl.status == CODES[code]
@@ -68,7 +83,7 @@ def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, c
     assert rc == CODES["E_NOT_INIT"]
 
 
-@pytest.mark.parametrize("law", [-1, 2, 0x7FFFFFFF])
+@pytest.mark.parametrize("law", [-1, 3, 0x7FFFFFFF])
 def test_init_rejects_an_unknown_law(api, law):
     rc, ctl = api.init(P, (*GAINS, math.nan), LIMITS, math.nan, law)  # the law is checked first
     assert rc == ctl.status == CODES["E_LAW"] and ctl.magic == 0
@@ -132,6 +147,31 @@ def test_corrected_step_is_its_kernel_then_euler_for_both_estimates(api):
     assert not np.array_equal(api.step(derived, Q, XI, ETA, ref, DT)[1], got_tau)
 
 
+def test_skid_step_is_its_kernel_then_euler_with_a_projection_per_track(api):
+    ctl = ready(api, (1.0, 2.0005, 0.0), a_hat0=1.0, law="skid")  # a_max: track R's Euler step leaves it
+    ctl.a_hat_lr[1] = 2.0
+    for j in range(12):
+        ctl.p_hat[j] = 0.1 * j - 0.4
+    ref = api.reference(QR, ETA_R)
+    tau, a_rate, p_rate, e = kernel(api, ctl)
+    a_rate, p_rate = np.ravel(a_rate), np.ravel(p_rate)
+    assert 1.0 < 1.0 + DT * a_rate[0] < 2.0005 < 2.0 + DT * a_rate[1]  # L inside, R projected
+    before = snapshot(ctl)
+    a_hat_lr, p_hat = np.array(ctl.a_hat_lr[:]), np.array(ctl.p_hat[:])
+    rc, got_tau, got_e = api.step(ctl, Q, XI, ETA, ref, DT)
+    assert rc == CODES["OK"] == ctl.status and snapshot(ctl) != before
+    np.testing.assert_array_equal(got_tau, np.ravel(tau))
+    np.testing.assert_array_equal(got_e, np.ravel(e))
+    dt = api.dtype(DT)
+    euler = (a_hat_lr.astype(api.dtype) + dt * a_rate.astype(api.dtype))
+    np.testing.assert_array_equal(ctl.a_hat_lr[:], [euler[0], api.dtype(2.0005)])
+    np.testing.assert_array_equal(ctl.a_hat_lr_dot[:], a_rate.astype(api.dtype))
+    np.testing.assert_array_equal(ctl.p_hat[:], p_hat.astype(api.dtype) + dt * p_rate.astype(api.dtype))
+    np.testing.assert_array_equal(ctl.p_hat_dot[:], p_rate.astype(api.dtype))
+    assert np.count_nonzero(p_rate) == 12
+    assert ctl.a_hat == 1.0 and ctl.a_hat_dot == 0.0 and ctl.theta_hat == 1.0  # not the skid law's
+
+
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_corrected_projection_keeps_theta_hat_in_its_bounds(api, sign):
     """θ̂ ∈ [1/a_max, 1/a_min]: a step that would leave the interval ends on its bound, and
@@ -183,7 +223,7 @@ BAD_INPUTS = [("q", 2, "E_Q"), ("xi", 0, "E_XI"), ("eta", 1, "E_ETA"), ("qr", 0,
               ("eta_r", 1, "E_REF"), ("deta_r", 0, "E_REF")]
 
 
-@pytest.mark.parametrize("law", ["derived", "corrected"])
+@pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("name, index, code", BAD_INPUTS)
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, code, bad, law):
@@ -200,7 +240,7 @@ def test_a_nan_or_inf_input_is_rejected_and_changes_nothing(api, name, index, co
     assert np.isnan(tau).all() and np.isnan(e).all()  # the NaN the binding pre-filled
 
 
-@pytest.mark.parametrize("law", ["derived", "corrected"])
+@pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("dt", [0.0, -0.0, -1e-3, math.nan, math.inf])
 def test_dt_must_be_finite_and_positive(api, dt, law):
     ctl = ready(api, law=law)
@@ -211,7 +251,7 @@ def test_dt_must_be_finite_and_positive(api, dt, law):
     assert snapshot(ctl) == before and np.isnan(tau).all()
 
 
-@pytest.mark.parametrize("law", ["derived", "corrected"])
+@pytest.mark.parametrize("law", LAWS)
 def test_a_result_too_large_for_the_precision_is_an_error(api, law):
     ctl = ready(api, law=law)
     before = snapshot(ctl)
@@ -292,17 +332,24 @@ def test_reference_step_rejects_non_finite_fields(api):
         assert api.ref_step(ref, DT) == CODES["E_REF"] and snapshot(ref) == before
 
 
-@pytest.mark.parametrize("law", ["derived", "corrected"])
+@pytest.mark.parametrize("law", LAWS)
 def test_zero_adaptation_gains_keep_the_estimates(api, law):
-    """γ = 0 (and γ₂ = 0): the non-adaptive baseline, accepted and its estimates constant."""
-    rc, ctl = api.init(P, (*GAINS[:4], 0.0, 0.0), LIMITS, 1.5, law)
+    """γ = 0 (and γ₂ = 0, γ_p = 0): the non-adaptive baseline, accepted and its estimates
+    constant; with the gains > 0 the same inputs move each of the law's estimates."""
+    def estimates(ctl):
+        return [ctl.a_hat, ctl.theta_hat, *ctl.a_hat_lr[:], *ctl.p_hat[:]]
+
+    rc, ctl = api.init((*P, D), (*GAINS[:4], 0.0, 0.0, 0.0), LIMITS, 1.5, law)
     assert rc == CODES["OK"]
+    start = estimates(ctl)
     ref = api.reference(QR, ETA_R)
     for _ in range(20):
         rc, tau, _ = api.step(ctl, Q, XI, ETA, ref, DT)
         assert rc == CODES["OK"] and np.isfinite(tau).all()
-    assert ctl.a_hat == api.dtype(1.5) and ctl.theta_hat == api.dtype(1 / 1.5)
-    rc, moving = api.init(P, (*GAINS, GAMMA2), LIMITS, 1.5, law)
+    assert estimates(ctl) == start
+    moving = ready(api, a_hat0=1.5, law=law)
     for _ in range(20):
         api.step(moving, Q, XI, ETA, ref, DT)
-    assert moving.a_hat != api.dtype(1.5)  # with γ > 0 these inputs move it
+    moved = [a != b for a, b in zip(estimates(moving), start, strict=True)]
+    adapted = {"derived": [0], "corrected": [0, 1], "skid": list(range(2, 16))}[law]
+    assert [k for k, m in enumerate(moved) if m] == adapted

@@ -81,8 +81,8 @@ def _mutated_controller(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, old: st
 
 @pytest.mark.parametrize("old, new, rule, kind", [
     # an early return (Advisory 15.5, not deviated)
-    ("  int rc = TRACKSLIP_E_NULL;\n  if (ctl != NULL) {\n",
-     "  int rc = TRACKSLIP_E_NULL;\n  if (ctl == NULL) {\n    return rc;\n  }\n  if (ctl != NULL) {\n",
+    ("#endif\n  if (ctl != NULL) {\n",
+     "#endif\n  if (ctl == NULL) {\n    return rc;\n  }\n  if (ctl != NULL) {\n",
      "15.5", ADVISORY),
     # an if without braces (Required 15.6)
     ("    if (ctl != NULL) {\n      ctl->status = rc;\n    }\n",

@@ -100,7 +100,7 @@ def test_the_skid_controllers_xi_d_dot_is_the_time_derivative_of_its_xi_d():
                qr[2] + s * eta_r[1]]
         ers = [eta_r[0] + s * deta_r[0], eta_r[1] + s * deta_r[1]]
         return c.evaluate_steps(qs, [1.0, 1.3], [v, w], qrs, ers, list(deta_r), a, p_hat, gains,
-                                PARAMS, d)
+                                [*PARAMS, d])
 
     base = steps(0.0, a_hat)
     rates = [float(base[x]) for x in skid_control.a_hat_dot]

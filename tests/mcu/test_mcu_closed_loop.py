@@ -51,14 +51,29 @@ def test_float32_closed_loop_tracks_the_host_run(elf, host, target, law):
     d = report.deviation(outcome.samples, host[law])
     assert d["max_d_a_hat"] <= report.TOLERANCE and d["max_d_posture"] <= report.TOLERANCE, d
     assert d["max_d_theta_hat"] <= report.TOLERANCE, d
+    assert 0 < outcome.stack_step
+    if law == "skid":  # its estimates are one per track (not sampled): â, θ̂ stay a_hat0, 1/a_hat0
+        assert [(s.a_hat, s.theta_hat) for s in outcome.samples] == [(1.0, 1.0)] * 3
+        return
     during_slip = outcome.samples[1]
     assert abs(during_slip.a_hat - 4 / 3) < 1e-3  # a = 1/(1 - 0.25) while the slip is on
-    assert 0 < outcome.stack_step
     theta = [s.theta_hat for s in outcome.samples]
     if law == "corrected":  # θ̂ adapts, inside [1/a_max, 1/a_min]
         assert all(0.1 <= v < 1.0 for v in theta) and len(set(theta)) > 1
     else:
         assert theta == [1.0, 1.0, 1.0]  # 1/a_hat0, untouched by the derived law
+
+
+@pytest.mark.parametrize("law", [law for law in LAWS if law != "derived"])
+def test_m4f_counts_of_the_other_laws_are_within_budget(elf, law):
+    target = report.BUDGET_TARGET
+    step = mcu.summarize(closed_loop.count(target, elf(target, law), "step"))
+    kernel = mcu.summarize(closed_loop.count(target, elf(target, law), "kernel"))
+    stat, kernel_limit = report.OTHER_KERNEL_BUDGETS[law]
+    assert kernel.n == step.n // closed_loop.COUNT_EVERY > 0
+    assert getattr(kernel, stat) <= kernel_limit
+    assert step.max <= report.BUDGETS[f"{law} API step instructions per call"]
+    assert kernel.median < step.median
 
 
 def test_m4f_step_and_kernel_counts_are_within_budget(elf):
@@ -101,7 +116,11 @@ def test_m4f_controller_size_and_no_heap(build_root, law):
     assert size["linked_text"] <= report.BUDGETS["controller text bytes"]
     assert size["linked_ram"] == 0 and size["heap_bytes"] == 0
     assert set(size["linked"]) == {"trackslip_controller.o", "trackslip_model.o"}
-    assert all(name.startswith("__aeabi_") for name in size["undefined_symbols"])
+    # the EABI's helpers, and what GCC needs of any freestanding C library (its manual,
+    # "C Language": memcpy, memmove, memset, memcmp; -Os turns the skid law's zeroing of its
+    # 24 estimates and rates into memset): no libm, no stdio, no heap
+    assert all(name.startswith("__aeabi_") or name in ("memcpy", "memmove", "memset", "memcmp")
+               for name in size["undefined_symbols"]), size["undefined_symbols"]
 
 
 @pytest.mark.parametrize("override, message", [
@@ -115,7 +134,7 @@ def test_firmware_config_rejects_what_it_cannot_run(override, message):
 
 def test_firmware_config_refuses_a_law_the_api_does_not_implement():
     """The one check of config.validate(api=True), as for the sampled loop on the host."""
-    with pytest.raises(ConfigError, match=r"API implements the laws derived, corrected, not "
+    with pytest.raises(ConfigError, match=r"API implements the laws derived, corrected, skid, not "
                                           r"controller\.law = 'paper'"):
         closed_loop.config_context(load(report.SCENARIO, ["controller.law=paper"]), 9, 0)
 
@@ -156,7 +175,7 @@ def test_firmware_config_starts_theta_hat_where_the_api_does():
         closed_loop.config_context(s, 9, 0)
     context = closed_loop.config_context(report.scenario("corrected"), 9, 0)
     assert context["law"] == "TRACKSLIP_LAW_CORRECTED" and context["casadi"] == 0
-    assert context["gains"][-1] == "0.1F"  # gamma2 reaches the firmware
+    assert context["gains"][5] == "0.1F"  # gamma2 reaches the firmware
 
 
 @pytest.mark.parametrize("law", LAWS)

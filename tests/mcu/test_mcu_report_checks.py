@@ -18,8 +18,10 @@ def _at_the_limits() -> dict:
         "instructions": {
             "kernel": {"max": b["kernel instructions per call"]},
             "step": {"max": b["API step instructions per call"]},
-            "kernel_corrected": {"median": b["corrected kernel instructions per call (median)"]},
-            "step_corrected": {"max": b["corrected API step instructions per call"]},
+            **{f"kernel_{law}": {stat: b[f"{law} kernel instructions per call ({stat})"]}
+               for law, (stat, _) in report.OTHER_KERNEL_BUDGETS.items()},
+            **{f"step_{law}": {"max": b[f"{law} API step instructions per call"]}
+               for law in report.OTHER_KERNEL_BUDGETS},
             "estimated_period_without_fix": {
                 "max": b["estimator + controller instructions per period without a pose fix (max)"]},
             "estimated_period_mean": b["estimator + controller instructions per period (mean)"],
@@ -42,6 +44,8 @@ def test_every_budget_is_checked_and_met_at_its_limit():
 @pytest.mark.parametrize("path", [
     ("instructions", "step", "max"),
     ("instructions", "kernel_corrected", "median"),
+    ("instructions", "kernel_skid", "max"),
+    ("instructions", "step_skid", "max"),
     ("instructions", "estimated_period_with_fix", "max"),
     ("stack", "static", "trackslip_ctl_step", "bytes"),
     ("size", "corrected", "heap_bytes"),

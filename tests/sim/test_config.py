@@ -65,7 +65,7 @@ def test_set_values_are_read_by_the_schema_not_guessed():
 @pytest.mark.parametrize(("assignment", "message"), [
     ("sim.t_end=abc", "sim.t_end must be a number, got 'abc'"),
     ("measurement.seed=1.5", "measurement.seed must be an integer, got '1.5'"),
-    ("controller.law=Paper", "controller.law must be one of derived, paper, corrected, got 'Paper'"),
+    ("controller.law=Paper", "controller.law must be one of derived, paper, corrected, skid, got 'Paper'"),
     ("initial.q=[1,2]", "initial.q must be a list of 3 numbers like [0, 0, 0], got [1.0, 2.0]"),
     ("initial.q=1,2,3", "initial.q must be a list of 3 numbers"),
     ("initial.q=[1,x,3]", "initial.q[1] must be a number, got 'x'"),
@@ -122,7 +122,7 @@ BAD = [
     (["slip.profile=ramp", "slip.rise=40"], "slip.rise must not exceed"),
     (["slip.profile=piecewise"], "slip.file must name a CSV file"),
     (["slip.profile=piecewise", "slip.file=/nonexistent/slip.csv"], "cannot read it"),
-    (["controller.law=foo"], "controller.law must be one of derived, paper, corrected, got 'foo'"),
+    (["controller.law=foo"], "controller.law must be one of derived, paper, corrected, skid, got 'foo'"),
     (["measurement.velocity=odometry"], "measurement.velocity must be one of true, wheel-odometry"),
     (["robot.q=1"], r"unknown key 'robot.q'; \[robot\] has b, r, m, I"),
     (["nonsense=1"], "unknown key 'nonsense'; the top level has"),

@@ -125,7 +125,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     (["measurement.delay=-1"], "measurement.delay must be non-negative"),
     (["controller.period=0.0015"], "must be a multiple of sim.dt"),
     (["controller.period=0.001", "sim.integrator=dopri5"], "integrates the plant by RK4"),
-    (["controller.period=0.001", "controller.law=paper"], "implements the laws derived, corrected"),
+    (["controller.period=0.001", "controller.law=paper"], "implements the laws derived, corrected, skid"),
     (["controller.period=0.001", "initial.a_hat=0.5"], "initial.a_hat"),
 ])
 def test_bad_periods_and_delays_are_one_line_and_exit_2(sets, message, tmp_path):

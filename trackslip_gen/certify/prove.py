@@ -4,7 +4,8 @@ Each harness (templates/certify/harness.c, ordinary C, over the harness.h that
 templates/certify/harness.h.j2 renders for its entry) calls one entry point with every input an
 interval of `ENVELOPE` (the robot and gains of the paper's Section 4, the estimates
 anywhere in their bounds) and asserts what the API promises: a successful call's results
-finite, |tau| <= tau_max, a_hat in [a_min, a_max], theta_hat in [1/a_max, 1/a_min]; a
+finite, |tau| <= tau_max, a_hat and a_hat_lr in [a_min, a_max], theta_hat in [1/a_max,
+1/a_min], p_hat finite; a
 non-finite result only with TRACKSLIP_E_OUTPUT.  Eva proves the absence of run-time
 errors (overflow to infinity, NaN, division by zero, invalid memory access, reads of
 uninitialised values) for every input of the envelope, on the C as written: one rounding
@@ -32,8 +33,8 @@ from trackslip_gen.est_api import COMMITTED
 from trackslip_gen.templating import render, written_out
 
 MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
-PARAMS = (0.65, 0.35, 0.80, 0.0608)  # b, r, m, I: the README's robot
-GAINS = (6.0, 8.0, 6.0, 10.0, 10.0, 0.1)  # k1, k2, k3, k4, gamma, gamma2
+PARAMS = (0.65, 0.35, 0.80, 0.0608, 0.0)  # b, r, m, I: the README's robot; d (skid law)
+GAINS = (6.0, 8.0, 6.0, 10.0, 10.0, 0.1, 1.0)  # k1, k2, k3, k4, gamma, gamma2, gamma_p
 LIMITS = {"a_min": 1.0, "a_max": 10.0, "tau_max": 5.0}
 NOISE = {"q": (1e-6, 1e-6, 1e-6, 1e-4, 1e-8), "sigma_gyro": 0.005, "sigma_pose": (0.01,) * 3,
          "s0": (0.0, 0.0, 0.0, 1.0, 0.0),
@@ -55,7 +56,10 @@ ENVELOPE = {
     "gyro": (("z_gyro", -12.0, 12.0),),
     "pose": (("z[0]", -100.0, 100.0), ("z[1]", -100.0, 100.0), ("z[2]", -4.0, 4.0)),
     "P": (-1.0, 1.0),  # every stored covariance entry
+    "p_hat": (-10.0, 10.0),  # every lumped parameter's estimate of the skid law
 }
+
+BOXES = ("P", "p_hat")  # ENVELOPE's (low, high) of every entry of an array
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,7 @@ ENTRIES = (
           "TRACKSLIP_LAW_DERIVED"),
     Entry("trackslip_ctl_step_corrected", "step", f"{layout.API_BASENAME}.h", _API,
           "TRACKSLIP_LAW_CORRECTED"),
+    Entry("trackslip_ctl_step_skid", "step", f"{layout.API_BASENAME}.h", _API, "TRACKSLIP_LAW_SKID"),
     Entry("trackslip_est_predict", "predict", f"{layout.EST_API_BASENAME}.h", _EST),
     Entry("trackslip_est_update_gyro", "gyro", f"{layout.EST_API_BASENAME}.h", _EST),
     Entry("trackslip_est_update_pose", "pose", f"{layout.EST_API_BASENAME}.h", _EST),
@@ -124,13 +129,13 @@ def harness(entry: Entry, precision: str) -> str:
         return literal(x, precision)
 
     envelope = {key: [(n, lit(lo), lit(hi)) for n, lo, hi in value] for key, value in
-                ENVELOPE.items() if key != "P"}
+                ENVELOPE.items() if key not in BOXES}
     return render(f"certify/{HARNESS}.h.j2", entry=entry, precision=precision,
                   params=[lit(x) for x in PARAMS], gains=[lit(x) for x in GAINS],
                   limits={k: lit(v) for k, v in LIMITS.items()},
                   noise={k: ([lit(x) for x in v] if isinstance(v, tuple) else lit(v))
                          for k, v in NOISE.items()},
-                  envelope={**envelope, "P": [lit(x) for x in ENVELOPE["P"]]},
+                  envelope={**envelope, **{key: [lit(x) for x in ENVELOPE[key]] for key in BOXES}},
                   state_finite=" && ".join(f"\\is_finite(est.state.{path})" for path, _ in COMMITTED))
 
 

@@ -14,9 +14,10 @@ def _takers() -> dict[str, str]:
     taken: dict[str, dict[str, list[str]]] = {}
     for law in laws.LAWS:
         for kind, kernel in (("controller", law.kernel), ("closed loop", law.closed_loop)):
-            for name, _ in kernels[kernel][1]:
+            for name, _ in kernels[kernel][1] if kernel else ():
                 taken.setdefault(name, {}).setdefault(kind, []).append(law.name)
-    return {name: "; ".join(f"{kind}: {'every law' if len(names) == len(laws.LAWS) else ', '.join(names)}"
+    every = {"controller": len(laws.LAWS), "closed loop": len(laws.CONTINUOUS)}
+    return {name: "; ".join(f"{kind}: {'every law' if len(names) == every[kind] else ', '.join(names)}"
                             for kind, names in kinds.items())
             for name, kinds in taken.items()}
 

@@ -1,8 +1,9 @@
 """``make mcu``: the controller on every emulated board, measured and checked.
 
-For each target of BOARD_TARGETS and each law of the API (derived, corrected) the
+For each target of BOARD_TARGETS and each law of the API (derived, corrected, skid) the
 closed-loop firmware (templates/mcu/closed_loop.c) runs the paper's linear scenario in
-float32; its samples are compared with the host's double-precision run of the same law;
+float32; its samples are compared with the host's double-precision run of the same law
+(the skid law's: the sampled loop, as it has no continuous one);
 the QEMU plugin counts the instructions of every API step and, every 100th step, of the
 kernel alone and (derived law) of CasADi's own ``casadi_real = float`` code on the same
 inputs; a probe firmware per law (templates/mcu/size_probe.c, TRACKSLIP_LAW_ONLY) gives
@@ -58,12 +59,16 @@ SLIP_SOURCES = ("estimator", "adaptive")  # instructions.estimator_* are the fir
 # closed_loop.SAMPLE_TIMES against the host's c_f32 run of the same loop; measured ≤ 1.2e-5
 ESTIMATED_TOLERANCE = 1e-4
 STEP_GOAL = 2000  # instructions per 1 ms control period, estimator and controller (issue 12)
+# The kernel budget of each law but the derived one: (the statistic over the calls, its limit).
+OTHER_KERNEL_BUDGETS = {"corrected": ("median", 350), "skid": ("max", 500)}
 BUDGETS = {  # on BUDGET_TARGET
     "kernel instructions per call": 290,  # max, derived law
     "API step instructions per call": BY_NAME["derived"].step_budget,  # max; also in the header
-    "corrected kernel instructions per call (median)": 350,
-    "corrected API step instructions per call": BY_NAME["corrected"].step_budget,  # max; header
-    "controller text bytes": 4096,  # one law (TRACKSLIP_LAW_ONLY), each
+    **{f"{law} kernel instructions per call ({stat})": limit
+       for law, (stat, limit) in OTHER_KERNEL_BUDGETS.items()},
+    **{f"{law} API step instructions per call": BY_NAME[law].step_budget  # max; in the header
+       for law in OTHER_KERNEL_BUDGETS},
+    "controller text bytes": 4608,  # one law (TRACKSLIP_LAW_ONLY), each (4096 before the skid law)
     "worst-case stack bytes": 512,
     # estimated loop, slip_source = estimator: the estimator's calls and the API step per period
     "estimator + controller instructions per period without a pose fix (max)": STEP_GOAL,
@@ -279,8 +284,10 @@ def checks(results: dict[str, dict]) -> list[dict]:
             **estimated,
             "kernel instructions per call": n["kernel"]["max"],
             "API step instructions per call": n["step"]["max"],
-            "corrected kernel instructions per call (median)": n["kernel_corrected"]["median"],
-            "corrected API step instructions per call": n["step_corrected"]["max"],
+            **{f"{law} kernel instructions per call ({stat})": n[f"kernel_{law}"][stat]
+               for law, (stat, _) in OTHER_KERNEL_BUDGETS.items()},
+            **{f"{law} API step instructions per call": n[f"step_{law}"]["max"]
+               for law in OTHER_KERNEL_BUDGETS},
             "worst-case stack bytes": r["stack"]["static"]["trackslip_ctl_step"]["bytes"],
         }
         for name, limit in BUDGETS.items():

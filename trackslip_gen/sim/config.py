@@ -81,14 +81,20 @@ class Controller:
     1 − i adapts with the gain ``gamma2``; ``gamma = 0`` (and, corrected, ``gamma2 = 0``)
     is no adaptation, the non-adaptive baseline; both its estimates are projected, â onto
     [``a_min``, ``a_max``] and θ̂ onto [1/``a_max``, 1/``a_min``] (the bounds the true
-    a = 1/(1 − i) is known to lie in).
+    a = 1/(1 − i) is known to lie in). ``skid``: trackslip-gen's skid-steering design
+    (derive/skid_control.py, ``trackslip_controller_skid``, not in the paper): a slip
+    estimate per track (both from ``initial.a_hat``, each projected onto [``a_min``,
+    ``a_max``]) and 12 lumped dynamic parameters (from 0) adapting with ``gamma_p``, tracking
+    the point ``d`` m ahead of the body origin (the ICR's longitudinal offset x_0 when
+    known); it runs only through the MCU API (``period`` > 0).
 
     ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
     positive period runs the generated MCU API step itself once per period, its torque
     held in between (software in the loop, trackslip_gen.sim.sil); with
-    ``measurement.velocity = estimated`` the loop is sampled, at ``sim.dt`` when the period
-    is not given. ``tau_max`` (N·m) saturates each track's torque to [−tau_max, tau_max];
-    0, the default, is none. ``slip_source`` (with the estimated velocity): ``adaptive``
+    ``measurement.velocity = estimated`` (or ``plant.engine = mujoco``, or a law with no
+    continuous closed loop: ``skid``) the loop is sampled, at ``sim.dt`` when the period is
+    not given. ``tau_max`` (N·m) saturates each track's torque to [−tau_max, tau_max]; 0,
+    the default, is none. ``slip_source`` (with the estimated velocity): ``adaptive``
     runs the law's update of â on the estimated pose and velocity; ``estimator`` sets â to
     the filter's 1/θ (clamped onto [a_min, a_max]) before every step (certainty equivalence,
     ``trackslip_ctl_set_slip``).
@@ -98,6 +104,8 @@ class Controller:
     gamma: float
     law: Literal[laws.NAMES] = "derived"  # trackslip_gen.laws
     gamma2: float = 0.1
+    gamma_p: float = 1.0
+    d: float = 0.0
     a_min: float = 1.0
     a_max: float = 10.0
     period: float = 0.0
@@ -272,7 +280,9 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = (),
     s = binder.build(Scenario, table, memo=memo)
     if 0 < s.sim.output_dt < s.sim.dt:  # a row is recorded at most once a step: say so in the config
         s = dataclasses.replace(s, sim=dataclasses.replace(s.sim, output_dt=s.sim.dt))
-    if (s.measurement.velocity == "estimated" or s.plant.engine == "mujoco") and not s.controller.period:
+    sampled = (s.measurement.velocity == "estimated" or s.plant.engine == "mujoco"
+               or s.controller.law not in laws.CONTINUOUS)
+    if sampled and not s.controller.period:
         s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
     return validate(s)
 
@@ -300,6 +310,8 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         *((f"controller.k[{n}]", k, "> 0") for n, k in enumerate(s.controller.k)),
         ("controller.gamma", s.controller.gamma, ">= 0"),  # 0: no adaptation
         ("controller.gamma2", s.controller.gamma2, ">= 0"),
+        ("controller.gamma_p", s.controller.gamma_p, ">= 0"),
+        ("controller.d", s.controller.d, ">= 0"),
         ("initial.a_hat", s.initial.a_hat, "> 0"),
         ("initial.theta_hat", s.initial.theta_hat, "> 0"),
         ("sim.t_end", s.sim.t_end, "> 0"),
@@ -322,6 +334,10 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         if not (value > 0 if rule == "> 0" else value >= 0):
             raise ConfigError(f"{key} must be {'positive' if rule == '> 0' else 'non-negative'}, "
                               f"got {value!r}")
+    if not s.controller.period and s.controller.law not in laws.CONTINUOUS:
+        raise ConfigError(f"controller.law = {s.controller.law} runs only through the MCU "
+                          "controller API: set controller.period > 0 (config.load sets it to "
+                          "sim.dt; backend c or c_f32)")
     if api and s.controller.law not in LAW_BY_NAME:
         raise ConfigError(f"the MCU controller API implements the laws {', '.join(LAW_BY_NAME)}, "
                           f"not controller.law = {s.controller.law!r}")

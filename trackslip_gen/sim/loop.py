@@ -30,8 +30,8 @@ from trackslip_gen.wiring import ports
 
 STATE = ("X", "Y", "psi", "omega_L", "omega_R", "X_r", "Y_r", "psi_r", "a_hat", "theta_hat")
 NZ = len(STATE)
-LAWS = laws.NAMES  # controller.law, by its code in the C driver
-CLOSED_LOOPS = {law.name: law.closed_loop for law in laws.LAWS}
+LAWS = laws.CONTINUOUS  # controller.law, by its code in the C driver
+CLOSED_LOOPS = {law.name: law.closed_loop for law in laws.LAWS if law.closed_loop}
 # The projected estimates: state index and the offset of its (lower, upper) bounds in the
 # closed loop's input "bounds" (contract: (a_min, a_max, 1/a_max, 1/a_min)).
 ESTIMATES = ((STATE.index("a_hat"), 0), (STATE.index("theta_hat"), 2))
