@@ -31,7 +31,7 @@ pytestmark = pytest.mark.xdist_group("contract")
 DUMMY = sp.Symbol("dummy", real=True)
 ROW = contract.Source("dummy", "a test input, always 0", api="ref->deta_r",
                       scenario=lambda s: (0.0,))
-CONTROLLERS = ("controller", "controller_paper", "controller_corrected")
+CONTROLLERS = ("controller", "controller_paper", "controller_corrected", "controller_skid")
 FUZZER = Path(__file__).parent / "api" / "fuzz_api.c"
 RUN = ["--scenario", "paper-linear", "--set", "sim.t_end=2", "--no-figures", "--quiet"]
 
