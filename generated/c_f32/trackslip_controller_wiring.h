@@ -377,25 +377,24 @@ static int trackslip_law_step(trackslip_ctl* ctl, const trackslip_real q[3], con
                               trackslip_real dt, trackslip_real torque[2], trackslip_real* error)
 {
   int rc;
-  switch (ctl->law) {
+  /* an else-if chain in the laws' order (the first law's step tests the law once) */
 #if TRACKSLIP_HAS_LAW_DERIVED
-    case TRACKSLIP_LAW_DERIVED:
-      rc = trackslip_law_derived(ctl, q, xi, eta, ref, dt, torque, error);
-      break;
+  if (ctl->law == TRACKSLIP_LAW_DERIVED) {
+    rc = trackslip_law_derived(ctl, q, xi, eta, ref, dt, torque, error);
+  } else
 #endif
 #if TRACKSLIP_HAS_LAW_CORRECTED
-    case TRACKSLIP_LAW_CORRECTED:
-      rc = trackslip_law_corrected(ctl, q, xi, eta, ref, dt, torque, error);
-      break;
+  if (ctl->law == TRACKSLIP_LAW_CORRECTED) {
+    rc = trackslip_law_corrected(ctl, q, xi, eta, ref, dt, torque, error);
+  } else
 #endif
 #if TRACKSLIP_HAS_LAW_SKID
-    case TRACKSLIP_LAW_SKID:
-      rc = trackslip_law_skid(ctl, q, xi, eta, ref, dt, torque, error);
-      break;
+  if (ctl->law == TRACKSLIP_LAW_SKID) {
+    rc = trackslip_law_skid(ctl, q, xi, eta, ref, dt, torque, error);
+  } else
 #endif
-    default:
-      rc = TRACKSLIP_E_LAW;
-      break;
+  {
+    rc = TRACKSLIP_E_LAW;
   }
   return rc;
 }

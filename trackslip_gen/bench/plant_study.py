@@ -4,9 +4,12 @@ robot (plant.engine = mujoco) on both trajectories, two robots and two terrains.
 Rows: start {the paper's offset pose, on the reference} × trajectory {line, circle} ×
 robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprockets and
 20 N·m motors (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a low-friction patch of
-μ = `PATCH_MU` across the path} × law {derived, corrected} × measurement.velocity {true,
-estimated}, and the non-adaptive baseline of each law (controller.gamma = 0, gamma2 = 0;
-true velocity); all at controller.period = 1 ms on the c backend, 80 s. Per row, over the
+μ = `PATCH_MU` across the path} × law {derived, corrected, skid} × measurement.velocity
+{true, estimated}, and the non-adaptive baseline of each law (controller.gamma = 0, gamma2 =
+0, gamma_p = 0; true velocity); all at controller.period = 1 ms on the c backend, 80 s. The
+skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR stays within
+a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
+per track, which the run does not record (its â is "—"; its criteria judge e alone). Per row, over the
 terrain segments (a segment ends where the friction under the robot's centre changes):
 max |e1|, |e2| over the last second before each terrain change and at the end, â against
 the engine's measured a (median of its last second), the peak |τ|, diverged or not;
@@ -28,11 +31,13 @@ import itertools
 import numpy as np
 
 from trackslip_gen import bench
+from trackslip_gen.laws import BY_NAME
 from trackslip_gen.sim import config, physics
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
 from trackslip_gen.sim.run import Result, simulate
 from trackslip_gen.sweep.metrics import LAST_SECOND
+from trackslip_gen.wiring import ports
 
 TRAJECTORIES = {"line": ("paper-linear", "tracked-robot-mujoco"),
                 "circle": ("paper-circular", "tracked-robot-mujoco-circular")}
@@ -46,7 +51,7 @@ TERRAINS = ("uniform", "patch")
 # where the robot starts: the paper's Section 4 pose (1 m off the line, or inside the
 # circle, heading off by π/8 or π/6), or on the reference (q(0) = q_r(0))
 STARTS = ("paper", "on reference")
-LAWS = ("derived", "corrected")
+LAWS = ("derived", "corrected", "skid")
 VELOCITIES = ("true", "estimated")
 COMMON = ["controller.period=0.001", "sim.t_end=80", "terrain.x=[-20, 60]", "terrain.y=[-20, 20]",
           "terrain.mu=0.8"]
@@ -63,16 +68,24 @@ def scenario(start: str, trajectory: str, robot: str, terrain: str, law: str, ve
     table.setdefault("terrain", {})["patch"] = [PATCHES[trajectory]] if terrain == "patch" else []
     sets = [*COMMON, "plant.engine=mujoco", f"controller.law={law}", f"measurement.velocity={velocity}"]
     if adaptation == "none":
-        sets += ["controller.gamma=0", "controller.gamma2=0"]
+        sets += ["controller.gamma=0", "controller.gamma2=0", "controller.gamma_p=0"]
     if start == "on reference":
         q_r = config.from_table(table, name).initial.q_r
         sets.append(f"initial.q=[{', '.join(map(repr, q_r))}]")
     return config.from_table(table, name, sets)
 
 
+def adapts_a_hat(law: str) -> bool:
+    """Whether the law's controller adapts the common slip's â (a_hat_dot among its
+    outputs): the runs record â only then."""
+    return "a_hat_dot" in dict(ports(BY_NAME[law].kernel)[1])
+
+
 def segments(result: Result) -> list[dict]:
     """Per terrain segment: its friction, max |e1|, |e2| and max|e| over its last second, â
-    at its end and the median measured a over its last second."""
+    at its end (None when the law has no common â) and the median measured a over its last
+    second."""
+    recorded = adapts_a_hat(result.scenario.controller.law)
     t, e = result.column("t"), result.rows[:, ROW.index("e1"): ROW.index("e5") + 1]
     a_hat, a_true = result.column("a_hat"), result.column("a_true")
     out = []
@@ -81,15 +94,17 @@ def segments(result: Result) -> list[dict]:
         out.append({"t_start": seg.t0, "t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
                     "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
-                    "a_hat_end": float(a_hat[rows.stop - 1]),
+                    "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
                     "a_measured_end": float(np.median(a_true[rows][window]))})
     return out
 
 
 def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:
-    """Every segment's ``key`` error below ``e_bound``, its â within ``a_bound`` of a."""
+    """Every segment's ``key`` error below ``e_bound``, its â (when recorded) within
+    ``a_bound`` of a."""
     return all(s[key] < e_bound
-               and abs(s["a_hat_end"] - s["a_measured_end"]) <= a_bound * abs(s["a_measured_end"])
+               and (s["a_hat_end"] is None
+                    or abs(s["a_hat_end"] - s["a_measured_end"]) <= a_bound * abs(s["a_measured_end"]))
                for s in segs)
 
 

@@ -53,7 +53,7 @@ def rows_table(study: dict) -> str:
         end = segs[-1]
         lines.append(
             f"| {_label(row)} | {_g(before)} / {_g(end['max_e12_last_second'])} | "
-            f"{end['a_hat_end']:.3f} / {end['a_measured_end']:.3f} | {row['peak_abs_tau']:.3g} | "
+            f"{_g(end['a_hat_end'], 4)} / {end['a_measured_end']:.3f} | {row['peak_abs_tau']:.3g} | "
             f"{'yes' if row['section4'] else 'no'} | {'yes' if row['practical'] else 'no'} | "
             f"{_g(p['i_L_end'])}, {_g(p['i_R_end'])} | {_g(p['max_abs_v_lat'])} | "
             f"{_g(p['median_m_res_turning'])} / {_g(p['wong_m_res'])} |")
@@ -91,6 +91,21 @@ def findings(study: dict) -> str:
                      f"{_g(max(m_res))} N·m (Wong's μ m g L / 4 at μ = 0.8: {_g(wong)} N·m; the "
                      f"model's: 0), the ICR {_g(min(x_icr))}–{_g(max(x_icr))} m off the axle line")
         lines.append(line + ".")
+    return "\n".join(lines)
+
+
+def laws_table(study: dict) -> str:
+    """Per robot, law (with its γ = 0 baseline) and measured velocity: the worst max |e₁|, |e₂|
+    over the last second before each terrain change and at the end, over the rows that did
+    not diverge, and how many diverged (the comparison of the laws)."""
+    lines = ["| robot | law | η | worst max\\|e₁\\|,\\|e₂\\| over the last seconds (m) | rows "
+             "within 0.10 m | diverged |", "|---|---|---|---|---|---|"]
+    keys = dict.fromkeys((r["robot"], r["law"], r["velocity"]) for r in study["rows"])
+    for robot, law, velocity in keys:
+        rows = [r for r in study["rows"] if (r["robot"], r["law"], r["velocity"]) == (robot, law, velocity)]
+        done = [max(s["max_e12_last_second"] for s in r["segments"]) for r in rows if not r["diverged"]]
+        lines.append(f"| {robot} | {law} | {velocity} | {_g(max(done, default=None))} | "
+                     f"{sum(e <= 0.10 for e in done)} of {len(rows)} | {len(rows) - len(done)} |")
     return "\n".join(lines)
 
 
@@ -146,7 +161,9 @@ def page(study: dict, figure_names: list[str]) -> str:
         "(trackslip_gen.bench.plant_study;",
         "the rows and criteria are in its docstring). Do not edit by hand.", "",
         bench_pages.provenance(study), "",
-        findings(study), "", rows_table(study), "", images, ""])
+        findings(study), "", laws_table(study), "",
+        "The skid law's rows show no â: it keeps one slip estimate per track, which the run does "
+        "not record; its criteria judge e alone.", "", rows_table(study), "", images, ""])
 
 
 def write(study_path: Path, out: Path) -> Path:
