@@ -223,7 +223,7 @@ def measure(target: str, scenarios: dict[str, Scenario], hosts: dict[str, Sequen
         for region in closed_loop.regions(s):
             counts = closed_loop.count(target, elf, region)
             result["instructions"][region + suffix] = asdict(summarize(counts))
-        if "static" not in result["stack"]:  # the API's step, both laws compiled in
+        if "static" not in result["stack"]:  # the API's step, all laws compiled in
             stacks = {}
             for entry in API_ENTRIES:
                 report = worst_stack(elf, entry)
@@ -381,7 +381,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(table(results))
     print("instructions: QEMU TCG plugin, per call over the closed loop (kernel and CasADi every "
           f"{closed_loop.COUNT_EVERY}th step); text/ram: the API with one law as linked (size "
-          "probe, TRACKSLIP_LAW_ONLY); stack: static worst case of trackslip_ctl_step (both laws); "
+          "probe, TRACKSLIP_LAW_ONLY); stack: static worst case of trackslip_ctl_step (all laws); "
           "estimated: each trackslip_est call (output with certainty equivalence's set_slip) and "
           "the API step, added per control period")
     for c in verdicts:
