@@ -18,9 +18,11 @@ X, Y, Z = sp.symbols("x y z", real=True)
 SYMBOLS = (X, Y, Z)
 SX = {s: ca.SX.sym(s.name) for s in SYMBOLS}
 
-# Random expression trees, built only from forms whose value is real for real inputs,
-# so SymPy never introduces I.  Each node records its value, evaluated in float as built,
-# which bounds the magnitude of every intermediate (the rounding-error scale).
+# Random expression trees, built only from forms whose value is real for real inputs (SymPy
+# still writes atan2 of two constants with I, −I·log(…): the test skips those, which the
+# real-valued bridge refuses by design: test_unsupported_nodes_are_named). Each node records
+# its value, evaluated in float as built, which bounds the magnitude of every intermediate
+# (the rounding-error scale).
 LEAVES = st.sampled_from(SYMBOLS) | st.sampled_from(
     [sp.Integer(2), sp.Integer(-3), sp.Rational(1, 3), sp.Rational(-5, 4), sp.Float(0.7),
      sp.pi, sp.E])
@@ -72,6 +74,7 @@ def scale(expr: sp.Expr, point: tuple[float, ...]) -> float:
 @given(EXPRESSIONS, POINTS)
 def test_casadi_matches_sympy_lambdify(expr, point):
     assume(not expr.has(sp.zoo, sp.oo, sp.nan))  # SymPy folded a constant division by zero
+    assume(not expr.has(sp.I))  # SymPy's complex form of a real constant (atan2 of constants)
     with np.errstate(all="ignore"):
         reference = float(sp.lambdify(SYMBOLS, expr, modules="numpy")(*map(np.float64, point)))
     assume(math.isfinite(reference))
