@@ -52,6 +52,16 @@ def test_the_right_track_pushing_harder_turns_the_robot_left():
     assert last[COL["omega"]] > 0.05 and last[COL["psi"]] > 0.05
 
 
+def test_a_mujoco_warning_is_a_python_warning_and_writes_no_file(tmp_path, monkeypatch):
+    """A non-finite torque makes MuJoCo warn; its default handler would append the warning to
+    MUJOCO_LOG.TXT in the working directory."""
+    monkeypatch.chdir(tmp_path)
+    plant = MujocoPlant(config.load(REALISTIC, ["controller.period=0.01"]))
+    with pytest.warns(RuntimeWarning, match="MuJoCo: Nan, Inf or huge value in CTRL"):
+        plant.advance((math.nan, 0.0))
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_the_compiled_model_has_the_plant_tables_mass_and_yaw_inertia():
     s = config.load(REALISTIC)
     numbers = MujocoPlant(s).numbers()

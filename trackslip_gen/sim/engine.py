@@ -16,6 +16,7 @@ leaves the terrain's rectangle.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,7 +41,14 @@ def _mujoco():
 
         raise ConfigError("plant.engine = mujoco needs the MuJoCo engine: pip install "
                           "'trackslip-gen[physics]'") from None
+    mujoco.set_mju_user_warning(_warn)
     return mujoco
+
+
+def _warn(message: str) -> None:
+    """A MuJoCo warning as a Python RuntimeWarning: MuJoCo's own handler prints it and appends
+    it to MUJOCO_LOG.TXT in the working directory, a folder the tool does not own."""
+    warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
 
 
 @dataclass(frozen=True)
