@@ -139,12 +139,12 @@ def _signature(functions: Mapping[str, ca.Function], kernel: str
     return inputs, outputs
 
 
-def _layout(functions: Mapping[str, ca.Function], law: Law, port: str,
-            fields: tuple[Field, ...]) -> tuple[Field, ...]:
+def _layout(law: Law, sizes: Mapping[str, int], port: str, fields: tuple[Field, ...]
+            ) -> tuple[Field, ...]:
     """The fields of trackslip_params or trackslip_gains that ``law`` reads, in its kernel's
     order (`api_spec.used`); a ValueError unless the kernel's ``port`` has that size."""
     used = api_spec.used(fields, law.name)
-    size = functions[law.kernel].numel_in(functions[law.kernel].index_in(port))
+    size = sizes[port]
     if size != len(used):
         raise ValueError(f"{law.kernel} takes {port}[{size}]; law {law.name} reads the "
                          f"{len(used)} fields {', '.join(f.name for f in used)} (api_spec)")
@@ -182,8 +182,8 @@ def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
     step["rate_test"] = " +\n          ".join(" + ".join(terms[k:k + 3]) for k in range(0, at, 3))
     return {**step, "law": law.name, "macro": law.macro, "value": law.value,
             "summary": law.summary, "has": f"TRACKSLIP_HAS_LAW_{law.name.upper()}",
-            "params": _layout(functions, law, "p", PARAMS),
-            "gains": _layout(functions, law, "gains", GAINS)}
+            "params": _layout(law, sizes, "p", PARAMS),
+            "gains": _layout(law, sizes, "gains", GAINS)}
 
 
 def _arrays(laws: Sequence[dict]) -> list[tuple[str, int]]:

@@ -27,14 +27,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from trackslip_gen import layout, outputs
+from trackslip_gen import api_spec, layout, outputs
 from trackslip_gen.emit.c import literal
 from trackslip_gen.est_api import COMMITTED
 from trackslip_gen.templating import render, written_out
 
 MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
-PARAMS = (0.65, 0.35, 0.80, 0.0608, 0.0)  # b, r, m, I: the README's robot; d (skid law)
-GAINS = (6.0, 8.0, 6.0, 10.0, 10.0, 0.1, 1.0)  # k1, k2, k3, k4, gamma, gamma2, gamma_p
+# trackslip_params and trackslip_gains by field name (rendered in the structs' order,
+# api_spec): the README's robot, the skid law's tracked point d, the paper's gains
+PARAMS = {"b": 0.65, "r": 0.35, "m": 0.80, "I": 0.0608, "d": 0.0}
+GAINS = {"k1": 6.0, "k2": 8.0, "k3": 6.0, "k4": 10.0, "gamma": 10.0, "gamma2": 0.1, "gamma_p": 1.0}
 LIMITS = {"a_min": 1.0, "a_max": 10.0, "tau_max": 5.0}
 NOISE = {"q": (1e-6, 1e-6, 1e-6, 1e-4, 1e-8), "sigma_gyro": 0.005, "sigma_pose": (0.01,) * 3,
          "s0": (0.0, 0.0, 0.0, 1.0, 0.0),
@@ -131,7 +133,8 @@ def harness(entry: Entry, precision: str) -> str:
     envelope = {key: [(n, lit(lo), lit(hi)) for n, lo, hi in value] for key, value in
                 ENVELOPE.items() if key not in BOXES}
     return render(f"certify/{HARNESS}.h.j2", entry=entry, precision=precision,
-                  params=[lit(x) for x in PARAMS], gains=[lit(x) for x in GAINS],
+                  params=[lit(PARAMS[f.name]) for f in api_spec.PARAMS],
+                  gains=[lit(GAINS[f.name]) for f in api_spec.GAINS],
                   limits={k: lit(v) for k, v in LIMITS.items()},
                   noise={k: ([lit(x) for x in v] if isinstance(v, tuple) else lit(v))
                          for k, v in NOISE.items()},
@@ -179,7 +182,7 @@ def prove_tree(root: Path = layout.GENERATED) -> dict:
                              check=True).stdout.strip()
     return {"prover": f"Frama-C {version}", "machdep": MACHDEP,
             "envelope": {k: list(v) for k, v in ENVELOPE.items()},
-            "params": list(PARAMS), "gains": list(GAINS), "limits": LIMITS,
+            "params": PARAMS, "gains": GAINS, "limits": LIMITS,
             "results": results,
             "ieee_intermediates": {f"{name} ({precision})": why
                                    for (name, precision), why in IEEE_INTERMEDIATES.items()},
