@@ -1,6 +1,7 @@
 """Fast, targeted simplification (``sympy.simplify`` is slow on trigonometric forms)."""
 
 import sympy as sp
+from sympy.solvers.solveset import NonlinearError
 
 
 def simplified(expr: sp.Expr | sp.MatrixBase) -> sp.Expr | sp.MatrixBase:
@@ -37,13 +38,31 @@ def solve_unique(equations: list[sp.Expr], unknowns: list[sp.Basic], what: str,
                  simplify: bool = True) -> list[sp.Expr]:
     """The unique solution of ``equations = 0`` for ``unknowns``, in their order.
 
-    ``what`` names the step for the error raised when there is none or many. ``simplify``
-    False leaves the solutions as solve finds them (many times faster on many small
-    systems; the caller normalises them).
+    ``what`` names the step for the error raised when there is none or many. A square
+    linear system is solved by Cramer's rule, each solution cancelled (``solve`` takes
+    many times longer for the same normal form); ``simplify`` False leaves the solutions
+    as ``solve`` finds them (the caller normalises them).
     """
+    if simplify and (linear := _linear_system(equations, unknowns)) is not None:
+        A, b = linear
+        det = sp.cancel(A.det())
+        if det == 0:
+            raise DerivationError(f"{what}: no unique solution for {', '.join(map(str, unknowns))}")
+        return [sp.cancel(x) for x in A.adjugate() * b / det]
     # solve's own default differs by path (some simplify unless told): pass only an explicit False
     flags = {} if simplify else {"simplify": False}
     solutions = sp.solve(equations, unknowns, dict=True, **flags)
     if len(solutions) != 1 or set(solutions[0]) != set(unknowns):
         raise DerivationError(f"{what}: no unique solution for {', '.join(map(str, unknowns))}")
     return [solutions[0][x] for x in unknowns]
+
+
+def _linear_system(equations: list[sp.Expr], unknowns: list[sp.Basic]
+                   ) -> tuple[sp.Matrix, sp.Matrix] | None:
+    """(A, b) with ``equations`` = A·unknowns − b when they are as many and linear, else None."""
+    if len(equations) != len(unknowns):
+        return None
+    try:
+        return sp.linear_eq_to_matrix(equations, unknowns)
+    except NonlinearError:
+        return None

@@ -85,6 +85,11 @@ class Claim:
                              f"got {self.relation!r}")
         if self.cases and self.relation == "=":
             raise ValueError(f"claim {self.id}: cases are only used by a bound (relation '<=')")
+        for case in self.cases:  # applied at once (xreplace): no value may hold a key
+            keys = set(case.subs)
+            if any(keys & sp.sympify(v).free_symbols for v in case.subs.values()):
+                raise ValueError(f"claim {self.id}: the case '{case.text}' substitutes into "
+                                 "its own values")
 
 
 @dataclass(frozen=True)
@@ -143,9 +148,10 @@ def freeze(expr: Expr) -> Expr:
     return expr.xreplace({f: sp.Symbol(sp.sstr(f.func)) for f in functions})
 
 
-def _symbolic_zero(e: sp.Expr) -> bool:
+def _symbolic_zero(expanded: sp.Expr) -> bool:
+    """True when a chain of ever costlier normalisations of an expanded residual reaches 0."""
+    e = expanded
     steps: Sequence[Callable[[sp.Expr], sp.Expr]] = (
-        sp.expand,
         lambda x: sp.cancel(sp.together(x)),
         lambda x: sp.cancel(sp.expand_trig(sp.trigsimp(x))),
         lambda x: sp.cancel(sp.expand(x.rewrite(sp.exp))),
@@ -175,14 +181,14 @@ def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[
     """Largest finite |entry| (``signed``: largest entry) over random points, where it occurs,
     and how many of the values were finite."""
     symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
-    functions = [sp.lambdify(symbols, e, modules="mpmath") for e in entries]
+    evaluate = sp.lambdify(symbols, list(entries), modules="mpmath")  # one function: lambdify is slow
     rng = random.Random(seed)
     worst, where, finite = mpmath.mpf(0), "", 0
     with mpmath.workdps(NUMERIC_DIGITS):
         for _ in range(NUMERIC_POINTS):
             point = [_sample(s, domain, rng) for s in symbols]
-            for f in functions:
-                value = f(*point) if signed else abs(f(*point))
+            for value in evaluate(*point):
+                value = value if signed else abs(value)
                 if not mpmath.isfinite(value):
                     continue
                 finite += 1
@@ -201,19 +207,21 @@ def zero_test(expr: Expr, domain: Mapping[sp.Symbol, tuple[float, float]] | None
               seed: int = 0) -> ZeroTest:
     """Decide whether ``expr`` (scalar or matrix) vanishes identically.
 
-    A clearly non-zero value at one of :data:`NUMERIC_POINTS` random points
-    (:data:`NUMERIC_DIGITS` digits) is a counterexample. Otherwise symbolic
-    simplification proves zero; if it cannot, the numbers are reported as evidence.
+    An entry that expands to 0 is zero. Of the others, a clearly non-zero value at one of
+    :data:`NUMERIC_POINTS` random points (:data:`NUMERIC_DIGITS` digits) is a
+    counterexample; otherwise costlier simplification proves zero; if it cannot, the
+    numbers are reported as evidence.
     """
     domain = domain or {}
-    entries = [freeze(e) for e in (list(expr) if isinstance(expr, sp.MatrixBase) else [expr])]
-    entries = [e for e in entries if e != 0]
-    if not entries:
+    frozen = [freeze(e) for e in (list(expr) if isinstance(expr, sp.MatrixBase) else [expr])]
+    pairs = [(e, x) for e, x in zip(frozen, map(sp.expand, frozen), strict=True) if x != 0]
+    if not pairs:
         return ZeroTest(True, "symbolic")
+    entries, expanded = zip(*pairs, strict=True)
     worst, where, finite = _numeric_worst(entries, domain, seed)
     if worst > _ZERO_TOLERANCE:
         return ZeroTest(False, f"numeric counterexample: |residual| = {float(worst):.3g} at {where}")
-    if all(_symbolic_zero(e) for e in entries):
+    if all(_symbolic_zero(x) for x in expanded):
         return ZeroTest(True, "symbolic")
     if not finite:
         return ZeroTest(False, _no_finite_sample("the residual"), decided=False)
@@ -290,7 +298,7 @@ def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
                seed: int = 0) -> BoundTest:
     """Decide whether ``expr`` ≤ 0 in every case of ``cases`` (one case: no split).
 
-    In each case the case's substitution is applied and the ``Piecewise`` conditions are
+    In each case the case's substitution is applied (all at once) and the ``Piecewise`` conditions are
     decided (:func:`decide_conditions`), and :func:`provably_nonpositive` proves the case
     from the signs of the symbols (sound: SymPy's assumptions never claim a false sign).
     A case it cannot prove is evaluated at :data:`NUMERIC_POINTS` random points: a value
@@ -301,7 +309,7 @@ def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
     unproved, decided = [], {}
     expr = freeze(expr)
     for case in cases:
-        e = sp.expand(decide_conditions(expr.subs(dict(case.subs)), decided))
+        e = sp.expand(decide_conditions(expr.xreplace(dict(case.subs)), decided))
         if e == 0 or provably_nonpositive(e):
             continue
         worst, where, finite = _numeric_worst([e], domain, seed, signed=True)
@@ -322,13 +330,26 @@ def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
 
 def tidy(expr: Expr) -> Expr:
     """A deterministic, readable normal form used for the derived forms we report."""
-    if isinstance(expr, sp.MatrixBase):
-        return expr.applyfunc(tidy)
+    if isinstance(expr, sp.MatrixBase):  # equal entries (a covariance is symmetric) once
+        forms: dict[sp.Expr, sp.Expr] = {}
+        return expr.applyfunc(lambda e: _tidy(e, forms))
+    return _tidy(expr, {})
+
+
+def _tidy(expr: sp.Expr, forms: dict[sp.Expr, sp.Expr]) -> sp.Expr:
+    """`tidy` of one expression; ``forms`` maps the normal forms already tidied."""
     if expr.has(sp.Piecewise):  # expanding would repeat each Piecewise in many terms
         return expr
     base = sp.cancel(sp.expand(expr))
-    candidates = (sp.factor(base), sp.expand(base), base)
-    return min(candidates, key=lambda e: (sp.count_ops(e), len(sp.sstr(e)), sp.sstr(e)))
+    if base not in forms:
+        forms[base] = min((sp.factor(base), sp.expand(base), base), key=_tidiness)
+    return forms[base]
+
+
+def _tidiness(expr: sp.Expr) -> tuple[int, int, str]:
+    """Fewest operations, then the shortest text, then the text: `tidy`'s order."""
+    text = sp.sstr(expr)
+    return sp.count_ops(expr), len(text), text
 
 
 def _apply(expr: Expr, assumptions: Sequence[Assumption]) -> Expr:

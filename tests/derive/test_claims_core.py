@@ -123,6 +123,14 @@ def test_a_relation_must_be_known_and_cases_belong_to_bounds():
         Claim("bad", "", "0", "bad", x, x, cases=(Assumption("x = 0", {x: 0}),))
 
 
+def test_a_case_is_one_simultaneous_substitution():
+    """bound_test applies a case at once (xreplace): a value that holds a key would be
+    substituted again by a sequential subs, so such a case is refused."""
+    with pytest.raises(ValueError, match="substitutes into its own values"):
+        bound(sp.S.Zero, x, [Assumption("x = y, y = 1", {x: y, y: 1})])
+    bound(sp.S.Zero, x, [Assumption("x = y + 1, y = 0", {x: c, y: 0})])  # keys not in values
+
+
 def test_a_residual_not_finite_at_any_sample_is_undecided():
     """x·e^(1/c) under c → 0⁺ is x·∞: infinite at every sample, so the numbers say nothing
     (before: no finite value above the tolerance read as 'holds', numeric evidence)."""
