@@ -30,7 +30,7 @@ import sympy as sp
 
 from trackslip_gen.claims import Assumption, Claim
 
-from .algebra import trig_reduced
+from .algebra import simplified, trig_reduced
 from .kinematics import Kinematics
 from .symbols import X, Y, b, i, omega_L, omega_R, psi, r
 
@@ -68,7 +68,7 @@ def _measure(outputs: tuple[sp.Expr, ...], f: sp.Matrix, orders: int) -> sp.Expr
 
 def derive(k: Kinematics) -> Observability:
     """m for encoders + pose, encoders + gyro and encoders alone."""
-    q_dot = sp.simplify((k.S * XI).subs(i, 1 - theta))
+    q_dot = simplified((k.S * XI).subs(i, 1 - theta))
     f = sp.Matrix([*q_dot, 0])
     outputs = {"pose": (X, Y, psi), "gyro": (q_dot[2],), "encoders": tuple(XI)}
     return Observability(f, outputs,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import json
 import os
 from collections.abc import Iterable, Sequence
@@ -31,12 +32,17 @@ class Audit:
 
     def records(self) -> dict[str, list[dict[str, object]]]:
         """The content of ``audit.json``."""
-        return {"claims": [r.as_record() for r in self.results]}
+        return {"claims": list(self._records)}
+
+    @functools.cached_property
+    def _records(self) -> tuple[dict[str, object], ...]:
+        """Each result's record, printed once (`records` and `expectations` both read them)."""
+        return tuple(r.as_record() for r in self.results)
 
     def expectations(self) -> dict[str, dict[str, str]]:
         """What ``derive/expected.json`` records for this run."""
-        return {r.claim.id: {"verdict": r.verdict, "derived": str(r.as_record()["derived"])}
-                for r in self.results}
+        return {str(record["id"]): {"verdict": str(record["verdict"]), "derived": str(record["derived"])}
+                for record in self._records}
 
     def table(self) -> str:
         """A fixed-width table: claim, equation, verdict, time."""
