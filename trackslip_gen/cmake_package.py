@@ -11,7 +11,7 @@ makes generated/ a Zephyr module whose build is this package. The file lists com
 
 from __future__ import annotations
 
-from trackslip_gen import __version__, layout
+from trackslip_gen import __version__, laws, layout
 from trackslip_gen.mcu.targets import FP_CFLAGS, get_target
 from trackslip_gen.templating import render
 
@@ -35,7 +35,7 @@ def variant(folder: str, precision: str) -> dict:
 def render_context() -> dict:
     """What the package's templates are rendered with (but the header line)."""
     return {"version": __version__, "toolchain": TOOLCHAIN, "target": get_target(TOOLCHAIN_TARGET),
-            "fp_flags": FP_CFLAGS,
+            "fp_flags": FP_CFLAGS, "laws": [law.macro for law in laws.API_LAWS],
             "variants": [variant(t.folder, t.precision) for t in (layout.C_DOUBLE, layout.C_FLOAT)]}
 
 

@@ -15,7 +15,6 @@
  */
 #include <math.h>
 #include <stddef.h>
-#include <stdint.h>
 
 #ifndef casadi_real
 #define casadi_real float
@@ -26,6 +25,7 @@
 #endif
 
 #include "trackslip_estimator.h"
+#include "trackslip_sincosf.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -61,104 +61,6 @@ static const casadi_int trackslip_estimator_s5[3] = {3, 1, 1};
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
 static const casadi_real trackslip_estimator_zeros[15] = {0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F};
 
-/* Sine and cosine of one argument in single precision (trackslip_gen.emit.c).
- * x = k*pi/2 + r with k the integer nearest to x*2/pi and |r| <= pi/4, then the Cephes
- * minimax polynomials for sin r and cos r, and the quadrant k mod 4 picks and signs
- * them.  For |x| <= 4096.0F the reduction is Cody-Waite (pi/2 in three parts,
- * exact products), inlined; beyond, out of line, Payne-Hanek (x times 2/pi to 96 bits
- * in integer arithmetic).  Within 3 float ulp of the exact values for every finite
- * x (tests/emit/test_emit_sincos.py); NaN for NaN and +-Inf; no libm, no errno.
- * Needs IEEE round-to-nearest arithmetic (no -ffast-math). */
-typedef struct {
-  casadi_real s;
-  casadi_real c;
-} trackslip_estimator_sincos;
-
-#if defined(__GNUC__)
-#define TRACKSLIP_ESTIMATOR_SINCOS_INLINE static inline __attribute__((always_inline))
-#define TRACKSLIP_ESTIMATOR_SINCOS_COLD static __attribute__((noinline, cold))
-#else
-#define TRACKSLIP_ESTIMATOR_SINCOS_INLINE static inline
-#define TRACKSLIP_ESTIMATOR_SINCOS_COLD static
-#endif
-
-/* sin and cos of quadrant*pi/2 + r, |r| <= pi/4 (quadrant modulo 4). */
-TRACKSLIP_ESTIMATOR_SINCOS_INLINE trackslip_estimator_sincos trackslip_estimator_sincos_reduced(casadi_real r, uint32_t quadrant) {
-  const casadi_real z = r * r;
-  const casadi_real s = r + ((r * z) * ((-0.16666655F) + (z * (0.008332161F + (z * (-0.00019515296F))))));
-  const casadi_real c = (1.0F - (0.5F * z)) + ((z * z) * (0.041666646F + (z * ((-0.0013887316F) + (z * 2.4433157e-05F)))));
-  const casadi_real s1 = ((quadrant & 1u) != 0u) ? c : s;
-  const casadi_real c1 = ((quadrant & 1u) != 0u) ? s : c;
-  trackslip_estimator_sincos out;
-  out.s = ((quadrant & 2u) != 0u) ? -s1 : s1;
-  out.c = (((quadrant + 1u) & 2u) != 0u) ? -c1 : c1;
-  return out;
-}
-
-/* 32 bits of 2/pi from bit t on.  2/pi = 0.A2F9836E... (hex) after 16 zero bits: bit t
- * of the table (from the most significant bit of word 0) is the bit of weight
- * 2^(15 - t) of 2/pi. */
-TRACKSLIP_ESTIMATOR_SINCOS_INLINE uint32_t trackslip_estimator_two_over_pi_bits(uint32_t t) {
-  static const uint32_t two_over_pi[7] = {0x0000A2F9u, 0x836E4E44u, 0x1529FC27u, 0x57D1F534u, 0xDDC0DB62u, 0x95993C43u, 0x9041FE51u};
-  const uint64_t pair = ((uint64_t)two_over_pi[t >> 5u] << 32u) | (uint64_t)two_over_pi[(t >> 5u) + 1u];
-  const uint32_t shift = 32u - (t & 31u);
-  return (uint32_t)(pair >> shift);
-}
-
-/* |x| > 4096.0F or not finite: |x| = m 2^e with a 24-bit integer m; the terms of
- * m 2^e 2/pi that are multiples of 4 are skipped, the next 96 bits of 2/pi give k mod 4
- * and the fraction r/(pi/2) to 61 bits.  The union reads the bits of |x| (MISRA
- * deviation 19.2, generated/misra/). */
-TRACKSLIP_ESTIMATOR_SINCOS_COLD trackslip_estimator_sincos trackslip_estimator_sincosf_large(casadi_real x) {
-  union {
-    casadi_real f;
-    uint32_t u;
-  } bits;
-  trackslip_estimator_sincos out;
-  bits.f = fabsf(x);
-  if (!(bits.f <= 3.4028235e+38F)) {
-    out.s = x - x;
-    out.c = out.s;
-  } else {
-    const uint64_t m = (uint64_t)((bits.u & 0x7FFFFFu) | 0x800000u);
-    /* |x| > 4096.0F: the biased exponent is at least 136 + 3 */
-    const uint32_t t = (bits.u >> 23u) - 136u;
-    const uint64_t p2 = m * (uint64_t)trackslip_estimator_two_over_pi_bits(t);
-    const uint64_t p1 = m * (uint64_t)trackslip_estimator_two_over_pi_bits(t + 32u);
-    const uint64_t p0 = m * (uint64_t)trackslip_estimator_two_over_pi_bits(t + 64u);
-    const uint64_t product = (p2 << 32u) + p1 + (p0 >> 32u);
-    const uint64_t fraction = product << 2u;
-    const uint64_t quadrant = ((product >> 62u) + (fraction >> 63u)) & 3u;
-    /* r/(pi/2) in [-1/2, 1/2) times 2^63, fraction read as a two's complement */
-    const uint64_t half = fraction >> 1u;
-    const uint64_t magnitude = half & 0x3FFFFFFFFFFFFFFFu;
-    const uint64_t sign = half & 0x4000000000000000u;
-    const int64_t turns = (int64_t)magnitude - (int64_t)sign;
-    const casadi_real hi = (casadi_real)turns;
-    const int64_t rest = turns - (int64_t)hi;
-    const casadi_real lo = (casadi_real)rest;
-    const casadi_real r = (hi * 1.7030608e-19F) + ((hi * (-4.7391982e-27F)) + (lo * 1.7030608e-19F));
-    out = trackslip_estimator_sincos_reduced(r, (uint32_t)quadrant);
-  }
-  if (x < 0.0F) {
-    out.s = -out.s;
-  }
-  return out;
-}
-
-TRACKSLIP_ESTIMATOR_SINCOS_INLINE trackslip_estimator_sincos trackslip_estimator_sincosf(casadi_real x) {
-  trackslip_estimator_sincos out;
-  if (!(fabsf(x) <= 4096.0F)) {
-    out = trackslip_estimator_sincosf_large(x);
-  } else {
-    const casadi_real k = ((x * 0.63661975F) + 1.2582912e+07F) - 1.2582912e+07F;
-    const casadi_real r = ((x - (k * 1.5708008F)) - (k * (-4.4535846e-06F))) - (k * (-8.705516e-10F));
-    /* k is an integer of magnitude < 2^12: its low bits as unsigned */
-    out = trackslip_estimator_sincos_reduced(r, (uint32_t)(int32_t)k);
-  }
-  return out;
-}
-
 /* trackslip_estimator_predict: (s[5], P[15], xi[2], dt, q[5], p[4]) -> (s_next[5], P_next[15]); 111 operations
  *
  * EKF prediction over dt from the encoder speeds xi: the kinematics (1)-(2) at the slip 1
@@ -188,7 +90,7 @@ CASADI_SYMBOL_EXPORT int trackslip_estimator_predict(const casadi_real** arg, ca
   const casadi_real t7 = t6 / x5_0;
   const casadi_real x0_2 = a0[2];
   const casadi_real t8 = x0_2 + t7;
-  const trackslip_estimator_sincos sc0 = trackslip_estimator_sincosf(t8);
+  const trackslip_sincos sc0 = trackslip_sincosf(t8);
   const casadi_real t9 = sc0.c;
   const casadi_real t10 = t4 * t9;
   const casadi_real x0_0 = a0[0];

@@ -38,7 +38,6 @@
  */
 #include <math.h>
 #include <stddef.h>
-#include <stdint.h>
 
 #ifndef casadi_real
 #define casadi_real float
@@ -49,6 +48,7 @@
 #endif
 
 #include "trackslip_model.h"
+#include "trackslip_sincosf.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -86,104 +86,6 @@ static const casadi_int trackslip_model_s7[3] = {10, 1, 1};
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
 static const casadi_real trackslip_model_zeros[12] = {0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F};
 
-/* Sine and cosine of one argument in single precision (trackslip_gen.emit.c).
- * x = k*pi/2 + r with k the integer nearest to x*2/pi and |r| <= pi/4, then the Cephes
- * minimax polynomials for sin r and cos r, and the quadrant k mod 4 picks and signs
- * them.  For |x| <= 4096.0F the reduction is Cody-Waite (pi/2 in three parts,
- * exact products), inlined; beyond, out of line, Payne-Hanek (x times 2/pi to 96 bits
- * in integer arithmetic).  Within 3 float ulp of the exact values for every finite
- * x (tests/emit/test_emit_sincos.py); NaN for NaN and +-Inf; no libm, no errno.
- * Needs IEEE round-to-nearest arithmetic (no -ffast-math). */
-typedef struct {
-  casadi_real s;
-  casadi_real c;
-} trackslip_model_sincos;
-
-#if defined(__GNUC__)
-#define TRACKSLIP_MODEL_SINCOS_INLINE static inline __attribute__((always_inline))
-#define TRACKSLIP_MODEL_SINCOS_COLD static __attribute__((noinline, cold))
-#else
-#define TRACKSLIP_MODEL_SINCOS_INLINE static inline
-#define TRACKSLIP_MODEL_SINCOS_COLD static
-#endif
-
-/* sin and cos of quadrant*pi/2 + r, |r| <= pi/4 (quadrant modulo 4). */
-TRACKSLIP_MODEL_SINCOS_INLINE trackslip_model_sincos trackslip_model_sincos_reduced(casadi_real r, uint32_t quadrant) {
-  const casadi_real z = r * r;
-  const casadi_real s = r + ((r * z) * ((-0.16666655F) + (z * (0.008332161F + (z * (-0.00019515296F))))));
-  const casadi_real c = (1.0F - (0.5F * z)) + ((z * z) * (0.041666646F + (z * ((-0.0013887316F) + (z * 2.4433157e-05F)))));
-  const casadi_real s1 = ((quadrant & 1u) != 0u) ? c : s;
-  const casadi_real c1 = ((quadrant & 1u) != 0u) ? s : c;
-  trackslip_model_sincos out;
-  out.s = ((quadrant & 2u) != 0u) ? -s1 : s1;
-  out.c = (((quadrant + 1u) & 2u) != 0u) ? -c1 : c1;
-  return out;
-}
-
-/* 32 bits of 2/pi from bit t on.  2/pi = 0.A2F9836E... (hex) after 16 zero bits: bit t
- * of the table (from the most significant bit of word 0) is the bit of weight
- * 2^(15 - t) of 2/pi. */
-TRACKSLIP_MODEL_SINCOS_INLINE uint32_t trackslip_model_two_over_pi_bits(uint32_t t) {
-  static const uint32_t two_over_pi[7] = {0x0000A2F9u, 0x836E4E44u, 0x1529FC27u, 0x57D1F534u, 0xDDC0DB62u, 0x95993C43u, 0x9041FE51u};
-  const uint64_t pair = ((uint64_t)two_over_pi[t >> 5u] << 32u) | (uint64_t)two_over_pi[(t >> 5u) + 1u];
-  const uint32_t shift = 32u - (t & 31u);
-  return (uint32_t)(pair >> shift);
-}
-
-/* |x| > 4096.0F or not finite: |x| = m 2^e with a 24-bit integer m; the terms of
- * m 2^e 2/pi that are multiples of 4 are skipped, the next 96 bits of 2/pi give k mod 4
- * and the fraction r/(pi/2) to 61 bits.  The union reads the bits of |x| (MISRA
- * deviation 19.2, generated/misra/). */
-TRACKSLIP_MODEL_SINCOS_COLD trackslip_model_sincos trackslip_model_sincosf_large(casadi_real x) {
-  union {
-    casadi_real f;
-    uint32_t u;
-  } bits;
-  trackslip_model_sincos out;
-  bits.f = fabsf(x);
-  if (!(bits.f <= 3.4028235e+38F)) {
-    out.s = x - x;
-    out.c = out.s;
-  } else {
-    const uint64_t m = (uint64_t)((bits.u & 0x7FFFFFu) | 0x800000u);
-    /* |x| > 4096.0F: the biased exponent is at least 136 + 3 */
-    const uint32_t t = (bits.u >> 23u) - 136u;
-    const uint64_t p2 = m * (uint64_t)trackslip_model_two_over_pi_bits(t);
-    const uint64_t p1 = m * (uint64_t)trackslip_model_two_over_pi_bits(t + 32u);
-    const uint64_t p0 = m * (uint64_t)trackslip_model_two_over_pi_bits(t + 64u);
-    const uint64_t product = (p2 << 32u) + p1 + (p0 >> 32u);
-    const uint64_t fraction = product << 2u;
-    const uint64_t quadrant = ((product >> 62u) + (fraction >> 63u)) & 3u;
-    /* r/(pi/2) in [-1/2, 1/2) times 2^63, fraction read as a two's complement */
-    const uint64_t half = fraction >> 1u;
-    const uint64_t magnitude = half & 0x3FFFFFFFFFFFFFFFu;
-    const uint64_t sign = half & 0x4000000000000000u;
-    const int64_t turns = (int64_t)magnitude - (int64_t)sign;
-    const casadi_real hi = (casadi_real)turns;
-    const int64_t rest = turns - (int64_t)hi;
-    const casadi_real lo = (casadi_real)rest;
-    const casadi_real r = (hi * 1.7030608e-19F) + ((hi * (-4.7391982e-27F)) + (lo * 1.7030608e-19F));
-    out = trackslip_model_sincos_reduced(r, (uint32_t)quadrant);
-  }
-  if (x < 0.0F) {
-    out.s = -out.s;
-  }
-  return out;
-}
-
-TRACKSLIP_MODEL_SINCOS_INLINE trackslip_model_sincos trackslip_model_sincosf(casadi_real x) {
-  trackslip_model_sincos out;
-  if (!(fabsf(x) <= 4096.0F)) {
-    out = trackslip_model_sincosf_large(x);
-  } else {
-    const casadi_real k = ((x * 0.63661975F) + 1.2582912e+07F) - 1.2582912e+07F;
-    const casadi_real r = ((x - (k * 1.5708008F)) - (k * (-4.4535846e-06F))) - (k * (-8.705516e-10F));
-    /* k is an integer of magnitude < 2^12: its low bits as unsigned */
-    out = trackslip_model_sincos_reduced(r, (uint32_t)(int32_t)k);
-  }
-  return out;
-}
-
 /* trackslip_plant_ode: (x[5], tau[2], i, p[4]) -> (xdot[5]); 47 operations
  *
  * (7)-(8): the plant x_dot = (S(q, i)xi, M_bar(i)^-1 B_bar(i) tau) with the derived B, for
@@ -203,7 +105,7 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode(const casadi_real** arg, casadi_rea
   const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x0_4 = a0[4];
@@ -376,7 +278,7 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate(const casadi_real** arg, 
   const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x0_4 = a0[4];
@@ -562,7 +464,7 @@ CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid(const casadi_real** arg, casad
   const casadi_real t3 = t0 - t2;
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t4 = sc0.c;
   const casadi_real t5 = t3 * t4;
   const casadi_real* a3 = (arg[3] != NULL) ? arg[3] : trackslip_model_zeros;
@@ -792,7 +694,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_re
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
   const casadi_real t2 = x3_2 - x0_2;
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(t2);
+  const trackslip_sincos sc0 = trackslip_sincosf(t2);
   const casadi_real t3 = sc0.s;
   const casadi_real* a7 = (arg[7] != NULL) ? arg[7] : trackslip_model_zeros;
   const casadi_real x7_2 = a7[2];
@@ -803,7 +705,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller(const casadi_real** arg, casadi_re
   const casadi_real x3_1 = a3[1];
   const casadi_real x0_1 = a0[1];
   const casadi_real t6 = x3_1 - x0_1;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc1 = trackslip_sincosf(x0_2);
   const casadi_real t7 = sc1.c;
   const casadi_real t8 = t6 * t7;
   const casadi_real x3_0 = a3[0];
@@ -1052,7 +954,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, cas
   const casadi_real x0_0 = a0[0];
   const casadi_real t2 = x3_0 - x0_0;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t3 = sc0.c;
   const casadi_real t4 = t2 * t3;
   const casadi_real x3_1 = a3[1];
@@ -1066,7 +968,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_paper(const casadi_real** arg, cas
   const casadi_real t9 = t8 * x7_0;
   const casadi_real x3_2 = a3[2];
   const casadi_real t10 = x3_2 - x0_2;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(t10);
+  const trackslip_sincos sc1 = trackslip_sincosf(t10);
   const casadi_real t11 = sc1.c;
   const casadi_real* a4 = (arg[4] != NULL) ? arg[4] : trackslip_model_zeros;
   const casadi_real x4_0 = a4[0];
@@ -1305,7 +1207,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected(const casadi_real** arg,
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
   const casadi_real t0 = x3_2 - x0_2;
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(t0);
+  const trackslip_sincos sc0 = trackslip_sincosf(t0);
   const casadi_real t1 = sc0.s;
   const casadi_real* a8 = (arg[8] != NULL) ? arg[8] : trackslip_model_zeros;
   const casadi_real x8_2 = a8[2];
@@ -1316,7 +1218,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected(const casadi_real** arg,
   const casadi_real x3_1 = a3[1];
   const casadi_real x0_1 = a0[1];
   const casadi_real t4 = x3_1 - x0_1;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc1 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc1.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x3_0 = a3[0];
@@ -1635,7 +1537,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
   const casadi_real t6 = x3_2 - x0_2;
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(t6);
+  const trackslip_sincos sc0 = trackslip_sincosf(t6);
   const casadi_real t7 = sc0.c;
   const casadi_real* a5 = (arg[5] != NULL) ? arg[5] : trackslip_model_zeros;
   const casadi_real x5_0 = a5[0];
@@ -1643,7 +1545,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real x3_1 = a3[1];
   const casadi_real x0_1 = a0[1];
   const casadi_real t9 = x3_1 - x0_1;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc1 = trackslip_sincosf(x0_2);
   const casadi_real t10 = sc1.s;
   const casadi_real* a9 = (arg[9] != NULL) ? arg[9] : trackslip_model_zeros;
   const casadi_real x9_4 = a9[4];
@@ -1989,7 +1891,7 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid_work_bytes(casadi_int *sz_arg
 CASADI_SYMBOL_EXPORT int trackslip_reference_ode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a0 = (arg[0] != NULL) ? arg[0] : trackslip_model_zeros;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t0 = sc0.c;
   const casadi_real* a1 = (arg[1] != NULL) ? arg[1] : trackslip_model_zeros;
   const casadi_real x1_0 = a1[0];
@@ -2112,7 +2014,7 @@ CASADI_SYMBOL_EXPORT int trackslip_tracking_error(const casadi_real** arg, casad
   const casadi_real x0_0 = a0[0];
   const casadi_real t0 = x1_0 - x0_0;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t1 = sc0.c;
   const casadi_real t2 = t0 * t1;
   const casadi_real x1_1 = a1[1];
@@ -2506,7 +2408,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop(const casadi_real** arg, casadi_r
   const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x0_4 = a0[4];
@@ -2536,7 +2438,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop(const casadi_real** arg, casadi_r
   const casadi_real t25 = 0.25F * t24;
   const casadi_real x0_7 = a0[7];
   const casadi_real t26 = x0_7 - x0_2;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(t26);
+  const trackslip_sincos sc1 = trackslip_sincosf(t26);
   const casadi_real t27 = sc1.s;
   const casadi_real* a7 = (arg[7] != NULL) ? arg[7] : trackslip_model_zeros;
   const casadi_real x7_2 = a7[2];
@@ -2720,7 +2622,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop(const casadi_real** arg, casadi_r
   const casadi_real t178 = 0.25F * t177;
   const casadi_real t179 = t178 / t168;
   const casadi_real t180 = -t179;
-  const trackslip_model_sincos sc2 = trackslip_model_sincosf(x0_7);
+  const trackslip_sincos sc2 = trackslip_sincosf(x0_7);
   const casadi_real t181 = sc2.c;
   const casadi_real t182 = x5_0 * t181;
   const casadi_real t183 = sc2.s;
@@ -2869,7 +2771,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper(const casadi_real** arg, ca
   const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x0_4 = a0[4];
@@ -2911,7 +2813,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper(const casadi_real** arg, ca
   const casadi_real t31 = t30 * x7_0;
   const casadi_real x0_7 = a0[7];
   const casadi_real t32 = x0_7 - x0_2;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(t32);
+  const trackslip_sincos sc1 = trackslip_sincosf(t32);
   const casadi_real t33 = sc1.c;
   const casadi_real* a5 = (arg[5] != NULL) ? arg[5] : trackslip_model_zeros;
   const casadi_real x5_0 = a5[0];
@@ -3082,7 +2984,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper(const casadi_real** arg, ca
   const casadi_real t177 = 0.25F * t176;
   const casadi_real t178 = t177 / t167;
   const casadi_real t179 = -t178;
-  const trackslip_model_sincos sc2 = trackslip_model_sincosf(x0_7);
+  const trackslip_sincos sc2 = trackslip_sincosf(x0_7);
   const casadi_real t180 = sc2.c;
   const casadi_real t181 = x5_0 * t180;
   const casadi_real t182 = sc2.s;
@@ -3232,7 +3134,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_corrected(const casadi_real** arg
   const casadi_real x0_3 = a0[3];
   const casadi_real t4 = x0_3 * t3;
   const casadi_real x0_2 = a0[2];
-  const trackslip_model_sincos sc0 = trackslip_model_sincosf(x0_2);
+  const trackslip_sincos sc0 = trackslip_sincosf(x0_2);
   const casadi_real t5 = sc0.c;
   const casadi_real t6 = t4 * t5;
   const casadi_real x0_4 = a0[4];
@@ -3258,7 +3160,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_corrected(const casadi_real** arg
   const casadi_real t23 = -x10_0;
   const casadi_real x0_7 = a0[7];
   const casadi_real t24 = x0_7 - x0_2;
-  const trackslip_model_sincos sc1 = trackslip_model_sincosf(t24);
+  const trackslip_sincos sc1 = trackslip_sincosf(t24);
   const casadi_real t25 = sc1.s;
   const casadi_real* a7 = (arg[7] != NULL) ? arg[7] : trackslip_model_zeros;
   const casadi_real x7_2 = a7[2];
@@ -3458,7 +3360,7 @@ CASADI_SYMBOL_EXPORT int trackslip_closed_loop_corrected(const casadi_real** arg
   const casadi_real t189 = 0.25F * t188;
   const casadi_real t190 = t189 / t179;
   const casadi_real t191 = -t190;
-  const trackslip_model_sincos sc2 = trackslip_model_sincosf(x0_7);
+  const trackslip_sincos sc2 = trackslip_sincosf(x0_7);
   const casadi_real t192 = sc2.c;
   const casadi_real t193 = x5_0 * t192;
   const casadi_real t194 = sc2.s;

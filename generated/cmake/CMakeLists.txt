@@ -17,7 +17,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(TRACKSLIP_LAW_ONLY "" CACHE STRING
-    "TRACKSLIP_LAW_DERIVED or TRACKSLIP_LAW_CORRECTED: compile one control law only (empty: both)")
+    "TRACKSLIP_LAW_DERIVED, TRACKSLIP_LAW_CORRECTED, TRACKSLIP_LAW_SKID: compile one control law only (empty: all)")
 get_filename_component(TRACKSLIP_GENERATED "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
 
 # -- double: generated/c/

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from trackslip_gen import api, cmake_package, est_api, layout
+from trackslip_gen.emit import c
 
 MAIN = Path(__file__).with_name("main.c")
 EST_MAIN = Path(__file__).with_name("est_main.c")  # the estimator library's late-fix layer
@@ -79,16 +80,20 @@ def test_find_package_after_install(tmp_path):
     assert late.startswith("0 ")
 
 
+PRIVATE_HEADERS = (api.KERNEL_CALLS, api.WIRING, est_api.EST_WIRING, c.SINCOS_HEADER, c.SINCOS_CONSTANTS)
+
+
 @pytest.mark.parametrize("target", [layout.C_DOUBLE, layout.C_FLOAT], ids=lambda t: t.folder)
 def test_the_package_builds_and_installs_every_api_file_of_a_folder(target):
     """Every generated .c of the folder is in one library, every header installed (but the
-    test rigs' kernel calls and the APIs' wiring, which are not part of the API)."""
+    test rigs' kernel calls, the APIs' wiring and the float kernels' sincos, which are not
+    part of the API: only the .c files include them)."""
     (v,) = [v for v in cmake_package.render_context()["variants"] if v["folder"] == target.folder]
     folder = target.directory()
     sources = [src for t in v["targets"] for src in t["sources"]]
     assert sorted(sources) == sorted(p.name for p in folder.glob("*.c"))
     assert sorted(v["headers"]) == sorted(p.name for p in folder.glob("*.h")
-                                          if p.name not in (api.KERNEL_CALLS, api.WIRING, est_api.EST_WIRING))
+                                          if p.name not in PRIVATE_HEADERS)
 
 
 def test_cross_build_for_the_cortex_m4f(tmp_path):

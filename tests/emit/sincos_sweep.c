@@ -1,6 +1,7 @@
-/* Accuracy sweep of a generated <basename>_sincosf (test fixture).
+/* Accuracy sweep of trackslip_sincosf, through float kernels that use it (test fixture).
  *
- *   cc -DKERNELS='"toys.c"' -DSINCOS=toys_sincosf sincos_sweep.c -lm; ./a.out N SEED
+ *   cc -DKERNELS='"toys.c"' -DSINCOS=trackslip_sincosf -DSINCOS_TYPE=trackslip_sincos \
+ *      sincos_sweep.c -lm; ./a.out N SEED
  *
  * Against sin and cos in double: the largest error in units in the last place of the
  * float nearest the exact value, over N arguments each of: uniform on [-4200, 4200],

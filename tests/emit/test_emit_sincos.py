@@ -54,27 +54,42 @@ def test_constants():
 def test_only_float_pairs_sin_and_cos(paired):
     text = paired.read_text()
     bodies = "\n".join(re.findall(r"casadi_real\*\* res, .*?\n  return 0;", text, re.DOTALL))
-    assert "toys_sincosf(" in bodies and not re.search(r"\b(sinf|cosf)\(", bodies)
+    assert "trackslip_sincosf(" in bodies and not re.search(r"\b(sinf|cosf)\(", bodies)
     assert "tanf(" in bodies  # a lone tan still calls libm
-    assert not re.search(r"\b(sinf|cosf)\(", text)  # the routine itself needs no libm
+    routine = (paired.parent / c.SINCOS_HEADER).read_text()
+    assert not re.search(r"\b(sinf|cosf)\(", text + routine)  # the routine needs no libm
     assert re.findall(r"#include.*", text) == ["#include <math.h>", "#include <stddef.h>",
-                                                  "#include <stdint.h>", '#include "toys.h"']
+                                                  '#include "toys.h"', f'#include "{c.SINCOS_HEADER}"']
     with pytest.raises(ValueError, match="sincos needs precision 'float'"):
         emit.CConfig("double", sincos=True)
+
+
+def test_the_routine_is_the_plain_header_and_its_constants_the_tables(paired):
+    """trackslip_sincosf.h is templates/c/'s file under a comment (no template), and its
+    constants header carries each SINCOS_* value as the float literal the kernels use."""
+    written = (paired.parent / c.SINCOS_HEADER).read_text()
+    assert written.endswith((layout.TEMPLATES / "c" / c.SINCOS_HEADER).read_text())
+    constants = dict(re.findall(r"#define TRACKSLIP_SINCOS_(\w+) (.+)",
+                                (paired.parent / c.SINCOS_CONSTANTS).read_text()))
+    assert constants["S0"] == c.literal(c.SINCOS_SIN[0], "float") == "(-0.16666655F)"
+    assert constants["PI_2_2"] == c.literal(c.SINCOS_PI_2[2], "float")
+    assert constants["BIAS"] == f"{c.SINCOS_BIAS}u" and constants["TABLE_WORDS"] == "7"
+    used = set(re.findall(r"TRACKSLIP_SINCOS_(\w+)", written)) - {"INLINE", "COLD"}
+    assert used == set(constants)  # each constant used, none missing
 
 
 @pytest.mark.parametrize("basename", [layout.MODEL_BASENAME, layout.ESTIMATOR_BASENAME])
 def test_generated_float_kernels_use_it(basename):
     text = (layout.C_FLOAT.directory() / f"{basename}.c").read_text()
     # One sincos call per angle that has both a sine and a cosine (ψ, e3, the estimator's
-    # midpoint heading), plus the definition; no libm sine or cosine anywhere.
+    # midpoint heading), the routine in the header beside it; no libm sine or cosine anywhere.
     from trackslip_gen.functions import ESTIMATOR_NAMES, model_functions
 
     functions = [f for name, f in model_functions().items()
                  if (name in ESTIMATOR_NAMES) == (basename == layout.ESTIMATOR_BASENAME)]
     pairs = sum(len(c._sincos_pairs(k)) // 2 for k in emit.kernels(functions))
     assert pairs >= 1
-    assert text.count(f"{basename}_sincosf(") == pairs + 1
+    assert text.count("trackslip_sincosf(") == pairs
     assert not re.search(r"\b(sinf|cosf)\(", text)
 
 
@@ -94,8 +109,8 @@ def test_compiles_with_werror_and_agrees_with_double(paired, c_double, tmp_path)
 
 def test_within_3_ulp_everywhere_and_nan_for_nan_and_inf(paired, tmp_path):
     program = tmp_path / "sweep"
-    subprocess.run(["gcc", "-std=c99", "-O2", f'-DKERNELS="{paired}"', "-DSINCOS=toys_sincosf",
-                    "-DSINCOS_TYPE=toys_sincos", str(SWEEP), "-lm", "-o", str(program)], check=True)
+    subprocess.run(["gcc", "-std=c99", "-O2", f'-DKERNELS="{paired}"', "-DSINCOS=trackslip_sincosf",
+                    "-DSINCOS_TYPE=trackslip_sincos", str(SWEEP), "-lm", "-o", str(program)], check=True)
     out = subprocess.run([str(program), str(SWEEP_N), "3"], capture_output=True, text=True,
                          check=True).stdout
     result = dict(item.split("=") for item in out.split())

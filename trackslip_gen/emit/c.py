@@ -1,7 +1,8 @@
 """C backend: CasADi's calling convention, SSA locals, double or true single precision.
 
 In single precision, `CConfig(sincos=True)` evaluates the sine and cosine of one argument
-together with a generated routine (`<basename>_sincosf`, templates/c/sincosf.c.j2): one
+together with one routine (`trackslip_sincosf` of templates/c/trackslip_sincosf.h, written
+beside the kernels with its constants from the tables below): one
 reduction by π/2 (inlined Cody–Waite for |x| ≤ `SINCOS_RANGE`, out-of-line Payne–Hanek
 beyond), the Cephes single-precision minimax polynomials on [−π/4, π/4] and a quadrant
 fix-up: within 3 float ulp of the exact values for every finite x (2.47 ulp the largest
@@ -21,11 +22,11 @@ import numpy as np
 
 from trackslip_gen.emit.ir import Kernel
 from trackslip_gen.emit.render import count_text, doc_lines, operands, provenance, signature
-from trackslip_gen.templating import render
+from trackslip_gen.templating import render, written_out
 
 PRECISIONS = ("double", "float")
 
-# `<basename>_sincosf`: |x| <= SINCOS_RANGE is reduced as x − k·(P1 + P2 + P3), k the integer
+# `trackslip_sincosf`: |x| <= SINCOS_RANGE is reduced as x − k·(P1 + P2 + P3), k the integer
 # nearest to x·2/π.  P1 and P2 carry 12 significant bits and |k| <= 2608 < 2**12, so k·P1
 # and k·P2 are exact; P1 + P2 + P3 differs from π/2 by 5.7e-18.  Larger |x| = m·2**E (m a
 # 24-bit integer) are reduced with the 224 bits of floor(2/π·2**208), 32 bits a word, in
@@ -42,6 +43,10 @@ SINCOS_SCALE = (1.7030608374352613e-19, -4.7391982142838694e-27)
 # sin r = r + r·z·(S0 + z·(S1 + z·S2)), cos r = 1 − z/2 + z²·(C0 + z·(C1 + z·C2)), z = r².
 SINCOS_SIN = (-1.6666654611e-1, 8.3321608736e-3, -1.9515295891e-4)
 SINCOS_COS = (4.166664568298827e-2, -1.388731625493765e-3, 2.443315711809948e-5)
+# The routine (plain C, templates/c/) and its constants (rendered), beside the kernels.
+SINCOS_HEADER = "trackslip_sincosf.h"
+SINCOS_CONSTANTS = "trackslip_sincosf_constants.h"
+SINCOS_INCLUDES = (f'#include "{SINCOS_CONSTANTS}"',)
 
 # One C expression per IR operation; {f} is the math-function suffix, {z}/{one} literals.
 # MISRA C:2012 (make misra): every operand of a mixed-precedence expression parenthesised
@@ -152,10 +157,17 @@ class CConfig:
             "functions": functions,
             "sparsities": [(name, shape) for shape, name in sparsities.items()],
             "zeros": zeros,
-            "sincos": _sincos_context(dialect) if any(f["sincos"] for f in functions) else None,
+            "sincos": SINCOS_HEADER if any(f["sincos"] for f in functions) else None,
         }
-        return {basename + suffix: render(template, **context)
-                for suffix, template in self.TEMPLATES.items()}
+        files = {basename + suffix: render(template, **context)
+                 for suffix, template in self.TEMPLATES.items()}
+        if context["sincos"]:
+            header = ["Sine and cosine for the float kernels (trackslip_gen.emit.c)",
+                      *context["header"][1:2], "DO NOT EDIT: written by trackslip_gen.emit."]
+            files[SINCOS_HEADER] = written_out(f"c/{SINCOS_HEADER}", header, SINCOS_INCLUDES)
+            files[SINCOS_CONSTANTS] = render(f"c/{SINCOS_CONSTANTS}.j2", header=header,
+                                             constants=_sincos_constants(dialect))
+        return files
 
 
 # What `ascii_text` writes for the symbols that are not Greek letters, marks, sub- or
@@ -198,23 +210,25 @@ def ascii_text(text: str) -> str:
     return out
 
 
-def _sincos_context(dialect: _Dialect) -> dict[str, object]:
-    """The literals of the `<basename>_sincosf` template."""
-    return {
-        "range": dialect.literal(SINCOS_RANGE),
-        "two_over_pi": dialect.literal(2.0 / math.pi),
-        "round": dialect.literal(1.5 * 2.0**23),  # x + 1.5·2²³ − 1.5·2²³ rounds x to an integer
-        "pi_2": [dialect.literal(c) for c in SINCOS_PI_2],
-        "sin": [dialect.literal(c) for c in SINCOS_SIN],
-        "cos": [dialect.literal(c) for c in SINCOS_COS],
-        "one": dialect.literal(1.0),
-        "half": dialect.literal(0.5),
-        "zero": dialect.literal(0.0),
-        "max": dialect.literal(float(np.finfo(np.float32).max)),
-        "table": [f"0x{w:08X}u" for w in SINCOS_TWO_OVER_PI],
-        "bias": SINCOS_BIAS,
-        "scale": [dialect.literal(c) for c in SINCOS_SCALE],
-    }
+def _sincos_constants(dialect: _Dialect) -> list[tuple[str, str]]:
+    """(name, C value) of each constant of `SINCOS_HEADER`: TRACKSLIP_SINCOS_<name>."""
+    value = dialect.literal  # a negative literal comes parenthesised
+    return [
+        ("RANGE", value(SINCOS_RANGE)),
+        ("TWO_OVER_PI", value(2.0 / math.pi)),
+        ("ROUND", value(1.5 * 2.0**23)),  # x + 1.5·2²³ − 1.5·2²³ rounds x to an integer
+        *((f"PI_2_{n}", value(c)) for n, c in enumerate(SINCOS_PI_2)),
+        *((f"S{n}", value(c)) for n, c in enumerate(SINCOS_SIN)),
+        *((f"C{n}", value(c)) for n, c in enumerate(SINCOS_COS)),
+        ("ONE", value(1.0)),
+        ("HALF", value(0.5)),
+        ("ZERO", value(0.0)),
+        ("MAX", value(float(np.finfo(np.float32).max))),
+        ("TABLE_WORDS", str(len(SINCOS_TWO_OVER_PI))),
+        ("TABLE", "{" + ", ".join(f"0x{w:08X}u" for w in SINCOS_TWO_OVER_PI) + "}"),
+        ("BIAS", f"{SINCOS_BIAS}u"),
+        *((f"SCALE{n}", value(c)) for n, c in enumerate(SINCOS_SCALE)),
+    ]
 
 
 def _sincos_pairs(kernel: Kernel) -> dict[int, int]:
@@ -275,7 +289,7 @@ def _function(kernel: Kernel, config: CConfig, dialect: _Dialect, basename: str,
             n = pairs[k]
             if n not in evaluated:
                 evaluated.add(n)
-                body.append(f"const {basename}_sincos sc{n} = {basename}_sincosf({names[node.args[0]]});")
+                body.append(f"const trackslip_sincos sc{n} = trackslip_sincosf({names[node.args[0]]});")
             body.append(f"const casadi_real {names[k]} = sc{n}.{node.op[0]};")
         elif node.op != "const":
             expression = _EXPRESSIONS[node.op].format(*(names[a] for a in node.args), **fmt)
