@@ -19,7 +19,7 @@ pytest.importorskip("mujoco")
 
 from trackslip_gen.cli import main
 from trackslip_gen.sim import config, physics
-from trackslip_gen.sim.engine import SAMPLE, MujocoPlant
+from trackslip_gen.sim.engine import SAMPLE, LostError, MujocoPlant
 from trackslip_gen.sim.run import simulate, summary
 
 REALISTIC = "tracked-robot-mujoco"
@@ -60,6 +60,18 @@ def test_a_mujoco_warning_is_a_python_warning_and_writes_no_file(tmp_path, monke
     with pytest.warns(RuntimeWarning, match="MuJoCo: Nan, Inf or huge value in CTRL"):
         plant.advance((math.nan, 0.0))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_unstable_engine_ends_the_run_instead_of_restarting_it():
+    """MuJoCo resets mjData when its state or accelerations are not finite or huge, and the
+    run would go on from the start pose (before: a RuntimeWarning, and a robot back at its
+    start whose errors looked like the controller's)."""
+    plant = MujocoPlant(config.load(REALISTIC, ["controller.period=0.01"]))
+    plant.advance((1.0, 1.0))
+    plant.data.qvel[plant.qvel] = 1e12  # a chassis speed no physics gives
+    with pytest.warns(RuntimeWarning, match="QVEL"), \
+            pytest.raises(LostError, match=r"unstable by t = 0.02 s \(mjWARN_BADQVEL.*reset"):
+        plant.advance((1.0, 1.0))
 
 
 def test_the_compiled_model_has_the_plant_tables_mass_and_yaw_inertia():

@@ -74,6 +74,11 @@ class Slips:
         return cls(1 - theta, *per_track)
 
 
+# MuJoCo's warnings that it found the state or the accelerations not finite or huge: it then
+# resets mjData (its auto-reset) and the run would go on from the model's initial state.
+UNSTABLE = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
+
+
 class LostError(Exception):
     """The plant lost the robot (tipped over, left the terrain); the message says how."""
 
@@ -150,6 +155,11 @@ class MujocoPlant:
         tilt = math.acos(max(-1.0, min(1.0, d.xmat[self.chassis][8])))
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise LostError(f"the MuJoCo state is not finite at t = {self.t:.6g} s")
+        unstable = [name for name in UNSTABLE if d.warning[getattr(self.mujoco.mjtWarning, name)].number]
+        if unstable:  # MuJoCo then resets the state to the model's initial one and goes on
+            raise LostError(f"MuJoCo found the simulation unstable by t = {self.t:.6g} s "
+                            f"({', '.join(unstable)}: a state or acceleration not finite or huge) "
+                            "and reset the robot to its start")
         if tilt > MAX_TILT:
             raise LostError(f"the robot tipped over at t = {self.t:.6g} s (tilt {math.degrees(tilt):.0f} "
                        f"deg > {math.degrees(MAX_TILT):.0f}) at (X, Y) = ({X:.3g}, {Y:.3g}) m")
