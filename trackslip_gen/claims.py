@@ -148,9 +148,8 @@ def freeze(expr: Expr) -> Expr:
     return expr.xreplace({f: sp.Symbol(sp.sstr(f.func)) for f in functions})
 
 
-def _symbolic_zero(expanded: sp.Expr) -> bool:
-    """True when a chain of ever costlier normalisations of an expanded residual reaches 0."""
-    e = expanded
+def _symbolic_zero(e: sp.Expr) -> bool:
+    """True when a chain of ever costlier normalisations of ``e`` (expanded) reaches 0."""
     steps: Sequence[Callable[[sp.Expr], sp.Expr]] = (
         lambda x: sp.cancel(sp.together(x)),
         lambda x: sp.cancel(sp.expand_trig(sp.trigsimp(x))),

@@ -162,8 +162,9 @@ class CConfig:
         files = {basename + suffix: render(template, **context)
                  for suffix, template in self.TEMPLATES.items()}
         if context["sincos"]:
-            header = ["Sine and cosine for the float kernels (trackslip_gen.emit.c)",
-                      *context["header"][1:2], "DO NOT EDIT: written by trackslip_gen.emit."]
+            generator = context["header"][1]  # provenance's "Generator: ..." line
+            header = ["Sine and cosine for the float kernels (trackslip_gen.emit.c)", generator,
+                      "DO NOT EDIT: written by trackslip_gen.emit."]
             files[SINCOS_HEADER] = written_out(f"c/{SINCOS_HEADER}", header, SINCOS_INCLUDES)
             files[SINCOS_CONSTANTS] = render(f"c/{SINCOS_CONSTANTS}.j2", header=header,
                                              constants=_sincos_constants(dialect))

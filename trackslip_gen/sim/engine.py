@@ -80,7 +80,8 @@ UNSTABLE = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
 
 
 class LostError(Exception):
-    """The plant lost the robot (tipped over, left the terrain); the message says how."""
+    """The plant lost the robot (tipped over, left the terrain, or the engine found its state
+    unstable); the message says how."""
 
 
 class MujocoPlant:
