@@ -1,11 +1,13 @@
 """The committed report page (generated/report/) is what `trackslip report` writes now."""
 
+import dataclasses
 import difflib
 
 import pytest
 
 from trackslip_gen import layout, outputs
-from trackslip_gen.report.page import write_page
+from trackslip_gen.report.page import PAPER, _common, write_page
+from trackslip_gen.sim import config
 
 
 @pytest.mark.slow
@@ -20,3 +22,13 @@ def test_committed_report_page_is_fresh(tmp_path):
     names = {p.relative_to(tmp_path / "report") for p in written}
     assert names == {p.relative_to(committed) for p in committed.rglob("*")
                      if p.is_file() and p.name != outputs.MARKER}
+
+
+def test_the_common_paragraph_is_read_from_the_scenarios():
+    linear, circular = (config.load(name) for name in PAPER)
+    common = _common([linear, circular])
+    assert (common["k"], common["gamma"], common["dt_ms"]) == (["6", "8", "6", "10"], "10", "1")
+    assert (common["a_slip"], common["a_base"]) == ("4/3", "1")  # a = 1/(1 - i), exactly
+    heavier = dataclasses.replace(circular, robot=dataclasses.replace(circular.robot, m=2.0))
+    with pytest.raises(ValueError, match="no longer share"):
+        _common([linear, heavier])

@@ -9,6 +9,7 @@ the derivation report (generated/derivation/report.md) with its headings moved o
 from __future__ import annotations
 
 import re
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,8 @@ VARIANTS = (
 # Section 4 as this project checks it (tests/sim/test_paper.py): tracking error at the
 # first switch, â just before the second and at the end.
 E_TOL, A_TOL = 1e-3, 5e-3
+REFERENCE_TOLERANCE = 1e-12  # CVODES's rtol = atol, the reference the RK4 run is measured against
+SHORT_T_END = 2  # s: the python and casadi backends are compared with c on this much
 
 
 def outcome(result: Result) -> dict:
@@ -56,6 +59,7 @@ def write_page(out: Path, derivation: Path) -> list[Path]:
             for name in TABLE for label, overrides in VARIANTS]
     context = {
         "version": __version__,
+        "common": _common([paper[name].scenario for name in PAPER]),
         "scenarios": [_scenario_context(paper[name]) for name in PAPER],
         "rows": rows,
         "accuracy": _accuracy(paper["paper-linear"]),
@@ -71,6 +75,27 @@ def write_page(out: Path, derivation: Path) -> list[Path]:
     return [out / p for p in written]
 
 
+def _common(scenarios: list[config.Scenario]) -> dict:
+    """What the paper scenarios share (robot, gains, horizon, initial state, slip, step),
+    for the page's common paragraph: read from the scenarios, which must agree on it."""
+    def shared(s: config.Scenario) -> dict:
+        slip = s.slip
+        return {"robot": s.robot, "k": [f"{k:g}" for k in s.controller.k],
+                "gamma": f"{s.controller.gamma:g}", "t_end": f"{s.sim.t_end:g}",
+                "q_r": [f"{x:g}" for x in s.initial.q_r], "xi": [f"{x:g}" for x in s.initial.xi],
+                "a_hat": f"{s.initial.a_hat:g}", "dt_ms": f"{1e3 * s.sim.dt:g}",
+                "slip": {"base": f"{slip.base:g}", "level": f"{slip.level:g}",
+                         "t_on": f"{slip.t_on:g}", "t_off": f"{slip.t_off:g}"},
+                "a_slip": str(1 / (1 - Fraction(str(slip.level)))),
+                "a_base": str(1 / (1 - Fraction(str(slip.base))))}
+
+    first, *others = (shared(s) for s in scenarios)
+    if any(other != first for other in others):
+        raise ValueError("the paper scenarios no longer share robot, gains, horizon, initial "
+                         "state, slip and step: the report's common paragraph needs them equal")
+    return first
+
+
 def _scenario_context(result: Result) -> dict:
     s = result.scenario
     return {"name": s.name, "description": s.description, "v_r": s.reference.v_r,
@@ -84,11 +109,13 @@ def _accuracy(c: Result) -> dict:
     """Deviations from the c backend on the 80 s line: c_f32, CVODES; python and casadi on 2 s."""
     s = c.scenario
     f32 = simulate(s, "c_f32")
-    reference = simulate(config.load(s.name, ["sim.integrator=cvodes", "sim.rtol=1e-12",
-                                              "sim.atol=1e-12"]), "casadi")
-    short = config.load(s.name, ["sim.t_end=2"])
+    reference = simulate(config.load(s.name, ["sim.integrator=cvodes",
+                                              f"sim.rtol={REFERENCE_TOLERANCE}",
+                                              f"sim.atol={REFERENCE_TOLERANCE}"]), "casadi")
+    short = config.load(s.name, [f"sim.t_end={SHORT_T_END}"])
     c_short = simulate(short, "c").rows
     return {
+        "samples": len(c.rows), "tolerance": f"{REFERENCE_TOLERANCE:g}", "short_t_end": SHORT_T_END,
         "f32": _deviation(f32.rows, c.rows),
         "rk4": _deviation(c.rows, reference.rows),
         "python": float(np.abs(simulate(short, "python").rows - c_short).max()),
