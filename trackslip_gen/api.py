@@ -50,11 +50,6 @@ A_MAX_DEFAULT = 10.0
 # locals and the kernel calls' parameters), with the size the API reads; each estimate's
 # rate ``<estimate>_dot`` goes to the step's ``rate``, the estimates one after another.
 RESULTS = {"tau": ("torque", 2), "e": ("error", 5)}
-# The adapted estimates (the ctl fields of that name, with their rates ``<name>_dot``), in
-# the order of `rate`, with the ctl fields of the bounds each entry is projected onto (None:
-# not projected). Their sizes are the kernels' ports (an array when larger than 1).
-ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max"),
-             "a_hat_lr": ("a_min", "a_max"), "p_hat": (None, None)}
 # Inputs that change every step (a_hat, theta_hat, gains and p are validated by
 # trackslip_ctl_init), with the error code of a NaN or infinity in them.
 STEP_RUNTIME = (("q", "TRACKSLIP_E_Q"), ("xi", "TRACKSLIP_E_XI"), ("eta", "TRACKSLIP_E_ETA"),
@@ -127,12 +122,12 @@ def _signature(functions: Mapping[str, ca.Function], kernel: str
             known = RESULTS[name][1] == size
         else:
             estimate = name.removesuffix("_dot")
-            known = estimate in ESTIMATES and (estimate, size) in {(n, s) for n, s, _ in inputs}
+            known = estimate in api_spec.ESTIMATES and (estimate, size) in {(n, s) for n, s, _ in inputs}
         if not known:
             raise ValueError(f"{kernel} output {name}[{size}]: the controller API reads "
                              + ", ".join(f"{n}[{s}]" for n, (_, s) in RESULTS.items())
                              + " and the rate <estimate>_dot of each estimate it adapts, of "
-                             f"the estimate's size ({', '.join(ESTIMATES)})")
+                             f"the estimate's size ({', '.join(api_spec.ESTIMATES)})")
     missing = {"tau", "e"} - {name for name, _ in outputs}
     if missing:
         raise ValueError(f"{kernel} has no output {', '.join(sorted(missing))}")
@@ -162,12 +157,12 @@ def _law(functions: Mapping[str, ca.Function], law: Law) -> dict:
     codes = dict(STEP_RUNTIME)
     names = {name for name, _ in outputs}
     estimates, at = [], 0
-    for name in (e for e in ESTIMATES if f"{e}_dot" in names):
+    for name in (e for e in api_spec.ESTIMATES if f"{e}_dot" in names):
         size, index = sizes[name], "[j]" if sizes[name] > 1 else ""
         rate = f"rate[{at}]" if size == 1 else f"rate[{at} + j]" if at else "rate[j]"
         estimates.append({"name": name, "at": at, "size": size, "field": name + index,
                           "rate_field": f"{name}_dot{index}", "rate": rate,
-                          "bounds": ESTIMATES[name]})
+                          "bounds": api_spec.ESTIMATES[name]})
         at += size
     offset = {f"{e['name']}_dot": e["at"] for e in estimates}
     (kernel,) = kernels([functions[law.kernel]])

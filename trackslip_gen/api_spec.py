@@ -15,6 +15,13 @@ from trackslip_gen.laws import API_LAWS
 LAWS = API_LAWS
 LAW_BY_NAME = {law.name: law for law in LAWS}
 
+# The adapted estimates (the ctl fields of that name, with their rates ``<name>_dot``), in
+# the order of the step's ``rate``, with the ctl fields of the bounds each entry is
+# projected onto (None: not projected). Their sizes are the kernels' ports (an array when
+# larger than 1).
+ESTIMATES = {"a_hat": ("a_min", "a_max"), "theta_hat": ("theta_min", "theta_max"),
+             "a_hat_lr": ("a_min", "a_max"), "p_hat": (None, None)}
+
 
 @dataclass(frozen=True)
 class Field:

@@ -121,6 +121,8 @@ def _simulate(args: argparse.Namespace) -> int:
                    output.write_summary(result, staging / layout.SUMMARY_FILE)]
         if result.engine is not None:
             written.append(output.write_engine(result, staging / layout.ENGINE_FILE))
+        if result.adapted_estimates():
+            written.append(output.write_estimates(result, staging / layout.ESTIMATES_FILE))
         if not args.no_figures:
             try:
                 written += paper_figures(result, staging)

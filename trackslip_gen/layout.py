@@ -69,6 +69,7 @@ MCU_BUILD = BUILD / "mcu"  # firmware per target, the QEMU plugin, report.json
 TRAJECTORY_FILE = "trajectory.csv"
 SUMMARY_FILE = "summary.json"  # also a campaign's (trackslip sweep)
 ENGINE_FILE = "engine.csv"  # plant.engine = mujoco: what the engine showed (sim.physics)
+ESTIMATES_FILE = "estimates.csv"  # the sampled loop of a law with array estimates (the skid law's)
 
 # a campaign's folder (trackslip sweep): its spec and settings, one Parquet file per batch
 # of runs, all the runs, SUMMARY_FILE, the report and its FIGURES_DIR

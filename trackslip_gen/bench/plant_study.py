@@ -9,13 +9,14 @@ robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprock
 0, gamma_p = 0; true velocity); all at controller.period = 1 ms on the c backend, 80 s. The
 skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR stays within
 a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
-per track, which the run does not record (its â is "—"; its criteria judge e alone). Per row, over the
-terrain segments (a segment ends where the friction under the robot's centre changes):
-max |e1|, |e2| over the last second before each terrain change and at the end, â against
-the engine's measured a (median of its last second), the peak |τ|, diverged or not;
-whether the Section 4 criterion (max|e| < 1e-3 over the last second before every change
-and at the end, â within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, â within 2 %
-of the measured a) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
+per track, â_L and â_R (its â is "—"). Per row, over the terrain segments (a segment ends
+where the friction under the robot's centre changes): max |e1|, |e2| over the last second
+before each terrain change and at the end, â against the engine's measured a (median of
+its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
+1/(1 − i_R) (the same medians), the peak |τ|, diverged or not; whether the Section 4
+criterion (max|e| < 1e-3 over the last second before every change and at the end, â (or
+â_L and â_R) within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, the estimates
+within 2 % of the measured ones) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
 per-track slips, lateral skid, ICR, turning resistance against Wong's μ m g L / 4. The
 figure runs (uniform and patch, derived law, true velocity) keep their path and â, a at
 0.1 s for trackslip_gen.report.plant_study.
@@ -32,6 +33,7 @@ import numpy as np
 
 from trackslip_gen import bench
 from trackslip_gen.laws import BY_NAME
+from trackslip_gen.report.plant_study import estimate_errors
 from trackslip_gen.sim import config, physics
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
@@ -84,10 +86,18 @@ def adapts_a_hat(law: str) -> bool:
 def segments(result: Result) -> list[dict]:
     """Per terrain segment: its friction, max |e1|, |e2| and max|e| over its last second, â
     at its end (None when the law has no common â) and the median measured a over its last
-    second."""
+    second; for a law with a slip estimate per track, â_L, â_R at the end and the median
+    measured a_L, a_R over the last second."""
     recorded = adapts_a_hat(result.scenario.controller.law)
     t, e = result.column("t"), result.rows[:, ROW.index("e1"): ROW.index("e5") + 1]
     a_hat, a_true = result.column("a_hat"), result.column("a_true")
+    per_track = "a_hat_lr" in result.adapted_estimates()
+    if per_track:
+        a_hat_lr = result.estimate("a_hat_lr")
+        measured = physics.measures(result)
+        with np.errstate(divide="ignore"):
+            a_lr = np.column_stack([1.0 / (1.0 - measured[name][result.engine.recorded])
+                                    for name in ("i_L", "i_R")])
     out = []
     for seg, rows in zip(result.segments, result.segment_rows, strict=True):
         window = t[rows] >= seg.t1 - LAST_SECOND
@@ -96,16 +106,16 @@ def segments(result: Result) -> list[dict]:
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
                     "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
                     "a_measured_end": float(np.median(a_true[rows][window]))})
+        if per_track:
+            out[-1] |= {"a_hat_lr_end": a_hat_lr[rows.stop - 1].tolist(),
+                        "a_lr_measured_end": np.median(a_lr[rows][window], axis=0).tolist()}
     return out
 
 
 def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:
-    """Every segment's ``key`` error below ``e_bound``, its â (when recorded) within
-    ``a_bound`` of a."""
-    return all(s[key] < e_bound
-               and (s["a_hat_end"] is None
-                    or abs(s["a_hat_end"] - s["a_measured_end"]) <= a_bound * abs(s["a_measured_end"]))
-               for s in segs)
+    """Every segment's ``key`` error below ``e_bound``, its slip estimates (when recorded)
+    within ``a_bound`` of the measured ones (relative)."""
+    return all(s[key] < e_bound and all(err <= a_bound for err in estimate_errors(s)) for s in segs)
 
 
 def trace(result: Result) -> dict:

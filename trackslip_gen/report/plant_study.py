@@ -53,10 +53,39 @@ def rows_table(study: dict) -> str:
         end = segs[-1]
         lines.append(
             f"| {_label(row)} | {_g(before)} / {_g(end['max_e12_last_second'])} | "
-            f"{_g(end['a_hat_end'], 4)} / {end['a_measured_end']:.3f} | {row['peak_abs_tau']:.3g} | "
+            f"{_estimates(end)} | {row['peak_abs_tau']:.3g} | "
             f"{'yes' if row['section4'] else 'no'} | {'yes' if row['practical'] else 'no'} | "
             f"{_g(p['i_L_end'])}, {_g(p['i_R_end'])} | {_g(p['max_abs_v_lat'])} | "
             f"{_g(p['median_m_res_turning'])} / {_g(p['wong_m_res'])} |")
+    return "\n".join(lines)
+
+
+def estimate_errors(seg: dict) -> list[float]:
+    """|estimate / measured − 1| of each slip estimate of a segment's end: â, or â_L and â_R."""
+    pairs = (zip(seg["a_hat_lr_end"], seg["a_lr_measured_end"], strict=True) if "a_hat_lr_end" in seg
+             else [] if seg["a_hat_end"] is None else [(seg["a_hat_end"], seg["a_measured_end"])])
+    return [abs(estimate / measured - 1) for estimate, measured in pairs]
+
+
+def _estimates(seg: dict) -> str:
+    """The slip estimates of a segment's end against the measured ones: â / a, or the skid
+    law's â_L, â_R / a_L, a_R."""
+    if "a_hat_lr_end" in seg:
+        return (f"{', '.join(_g(x, 3) for x in seg['a_hat_lr_end'])} / "
+                f"{', '.join(_g(x, 3) for x in seg['a_lr_measured_end'])}")
+    return f"{_g(seg['a_hat_end'], 4)} / {seg['a_measured_end']:.3f}"
+
+
+def tracks_table(study: dict) -> str:
+    """The skid law's rows that did not diverge: its two slip estimates against the engine's
+    per-track slips, the worst relative error over the segments' ends."""
+    lines = ["| start | trajectory | robot | terrain | law | η | â_L, â_R / a_L, a_R at the end "
+             "| worst \\|â/a − 1\\| over the segments' ends |", "|---|---|---|---|---|---|---|---|"]
+    for row in study["rows"]:
+        if row["diverged"] or "a_hat_lr_end" not in row["segments"][0]:
+            continue
+        worst = max(err for s in row["segments"] for err in estimate_errors(s))
+        lines.append(f"| {_label(row)} | {_estimates(row['segments'][-1])} | {_g(worst)} |")
     return "\n".join(lines)
 
 
@@ -162,8 +191,10 @@ def page(study: dict, figure_names: list[str]) -> str:
         "the rows and criteria are in its docstring). Do not edit by hand.", "",
         bench_pages.provenance(study), "",
         findings(study), "", laws_table(study), "",
-        "The skid law's rows show no â: it keeps one slip estimate per track, which the run does "
-        "not record; its criteria judge e alone.", "", rows_table(study), "", images, ""])
+        "The skid law keeps one slip estimate per track, â_L and â_R (projected onto [a_min, "
+        "a_max]), against the engine's per-track a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) (median "
+        "of each segment's last second):", "", tracks_table(study), "",
+        rows_table(study), "", images, ""])
 
 
 def write(study_path: Path, out: Path) -> Path:

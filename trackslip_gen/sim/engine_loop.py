@@ -47,8 +47,9 @@ class EngineRecord:
 
 
 def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None] | None
-             ) -> tuple[np.ndarray, list[Segment], list[slice], int, float, EngineRecord]:
-    """(rows, terrain segments, rows of each, control periods, wall time, engine record)."""
+             ) -> tuple[np.ndarray, np.ndarray, list[Segment], list[slice], int, float, EngineRecord]:
+    """(rows, the array estimates of each row (`sil.estimates_layout`), terrain segments,
+    rows of each, control periods, wall time, engine record)."""
     setup = sil.setup_array(s)
     plant = MujocoPlant(s)
     period = s.controller.period
@@ -80,11 +81,12 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
 
     callback = entry_points.CTYPES["sil_engine"](advance)
     rows = np.empty((n_periods // every + 2, len(ROW)))
+    estimates = np.empty((len(rows), sil.estimates_layout().size))
     t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
     start = time.perf_counter()
     count = dll.trackslip_sil_run_engine(
         doubles(setup), n_periods, every, doubles(None if noise is None else np.ascontiguousarray(noise)),
-        s.sim.state_bound, callback, doubles(rows), doubles(t_fail),
+        s.sim.state_bound, callback, doubles(rows), doubles(estimates), doubles(t_fail),
         code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
     if failure and not isinstance(failure[0], LostError):
@@ -101,7 +103,8 @@ def simulate(s: Scenario, dll: ctypes.CDLL, progress: Callable[[int, int], None]
     rows = rows[:count]
     recorded = np.unique(np.append(np.arange(0, n_periods + 1, every), n_periods))[:count]
     segments, slices = terrain_segments(s, rows)
-    return rows, segments, slices, n_periods, wall, EngineRecord(samples, recorded, plant.numbers())
+    return (rows, estimates[:count], segments, slices, n_periods, wall,
+            EngineRecord(samples, recorded, plant.numbers()))
 
 
 def terrain_segments(s: Scenario, rows: np.ndarray) -> tuple[list[Segment], list[slice]]:

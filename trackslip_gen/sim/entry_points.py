@@ -66,12 +66,12 @@ ENTRY_POINTS = {
     "trackslip_sil_run": Signature("long", (
         ("const double*", "setup"), ("const double*", "segments"), ("long", "n_segments"),
         ("long", "n_periods"), ("long", "every"), ("const double*", "noise"),
-        ("double", "bound"), ("double*", "x"), ("double*", "rows"), ("double*", "t_fail"),
-        ("int*", "code"))),
+        ("double", "bound"), ("double*", "x"), ("double*", "rows"), ("double*", "estimates"),
+        ("double*", "t_fail"), ("int*", "code"))),
     "trackslip_sil_run_engine": Signature("long", (
         ("const double*", "setup"), ("long", "n_periods"), ("long", "every"),
         ("const double*", "noise"), ("double", "bound"), ("sil_engine", "advance"),
-        ("double*", "rows"), ("double*", "t_fail"), ("int*", "code"))),
+        ("double*", "rows"), ("double*", "estimates"), ("double*", "t_fail"), ("int*", "code"))),
 }
 
 

@@ -31,6 +31,18 @@ def write_engine(result: Result, path: Path) -> Path:
     return path
 
 
+def write_estimates(result: Result, path: Path) -> Path:
+    """estimates.csv (a law with array estimates in the sampled loop: the skid law's a_hat_lr
+    and p_hat): t, then each entry at every recorded sample, before the step, as
+    ``<estimate>_<k>``."""
+    names = result.adapted_estimates()
+    columns = [result.column("t"), *(result.estimate(name) for name in names)]
+    header = ["t", *(f"{name}_{k}" for name in names for k in range(result.estimate(name).shape[1]))]
+    np.savetxt(path, np.column_stack(columns), fmt="%.17g", delimiter=",", header=",".join(header),
+               comments="")
+    return path
+
+
 def write_summary(result: Result, path: Path) -> Path:
     """summary.json: `run.summary` of the result."""
     path.write_text(json.dumps(summary(result), indent=2) + "\n", encoding="utf-8")

@@ -57,12 +57,33 @@ class Result:
     rejected_steps: int
     wall_time_s: float
     engine: EngineRecord | None = None  # plant.engine = mujoco: what the engine showed
+    # the sampled loop (controller.period > 0): the controller's array estimates with each
+    # row, before its step (trackslip_gen.sim.sil.estimates_layout); None: not recorded
+    estimates: np.ndarray | None = None
 
     def column(self, name: str) -> np.ndarray:
         """One column: a name of `ROW`, or ``a_true`` = 1/(1 − i)."""
         if name == "a_true":
             return 1.0 / (1.0 - self.rows[:, ROW.index("i")])
         return self.rows[:, ROW.index(name)]
+
+    def estimate(self, name: str) -> np.ndarray:
+        """An array estimate of the controller (``a_hat_lr``, ``p_hat``) at each row, one
+        column per entry: the sampled loop's record (`estimates`)."""
+        from trackslip_gen.sim.sil import estimates_layout
+
+        if self.estimates is None:
+            raise ValueError(f"{self.scenario.name}: the run recorded no array estimates (the "
+                             "sampled loop does: controller.period > 0)")
+        return self.estimates[:, estimates_layout().at(name)]
+
+    def adapted_estimates(self) -> list[str]:
+        """The recorded array estimates this run's law adapts (`sil.law_estimates`)."""
+        if self.estimates is None:
+            return []
+        from trackslip_gen.sim.sil import law_estimates
+
+        return [name for name, _ in law_estimates(self.scenario.controller.law)]
 
 
 def stepper(backend: str, s: Scenario) -> Stepper:
@@ -108,11 +129,12 @@ def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progr
     if s.plant.engine == "mujoco":
         from trackslip_gen.sim import engine_loop
 
-        rows, segments, segment_rows, periods, wall, record = engine_loop.simulate(
+        rows, estimates, segments, segment_rows, periods, wall, record = engine_loop.simulate(
             s, cdriver.library(backend), progress)
-        return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, record)
-    rows, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend), segments, progress)
-    return Result(s, backend, rows, segments, segment_rows, periods, 0, wall)
+        return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, record, estimates)
+    rows, estimates, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend),
+                                                                segments, progress)
+    return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, estimates=estimates)
 
 
 def _adaptive(s: Scenario, backend: str, segments: list[Segment], progress: Progress | None
@@ -178,7 +200,8 @@ def summary(result: Result) -> dict:
             "peak_abs_e": np.abs(e[rows]).max(axis=0).tolist(),
             "e_end": e[last].tolist(), "a_hat_end": float(a_hat[last]),
             "a_true_end": float(a_true[last]),
-        })
+        } | {f"{name}_end": result.estimate(name)[last].tolist()
+             for name in result.adapted_estimates()})
     return {
         "scenario": result.scenario.name,
         "backend": result.backend,
@@ -188,7 +211,8 @@ def summary(result: Result) -> dict:
         "wall_time_s": result.wall_time_s,
         "samples": len(t),
         "final": {"t": float(t[-1]), "e": e[-1].tolist(), "a_hat": float(a_hat[-1]),
-                  "a_true": float(a_true[-1]), "i": float(slip[-1])},
+                  "a_true": float(a_true[-1]), "i": float(slip[-1])}
+                 | {name: result.estimate(name)[-1].tolist() for name in result.adapted_estimates()},
         "peak_abs_e": np.abs(e).max(axis=0).tolist(),
         "peak_abs_e_t": t[np.abs(e).argmax(axis=0)].tolist(),
         "peak_abs_tau": float(np.abs(result.rows[:, TAU]).max()),  # max |τ_L|, |τ_R|, N·m

@@ -74,6 +74,27 @@ def setup_layout() -> Layout:
         ("pose_delay", 1), ("xi_still", 1)))
 
 
+@functools.cache
+def estimates_layout() -> Layout:
+    """The controller's estimates kept as arrays in its state (the skid law's a_hat_lr and
+    p_hat: the estimates of `api_spec.ESTIMATES` that an API law's kernel takes as a port
+    larger than 1), recorded with each row beside it (the row holds a_hat and theta_hat)."""
+    sizes: dict[str, int] = {}
+    for law in api.LAWS:
+        for name, size in wiring.ports(law.kernel)[0]:
+            if name in api.ESTIMATES and size > 1:
+                sizes[name] = size
+    return Layout("ESTIMATES", tuple(sizes.items()))
+
+
+def law_estimates(law: str) -> list[tuple[str, int]]:
+    """The recorded array estimates (`estimates_layout`) that ``law``'s controller adapts:
+    (name, size), in the record's order; none for a law the API does not offer."""
+    kernel = api.LAW_BY_NAME[law].kernel if law in api.LAW_BY_NAME else None
+    taken = set() if kernel is None else {name for name, _ in wiring.ports(kernel)[0]}
+    return [(name, size) for name, size in estimates_layout().fields if name in taken]
+
+
 # The setup's array fields and the C arrays (struct type, member) they fill: the driver
 # checks at compile time that each field is as long as its array.
 SETUP_ARRAYS = (("qr", "trackslip_reference", "qr"), ("eta_r", "trackslip_reference", "eta_r"),
@@ -136,8 +157,11 @@ def host_context() -> dict:
     the C arrays they fill, and the fields of the controller's parameters, gains, limits."""
     setup = setup_layout()
     z = state_layout()
-    return {"defines": [*setup.defines(), *setup.lengths(), *z.defines(), *z.lengths()],
+    recorded = estimates_layout()
+    return {"defines": [*setup.defines(), *setup.lengths(), *z.defines(), *z.lengths(),
+                        *recorded.defines(), *recorded.lengths()],
             "setup_arrays": SETUP_ARRAYS,
+            "recorded_estimates": [name for name, _ in recorded.fields],
             "late_periods": LATE_PERIODS,
             "fields": {"PARAMS": [f.name for f in api.PARAMS], "GAINS": [f.name for f in api.GAINS],
                        "LIMITS": list(LIMITS)}}
@@ -194,8 +218,9 @@ def segments_array(s: Scenario, segments: list[Segment]) -> np.ndarray:
 
 def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
              progress: Callable[[int, int], None] | None
-             ) -> tuple[np.ndarray, list[slice], int, float]:
-    """(rows, rows of each segment, control periods, wall time) of the sampled loop."""
+             ) -> tuple[np.ndarray, np.ndarray, list[slice], int, float]:
+    """(rows, the array estimates of each row (`estimates_layout`), rows of each segment,
+    control periods, wall time) of the sampled loop."""
     setup = setup_array(s)
     period = s.controller.period
     n_periods = int(s.sim.t_end / period * (1 + 1e-12))  # the last sample at or before t_end
@@ -205,6 +230,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     if sigma.any():
         noise = np.random.default_rng(s.measurement.seed).standard_normal((n_periods + 1, 2)) * sigma
     rows = np.empty((n_periods // every + 2, len(ROW)))
+    estimates = np.empty((len(rows), estimates_layout().size))
     x = np.array([*s.initial.q, *s.initial.xi], dtype=float)
     t_fail, code = np.zeros(1), np.zeros(1, dtype=np.intc)
     coefficients = segments_array(s, segments)
@@ -212,7 +238,8 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     count = dll.trackslip_sil_run(
         doubles(setup), doubles(coefficients), len(coefficients), n_periods, every,
         doubles(None if noise is None else np.ascontiguousarray(noise)), s.sim.state_bound, doubles(x),
-        doubles(rows), doubles(t_fail), code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        doubles(rows), doubles(estimates), doubles(t_fail),
+        code.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     wall = time.perf_counter() - start
     if count == -3:
         raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
@@ -231,7 +258,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     # sampled at a switch already sees the new slip); the last one keeps its end
     ends = [int(np.searchsorted(t, seg.t1, side="left")) for seg in segments[:-1]]
     bounds = [0, *ends, len(rows)]
-    return rows, [slice(a, b) for a, b in itertools.pairwise(bounds)], n_periods, wall
+    return rows, estimates[:count], [slice(a, b) for a, b in itertools.pairwise(bounds)], n_periods, wall
 
 
 def seed_of(halves: np.ndarray) -> int:

@@ -109,16 +109,26 @@ static void sil_host_state(const sil_state* st, const trackslip_reference* ref, 
   z[SIM_STATE_THETA_HAT] = (double) theta_hat;
 }
 
+/* The controller's array estimates (SIL_RECORDED) as one record of SIM_ESTIMATES doubles. */
+static void sil_host_estimates(const trackslip_ctl* ctl, double* record)
+{
+  int j;
+#define SIL_RECORD_ESTIMATE(member, at, length) \
+  for (j = 0; j < (length); ++j) record[(at) + j] = (double) ctl->member[j];
+  SIL_RECORDED(SIL_RECORD_ESTIMATE)
+}
+
 /* The controller's period n on the sample the sensors took: the estimator's (SIL_ESTIMATED),
  * then trackslip_ctl_step; a record at t of every `every`-th period and the last (with the
- * estimates before the step, after the estimator's, and the slip i), into *rows. Returns the API's code. */
+ * estimates before the step, after the estimator's, and the slip i), into *rows, and its
+ * array estimates into estimates. Returns the API's code. */
 static int sil_host_period(const sil_plant* pl, sil_state* st, trackslip_ctl* ctl,
                            trackslip_reference* ref, const trackslip_real* sample, long n,
-                           long n_periods, long every, double i, double* rows, long* n_rows,
-                           trackslip_real* tau, trackslip_real* e)
+                           long n_periods, long every, double i, double* rows, double* estimates,
+                           long* n_rows, trackslip_real* tau, trackslip_real* e)
 {
   trackslip_real input[SIL_NMEAS], a_hat, theta_hat;
-  double z[SIM_NZ];
+  double z[SIM_NZ], recorded[SIM_ESTIMATES];
   int rc = TRACKSLIP_OK;
   if (pl->velocity == SIL_ESTIMATED) {
     rc = sil_estimate(pl, st, ctl, sample, input);
@@ -126,13 +136,16 @@ static int sil_host_period(const sil_plant* pl, sil_state* st, trackslip_ctl* ct
   }
   a_hat = ctl->a_hat; /* the estimator's, when it hands the controller its slip */
   theta_hat = ctl->theta_hat;
+  sil_host_estimates(ctl, recorded);
   if (rc == TRACKSLIP_OK) {
     rc = trackslip_ctl_step(ctl, sample, sample + SIL_SAMPLE_XI, sample + SIL_SAMPLE_ETA, ref,
                             (trackslip_real) pl->period, tau, e);
   }
   if (rc == TRACKSLIP_OK && pl->velocity == SIL_ESTIMATED) sil_true_error(st, ref, e);
   if (rc == TRACKSLIP_OK && (n % every == 0 || n == n_periods)) {
+    int j;
     sil_host_state(st, ref, a_hat, theta_hat, z);
+    for (j = 0; j < SIM_ESTIMATES; ++j) estimates[SIM_ESTIMATES * (*n_rows) + j] = recorded[j];
     sim_record(rows + SIM_ROW * (*n_rows)++, (double) n * pl->period, z, i, e, tau);
   }
   return rc;
@@ -162,12 +175,13 @@ static long sil_host_check(sil_state* st, const trackslip_reference* ref, const 
 
 /* Periods 0..n_periods of the sampled loop from the plant state x (advanced in place): a
  * row (SIM_ROW) at every `every`-th period and the last, with the estimates before and
- * e and tau of that period's step. Returns the number of rows; -1 with *t_fail when the
+ * e and tau of that period's step, and with it a record of the array estimates before the
+ * step (SIM_ESTIMATES) into estimates. Returns the number of rows; -1 with *t_fail when the
  * state diverges (sim_diverged), -2 with *t_fail and *code when the controller API returns
  * an error, -3 when out of memory. */
 long trackslip_sil_run(const double* setup, const double* segments, long n_segments,
                        long n_periods, long every, const double* noise, double bound,
-                       double* x, double* rows, double* t_fail, int* code)
+                       double* x, double* rows, double* estimates, double* t_fail, int* code)
 {
   trackslip_params params;
   trackslip_reference ref;
@@ -188,7 +202,7 @@ long trackslip_sil_run(const double* setup, const double* segments, long n_segme
     const double t = (double) n * pl.period;
     const trackslip_real* sample = sil_measure(&pl, &st, &ctl, noise ? noise + SIL_NETA * n : 0);
     rc = sil_host_period(&pl, &st, &ctl, &ref, sample, n, n_periods, every,
-                         sim_slip(sil_segment(&pl, &st, t), t), rows, &n_rows, tau, e);
+                         sim_slip(sil_segment(&pl, &st, t), t), rows, estimates, &n_rows, tau, e);
     if (rc == TRACKSLIP_OK && n < n_periods) rc = sil_advance(&pl, &st, &ref, tau);
     failed = sil_host_check(&st, &ref, &ctl, rc, t, pl.period, bound, t_fail, code);
     if (failed != 0) return failed;
@@ -198,15 +212,15 @@ long trackslip_sil_run(const double* setup, const double* segments, long n_segme
   return n_rows;
 }
 
-/* Periods 0..n_periods of the sampled loop on the plant `advance` (rows as trackslip_sil_run;
+/* Periods 0..n_periods of the sampled loop on the plant `advance` (rows and estimates as trackslip_sil_run;
  * a sample of it: trackslip_gen.sim.engine.SAMPLE's first SIL_NENGINE, the pose, wheel speeds
  * and body velocity as a sample of sil_measure, then the slip i = 1 - 1/a it shows).
  * Returns the number of rows; -1 with *t_fail when the state diverges, -2 with *t_fail and
  * *code when the controller API returns an error, -3 when out of memory, -4 with *t_fail
  * when the plant lost the robot. */
 long trackslip_sil_run_engine(const double* setup, long n_periods, long every, const double* noise,
-                              double bound, sil_engine advance, double* rows, double* t_fail,
-                              int* code)
+                              double bound, sil_engine advance, double* rows, double* estimates,
+                              double* t_fail, int* code)
 {
   trackslip_params params;
   trackslip_reference ref;
@@ -242,7 +256,7 @@ long trackslip_sil_run_engine(const double* setup, long n_periods, long every, c
     }
     rc = sil_host_period(&pl, &st, &ctl, &ref,
                          st.history + SIL_NMEAS * (n < pl.delay ? 0 : (n - pl.delay) % (pl.delay + 1)),
-                         n, n_periods, every, measured[SIL_ENGINE_I], rows, &n_rows, tau, e);
+                         n, n_periods, every, measured[SIL_ENGINE_I], rows, estimates, &n_rows, tau, e);
     if (rc == TRACKSLIP_OK && n < n_periods) {
       rc = trackslip_ref_step(&ref, (trackslip_real) pl.period);
       for (j = 0; j < SIM_NTAU; ++j) held[j] = (double) tau[j];
