@@ -180,7 +180,8 @@ def _numeric_worst(entries: Sequence[sp.Expr], domain: Mapping[sp.Symbol, tuple[
     """Largest finite |entry| (``signed``: largest entry) over random points, where it occurs,
     and how many of the values were finite."""
     symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
-    evaluate = sp.lambdify(symbols, list(entries), modules="mpmath")  # one function: lambdify is slow
+    # one function (lambdify is slow), without the docstring that would print every entry
+    evaluate = sp.lambdify(symbols, list(entries), modules="mpmath", docstring_limit=0)
     rng = random.Random(seed)
     worst, where, finite = mpmath.mpf(0), "", 0
     with mpmath.workdps(NUMERIC_DIGITS):
@@ -341,14 +342,18 @@ def _tidy(expr: sp.Expr, forms: dict[sp.Expr, sp.Expr]) -> sp.Expr:
         return expr
     base = sp.cancel(sp.expand(expr))
     if base not in forms:
-        forms[base] = min((sp.factor(base), sp.expand(base), base), key=_tidiness)
+        forms[base] = _tidiest((sp.factor(base), sp.expand(base), base))
     return forms[base]
 
 
-def _tidiness(expr: sp.Expr) -> tuple[int, int, str]:
-    """Fewest operations, then the shortest text, then the text: `tidy`'s order."""
-    text = sp.sstr(expr)
-    return sp.count_ops(expr), len(text), text
+def _tidiest(candidates: Sequence[sp.Expr]) -> sp.Expr:
+    """The first of ``candidates`` with the fewest operations, then the shortest text, then
+    the least text (`tidy`'s order); the texts are printed only to break a tie."""
+    ops = [sp.count_ops(c) for c in candidates]
+    tied = [c for c, n in zip(candidates, ops, strict=True) if n == min(ops)]
+    if len(tied) == 1:
+        return tied[0]
+    return min(tied, key=lambda c: (len(text := sp.sstr(c)), text))
 
 
 def _apply(expr: Expr, assumptions: Sequence[Assumption]) -> Expr:

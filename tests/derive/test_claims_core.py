@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from trackslip_gen.derive.paper import CLAIMS, all_claims, claims_as_derived
 
-from trackslip_gen import audit, layout
-from trackslip_gen.claims import Assumption, Claim, check, zero_test
+from trackslip_gen import audit, claims, layout
+from trackslip_gen.claims import Assumption, Claim, check, tidy, zero_test
 
 x, y = sp.symbols("x y", real=True)
 c = sp.Symbol("c", positive=True)
@@ -248,3 +248,12 @@ def test_every_derivation_starts_from_the_same_random_state(monkeypatch):
     sp.core.random.rng.random()
     list(paper.claims_as_derived())
     assert states[0] == states[1]
+
+
+def test_tidy_prefers_fewest_operations_then_the_shorter_then_the_lesser_text():
+    x, y = sp.symbols("x y")
+    assert tidy(x**2 + 2 * x * y + y**2) == (x + y) ** 2  # factored: 2 operations, not 5
+    assert tidy(x * y + x) == x * y + x  # x*(y + 1) has as many operations and a longer text
+    assert claims._tidiest((y - x, x - y)) == x - y  # one operation each: "x - y" is shorter
+    assert claims._tidiest((x + 2 * y, 2 * x + y)) == 2 * x + y  # same length: the lesser text
+    assert claims._tidiest((2 * x + y, x + 2 * y)) == 2 * x + y  # whichever comes first
