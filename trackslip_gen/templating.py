@@ -25,11 +25,17 @@ def render(name: str, **context: object) -> str:
     return environment().get_template(name).render(**context)
 
 
+def source(name: str) -> str:
+    """The text of the ordinary source ``name`` (a path under ``templates/``, no jinja)."""
+    text, _, _ = environment().loader.get_source(environment(), name)  # where templates are found
+    return text
+
+
 def written_out(name: str, header: list[str], includes: tuple[str, ...] = ()) -> str:
     """The ordinary source ``name`` (a path under ``templates/``, no jinja) under a comment
     of ``header`` lines; each of ``includes`` (an ``#include`` line of a file it needs by
     name) is checked, so that a renamed file fails here."""
-    text, _, _ = environment().loader.get_source(environment(), name)  # where templates are found
+    text = source(name)
     for include in includes:
         if include not in text:
             raise ValueError(f"templates/{name} does not {include}")

@@ -150,3 +150,17 @@ def test_random_expressions_match_casadi(outputs, point):
     got = flat(namespace["rand"](point))
     expected = casadi_outputs(f, point)[0]
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-300)
+
+
+def test_a_module_carries_only_the_argument_checks_its_inputs_need():
+    s, x = ca.SX.sym("s"), ca.SX.sym("x", 2)
+    scalar = ca.Function("halve", [s], [s * 0.5])
+    array = ca.Function("twice", [x], [2 * x])
+    for function, present, absent in ((scalar, "_scalar", "_array"), (array, "_array", "_scalar")):
+        text = emit.PythonConfig().render(emit.kernels([function]), "m", "toy", {})["m.py"]
+        defined = {node.name for node in ast.parse(text).body if isinstance(node, ast.FunctionDef)}
+        assert {"_numeric", present} <= defined and absent not in defined
+        namespace: dict = {}
+        exec(compile(text, "m.py", "exec"), namespace)
+        with pytest.raises(ValueError, match="must be real numbers"):
+            namespace[function.name()]("no number")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import keyword
 import math
 from collections.abc import Mapping, Sequence
@@ -10,8 +11,9 @@ from typing import ClassVar
 
 from trackslip_gen.emit.ir import Kernel, Port
 from trackslip_gen.emit.render import count_text, doc_lines, operands, provenance, signature
-from trackslip_gen.templating import render
+from trackslip_gen.templating import render, source
 
+ARGUMENTS = "python/arguments.py"  # the argument checks, ordinary Python
 _EXPRESSIONS = {
     "add": "{0} + {1}",
     "sub": "{0} - {1}",
@@ -77,13 +79,25 @@ class PythonConfig:
             "header": provenance(kernels, source, "Python kernels (math and numpy only)", public),
             "functions": functions,
             "exports": sorted(public),
-            "needs_scalar": any(f["needs_scalar"] for f in functions),
-            "needs_array": any(f["needs_array"] for f in functions),
+            "helpers": helpers(any(f["needs_scalar"] for f in functions),
+                               any(f["needs_array"] for f in functions)),
             "ports": [(k.name, name, _ports(k.inputs), _ports(k.outputs))
                       for k, name in zip(kernels, public, strict=True)],
         }
         return {basename + suffix: render(template, **context)
                 for suffix, template in self.TEMPLATES.items()}
+
+
+def helpers(scalar: bool, array: bool) -> list[str]:
+    """The source of the argument checks a module needs (templates/python/arguments.py):
+    ``_numeric`` for either, ``_scalar`` for 1x1 inputs, ``_array`` for the others."""
+    wanted = {"_numeric": scalar or array, "_scalar": scalar, "_array": array}
+    text = source(ARGUMENTS)
+    definitions = {node.name: ast.get_source_segment(text, node) for node in ast.parse(text).body
+                   if isinstance(node, ast.FunctionDef)}
+    if set(definitions) != set(wanted):
+        raise ValueError(f"templates/{ARGUMENTS} defines {sorted(definitions)}, not {sorted(wanted)}")
+    return [definitions[name] for name, needed in wanted.items() if needed]
 
 
 def _ports(ports: Sequence[Port]) -> str:
