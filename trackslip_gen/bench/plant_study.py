@@ -13,7 +13,8 @@ per track, â_L and â_R (its â is "—"). Per row, over the terrain segments (
 where the friction under the robot's centre changes): max |e1|, |e2| over the last second
 before each terrain change and at the end, â against the engine's measured a (median of
 its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
-1/(1 − i_R) (the same medians), the peak |τ|, diverged or not; whether the Section 4
+1/(1 − i_R) (the same medians), the worst |estimate / measured − 1| of them over the
+segments' ends, the peak |τ|, diverged or not; whether the Section 4
 criterion (max|e| < 1e-3 over the last second before every change and at the end, â (or
 â_L and â_R) within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, the estimates
 within 2 % of the measured ones) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
@@ -140,7 +141,9 @@ def row(start: str, trajectory: str, robot: str, terrain: str, law: str, velocit
                       "section4": False, "practical": False}
     segs = segments(result)
     data = physics.summary(result)
+    errors = [err for s in segs for err in estimate_errors(s)]
     out |= {"diverged": False, "segments": segs,
+            "worst_estimate_error": max(errors, default=None),
             "peak_abs_tau": float(np.abs(result.rows[:, ROW.index("tau_L"):]).max()),
             "section4": criteria(segs, SECTION4_E, SECTION4_A, "max_e_last_second"),
             "practical": criteria(segs, PRACTICAL_E, PRACTICAL_A, "max_e12_last_second"),

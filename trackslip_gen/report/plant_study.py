@@ -84,8 +84,8 @@ def tracks_table(study: dict) -> str:
     for row in study["rows"]:
         if row["diverged"] or "a_hat_lr_end" not in row["segments"][0]:
             continue
-        worst = max(err for s in row["segments"] for err in estimate_errors(s))
-        lines.append(f"| {_label(row)} | {_estimates(row['segments'][-1])} | {_g(worst)} |")
+        lines.append(f"| {_label(row)} | {_estimates(row['segments'][-1])} | "
+                     f"{_g(row['worst_estimate_error'])} |")
     return "\n".join(lines)
 
 
