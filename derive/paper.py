@@ -7,6 +7,7 @@ from functools import cache
 import sympy as sp
 
 from trackslip_gen.claims import Claim
+from trackslip_gen.factoring import flint_factoring
 
 from . import (
     adaptation,
@@ -100,15 +101,17 @@ def derive_all() -> Derivation:
     """Run the derivation in the paper's order (each section uses the ones before)."""
     _seeded()
     p: dict = {}
-    for name, derive in SECTIONS:
-        p[name] = derive(p)
+    with flint_factoring():
+        for name, derive in SECTIONS:
+            p[name] = derive(p)
     return _derivation(p)
 
 
 def all_claims(p: Derivation) -> list[Claim]:
     """Every printed statement the derivation checks, in the paper's order."""
     sections = {name: getattr(p, name) for name, _ in SECTIONS}
-    return [c for _, group in CLAIMS for c in group(sections)]
+    with flint_factoring():
+        return [c for _, group in CLAIMS for c in group(sections)]
 
 
 def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
@@ -125,7 +128,8 @@ def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
                 done.add(n)
                 yield n, group(p)
 
-    yield from ready()
-    for name, derive in SECTIONS:
-        p[name] = derive(p)
+    with flint_factoring():
         yield from ready()
+        for name, derive in SECTIONS:
+            p[name] = derive(p)
+            yield from ready()

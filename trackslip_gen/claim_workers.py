@@ -24,6 +24,7 @@ from multiprocessing.pool import AsyncResult
 import sympy as sp
 
 from trackslip_gen.claims import Claim, Result, check
+from trackslip_gen.factoring import flint_factoring
 
 NICE = 10  # the workers' niceness increment
 
@@ -33,10 +34,11 @@ def check_fresh(claim: Claim) -> Result:
     the form of a result can depend on what SymPy has cached (seen: a residual factored or
     expanded after other claims), and its path on a factorisation's random points
     (``paper._seeded``), so neither may depend on which claims were checked before it,
-    nor in which process."""
+    nor in which process. Multivariate factorisations are FLINT's (`factoring`)."""
     sp.core.cache.clear_cache()
     sp.core.random.seed(zlib.crc32(claim.id.encode()))
-    return check(claim)
+    with flint_factoring():
+        return check(claim)
 
 
 def _loads(data: bytes) -> object:
