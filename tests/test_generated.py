@@ -213,7 +213,8 @@ def _assert_within(name, backend, got, exact, scale, tol):
 
 
 def _assert_backends_match(name, args):
-    """CasADi, Python and C double within 1e-12, float32 C within 1e-4, of each entry's scale;
+    """CasADi, Python and C double within 1e-12, float32 C within 1e-4 (of the model at the
+    inputs it sees, rounded to float32), of each entry's scale;
     Python and C double bit for bit (one IR printed twice, the same operations in the same
     order: a printer that reorders one of them breaks it, where rows of a whole run can round
     a last-bit difference away)."""
@@ -225,8 +226,20 @@ def _assert_backends_match(name, args):
     differ = np.flatnonzero(python != c)
     assert differ.size == 0, (f"{name}: python and c differ in output entries {differ.tolist()}: "
                               f"{python[differ].tolist()} against {c[differ].tolist()}")
+    # the float kernels see the inputs rounded to float32: the exact model is taken there
+    # (a projection switches where an estimate meets its bound, and rounding can put it there)
+    rounded = _float32(args)
+    if rounded != args:
+        exact, scale, magnitude = _exact(name, rounded)
     f32 = _flat(LIB["float", _basename(name)].function(name)(*args))
     _assert_within(name, "float32", f32, exact, np.maximum(scale, F32_ROUNDOFF / 1e-4 * magnitude), 1e-4)
+
+
+def _float32(args):
+    """``args`` (numbers and lists of them) with every number rounded to float32."""
+    if isinstance(args, tuple | list):
+        return type(args)(_float32(a) for a in args)
+    return float(np.float32(args))
 
 
 F32_ROUNDOFF = 32 * 2.0**-24  # float32 may err by this times an entry's magnitude
@@ -397,6 +410,9 @@ def test_closed_loop_backends_equal_the_symbolic_model(name, data):
 @pytest.mark.slow
 @SETTINGS
 @given(args=closed_loop_args(True))
+@example(args=([0.0] * 8 + [1.0, 0.9999999999999999], 0.0, 0.0, [0.0, 0.0], 0.0, [0.0, 1.0],
+               [0.0, 0.0], [1.0] * 6, [1.0, 0.5, 1.0, 1.0], [1.0, 0.5, 1.0, 1.0], 0.0,
+               [1.0, 3.0, 1 / 3, 1.0]))  # θ̂ below θ_max = 1 in double, on it in float32
 def test_corrected_closed_loop_backends_equal_the_symbolic_model(args):
     _assert_backends_match("trackslip_closed_loop_corrected", args)
 
