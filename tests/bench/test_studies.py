@@ -1,11 +1,13 @@
 """Smoke tests of the study scripts (``make sampling``, ``make estimation``) on a tiny
 configuration: one scenario, a few variants, runs of 1.2 s with the slip on from 0.4 to 0.8 s.
 They check that each study runs end to end through its command line and that its JSON and
-table hold a row per run, not its numbers (those are the studies' own output)."""
+table hold a row per run, not its numbers (those are the studies' own output). And one row
+of ``make plant-study`` (2 s on the MuJoCo plant), for what the row holds."""
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 import pytest
@@ -59,3 +61,34 @@ def test_the_estimation_study_runs_on_a_tiny_set_of_variants(tiny, monkeypatch):
     assert labels == [label for label, _ in estimation.variants()] and len(labels) == 6
     assert all(not r["diverged"] and len(r["segments"]) == 3 for r in result["rows"])
     assert printed.count("| paper-linear |") == 6
+
+
+def test_a_slip_estimate_is_judged_relative_to_what_the_engine_measured():
+    from trackslip_gen.report.plant_study import estimate_errors
+
+    single = {"a_hat_end": 1.1, "a_measured_end": 1.0}
+    assert estimate_errors(single) == pytest.approx([0.1])
+    assert estimate_errors({"a_hat_end": None, "a_measured_end": 1.0}) == []  # no common â
+    per_track = {**single, "a_hat_lr_end": [1.0, 2.0], "a_lr_measured_end": [0.8, 2.0]}
+    assert estimate_errors(per_track) == pytest.approx([0.25, 0.0])  # â_L = 1 against a_L = 0.8
+
+
+def test_the_plant_study_row_of_the_skid_law_carries_its_two_slip_estimates(monkeypatch):
+    pytest.importorskip("mujoco")
+    from trackslip_gen.bench import plant_study
+
+    monkeypatch.setattr(plant_study, "COMMON", [*plant_study.COMMON, "sim.t_end=2"])
+    row = plant_study.row("on reference", "circle", "realistic", "uniform", "skid", "true")
+    assert not row["diverged"]
+    (segment,) = row["segments"]
+    assert segment["a_hat_end"] is None and len(segment["a_hat_lr_end"]) == 2
+    assert all(a >= 1.0 for a in segment["a_hat_lr_end"])  # projected onto [a_min, a_max]
+    # on a left turn the inner (left) track is driven over the ground: a_L < 1 < a_R
+    a_L, a_R = segment["a_lr_measured_end"]
+    assert a_L < 1.0 < a_R
+    assert row["worst_estimate_error"] == max(
+        abs(e / m - 1) for e, m in zip(segment["a_hat_lr_end"], segment["a_lr_measured_end"], strict=True))
+    # however small the errors, the criteria judge the estimates too: â_L ≥ 1 is not within
+    # 2 % of that a_L
+    assert not plant_study.criteria(row["segments"], math.inf, plant_study.PRACTICAL_A,
+                                    "max_e12_last_second")
