@@ -72,6 +72,14 @@ def _derive(args: argparse.Namespace) -> int:
     return 0
 
 
+def _slip_estimates(final: dict, arrays: list[str]) -> str:
+    """The run's final slip estimate for the summary line: a_hat, or the skid law's a_hat_lr
+    (its a_hat is not adapted)."""
+    if "a_hat_lr" in arrays:
+        return f"a_hat_lr = ({', '.join(f'{a:.6g}' for a in final['a_hat_lr'])})"
+    return f"a_hat = {final['a_hat']:.6g}"
+
+
 def _installed(path: Path) -> bool:
     """True when ``path`` lies inside an installed package (site-packages)."""
     roots = {Path(sysconfig.get_paths()[key]).resolve() for key in ("purelib", "platlib")}
@@ -138,7 +146,7 @@ def _simulate(args: argparse.Namespace) -> int:
     print(f"{scenario.name} on {args.backend} ({scenario.sim.integrator}): {result.steps} {steps}"
           f"{rejected} in "
           f"{result.wall_time_s:.3g} s; at t = {final['t']:g} s max|e| = {max(map(abs, final['e'])):.3g}, "
-          f"a_hat = {final['a_hat']:.6g} (a = {final['a_true']:.6g})")
+          f"{_slip_estimates(final, result.adapted_estimates())} (a = {final['a_true']:.6g})")
     print(f"wrote {out}/{{{', '.join(p.name for p in written)}}}")
     return 0
 

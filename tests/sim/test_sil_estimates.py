@@ -61,9 +61,10 @@ def test_each_recorded_estimate_is_the_last_one_stepped_by_the_python_kernel():
     assert moved > len(a) // 2  # the estimates adapt: the comparison is not of constants
 
 
-def test_a_skid_run_writes_its_estimates_and_a_single_slip_run_does_not(tmp_path):
+def test_a_skid_run_writes_its_estimates_and_a_single_slip_run_does_not(tmp_path, capsys):
     assert main(["simulate", "--scenario", "paper-circular", *(x for o in SKID for x in ("--set", o)),
                  "--out", str(tmp_path / "skid"), "--no-figures", "--quiet"]) == 0
+    assert "a_hat_lr = (" in capsys.readouterr().out  # its own estimates, not the unused a_hat
     table = np.loadtxt(tmp_path / "skid" / layout.ESTIMATES_FILE, delimiter=",", skiprows=1)
     header = (tmp_path / "skid" / layout.ESTIMATES_FILE).read_text().splitlines()[0].split(",")
     assert header == ["t", "a_hat_lr_0", "a_hat_lr_1", *(f"p_hat_{k}" for k in range(12))]

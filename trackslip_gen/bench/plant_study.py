@@ -38,6 +38,7 @@ from trackslip_gen.report.plant_study import estimate_errors
 from trackslip_gen.sim import config, physics
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.profile import slip_factor
 from trackslip_gen.sim.run import Result, simulate
 from trackslip_gen.sweep.metrics import LAST_SECOND
 from trackslip_gen.wiring import ports
@@ -97,7 +98,7 @@ def segments(result: Result) -> list[dict]:
         a_hat_lr = result.estimate("a_hat_lr")
         measured = physics.measures(result)
         with np.errstate(divide="ignore"):
-            a_lr = np.column_stack([1.0 / (1.0 - measured[name][result.engine.recorded])
+            a_lr = np.column_stack([slip_factor(measured[name][result.engine.recorded])
                                     for name in ("i_L", "i_R")])
     out = []
     for seg, rows in zip(result.segments, result.segment_rows, strict=True):

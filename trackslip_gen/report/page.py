@@ -19,6 +19,7 @@ from trackslip_gen.layout import FIGURES_DIR, PAGE_FILE
 from trackslip_gen.report.figures import FIGURES, paper_figures
 from trackslip_gen.sim import config
 from trackslip_gen.sim.loop import ROW
+from trackslip_gen.sim.profile import slip_factor
 from trackslip_gen.sim.run import E, Result, simulate, summary
 from trackslip_gen.templating import render
 
@@ -86,8 +87,8 @@ def _common(scenarios: list[config.Scenario]) -> dict:
                 "a_hat": f"{s.initial.a_hat:g}", "dt_ms": f"{1e3 * s.sim.dt:g}",
                 "slip": {"base": f"{slip.base:g}", "level": f"{slip.level:g}",
                          "t_on": f"{slip.t_on:g}", "t_off": f"{slip.t_off:g}"},
-                "a_slip": str(1 / (1 - Fraction(str(slip.level)))),
-                "a_base": str(1 / (1 - Fraction(str(slip.base))))}
+                "a_slip": str(slip_factor(Fraction(str(slip.level)))),
+                "a_base": str(slip_factor(Fraction(str(slip.base))))}
 
     first, *others = (shared(s) for s in scenarios)
     if any(other != first for other in others):

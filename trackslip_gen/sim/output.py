@@ -35,11 +35,10 @@ def write_estimates(result: Result, path: Path) -> Path:
     """estimates.csv (a law with array estimates in the sampled loop: the skid law's a_hat_lr
     and p_hat): t, then each entry at every recorded sample, before the step, as
     ``<estimate>_<k>``."""
-    names = result.adapted_estimates()
-    columns = [result.column("t"), *(result.estimate(name) for name in names)]
-    header = ["t", *(f"{name}_{k}" for name in names for k in range(result.estimate(name).shape[1]))]
-    np.savetxt(path, np.column_stack(columns), fmt="%.17g", delimiter=",", header=",".join(header),
-               comments="")
+    estimates = {name: result.estimate(name) for name in result.adapted_estimates()}
+    header = ["t", *(f"{name}_{k}" for name, values in estimates.items() for k in range(values.shape[1]))]
+    np.savetxt(path, np.column_stack([result.column("t"), *estimates.values()]), fmt="%.17g",
+               delimiter=",", header=",".join(header), comments="")
     return path
 
 

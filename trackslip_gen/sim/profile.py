@@ -27,6 +27,12 @@ import numpy as np
 from trackslip_gen.sim.errors import ConfigError
 
 
+def slip_factor(i):
+    """a = 1/(1 − i) of a slip i (the paper's definition, T(i) = T(0)/a: claim 3.2-a), for
+    any number type: floats, arrays, exact fractions."""
+    return 1 / (1 - i)
+
+
 @dataclass(frozen=True)
 class Slip:
     """The true slip i(t): ``base`` outside the window t_on ≤ t < t_off, inside it

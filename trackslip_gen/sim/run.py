@@ -64,7 +64,7 @@ class Result:
     def column(self, name: str) -> np.ndarray:
         """One column: a name of `ROW`, or ``a_true`` = 1/(1 − i)."""
         if name == "a_true":
-            return 1.0 / (1.0 - self.rows[:, ROW.index("i")])
+            return profile.slip_factor(self.rows[:, ROW.index("i")])
         return self.rows[:, ROW.index(name)]
 
     def estimate(self, name: str) -> np.ndarray:
