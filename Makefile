@@ -5,7 +5,7 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test ci check lint bench bench-sim bench-sweep sampling estimation plant-study sweep-example misra prove mcu docs clean
+.PHONY: all derive generate sim report test ci check lint bench bench-sim bench-sweep sampling estimation plant-study skid-identification sweep-example misra prove mcu docs clean
 
 # derive, generate, simulate both paper scenarios, report
 all: derive generate sim report
@@ -79,6 +79,10 @@ sampling: $(STAMP)
 # the loop through the slip estimator against true and wheel-odometry velocity: build/bench/estimation.json
 estimation: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.estimation
+
+# the skid EKF replayed on MuJoCo runs against the engine's slips: build/bench/skid_identification.json
+skid-identification: $(STAMP)
+	$(BIN)/python -m trackslip_gen.bench.skid_identification
 
 # the shipped controller on the MuJoCo plant: build/bench/plant_study.json, then docs/plant-study/
 # rendered from it

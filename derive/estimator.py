@@ -23,6 +23,7 @@ observable is derive/observability.py's.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import sympy as sp
@@ -34,14 +35,35 @@ from .kinematics import Kinematics
 from .symbols import X, Y, i, psi
 
 Steps = list[tuple[sp.Symbol, sp.Expr]]
+
+
+def upper_entries(n: int) -> list[tuple[int, int]]:
+    """The (row, column) of an n × n symmetric matrix's stored entries, row by row."""
+    return [(r, c) for r in range(n) for c in range(r, n)]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """A filter's state s (the pose first), the rates q of its random walks (one per
+    entry), and its covariance P as the symbols P_k of its upper-triangle entries."""
+
+    state: sp.Matrix
+    Q: sp.Matrix
+
+    @property
+    def P_flat(self) -> sp.Matrix:
+        return sp.Matrix(sp.symbols(f"P_0:{len(upper_entries(self.state.rows))}", real=True))
+
+
 SECTION = "EKF"
 N = 5
 theta, b_g = sp.symbols("theta b_g", real=True)
 STATE = sp.Matrix([X, Y, psi, theta, b_g])
-UPPER = [(r, c) for r in range(N) for c in range(r, N)]  # P's stored entries, row by row
-P_FLAT = sp.Matrix(sp.symbols(f"P_0:{len(UPPER)}", real=True))
+UPPER = upper_entries(N)  # P's stored entries, row by row
 dt = sp.Symbol("dt", positive=True)
 Q = sp.Matrix(sp.symbols("q_X q_Y q_psi q_theta q_b", nonnegative=True))
+LAYOUT = Layout(STATE, Q)
+P_FLAT = LAYOUT.P_flat
 Z_GYRO, SIGMA_GYRO = sp.symbols("z_gyro sigma_gyro", real=True)
 Z_POSE = sp.Matrix(sp.symbols("z_X z_Y z_psi", real=True))
 SIGMA_POSE = sp.Matrix(sp.symbols("sigma_X sigma_Y sigma_psi", real=True))
@@ -49,15 +71,16 @@ SIGMA_POSE = sp.Matrix(sp.symbols("sigma_X sigma_Y sigma_psi", real=True))
 
 def symmetric(flat: sp.Matrix) -> sp.Matrix:
     """The symmetric matrix of its upper-triangle entries."""
-    m = sp.zeros(N, N)
-    for (r, c), value in zip(UPPER, flat, strict=True):
+    n = (math.isqrt(8 * len(flat) + 1) - 1) // 2
+    m = sp.zeros(n, n)
+    for (r, c), value in zip(upper_entries(n), flat, strict=True):
         m[r, c] = m[c, r] = value
     return m
 
 
 def upper(m: sp.Matrix) -> sp.Matrix:
     """The upper-triangle entries of a symmetric matrix, row by row."""
-    return sp.Matrix([m[r, c] for r, c in UPPER])
+    return sp.Matrix([m[r, c] for r, c in upper_entries(m.rows)])
 
 
 def bind(name: str, m: sp.Matrix, steps: Steps) -> sp.Matrix:
@@ -84,15 +107,23 @@ class Estimator:
     update_pose: tuple[Steps, sp.Matrix, sp.Matrix]
 
 
-def _predict(eta: sp.Matrix) -> tuple[Steps, sp.Matrix, sp.Matrix]:
-    v, w = eta
+def predicted(layout: Layout, body: sp.Matrix) -> sp.Matrix:
+    """s⁺ over dt for the body velocity (v, v_y, ω) of the pose (X, Y, ψ) that ``layout``'s
+    state starts with, the heading at the step's midpoint; its other entries random walks."""
+    v, v_y, w = body
     heading = psi + dt * w / 2
-    f = sp.Matrix([X + dt * v * sp.cos(heading), Y + dt * v * sp.sin(heading), psi + dt * w,
-                   theta, b_g])
+    return sp.Matrix([X + dt * (v * sp.cos(heading) - v_y * sp.sin(heading)),
+                      Y + dt * (v * sp.sin(heading) + v_y * sp.cos(heading)), psi + dt * w,
+                      *layout.state[3:]])
+
+
+def _predict(layout: Layout, body: sp.Matrix) -> tuple[Steps, sp.Matrix, sp.Matrix]:
+    """s⁺ (`predicted`) and P⁺ = F P Fᵀ + dt·diag(q) over dt."""
+    f = predicted(layout, body)
     steps: Steps = []
-    F = bind("F", f.jacobian(STATE), steps)
-    FP = bind("FP", F * symmetric(P_FLAT), steps)
-    P_next = FP * F.T + dt * sp.diag(*Q)
+    F = bind("F", f.jacobian(layout.state), steps)
+    FP = bind("FP", F * symmetric(layout.P_flat), steps)
+    P_next = FP * F.T + dt * sp.diag(*layout.Q)
     return steps, f, upper(P_next)
 
 
@@ -108,7 +139,7 @@ def _scalar_update(s: sp.Matrix, P: sp.Matrix, h: sp.Matrix, innovation: sp.Expr
     S = bind(f"S{tag}", sp.Matrix([[innovation_variance((h * PHt)[0, 0], r)]]), steps)
     K = bind(f"K{tag}", PHt * bind(f"Sinv{tag}", sp.Matrix([[1 / S[0, 0]]]), steps), steps)
     nu = bind(f"nu{tag}", sp.Matrix([[innovation]]), steps)
-    AP = bind(f"AP{tag}", bind(f"A{tag}", sp.eye(N) - K * h, steps) * P, steps)
+    AP = bind(f"AP{tag}", bind(f"A{tag}", sp.eye(s.rows) - K * h, steps) * P, steps)
     return s + K * nu, joseph_factored(AP, h, K, r, tag, steps)
 
 
@@ -158,17 +189,17 @@ def inline(steps: Steps, exprs: sp.Matrix) -> sp.Matrix:
     return exprs
 
 
-def _pose() -> tuple[Steps, sp.Matrix, sp.Matrix]:
+def _pose(layout: Layout) -> tuple[Steps, sp.Matrix, sp.Matrix]:
     """The pose-fix update: the heading first (its innovation wrapped at the prior
     heading, as the update of the fix as one vector wraps it: a linear pseudo-measurement
     ψ + ν_ψ), then X and Y, each a scalar update.  With the three noises independent
     (R diagonal) this is that vector update in exact arithmetic (tests/derive/
     test_estimator.py compares the two), without its 3×3 inverse."""
     steps: Steps = []
-    s, P = STATE, symmetric(P_FLAT)
+    s, P = layout.state, symmetric(layout.P_flat)
     order = (2, 0, 1)
     for j in order:
-        h = sp.zeros(1, N)
+        h = sp.zeros(1, s.rows)
         h[0, j] = 1
         innovation = (wrapped_heading(s[2]) if j == 2 else Z_POSE[j] - s[j])
         s, P_next = _scalar_update(s, P, h, innovation, SIGMA_POSE[j] ** 2, f"{j}", steps)
@@ -186,11 +217,25 @@ def wrapped_heading(psi_prior: sp.Expr) -> sp.Expr:
     return d - 2 * sp.pi * sp.floor((d + sp.pi) / (2 * sp.pi))
 
 
+def maps(layout: Layout, body: sp.Matrix, bias: sp.Symbol
+         ) -> tuple[tuple[Steps, sp.Matrix, sp.Matrix], ...]:
+    """The prediction, gyro update and pose update of a filter whose state (``layout``)
+    starts with the pose and holds the gyro's ``bias``, for the body velocity ``body`` =
+    (v, v_y, ω) of its state and the encoder speeds."""
+    steps: Steps = []
+    w = body[2]
+    h = sp.Matrix([w + bias]).jacobian(layout.state)
+    s, P_next = _scalar_update(layout.state, symmetric(layout.P_flat), bind("H", h, steps),
+                               Z_GYRO - w - bias, SIGMA_GYRO**2, "", steps)
+    return _predict(layout, body), (steps, s, upper(P_next)), _pose(layout)
+
+
+def body_velocity(k: Kinematics) -> sp.Matrix:
+    """η = T(1 − θ)ξ of (2) at the slip state θ."""
+    return sp.simplify((k.T * xi).subs(i, 1 - theta))
+
+
 def derive(k: Kinematics) -> Estimator:
     """The filter for the kinematics of §2.1."""
-    eta = sp.simplify((k.T * xi).subs(i, 1 - theta))
-    steps: Steps = []
-    h = sp.Matrix([eta[1] + b_g]).jacobian(STATE)
-    s, P_next = _scalar_update(STATE, symmetric(P_FLAT), bind("H", h, steps),
-                               Z_GYRO - eta[1] - b_g, SIGMA_GYRO**2, "", steps)
-    return Estimator(eta, _predict(eta), (steps, s, upper(P_next)), _pose())
+    eta = body_velocity(k)
+    return Estimator(eta, *maps(LAYOUT, sp.Matrix([eta[0], 0, eta[1]]), b_g))

@@ -14,7 +14,7 @@ from functools import cache
 
 import sympy as sp
 
-from . import closed_loop, estimator, printed, skid, skid_control
+from . import closed_loop, estimator, printed, skid, skid_control, skid_estimator
 from .adaptation import SLIP_OF_A, eta_c
 from .algebra import simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
@@ -106,6 +106,10 @@ class DerivedModel:
     estimator_update_gyro: SymbolicFunction
     estimator_update_pose: SymbolicFunction
     estimator_output: SymbolicFunction
+    skid_estimator_predict: SymbolicFunction  # the skid extension's EKF (derive/skid_estimator.py)
+    skid_estimator_update_gyro: SymbolicFunction
+    skid_estimator_update_pose: SymbolicFunction
+    skid_estimator_output: SymbolicFunction
     reference_ode: SymbolicFunction
     tracking_error: SymbolicFunction  # (13) of a pose: the true error when q is estimated
     controller: SymbolicFunction  # update law solved for in §3.2
@@ -178,45 +182,73 @@ def _wheel_odometry(p: Derivation) -> SymbolicFunction:
         "velocity that wheel encoders alone tell; p = (b, r, m, I).")
 
 
-def _estimator(p: Derivation) -> dict[str, SymbolicFunction]:
-    """The EKF of derive/estimator.py: prediction, gyro and pose updates, its outputs."""
-    ek = estimator.derive(p.kinematics)
-    s, P = ("s", estimator.STATE), ("P", estimator.P_FLAT)
-    out = (("s_next", ek.predict[1]), ("P_next", ek.predict[2]))
-    notation = ("s = (X, Y, ψ, θ, b_g) with θ = 1 − i = 1/a and b_g the gyro bias, P its "
-                "covariance as the 15 upper-triangle entries row by row, p = (b, r, m, I)")
+def _filter(key: str, layout: estimator.Layout, maps: tuple, motion: str, walks: str,
+            rate: str, notation: str, output: SymbolicFunction) -> dict[str, SymbolicFunction]:
+    """A filter's prediction, gyro and pose updates (derive/estimator.py's maps for the state
+    of ``layout``) as the kernels trackslip_KEY_*, and its ``output``."""
+    predict, gyro, pose = maps
+    s, P = ("s", layout.state), ("P", layout.P_flat)
     return {
-        "estimator_predict": SymbolicFunction(
-            "trackslip_estimator_predict",
-            (s, P, ("xi", xi), ("dt", sp.Matrix([estimator.dt])), ("q", estimator.Q),
-             ("p", PARAMETERS)), tuple(ek.predict[0]), out,
-            "EKF prediction over dt from the encoder speeds ξ: the kinematics (1)-(2) at the "
-            "slip 1 − θ with the heading at the step's midpoint, θ and b_g random walks, "
-            f"P⁺ = F P Fᵀ + dt·diag(q), F its Jacobian; {notation}."),
-        "estimator_update_gyro": SymbolicFunction(
-            "trackslip_estimator_update_gyro",
+        f"{key}_predict": SymbolicFunction(
+            f"trackslip_{key}_predict",
+            (s, P, ("xi", xi), ("dt", sp.Matrix([estimator.dt])), ("q", layout.Q),
+             ("p", PARAMETERS)), tuple(predict[0]),
+            (("s_next", predict[1]), ("P_next", predict[2])),
+            f"EKF prediction over dt from the encoder speeds ξ: {motion} with the heading at "
+            f"the step's midpoint, {walks} random walks, P⁺ = F P Fᵀ + dt·diag(q), F its "
+            f"Jacobian; {notation}."),
+        f"{key}_update_gyro": SymbolicFunction(
+            f"trackslip_{key}_update_gyro",
             (s, P, ("xi", xi), ("z_gyro", sp.Matrix([estimator.Z_GYRO])),
              ("sigma_gyro", sp.Matrix([estimator.SIGMA_GYRO])), ("p", PARAMETERS)),
-            tuple(ek.update_gyro[0]),
-            (("s_next", ek.update_gyro[1]), ("P_next", ek.update_gyro[2])),
+            tuple(gyro[0]), (("s_next", gyro[1]), ("P_next", gyro[2])),
             "EKF update with a gyro reading z_gyro = ω + b_g + noise of deviation sigma_gyro, "
-            f"ω = θ r(ω_R − ω_L)/b; Joseph form; {notation}."),
-        "estimator_update_pose": SymbolicFunction(
-            "trackslip_estimator_update_pose",
+            f"ω = {rate}; Joseph form; {notation}."),
+        f"{key}_update_pose": SymbolicFunction(
+            f"trackslip_{key}_update_pose",
             (s, P, ("z_pose", estimator.Z_POSE), ("sigma_pose", estimator.SIGMA_POSE)),
-            tuple(ek.update_pose[0]),
-            (("s_next", ek.update_pose[1]), ("P_next", ek.update_pose[2])),
+            tuple(pose[0]), (("s_next", pose[1]), ("P_next", pose[2])),
             "EKF update with a pose fix z_pose = (X, Y, ψ) + noise of deviations sigma_pose, "
             "as three scalar updates (ψ, X, Y), the heading innovation wrapped into [−π, π) "
             "by whole turns; Joseph form; "
             f"{notation}."),
-        "estimator_output": SymbolicFunction(
-            "trackslip_estimator_output", (s, ("xi", xi), ("p", PARAMETERS)), (),
-            (("q", sp.Matrix(estimator.STATE[:3])), ("eta", ek.eta),
-             ("a_hat", sp.Matrix([1 / estimator.theta]))),
-            "What the controller takes from the EKF state: the pose q, the body velocity "
-            f"η = T(1 − θ)ξ of (2) and â = 1/θ; {notation}."),
+        f"{key}_output": output,
     }
+
+
+def _estimator(p: Derivation) -> dict[str, SymbolicFunction]:
+    """The EKF of derive/estimator.py: prediction, gyro and pose updates, its outputs."""
+    ek = estimator.derive(p.kinematics)
+    notation = ("s = (X, Y, ψ, θ, b_g) with θ = 1 − i = 1/a and b_g the gyro bias, P its "
+                "covariance as the 15 upper-triangle entries row by row, p = (b, r, m, I)")
+    output = SymbolicFunction(
+        "trackslip_estimator_output", (("s", estimator.STATE), ("xi", xi), ("p", PARAMETERS)), (),
+        (("q", sp.Matrix(estimator.STATE[:3])), ("eta", ek.eta),
+         ("a_hat", sp.Matrix([1 / estimator.theta]))),
+        "What the controller takes from the EKF state: the pose q, the body velocity "
+        f"η = T(1 − θ)ξ of (2) and â = 1/θ; {notation}.")
+    return _filter("estimator", estimator.LAYOUT, (ek.predict, ek.update_gyro, ek.update_pose),
+                   "the kinematics (1)-(2) at the slip 1 − θ", "θ and b_g", "θ r(ω_R − ω_L)/b",
+                   notation, output)
+
+
+def _skid_estimator(p: Derivation) -> dict[str, SymbolicFunction]:
+    """The skid extension's EKF (derive/skid_estimator.py): two slips and the ICR offset."""
+    e = p.skid_estimator
+    state = skid_estimator.STATE
+    notation = ("s = (X, Y, ψ, θ_L, θ_R, x_0, b_g) with θ_j = 1 − i_j = 1/a_j the track "
+                "slips' factors, x_0 the ICR's longitudinal offset and b_g the gyro bias, P "
+                "its covariance as the 28 upper-triangle entries row by row, p = (b, r, m, I)")
+    output = SymbolicFunction(
+        "trackslip_skid_estimator_output", (("s", state), ("xi", xi), ("p", PARAMETERS)), (),
+        (("q", sp.Matrix(state[:3])), ("eta", sp.Matrix([e.body[0], e.body[2]])),
+         ("a_hat_lr", sp.Matrix([1 / skid_estimator.theta_L, 1 / skid_estimator.theta_R]))),
+        "What the skid law takes from the skid EKF's state: the pose q, the body velocity "
+        "η = (v, ω) of derive/skid.py's kinematics at the slips 1 − θ_L, 1 − θ_R, and "
+        f"(â_L, â_R) = (1/θ_L, 1/θ_R); {notation}.")
+    return _filter("skid_estimator", skid_estimator.LAYOUT, skid_estimator.maps(e),
+                   "derive/skid.py's kinematics (v, v_y = −x_0ω, ω) at the slips 1 − θ_L, "
+                   "1 − θ_R", "θ_L, θ_R, x_0 and b_g", "r(θ_Rω_R − θ_Lω_L)/b", notation, output)
 
 
 def _reference(p: Derivation) -> SymbolicFunction:
@@ -378,6 +410,7 @@ def derived_model() -> DerivedModel:
         "controller_corrected": _controller_corrected(p),
         "controller_skid": _controller_skid(p),
         **_estimator(p),
+        **_skid_estimator(p),
     }
     return assemble(parts, p.kinematics.S, p.dynamics.M_bar, p.dynamics.B_bar)
 

@@ -21,6 +21,7 @@ from . import (
     repair,
     skid,
     skid_control,
+    skid_estimator,
 )
 
 
@@ -28,7 +29,7 @@ from . import (
 class Derivation:
     """The derived objects of §2.1, §2.2, §3.1 and §3.2, the corrected design with its
     projection, the repaired proof of the paper's design, and trackslip-gen's extension to
-    a skid-steered robot with two slips."""
+    a skid-steered robot with two slips, its controller and its filter."""
 
     kinematics: kinematics.Kinematics
     dynamics: dynamics.Dynamics
@@ -40,6 +41,7 @@ class Derivation:
     observability: observability.Observability
     skid: skid.Skid
     skid_control: skid_control.SkidControl
+    skid_estimator: skid_estimator.SkidEstimator
 
 
 # The sections in the paper's order, each derived from the ones before (by field name).
@@ -55,6 +57,7 @@ SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("observability", lambda p: observability.derive(p["kinematics"])),
     ("skid", lambda p: skid.derive(p["dynamics"].B)),  # the extension: needs §2.2's B only
     ("skid_control", lambda p: skid_control.derive(p["skid"])),
+    ("skid_estimator", lambda p: skid_estimator.derive(p["skid"])),
 )
 
 
@@ -81,6 +84,8 @@ CLAIMS: tuple[tuple[tuple[str, ...], Callable[[dict], list[Claim]]], ...] = (
     ((), lambda p: estimator.claims()),
     (("kinematics", "dynamics", "skid"), lambda p: skid.claims(p["kinematics"], p["dynamics"], p["skid"])),
     (("skid_control",), lambda p: skid_control.claims(p["skid_control"])),
+    (("kinematics", "skid_estimator"), lambda p: skid_estimator.claims(p["skid_estimator"],
+                                                                      p["kinematics"])),
 )
 
 

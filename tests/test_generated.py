@@ -126,7 +126,9 @@ SYMBOLIC = {fn.name: fn for fn in (MODEL.plant_ode, MODEL.plant_ode_slip_rate, M
                                    MODEL.tracking_error, MODEL.closed_loop,
                                    MODEL.closed_loop_paper, MODEL.closed_loop_corrected,
                                    MODEL.estimator_predict, MODEL.estimator_update_gyro,
-                                   MODEL.estimator_update_pose, MODEL.estimator_output)}
+                                   MODEL.estimator_update_pose, MODEL.estimator_output,
+                                   MODEL.skid_estimator_predict, MODEL.skid_estimator_update_gyro,
+                                   MODEL.skid_estimator_update_pose, MODEL.skid_estimator_output)}
 
 
 def _dependencies(fn):
@@ -418,44 +420,63 @@ def test_corrected_closed_loop_backends_equal_the_symbolic_model(args):
 
 
 @st.composite
-def estimator_state(draw):
-    """s = (X, Y, ψ, θ, b_g) and a covariance P (its 15 upper entries): LLᵀ + 1e-4·I."""
-    state = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi)),
-             draw(_floats(0.5, 1)), draw(_floats(-0.05, 0.05))]
-    lower = np.tril(np.reshape(draw(_floats(-0.3, 0.3, 25)), (5, 5)))
-    cov = lower @ lower.T + 1e-4 * np.eye(5)
-    return state, [cov[r, c] for r in range(5) for c in range(r, 5)]
+def estimator_state(draw, skid=False):
+    """s = (X, Y, ψ, θ, b_g), or the skid filter's (X, Y, ψ, θ_L, θ_R, x_0, b_g), and a
+    covariance P (its upper entries): LLᵀ + 1e-4·I."""
+    slips = [draw(_floats(0.5, 1.5)), draw(_floats(0.5, 1.5)), draw(_floats(-0.3, 0.3))] if skid \
+        else [draw(_floats(0.5, 1))]
+    state = [draw(_floats(-5, 5)), draw(_floats(-5, 5)), draw(_floats(-np.pi, np.pi)), *slips,
+             draw(_floats(-0.05, 0.05))]
+    n = len(state)
+    lower = np.tril(np.reshape(draw(_floats(-0.3, 0.3, n * n)), (n, n)))
+    cov = lower @ lower.T + 1e-4 * np.eye(n)
+    return state, [cov[r, c] for r in range(n) for c in range(r, n)]
+
+
+FILTERS = pytest.mark.parametrize("key", ["estimator", "skid_estimator"])
+
+
+def _n_states(key: str) -> int:
+    return 7 if key == "skid_estimator" else 5
 
 
 @pytest.mark.slow
+@FILTERS
 @SETTINGS
-@given(sp=estimator_state(), xi=_floats(-5, 5, 2), dt=_floats(1e-3, 0.1), q=_floats(0, 0.01, 5),
+@given(data=st.data(), xi=_floats(-5, 5, 2), dt=_floats(1e-3, 0.1), p=PARAMS)
+def test_estimator_prediction_backends_equal_the_symbolic_model(key, data, xi, dt, p):
+    sp = data.draw(estimator_state(key == "skid_estimator"))
+    q = data.draw(_floats(0, 0.01, _n_states(key)))
+    _assert_backends_match(f"trackslip_{key}_predict", (*sp, xi, dt, q, p))
+
+
+@pytest.mark.slow
+@FILTERS
+@SETTINGS
+@given(data=st.data(), xi=_floats(-5, 5, 2), z=_floats(-3, 3), sigma=_floats(1e-3, 0.1),
        p=PARAMS)
-def test_estimator_prediction_backends_equal_the_symbolic_model(sp, xi, dt, q, p):
-    _assert_backends_match("trackslip_estimator_predict", (*sp, xi, dt, q, p))
+def test_estimator_gyro_update_backends_equal_the_symbolic_model(key, data, xi, z, sigma, p):
+    sp = data.draw(estimator_state(key == "skid_estimator"))
+    _assert_backends_match(f"trackslip_{key}_update_gyro", (*sp, xi, z, sigma, p))
 
 
 @pytest.mark.slow
+@FILTERS
 @SETTINGS
-@given(sp=estimator_state(), xi=_floats(-5, 5, 2), z=_floats(-3, 3), sigma=_floats(1e-3, 0.1),
-       p=PARAMS)
-def test_estimator_gyro_update_backends_equal_the_symbolic_model(sp, xi, z, sigma, p):
-    _assert_backends_match("trackslip_estimator_update_gyro", (*sp, xi, z, sigma, p))
-
-
-@pytest.mark.slow
-@SETTINGS
-@given(sp=estimator_state(), z=_floats(-5, 5, 3), sigma=_floats(1e-3, 0.1, 3))
-def test_estimator_pose_update_backends_equal_the_symbolic_model(sp, z, sigma):
+@given(data=st.data(), z=_floats(-5, 5, 3), sigma=_floats(1e-3, 0.1, 3))
+def test_estimator_pose_update_backends_equal_the_symbolic_model(key, data, z, sigma):
+    sp = data.draw(estimator_state(key == "skid_estimator"))
     z[2] = z[2] * np.pi / 5  # a heading anywhere in [-π, π]
     # at a heading innovation of ±π the wrap is a branch cut: both sides are right, and a
     # float32 rounding of sin picks one (the update then differs by K·2π); keep clear of it
     d = z[2] - sp[0][2]
     assume(abs(abs(math.atan2(math.sin(d), math.cos(d))) - math.pi) > 1e-3)
-    _assert_backends_match("trackslip_estimator_update_pose", (*sp, z, sigma))
+    _assert_backends_match(f"trackslip_{key}_update_pose", (*sp, z, sigma))
 
 
+@FILTERS
 @SETTINGS
-@given(sp=estimator_state(), xi=_floats(-5, 5, 2), p=PARAMS)
-def test_estimator_output_backends_equal_the_symbolic_model(sp, xi, p):
-    _assert_backends_match("trackslip_estimator_output", (sp[0], xi, p))
+@given(data=st.data(), xi=_floats(-5, 5, 2), p=PARAMS)
+def test_estimator_output_backends_equal_the_symbolic_model(key, data, xi, p):
+    sp = data.draw(estimator_state(key == "skid_estimator"))
+    _assert_backends_match(f"trackslip_{key}_output", (sp[0], xi, p))

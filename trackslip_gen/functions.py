@@ -38,6 +38,10 @@ PYTHON_NAMES = {
     "trackslip_estimator_update_gyro": "estimator_update_gyro",
     "trackslip_estimator_update_pose": "estimator_update_pose",
     "trackslip_estimator_output": "estimator_output",
+    "trackslip_skid_estimator_predict": "skid_estimator_predict",
+    "trackslip_skid_estimator_update_gyro": "skid_estimator_update_gyro",
+    "trackslip_skid_estimator_update_pose": "skid_estimator_update_pose",
+    "trackslip_skid_estimator_output": "skid_estimator_output",
 }
 
 
@@ -63,13 +67,15 @@ def _parts(model: DerivedModel) -> tuple[SymbolicFunction, ...]:
             model.reference_ode, model.tracking_error, model.body_velocity, model.wheel_odometry,
             model.closed_loop, model.closed_loop_paper, model.closed_loop_corrected,
             model.estimator_predict, model.estimator_update_gyro, model.estimator_update_pose,
-            model.estimator_output)
+            model.estimator_output, model.skid_estimator_predict,
+            model.skid_estimator_update_gyro, model.skid_estimator_update_pose,
+            model.skid_estimator_output)
 
 
-# The estimator's functions, generated into their own files (layout.ESTIMATOR_BASENAME) so
+# The estimators' functions, generated into their own files (layout.ESTIMATOR_BASENAME) so
 # that the controller's kernels stay free of libm.
-ESTIMATOR_NAMES = ("trackslip_estimator_predict", "trackslip_estimator_update_gyro",
-                   "trackslip_estimator_update_pose", "trackslip_estimator_output")
+ESTIMATOR_NAMES = tuple(f"trackslip_{key}_{part}" for key in ("estimator", "skid_estimator")
+                        for part in ("predict", "update_gyro", "update_pose", "output"))
 
 
 def model_functions(model: DerivedModel | None = None) -> dict[str, ca.Function]:

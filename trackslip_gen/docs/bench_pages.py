@@ -57,6 +57,8 @@ BENCHMARKS = (
               "trackslip_gen.bench.sampling", "tables"),
     Benchmark("estimation.json", "The loop through the slip estimator", "make estimation",
               "trackslip_gen.bench.estimation", "table"),
+    Benchmark("skid_identification.json", "The skid EKF on the MuJoCo plant's record",
+              "make skid-identification", "trackslip_gen.bench.skid_identification", "table"),
     Benchmark("sweep.json", "Campaigns against JAX + diffrax", "make bench-sweep",
               "trackslip_gen.bench.sweep", "table", fixed_width=True),
     Benchmark("mcu.json", "Microcontroller cost (QEMU)", "make mcu", "trackslip_gen.mcu.report", "table",

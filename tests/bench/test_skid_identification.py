@@ -1,0 +1,33 @@
+"""The skid EKF replayed on a MuJoCo run (`bench.skid_identification`): the engine, which
+nothing of the derivation is in, is the witness of the slips it tells."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from trackslip_gen.bench import plant_study, skid_identification
+from trackslip_gen.sim.run import simulate
+
+
+@pytest.fixture(scope="module")
+def circle():
+    pytest.importorskip("mujoco")
+    s = plant_study.scenario("on reference", "circle", "realistic", "uniform", "skid", "true")
+    return simulate(dataclasses.replace(s, sim=dataclasses.replace(s.sim, t_end=12.0)), backend="c")
+
+
+def test_pose_fixes_tell_the_slips_the_engine_measures_on_the_circle(circle):
+    (segment,) = skid_identification.segments(circle, skid_identification.replay(circle))
+    assert segment["worst_slip_error"] <= skid_identification.A_TOLERANCE
+    a_L, a_R = segment["a_lr_measured"]
+    assert a_L < 1.0 < a_R  # the inner track is driven over the ground: no single slip fits
+    assert abs(segment["x0_hat"] - segment["x0_measured"]) < 0.05
+
+
+def test_without_pose_fixes_the_filter_keeps_its_prior(circle):
+    estimates = skid_identification.replay(circle, pose_fixes=False)
+    assert (estimates[-1] == [1.0, 1.0, 0.0]).all()  # encoders alone tell nothing
+    (segment,) = skid_identification.segments(circle, estimates)
+    assert segment["worst_slip_error"] > 0.2

@@ -1,0 +1,120 @@
+"""The skid EKF (derive/skid_estimator.py) on the MuJoCo engine's record: does it tell the two
+track slips the engine measures? (issue 20's 10 % match.)
+
+Each row runs the plant study's realistic robot with the skid law and true velocity from
+the reference (`plant_study.scenario`), then replays the engine's record of every control
+period through the generated Python kernels of the skid filter: the prediction from the
+sprocket speeds ξ each period, and a pose fix (X, Y, ψ) + noise of measurement.pose_sigma at
+measurement.pose_rate, drawn from measurement.seed. The gyro is not used: its update
+compares the body's smooth yaw rate with r(θ_Rω_R − θ_Lω_L)/b at the belt speeds of that
+instant, which chatter under the 1 kHz torque, so it needs the belt speeds' noise in its
+variance (not yet derived). The slips are told by the pose fixes (claim
+skid-ekf-observable-turning). Per terrain segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians
+over its last second, against the engine's a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) and
+x_0 = −v_y/ω over the same second (`physics.measures`; none on a straight line, where
+ω ≈ 0 and x_0 is unobservable: claim skid-ekf-unobservable-straight), and the worst
+relative error of the slips. Run with ``python -m trackslip_gen.bench.skid_identification``; prints a Markdown
+table and writes ``build/bench/skid_identification.json``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from trackslip_gen import bench, committed, layout
+from trackslip_gen.bench import plant_study
+from trackslip_gen.derive.estimator import upper_entries
+from trackslip_gen.sim import physics
+from trackslip_gen.sim.engine import SAMPLE
+from trackslip_gen.sim.profile import slip_factor
+from trackslip_gen.sim.run import Result, simulate
+from trackslip_gen.sweep.metrics import LAST_SECOND
+
+A_TOLERANCE = 0.10  # relative, the issue's
+# The filter's tuning: random-walk densities q and initial deviations of
+# (X, Y, ψ, θ_L, θ_R, x_0, b_g), the units of the paper filter's `config.Estimator`.
+Q = (1e-6, 1e-6, 1e-6, 1e-3, 1e-3, 1e-4, 1e-8)
+SIGMA0 = (0.01, 0.01, 0.01, 0.5, 0.5, 0.3, 0.01)
+TRAJECTORIES = ("line", "circle")
+
+
+def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True) -> np.ndarray:
+    """The skid filter over the engine's record of ``result``: per control period k the
+    estimates (θ_L, θ_R, x_0) after the prediction from ξ_k (and the pose fix of that period,
+    if any), starting at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
+    kernels = committed.python_module(layout.ESTIMATOR_BASENAME)
+    s, samples = result.scenario, result.engine.samples
+    x = {name: samples[:, n] for n, name in enumerate(SAMPLE)}
+    m, p = s.measurement, [s.robot.b, s.robot.r, s.robot.m, s.robot.I]
+    every = max(1, round(1 / (m.pose_rate * s.controller.period)))
+    rng = np.random.default_rng(m.seed)
+    state = [*s.initial.q, 1.0, 1.0, 0.0, 0.0]
+    P0 = np.diag(np.square(sigma0))
+    P = [P0[r, c] for r, c in upper_entries(len(state))]
+    out = np.empty((len(samples), 3))
+    for k in range(len(samples)):
+        state, P = kernels.skid_estimator_predict(state, P, [x["omega_L"][k], x["omega_R"][k]],
+                                                  s.controller.period, q, p)
+        if pose_fixes and k % every == every - 1:
+            pose = np.array([x["X"][k], x["Y"][k], x["psi"][k]]) + rng.normal(0.0, m.pose_sigma)
+            state, P = kernels.skid_estimator_update_pose(state, P, pose, m.pose_sigma)
+        out[k] = state[3:6]
+    return out
+
+
+def segments(result: Result, estimates: np.ndarray) -> list[dict]:
+    """Per terrain segment, over its last second: the medians of the estimates and of the
+    engine's measures, and the worst relative error of the slips."""
+    measured = physics.measures(result)
+    t = measured["t"]
+    with np.errstate(divide="ignore"):
+        engine = np.column_stack([slip_factor(measured["i_L"]), slip_factor(measured["i_R"]),
+                                  measured["x_icr"]])
+    out = []
+    for seg in result.segments:
+        window = (t > seg.t1 - LAST_SECOND) & (t <= seg.t1)
+        told = np.median(1 / estimates[window, :2], axis=0)
+        truth = np.median(engine[window, :2], axis=0)
+        x_0 = engine[window, 2][np.isfinite(engine[window, 2])]  # none where ω ≈ 0
+        out.append({"t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
+                    "a_hat_lr": told.tolist(), "a_lr_measured": truth.tolist(),
+                    "x0_hat": float(np.median(estimates[window, 2])),
+                    "x0_measured": float(np.median(x_0)) if x_0.size else None,
+                    "worst_slip_error": float(np.max(np.abs(told / truth - 1)))})
+    return out
+
+
+def row(trajectory: str, terrain: str) -> dict:
+    """One trajectory and terrain: the engine run, the replay and its segments."""
+    s = plant_study.scenario("on reference", trajectory, "realistic", terrain, "skid", "true")
+    result = simulate(s, backend="c")
+    segs = segments(result, replay(result))
+    return {"trajectory": trajectory, "terrain": terrain, "segments": segs,
+            "within_tolerance": all(g["worst_slip_error"] <= A_TOLERANCE for g in segs)}
+
+
+def study() -> dict:
+    return {"tolerance": A_TOLERANCE, "q": list(Q), "sigma0": list(SIGMA0),
+            "rows": [row(trajectory, terrain) for trajectory in TRAJECTORIES
+                     for terrain in plant_study.TERRAINS]}
+
+
+def _number(x: float | None) -> str:
+    return "—" if x is None else f"{x:.3f}"
+
+
+def table(result: dict) -> str:
+    lines = ["| trajectory | terrain | until t | μ | â_L / a_L | â_R / a_R | x̂_0 / x_0 (m) | worst |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        for g in r["segments"]:
+            (aL, aR), (mL, mR) = g["a_hat_lr"], g["a_lr_measured"]
+            lines.append(f"| {r['trajectory']} | {r['terrain']} | {g['t_end']:g} | {g['mu']:g} | "
+                         f"{aL:.3f} / {mL:.3f} | {aR:.3f} / {mR:.3f} | "
+                         f"{g['x0_hat']:.3f} / {_number(g['x0_measured'])} | "
+                         f"{g['worst_slip_error']:.1%} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    bench.main(__doc__, "skid_identification.json", study, table)
