@@ -61,6 +61,7 @@ nav:
       - Controller calls: benchmarks/controller-calls.md
       - Sampled loop: benchmarks/sampling.md
       - Slip estimator loop: benchmarks/estimation.md
+      - Skid EKF on MuJoCo: benchmarks/skid-identification.md
       - Microcontroller cost: benchmarks/mcu.md
       - Campaigns against diffrax: benchmarks/sweep.md
       - MuJoCo plant study: plant-study/README.md
