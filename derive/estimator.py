@@ -232,10 +232,10 @@ def maps(layout: Layout, body: sp.Matrix, bias: sp.Symbol
 
 def body_velocity(k: Kinematics) -> sp.Matrix:
     """η = T(1 − θ)ξ of (2) at the slip state θ."""
-    return sp.simplify((k.T * xi).subs(i, 1 - theta))
+    return (k.T * xi).subs(i, 1 - theta)
 
 
 def derive(k: Kinematics) -> Estimator:
     """The filter for the kinematics of §2.1."""
-    eta = body_velocity(k)
+    eta = sp.simplify(body_velocity(k))
     return Estimator(eta, *maps(LAYOUT, sp.Matrix([eta[0], 0, eta[1]]), b_g))

@@ -12,7 +12,7 @@ state (heading at the step's midpoint, Joseph form, P as its 28 upper-triangle e
 θ_L, θ_R, x_0 and b_g are random walks.
 
 What pose fixes tell (claims skid-ekf-observable-*): the first-order observability matrix
-of (θ_L, θ_R, x_0) from (X, Y, ψ) has determinant ±r²ω_Lω_Rω/b, so on a turn with both
+of (θ_L, θ_R, x_0) from (X, Y, ψ) has the determinant r²ω_Lω_Rω/b, so on a turn with both
 tracks driven all three are locally observable, whereas on a straight line (ω = 0) x_0 is
 not at any order: the lateral skid v_y = −x_0ω vanishes with the turn.
 """
@@ -26,6 +26,7 @@ import sympy as sp
 from trackslip_gen.claims import Assumption, Claim
 
 from . import estimator
+from .algebra import trig_reduced
 from .estimator import Layout, Steps, b_g, theta
 from .kinematics import Kinematics
 from .skid import EXTENSION, Skid, i_L, i_R, x_0
@@ -47,6 +48,7 @@ class SkidEstimator:
 
     body: sp.Matrix  # (v, v_y, ω) of the state and the encoder speeds
     observability: sp.Matrix  # ∂(L_f X, L_f Y, L_f ψ)/∂(θ_L, θ_R, x_0)
+    determinant: sp.Expr  # its determinant, free of ψ
     straight: sp.Matrix  # ∂f/∂x_0 at ω = 0
 
 
@@ -66,7 +68,8 @@ def derive(sk: Skid) -> SkidEstimator:
                    0, 0, 0, 0])
     first = sp.Matrix([_lie(h, f) for h in (X, Y, psi)]).jacobian(UNKNOWNS)
     straight = {theta_R: theta_L * omega_L / omega_R}  # ω = 0 with both tracks driven
-    return SkidEstimator(body, first, f.subs(straight).diff(x_0))
+    return SkidEstimator(body, first, sp.factor(trig_reduced(sp.expand(first.det()))),
+                         f.subs(straight).diff(x_0))
 
 
 def maps(e: SkidEstimator) -> tuple[tuple[Steps, sp.Matrix, sp.Matrix], ...]:
@@ -95,10 +98,9 @@ def claims(e: SkidEstimator, k: Kinematics) -> list[Claim]:
         Claim("skid-ekf-observable-turning", "", SECTION,
               f"{EXTENSION} from pose fixes the two slips and the ICR offset are locally "
               "observable iff both tracks are driven and the robot turns: the first-order "
-              "observability matrix of (θ_L, θ_R, x_0) has det² = (r²ω_Lω_Rω/b)², "
+              "observability matrix of (θ_L, θ_R, x_0) has the determinant r²ω_Lω_Rω/b, "
               "ω = r(θ_Rω_R − θ_Lω_L)/b",
-              (r**2 * omega_L * omega_R * w / b) ** 2,
-              sp.factor(sp.expand(sp.simplify(e.observability.det()) ** 2)), domain=domain,
+              r**2 * omega_L * omega_R * w / b, e.determinant, domain=domain,
               note="The Jacobian of (L_f X, L_f Y, L_f ψ) = (v cos ψ − v_y sin ψ, "
                    "v sin ψ + v_y cos ψ, ω) in (θ_L, θ_R, x_0): "
                    f"{sp.sstr(e.observability.tolist())}. " + stated),
