@@ -52,8 +52,9 @@ class Observability:
     full_order: dict[str, sp.Expr]
 
 
-def _lie(h: sp.Expr, f: sp.Matrix) -> sp.Expr:
-    return sp.expand((sp.Matrix([h]).jacobian(STATE) * f)[0])
+def lie(h: sp.Expr, f: sp.Matrix, state: sp.Matrix = STATE) -> sp.Expr:
+    """The Lie derivative L_f h = (∂h/∂x)·f of h along ẋ = f(x), x = ``state``."""
+    return sp.expand((sp.Matrix([h]).jacobian(state) * f)[0])
 
 
 def _measure(outputs: tuple[sp.Expr, ...], f: sp.Matrix, orders: int) -> sp.Expr:
@@ -62,7 +63,7 @@ def _measure(outputs: tuple[sp.Expr, ...], f: sp.Matrix, orders: int) -> sp.Expr
     for h in outputs:
         for _ in range(orders):
             total += sp.diff(h, theta) ** 2
-            h = _lie(h, f)
+            h = lie(h, f)
     return sp.factor(trig_reduced(sp.expand(total)))
 
 

@@ -29,6 +29,7 @@ from . import estimator
 from .algebra import trig_reduced
 from .estimator import Layout, Steps, b_g, theta
 from .kinematics import Kinematics
+from .observability import lie
 from .skid import EXTENSION, Skid, i_L, i_R, x_0
 from .symbols import DOMAIN, X, Y, b, omega_L, omega_R, psi, r
 
@@ -52,11 +53,6 @@ class SkidEstimator:
     straight: sp.Matrix  # ∂f/∂x_0 at ω = 0
 
 
-def _lie(h: sp.Expr, f: sp.Matrix) -> sp.Expr:
-    """L_f h."""
-    return sp.expand((sp.Matrix([h]).jacobian(STATE) * f)[0])
-
-
 def derive(sk: Skid) -> SkidEstimator:
     """The body velocity of derive/skid.py's kinematics at the slip states, and the
     observability of (θ_L, θ_R, x_0) from pose fixes."""
@@ -66,7 +62,7 @@ def derive(sk: Skid) -> SkidEstimator:
     # q̇ in the world frame; the constants do not move
     f = sp.Matrix([v * sp.cos(psi) - v_y * sp.sin(psi), v * sp.sin(psi) + v_y * sp.cos(psi), w,
                    0, 0, 0, 0])
-    first = sp.Matrix([_lie(h, f) for h in (X, Y, psi)]).jacobian(UNKNOWNS)
+    first = sp.Matrix([lie(h, f, STATE) for h in (X, Y, psi)]).jacobian(UNKNOWNS)
     straight = {theta_R: theta_L * omega_L / omega_R}  # ω = 0 with both tracks driven
     return SkidEstimator(body, first, sp.factor(trig_reduced(sp.expand(first.det()))),
                          f.subs(straight).diff(x_0))

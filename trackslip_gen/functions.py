@@ -2,8 +2,8 @@
 
 Names, argument order and meaning are a contract shared by every backend: the plant (with
 and without the slip-rate term), the three controllers of the paper's model, the skid
-extension's plant and controller, the reference, the two velocity measurements and the
-closed loop of each of the paper's controllers. Each function's meaning is its ``doc`` in
+extension's plant, controller and filter, the reference, the two velocity measurements, the
+slip EKF and the closed loop of each of the paper's controllers. Each function's meaning is its ``doc`` in
 derive/model.py (carried into the generated code's comments and, with the
 signatures, into docs/reference/functions.md); trackslip_gen/contract.py says what every
 caller passes.
