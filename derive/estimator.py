@@ -65,6 +65,7 @@ Q = sp.Matrix(sp.symbols("q_X q_Y q_psi q_theta q_b", nonnegative=True))
 LAYOUT = Layout(STATE, Q)
 P_FLAT = LAYOUT.P_flat
 Z_GYRO, SIGMA_GYRO = sp.symbols("z_gyro sigma_gyro", real=True)
+SIGMA_XI = sp.Symbol("sigma_xi", real=True)  # each encoder speed's deviation (speed_noise)
 Z_POSE = sp.Matrix(sp.symbols("z_X z_Y z_psi", real=True))
 SIGMA_POSE = sp.Matrix(sp.symbols("sigma_X sigma_Y sigma_psi", real=True))
 
@@ -217,16 +218,24 @@ def wrapped_heading(psi_prior: sp.Expr) -> sp.Expr:
     return d - 2 * sp.pi * sp.floor((d + sp.pi) / (2 * sp.pi))
 
 
-def maps(layout: Layout, body: sp.Matrix, bias: sp.Symbol
+def gyro_variance(body: sp.Matrix, speed_noise: bool) -> sp.Expr:
+    """The gyro update's variance: σ_g², and with ``speed_noise`` also what the encoder
+    speeds' independent deviations σ_ξ carry into the predicted reading through ω(ξ),
+    σ_ξ²·|∂ω/∂ξ|² (the belt speeds that h reads chatter about those that move the body)."""
+    noise = sum(sp.diff(body[2], x) ** 2 for x in xi) * SIGMA_XI**2 if speed_noise else 0
+    return SIGMA_GYRO**2 + noise
+
+
+def maps(layout: Layout, body: sp.Matrix, bias: sp.Symbol, speed_noise: bool = False
          ) -> tuple[tuple[Steps, sp.Matrix, sp.Matrix], ...]:
     """The prediction, gyro update and pose update of a filter whose state (``layout``)
     starts with the pose and holds the gyro's ``bias``, for the body velocity ``body`` =
-    (v, v_y, ω) of its state and the encoder speeds."""
+    (v, v_y, ω) of its state and the encoder speeds (`gyro_variance` for ``speed_noise``)."""
     steps: Steps = []
     w = body[2]
     h = sp.Matrix([w + bias]).jacobian(layout.state)
     s, P_next = _scalar_update(layout.state, symmetric(layout.P_flat), bind("H", h, steps),
-                               Z_GYRO - w - bias, SIGMA_GYRO**2, "", steps)
+                               Z_GYRO - w - bias, gyro_variance(body, speed_noise), "", steps)
     return _predict(layout, body), (steps, s, upper(P_next)), _pose(layout)
 
 

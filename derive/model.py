@@ -183,9 +183,14 @@ def _wheel_odometry(p: Derivation) -> SymbolicFunction:
 
 
 def _filter(key: str, layout: estimator.Layout, maps: tuple, motion: str, walks: str,
-            rate: str, notation: str, output: SymbolicFunction) -> dict[str, SymbolicFunction]:
+            rate: str, notation: str, output: SymbolicFunction, speed_noise: str = ""
+            ) -> dict[str, SymbolicFunction]:
     """A filter's prediction, gyro and pose updates (derive/estimator.py's maps for the state
-    of ``layout``) as the kernels trackslip_KEY_*, and its ``output``."""
+    of ``layout``) as the kernels trackslip_KEY_*, and its ``output``; a ``speed_noise``
+    (the gyro variance's text) when the maps' gyro update takes the encoder speeds'
+    deviation sigma_xi too (`estimator.gyro_variance`)."""
+    noise = (("sigma_xi", sp.Matrix([estimator.SIGMA_XI])),) if speed_noise else ()
+    variance = f", its variance {speed_noise}" if speed_noise else ""
     predict, gyro, pose = maps
     s, P = ("s", layout.state), ("P", layout.P_flat)
     return {
@@ -200,10 +205,10 @@ def _filter(key: str, layout: estimator.Layout, maps: tuple, motion: str, walks:
         f"{key}_update_gyro": SymbolicFunction(
             f"trackslip_{key}_update_gyro",
             (s, P, ("xi", xi), ("z_gyro", sp.Matrix([estimator.Z_GYRO])),
-             ("sigma_gyro", sp.Matrix([estimator.SIGMA_GYRO])), ("p", PARAMETERS)),
+             ("sigma_gyro", sp.Matrix([estimator.SIGMA_GYRO])), *noise, ("p", PARAMETERS)),
             tuple(gyro[0]), (("s_next", gyro[1]), ("P_next", gyro[2])),
             "EKF update with a gyro reading z_gyro = ω + b_g + noise of deviation sigma_gyro, "
-            f"ω = {rate}; Joseph form; {notation}."),
+            f"ω = {rate}{variance}; Joseph form; {notation}."),
         f"{key}_update_pose": SymbolicFunction(
             f"trackslip_{key}_update_pose",
             (s, P, ("z_pose", estimator.Z_POSE), ("sigma_pose", estimator.SIGMA_POSE)),
@@ -248,7 +253,9 @@ def _skid_estimator(p: Derivation) -> dict[str, SymbolicFunction]:
         f"(â_L, â_R) = (1/θ_L, 1/θ_R); {notation}.")
     return _filter("skid_estimator", skid_estimator.LAYOUT, skid_estimator.maps(e),
                    "derive/skid.py's kinematics (v, v_y = −x_0ω, ω) at the slips 1 − θ_L, "
-                   "1 − θ_R", "θ_L, θ_R, x_0 and b_g", "r(θ_Rω_R − θ_Lω_L)/b", notation, output)
+                   "1 − θ_R", "θ_L, θ_R, x_0 and b_g", "r(θ_Rω_R − θ_Lω_L)/b", notation, output,
+                   speed_noise="sigma_gyro² + sigma_xi²·r²(θ_L² + θ_R²)/b² with the encoder "
+                               "speeds' deviation sigma_xi (claim skid-ekf-gyro-variance)")
 
 
 def _reference(p: Derivation) -> SymbolicFunction:

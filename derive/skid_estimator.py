@@ -69,9 +69,10 @@ def derive(sk: Skid) -> SkidEstimator:
 
 
 def maps(e: SkidEstimator) -> tuple[tuple[Steps, sp.Matrix, sp.Matrix], ...]:
-    """Prediction, gyro update and pose update (derive/estimator.py's maps for this state),
-    each as (steps, s⁺, P⁺ upper)."""
-    return estimator.maps(LAYOUT, e.body, b_g)
+    """Prediction, gyro update and pose update (derive/estimator.py's maps for this state,
+    the gyro's variance with the encoder speeds' deviation σ_ξ), each as (steps, s⁺, P⁺
+    upper)."""
+    return estimator.maps(LAYOUT, e.body, b_g, speed_noise=True)
 
 
 def claims(e: SkidEstimator, k: Kinematics) -> list[Claim]:
@@ -100,6 +101,15 @@ def claims(e: SkidEstimator, k: Kinematics) -> list[Claim]:
               note="The Jacobian of (L_f X, L_f Y, L_f ψ) = (v cos ψ − v_y sin ψ, "
                    "v sin ψ + v_y cos ψ, ω) in (θ_L, θ_R, x_0): "
                    f"{sp.sstr(e.observability.tolist())}. " + stated),
+        Claim("skid-ekf-gyro-variance", "", SECTION,
+              f"{EXTENSION} the skid EKF's gyro update takes the variance "
+              "σ_g² + σ_ξ²r²(θ_L² + θ_R²)/b²: its reading ω + b_g of the belt speeds ξ carries "
+              "their deviation σ_ξ (each, independent)",
+              estimator.SIGMA_GYRO**2 + estimator.SIGMA_XI**2 * r**2 * (theta_L**2 + theta_R**2) / b**2,
+              estimator.gyro_variance(e.body, speed_noise=True), domain=domain,
+              note="On the MuJoCo plant the belt speeds chatter under the 1 kHz torque while the "
+                   "body's yaw rate does not; with σ_g alone the filter takes that chatter for "
+                   "information (bench.skid_identification). " + stated),
         Claim("skid-ekf-unobservable-straight", "", SECTION,
               f"{EXTENSION} on a straight line (ω = 0, θ_Rω_R = θ_Lω_L) the ICR offset is "
               "unobservable from pose fixes at every order: there ∂f/∂x_0 = 0 for ẋ = f",

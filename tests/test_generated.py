@@ -457,7 +457,8 @@ def test_estimator_prediction_backends_equal_the_symbolic_model(key, data, xi, d
        p=PARAMS)
 def test_estimator_gyro_update_backends_equal_the_symbolic_model(key, data, xi, z, sigma, p):
     sp = data.draw(estimator_state(key == "skid_estimator"))
-    _assert_backends_match(f"trackslip_{key}_update_gyro", (*sp, xi, z, sigma, p))
+    speed_sigma = [data.draw(_floats(0, 2))] if key == "skid_estimator" else []  # sigma_xi
+    _assert_backends_match(f"trackslip_{key}_update_gyro", (*sp, xi, z, sigma, *speed_sigma, p))
 
 
 @pytest.mark.slow

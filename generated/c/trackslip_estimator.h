@@ -13,8 +13,8 @@
  *     add 1, div 2, mul 5, sub 1
  *   trackslip_skid_estimator_predict: 285 operations
  *     add 73, cos 1, div 20, mul 156, sin 1, sub 34
- *   trackslip_skid_estimator_update_gyro: 369 operations
- *     add 54, div 10, fmax 1, mul 191, sub 113
+ *   trackslip_skid_estimator_update_gyro: 382 operations
+ *     add 57, div 12, fmax 1, mul 199, sub 113
  *   trackslip_skid_estimator_update_pose: 475 operations
  *     add 25, div 22, floor 1, fmax 3, mul 230, sub 194
  *   trackslip_skid_estimator_output: 11 operations
@@ -173,13 +173,15 @@ int trackslip_skid_estimator_predict_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define trackslip_skid_estimator_predict_SZ_IW 0
 #define trackslip_skid_estimator_predict_SZ_W 0
 
-/* trackslip_skid_estimator_update_gyro: (s[7], P[28], xi[2], z_gyro, sigma_gyro, p[4]) -> (s_next[7], P_next[28]); 369 operations
+/* trackslip_skid_estimator_update_gyro: (s[7], P[28], xi[2], z_gyro, sigma_gyro, sigma_xi, p[4]) -> (s_next[7], P_next[28]); 382 operations
  *
  * EKF update with a gyro reading z_gyro = omega + b_g + noise of deviation sigma_gyro,
- * omega = r(theta_R omega_R - theta_L omega_L)/b; Joseph form; s = (X, Y, psi, theta_L,
- * theta_R, x_0, b_g) with theta_j = 1 - i_j = 1/a_j the track slips' factors, x_0 the
- * ICR's longitudinal offset and b_g the gyro bias, P its covariance as the 28
- * upper-triangle entries row by row, p = (b, r, m, I).
+ * omega = r(theta_R omega_R - theta_L omega_L)/b, its variance sigma_gyro^2 +
+ * sigma_xi^2*r^2(theta_L^2 + theta_R^2)/b^2 with the encoder speeds' deviation sigma_xi
+ * (claim skid-ekf-gyro-variance); Joseph form; s = (X, Y, psi, theta_L, theta_R, x_0, b_g)
+ * with theta_j = 1 - i_j = 1/a_j the track slips' factors, x_0 the ICR's longitudinal
+ * offset and b_g the gyro bias, P its covariance as the 28 upper-triangle entries row by
+ * row, p = (b, r, m, I).
  */
 int trackslip_skid_estimator_update_gyro(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int trackslip_skid_estimator_update_gyro_checkout(void);
@@ -195,7 +197,7 @@ const casadi_int* trackslip_skid_estimator_update_gyro_sparsity_in(casadi_int i)
 const casadi_int* trackslip_skid_estimator_update_gyro_sparsity_out(casadi_int i);
 int trackslip_skid_estimator_update_gyro_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int trackslip_skid_estimator_update_gyro_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define trackslip_skid_estimator_update_gyro_SZ_ARG 6
+#define trackslip_skid_estimator_update_gyro_SZ_ARG 7
 #define trackslip_skid_estimator_update_gyro_SZ_RES 2
 #define trackslip_skid_estimator_update_gyro_SZ_IW 0
 #define trackslip_skid_estimator_update_gyro_SZ_W 0

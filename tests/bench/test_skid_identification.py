@@ -31,3 +31,14 @@ def test_without_pose_fixes_the_filter_keeps_its_prior(circle):
     assert (estimates[-1] == [1.0, 1.0, 0.0]).all()  # encoders alone tell nothing
     (segment,) = skid_identification.segments(circle, estimates)
     assert segment["worst_slip_error"] > 0.2
+
+
+def test_with_the_gyro_its_variance_must_carry_the_belt_speeds_chatter(circle):
+    speed_sigma = skid_identification.SENSORS["pose fixes + gyro"]
+    (segment,) = skid_identification.segments(
+        circle, skid_identification.replay(circle, speed_sigma=speed_sigma))
+    assert segment["worst_slip_error"] <= skid_identification.A_TOLERANCE
+    # the gyro's variance without the belt speeds' term (σ_ξ = 0: σ_g alone, as the slip
+    # EKF's) takes the chatter for information and loses the slips
+    (misled,) = skid_identification.segments(circle, skid_identification.replay(circle, speed_sigma=0.0))
+    assert misled["worst_slip_error"] > 1.0

@@ -5,11 +5,13 @@ Each row runs the plant study's realistic robot with the skid law and true veloc
 the reference (`plant_study.scenario`), then replays the engine's record of every control
 period through the generated Python kernels of the skid filter: the prediction from the
 sprocket speeds ξ each period, and a pose fix (X, Y, ψ) + noise of measurement.pose_sigma at
-measurement.pose_rate, drawn from measurement.seed. The gyro is not used: its update
+measurement.pose_rate, drawn from measurement.seed; and again with the gyro's update every
+period too (ω + measurement.gyro_bias + noise of measurement.gyro_sigma). That update
 compares the body's smooth yaw rate with r(θ_Rω_R − θ_Lω_L)/b at the belt speeds of that
-instant, which chatter under the 1 kHz torque, so it needs the belt speeds' noise in its
-variance (not yet derived). The slips are told by the pose fixes (claim
-skid-ekf-observable-turning). Per terrain segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians
+instant, which chatter under the 1 kHz torque: its variance carries the belt speeds'
+deviation σ_ξ (claim skid-ekf-gyro-variance), `SENSORS`' 1 rad/s, about twice the speeds'
+standard deviation on the circle (the chatter is not white). The slips are told by the pose
+fixes (claim skid-ekf-observable-turning). Per terrain segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians
 over its last second, against the engine's a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) and
 x_0 = −v_y/ω over the same second (`physics.measures`; none on a straight line, where
 ω ≈ 0 and x_0 is unobservable: claim skid-ekf-unobservable-straight), and the worst
@@ -36,12 +38,17 @@ A_TOLERANCE = 0.10  # relative, the issue's
 Q = (1e-6, 1e-6, 1e-6, 1e-3, 1e-3, 1e-4, 1e-8)
 SIGMA0 = (0.01, 0.01, 0.01, 0.5, 0.5, 0.3, 0.01)
 TRAJECTORIES = ("line", "circle")
+# The sensor sets replayed: pose fixes alone, and with the gyro every period (its variance
+# with the belt speeds' deviation σ_ξ, claim skid-ekf-gyro-variance; rad/s)
+SENSORS = {"pose fixes": None, "pose fixes + gyro": 1.0}
 
 
-def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True) -> np.ndarray:
+def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
+           speed_sigma: float | None = None) -> np.ndarray:
     """The skid filter over the engine's record of ``result``: per control period k the
-    estimates (θ_L, θ_R, x_0) after the prediction from ξ_k (and the pose fix of that period,
-    if any), starting at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
+    estimates (θ_L, θ_R, x_0) after the prediction from ξ_k, the gyro update when
+    ``speed_sigma`` (σ_ξ, rad/s) is given and the pose fix of that period, if any; starting
+    at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
     kernels = committed.python_module(layout.ESTIMATOR_BASENAME)
     s, samples = result.scenario, result.engine.samples
     x = {name: samples[:, n] for n, name in enumerate(SAMPLE)}
@@ -53,8 +60,12 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True) -> np.nd
     P = [P0[r, c] for r, c in upper_entries(len(state))]
     out = np.empty((len(samples), 3))
     for k in range(len(samples)):
-        state, P = kernels.skid_estimator_predict(state, P, [x["omega_L"][k], x["omega_R"][k]],
-                                                  s.controller.period, q, p)
+        xi = [x["omega_L"][k], x["omega_R"][k]]
+        state, P = kernels.skid_estimator_predict(state, P, xi, s.controller.period, q, p)
+        if speed_sigma is not None:
+            z = x["omega"][k] + m.gyro_bias + rng.normal(0.0, m.gyro_sigma)
+            state, P = kernels.skid_estimator_update_gyro(state, P, xi, z, m.gyro_sigma,
+                                                          speed_sigma, p)
         if pose_fixes and k % every == every - 1:
             pose = np.array([x["X"][k], x["Y"][k], x["psi"][k]]) + rng.normal(0.0, m.pose_sigma)
             state, P = kernels.skid_estimator_update_pose(state, P, pose, m.pose_sigma)
@@ -84,19 +95,23 @@ def segments(result: Result, estimates: np.ndarray) -> list[dict]:
     return out
 
 
-def row(trajectory: str, terrain: str) -> dict:
-    """One trajectory and terrain: the engine run, the replay and its segments."""
+def rows(trajectory: str, terrain: str) -> list[dict]:
+    """One trajectory and terrain: the engine run, and per sensor set its replay's segments."""
     s = plant_study.scenario("on reference", trajectory, "realistic", terrain, "skid", "true")
     result = simulate(s, backend="c")
-    segs = segments(result, replay(result))
-    return {"trajectory": trajectory, "terrain": terrain, "segments": segs,
-            "within_tolerance": all(g["worst_slip_error"] <= A_TOLERANCE for g in segs)}
+    out = []
+    for sensors, speed_sigma in SENSORS.items():
+        segs = segments(result, replay(result, speed_sigma=speed_sigma))
+        out.append({"trajectory": trajectory, "terrain": terrain, "sensors": sensors,
+                    "speed_sigma": speed_sigma, "segments": segs,
+                    "within_tolerance": all(g["worst_slip_error"] <= A_TOLERANCE for g in segs)})
+    return out
 
 
 def study() -> dict:
     return {"tolerance": A_TOLERANCE, "q": list(Q), "sigma0": list(SIGMA0),
-            "rows": [row(trajectory, terrain) for trajectory in TRAJECTORIES
-                     for terrain in plant_study.TERRAINS]}
+            "rows": [r for trajectory in TRAJECTORIES for terrain in plant_study.TERRAINS
+                     for r in rows(trajectory, terrain)]}
 
 
 def _number(x: float | None) -> str:
@@ -104,12 +119,13 @@ def _number(x: float | None) -> str:
 
 
 def table(result: dict) -> str:
-    lines = ["| trajectory | terrain | until t | μ | â_L / a_L | â_R / a_R | x̂_0 / x_0 (m) | worst |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| trajectory | terrain | sensors | until t | μ | â_L / a_L | â_R / a_R | "
+             "x̂_0 / x_0 (m) | worst |", "|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         for g in r["segments"]:
             (aL, aR), (mL, mR) = g["a_hat_lr"], g["a_lr_measured"]
-            lines.append(f"| {r['trajectory']} | {r['terrain']} | {g['t_end']:g} | {g['mu']:g} | "
+            lines.append(f"| {r['trajectory']} | {r['terrain']} | {r['sensors']} | "
+                         f"{g['t_end']:g} | {g['mu']:g} | "
                          f"{aL:.3f} / {mL:.3f} | {aR:.3f} / {mR:.3f} | "
                          f"{g['x0_hat']:.3f} / {_number(g['x0_measured'])} | "
                          f"{g['worst_slip_error']:.1%} |")
