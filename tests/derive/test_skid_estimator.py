@@ -30,7 +30,7 @@ def verdicts(derivation, body=None) -> dict[str, str]:
 def test_every_claim_holds_symbolically(derivation):
     claims = se.claims(derivation.skid_estimator, derivation.kinematics)
     assert {c.id for c in claims} == {"skid-ekf-reduces-to-paper", "skid-ekf-observable-turning",
-                                      "skid-ekf-unobservable-straight"}
+                                      "skid-ekf-gyro-variance", "skid-ekf-unobservable-straight"}
     assert all(check(c).evidence == "symbolic" and check(c).verdict == "holds" for c in claims)
 
 
@@ -46,6 +46,13 @@ def test_swapped_track_slips_break_the_observability_claim(derivation):
     i_L, i_R = se.i_L, se.i_R
     swapped = derivation.skid.body_velocity.xreplace({i_L: i_R, i_R: i_L})
     assert verdicts(derivation, swapped)["skid-ekf-observable-turning"] == "erratum"
+
+
+def test_a_gyro_variance_without_the_belt_speeds_breaks_its_claim(derivation, monkeypatch):
+    from trackslip_gen.derive import estimator
+
+    monkeypatch.setattr(estimator, "gyro_variance", lambda body, speed_noise: estimator.SIGMA_GYRO**2)
+    assert verdicts(derivation)["skid-ekf-gyro-variance"] == "erratum"
 
 
 def test_the_reduction_needs_the_limit(derivation):
