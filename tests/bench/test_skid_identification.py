@@ -28,7 +28,7 @@ def test_pose_fixes_tell_the_slips_the_engine_measures_on_the_circle(circle):
 
 def test_without_pose_fixes_the_filter_keeps_its_prior(circle):
     estimates = skid_identification.replay(circle, pose_fixes=False)
-    assert (estimates[-1] == [1.0, 1.0, 0.0]).all()  # encoders alone tell nothing
+    assert (estimates == [1.0, 1.0, 0.0]).all()  # encoders alone tell nothing
     (segment,) = skid_identification.segments(circle, estimates)
     assert segment["worst_slip_error"] > 0.2
 

@@ -46,9 +46,9 @@ SENSORS = {"pose fixes": None, "pose fixes + gyro": 1.0}
 def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
            speed_sigma: float | None = None) -> np.ndarray:
     """The skid filter over the engine's record of ``result``: per control period k the
-    estimates (θ_L, θ_R, x_0) after the prediction from ξ_k, the gyro update when
-    ``speed_sigma`` (σ_ξ, rad/s) is given and the pose fix of that period, if any; starting
-    at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
+    estimates (θ_L, θ_R, x_0) after sample k's gyro reading (when ``speed_sigma``, σ_ξ in
+    rad/s, is given) and its pose fix (if one is due), before the prediction from ξ_k over
+    the period; starting at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
     kernels = committed.python_module(layout.ESTIMATOR_BASENAME)
     s, samples = result.scenario, result.engine.samples
     x = {name: samples[:, n] for n, name in enumerate(SAMPLE)}
@@ -61,7 +61,6 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
     out = np.empty((len(samples), 3))
     for k in range(len(samples)):
         xi = [x["omega_L"][k], x["omega_R"][k]]
-        state, P = kernels.skid_estimator_predict(state, P, xi, s.controller.period, q, p)
         if speed_sigma is not None:
             z = x["omega"][k] + m.gyro_bias + rng.normal(0.0, m.gyro_sigma)
             state, P = kernels.skid_estimator_update_gyro(state, P, xi, z, m.gyro_sigma,
@@ -70,6 +69,7 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
             pose = np.array([x["X"][k], x["Y"][k], x["psi"][k]]) + rng.normal(0.0, m.pose_sigma)
             state, P = kernels.skid_estimator_update_pose(state, P, pose, m.pose_sigma)
         out[k] = state[3:6]
+        state, P = kernels.skid_estimator_predict(state, P, xi, s.controller.period, q, p)
     return out
 
 
