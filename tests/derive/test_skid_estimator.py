@@ -126,3 +126,14 @@ def test_the_kernels_carry_the_seven_states_and_28_covariance_entries():
     assert eta[0] == pytest.approx(R * (0.8 * 2.0 + 0.5 * 4.0) / 2)
     assert eta[1] == pytest.approx(R * (0.5 * 4.0 - 0.8 * 2.0) / B)
     np.testing.assert_allclose(a, (1 / 0.8, 1 / 0.5))
+
+
+def test_the_joseph_form_keeps_the_seven_state_covariance_positive_definite():
+    rng = np.random.default_rng(7)
+    for _ in range(100):
+        lower = np.tril(rng.normal(scale=0.3, size=(7, 7)))
+        P = flat(lower @ lower.T + 1e-6 * np.eye(7))
+        s = [*rng.normal(size=3), *rng.uniform(0.5, 1.5, 2), rng.normal(scale=0.1), 0.0]
+        _, P1 = M.skid_estimator_update_pose(s, P, rng.normal(size=3), rng.uniform(1e-3, 0.1, 3))
+        _, P2 = M.skid_estimator_update_gyro(s, P1, rng.normal(size=2), 0.3, 0.005, 0.5, P_ROBOT)
+        assert np.linalg.eigvalsh(full(P2)).min() > 0
