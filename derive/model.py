@@ -186,12 +186,16 @@ def _filter(key: str, layout: estimator.Layout, maps: tuple, motion: str, walks:
             rate: str, notation: str, output: SymbolicFunction, speed_noise: str = ""
             ) -> dict[str, SymbolicFunction]:
     """A filter's prediction, gyro and pose updates (derive/estimator.py's maps for the state
-    of ``layout``) as the kernels trackslip_KEY_*, and its ``output``; a ``speed_noise``
-    (the gyro variance's text) when the maps' gyro update takes the encoder speeds'
-    deviation sigma_xi too (`estimator.gyro_variance`)."""
-    noise = (("sigma_xi", sp.Matrix([estimator.SIGMA_XI])),) if speed_noise else ()
-    variance = f", its variance {speed_noise}" if speed_noise else ""
+    of ``layout``) as the kernels trackslip_KEY_*, and its ``output``. When the maps' gyro
+    update reads the encoder speeds' deviation sigma_xi (`estimator.gyro_variance`) its
+    kernel takes it as an input, and ``speed_noise`` is the text of that variance."""
     predict, gyro, pose = maps
+    reads_sigma_xi = any(estimator.SIGMA_XI in expr.free_symbols for _, expr in gyro[0])
+    if reads_sigma_xi != bool(speed_noise):
+        raise ValueError(f"trackslip_{key}_update_gyro: the text of its variance must be given "
+                         "exactly when the update reads sigma_xi")
+    noise = (("sigma_xi", sp.Matrix([estimator.SIGMA_XI])),) if reads_sigma_xi else ()
+    variance = f", its variance {speed_noise}" if speed_noise else ""
     s, P = ("s", layout.state), ("P", layout.P_flat)
     return {
         f"{key}_predict": SymbolicFunction(

@@ -25,6 +25,7 @@ import numpy as np
 
 from trackslip_gen import bench, committed, layout
 from trackslip_gen.bench import plant_study
+from trackslip_gen.derive import skid_estimator
 from trackslip_gen.derive.estimator import upper_entries
 from trackslip_gen.sim import physics
 from trackslip_gen.sim.engine import SAMPLE
@@ -38,6 +39,8 @@ A_TOLERANCE = 0.10  # relative, the issue's
 Q = (1e-6, 1e-6, 1e-6, 1e-3, 1e-3, 1e-4, 1e-8)
 SIGMA0 = (0.01, 0.01, 0.01, 0.5, 0.5, 0.3, 0.01)
 TRAJECTORIES = ("line", "circle")
+UNIT = (skid_estimator.theta_L, skid_estimator.theta_R)  # no slip: where the filter starts
+X_0 = list(skid_estimator.STATE).index(skid_estimator.x_0)
 # The sensor sets replayed: pose fixes alone, and with the gyro every period (its variance
 # with the belt speeds' deviation σ_ξ, claim skid-ekf-gyro-variance; rad/s)
 SENSORS = {"pose fixes": None, "pose fixes + gyro": 1.0}
@@ -46,7 +49,8 @@ SENSORS = {"pose fixes": None, "pose fixes + gyro": 1.0}
 def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
            speed_sigma: float | None = None) -> np.ndarray:
     """The skid filter over the engine's record of ``result``: per control period k the
-    estimates (θ_L, θ_R, x_0) after sample k's gyro reading (when ``speed_sigma``, σ_ξ in
+    estimates (â_L, â_R, x_0), the slips as the filter's output kernel gives them, after
+    sample k's gyro reading (when ``speed_sigma``, σ_ξ in
     rad/s, is given) and its pose fix (if one is due), before the prediction from ξ_k over
     the period; starting at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
     kernels = committed.python_module(layout.ESTIMATOR_BASENAME)
@@ -55,7 +59,8 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
     m, p = s.measurement, [s.robot.b, s.robot.r, s.robot.m, s.robot.I]
     every = max(1, round(1 / (m.pose_rate * s.controller.period)))
     rng = np.random.default_rng(m.seed)
-    state = [*s.initial.q, 1.0, 1.0, 0.0, 0.0]
+    start = dict(zip(skid_estimator.STATE[:3], s.initial.q, strict=True))  # θ = 1, x_0 = b_g = 0
+    state = [start.get(name, 1.0 if name in UNIT else 0.0) for name in skid_estimator.STATE]
     P0 = np.diag(np.square(sigma0))
     P = [P0[r, c] for r, c in upper_entries(len(state))]
     out = np.empty((len(samples), 3))
@@ -68,7 +73,7 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
         if pose_fixes and k % every == every - 1:
             pose = np.array([x["X"][k], x["Y"][k], x["psi"][k]]) + rng.normal(0.0, m.pose_sigma)
             state, P = kernels.skid_estimator_update_pose(state, P, pose, m.pose_sigma)
-        out[k] = state[3:6]
+        out[k] = [*kernels.skid_estimator_output(state, xi, p)[2], state[X_0]]
         state, P = kernels.skid_estimator_predict(state, P, xi, s.controller.period, q, p)
     return out
 
@@ -84,7 +89,7 @@ def segments(result: Result, estimates: np.ndarray) -> list[dict]:
     out = []
     for seg in result.segments:
         window = (t > seg.t1 - LAST_SECOND) & (t <= seg.t1)
-        told = np.median(1 / estimates[window, :2], axis=0)
+        told = np.median(estimates[window, :2], axis=0)
         truth = np.median(engine[window, :2], axis=0)
         x_0 = engine[window, 2][np.isfinite(engine[window, 2])]  # none where ω ≈ 0
         out.append({"t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
