@@ -7,8 +7,9 @@ unsafe; e.g. in a test process that ran the diffrax benchmark's tests), and take
 the order they are submitted, each as soon as one is free. A claim
 crosses pickled and is rebuilt unevaluated (`_loads`), so the worker checks the very
 expression trees the parent made; it is checked from an empty SymPy cache (`check_fresh`)
-and its `Result` comes back the same way, without the claim. Without that start method (or with one
-process) claims are checked in this process as they are submitted.
+and its `Result` comes back the same way, without the claim but with its forms printed
+(`report.derivation.with_texts`: writing the outputs then prints nothing). Without that
+start method (or with one process) claims are checked in this process as they are submitted.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import sympy as sp
 
 from trackslip_gen.claims import Claim, Result, check
 from trackslip_gen.factoring import flint_factoring
+from trackslip_gen.report.derivation import with_texts
 
 NICE = 10  # the workers' niceness increment
 
@@ -41,6 +43,11 @@ def check_fresh(claim: Claim) -> Result:
         return check(claim)
 
 
+def _checked(claim: Claim) -> Result:
+    """`check_fresh`, with the result's forms printed (`with_texts`)."""
+    return with_texts(check_fresh(claim))
+
+
 def _loads(data: bytes) -> object:
     """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
     −2·(a − b) would come back as −2a + 2b."""
@@ -49,7 +56,7 @@ def _loads(data: bytes) -> object:
 
 
 def _check_pickled(data: bytes) -> bytes:
-    return pickle.dumps(dataclasses.replace(check_fresh(_loads(data)), claim=None))
+    return pickle.dumps(dataclasses.replace(_checked(_loads(data)), claim=None))
 
 
 class Workers:
@@ -78,7 +85,7 @@ class Workers:
     def submit(self, claim: Claim) -> None:
         """Queue ``claim`` for the next free worker (or check it now, without workers)."""
         if self.pool is None:
-            self.submitted.append((claim, check_fresh(claim)))
+            self.submitted.append((claim, _checked(claim)))
         else:
             self.submitted.append((claim, self.pool.apply_async(_check_pickled,
                                                                 (pickle.dumps(claim),))))

@@ -48,6 +48,7 @@ NUMERIC_POINTS = 24
 NUMERIC_DIGITS = 30
 _ZERO_TOLERANCE = mpmath.mpf(10) ** -20
 RELATIONS = ("=", "<=")
+TEXT_FORMS = ("printed", "derived", "residual")  # the forms a result shows as text
 
 Expr = sp.Expr | sp.MatrixBase
 
@@ -113,9 +114,16 @@ class Result:
     residual: Expr
     evidence: str
     seconds: float
+    texts: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
+    """The forms as text, keyed by `TEXT_FORMS` and a printer (e.g. ``derived.latex``), printed
+    where the claim was checked (`trackslip_gen.claim_workers`); empty until then."""
+
+    def forms(self) -> dict[str, Expr]:
+        """The three forms a record shows, by their names in `TEXT_FORMS`."""
+        return {"printed": self.claim.printed, "derived": self.derived, "residual": self.residual}
 
     def as_record(self) -> dict[str, object]:
-        """The claim as one entry of ``audit.json``."""
+        """The claim as one entry of ``audit.json`` (its forms in SymPy's text: `texts`)."""
         c = self.claim
         return {
             "id": c.id,
@@ -124,9 +132,7 @@ class Result:
             "statement": c.statement,
             "verdict": self.verdict,
             "assumptions": list(self.assumptions),
-            "printed": sp.sstr(c.printed),
-            "derived": sp.sstr(self.derived),
-            "residual": sp.sstr(self.residual),
+            **{name: self.texts[f"{name}.sympy"] for name in TEXT_FORMS},
             "evidence": self.evidence,
             "note": c.note,
             "relation": c.relation,

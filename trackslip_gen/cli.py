@@ -18,6 +18,7 @@ import sysconfig
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from trackslip_gen import __version__, layout, outputs
 from trackslip_gen.sim.errors import ConfigError
@@ -343,5 +344,20 @@ def _one_line(error: BaseException) -> str:
     return lines[0] + (f" (+{len(lines) - 1} more lines)" if len(lines) > 1 else "")
 
 
+def console() -> NoReturn:
+    """The ``trackslip`` console script: `main`, then the exit without the interpreter's
+    teardown (which frees SymPy's objects one by one: 0.1-0.2 s of every command, as mypy
+    found for its own) when no child process or other thread is left for it to wait for."""
+    import multiprocessing
+    import threading
+
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if not multiprocessing.active_children() and threading.active_count() == 1:
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

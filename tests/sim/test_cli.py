@@ -5,7 +5,10 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import re
+import subprocess
+import sys
 
 import pytest
 
@@ -72,6 +75,21 @@ def test_list_and_show(capsys):
     assert main(["simulate", "--scenario", "paper-linear", "--set", "sim.dt=0.002", "--show"]) == 0
     shown = capsys.readouterr().out
     assert "[sim]\nt_end = 80.0\ndt = 0.002\n" in shown and 'law = "derived"' in shown
+
+
+@pytest.mark.parametrize(("arguments", "code"), [(["simulate", "--list"], 0),
+                                               (["simulate", "--scenario", "nope"], 2)])
+def test_the_console_script_keeps_its_output_and_exit_status(arguments, code):
+    """`cli.console` ends the process without the interpreter's teardown: what was printed to
+    a pipe (block-buffered) must still arrive, and main's status must be the process's."""
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    done = subprocess.run([sys.executable, "-m", "trackslip_gen.cli", *arguments],
+                          capture_output=True, text=True, check=False, env=buffered)
+    assert done.returncode == code, done.stderr
+    if code == 0:
+        assert all(name in done.stdout for name in config.scenario_names())
+    else:
+        assert done.stderr.startswith("error: ") and len(done.stderr.splitlines()) == 1
 
 
 @pytest.mark.parametrize("arguments", [

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import sympy as sp
-from sympy.physics.vector.printing import vlatex
 
 from trackslip_gen import __version__
-from trackslip_gen.claims import Result
+from trackslip_gen.claims import TEXT_FORMS, Result
 from trackslip_gen.derive.symbols import LATEX_NAMES
 from trackslip_gen.templating import render
 
@@ -26,12 +26,26 @@ SECTIONS = {
 
 def latex(expr: sp.Basic) -> str:
     """LaTeX for a report block: time derivatives as dots, the report's symbol names."""
+    # imported here: sympy.physics costs 0.15 s, which the claim workers pay, not the
+    # derivation that makes the claims (`claim_workers`)
+    from sympy.physics.vector.printing import vlatex
+
     names = {s: n for s, n in LATEX_NAMES.items() if s in expr.free_symbols}
     return vlatex(expr, symbol_names=names) if names else vlatex(expr)
 
 
+def with_texts(result: Result) -> Result:
+    """``result`` with its forms printed for ``audit.json`` (SymPy's text) and this report
+    (LaTeX): `Result.texts`. The claim workers print them as they check, so that writing
+    the outputs prints nothing."""
+    printers = {"sympy": sp.sstr, "latex": latex}
+    return dataclasses.replace(result, texts={f"{name}.{kind}": printer(form)
+                                              for name, form in result.forms().items()
+                                              for kind, printer in printers.items()})
+
+
 def render_report(results: Sequence[Result], notes: Sequence[str]) -> str:
-    """The Markdown report for ``results`` and the reading ``notes``."""
+    """The Markdown report for ``results`` (printed: `with_texts`) and the reading ``notes``."""
     entries = [
         {
             "id": r.claim.id,
@@ -40,9 +54,7 @@ def render_report(results: Sequence[Result], notes: Sequence[str]) -> str:
             "statement": r.claim.statement,
             "verdict": r.verdict,
             "assumptions": r.assumptions,
-            "printed": latex(r.claim.printed),
-            "derived": latex(r.derived),
-            "residual": latex(r.residual),
+            **{name: r.texts[f"{name}.latex"] for name in TEXT_FORMS},
             "evidence": r.evidence,
             "note": r.claim.note,
             "relation": r.claim.relation,
