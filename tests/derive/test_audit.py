@@ -112,3 +112,22 @@ def test_cli_usage_errors_are_one_line_with_exit_2(argv):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_the_report_prints_functions_of_time_as_sympy_physics_vlatex_does():
+    """report.derivation's LaTeX printer stands in for sympy.physics.vector's vlatex (not
+    imported there: 0.15 s a worker); vlatex is the witness, on the shapes the report prints:
+    functions of t, their powers, dotted derivatives up to fourth order, subscripted names,
+    a derivative in another variable and a function of two arguments."""
+    from sympy.physics.vector.printing import vlatex
+    from trackslip_gen.derive.symbols import t
+
+    from trackslip_gen.report.derivation import latex
+
+    x, xi_l, i = (sp.Function(n)(t) for n in ("x", "xi_Ld", "i"))
+    s = sp.Symbol("s")
+    g = sp.Function("g")(t, s)
+    for expr in (x, x ** 2, 1 / (1 - i) ** 2, x.diff(t), x.diff(t, 2) * xi_l, xi_l.diff(t),
+                 xi_l.diff(t, 3) ** 2, x.diff(t, 4) + sp.sin(x), x.diff(t, 5), g, g.diff(s),
+                 sp.Matrix([[x.diff(t), i ** 3]])):
+        assert latex(expr) == vlatex(expr), expr

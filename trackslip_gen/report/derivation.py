@@ -6,10 +6,12 @@ import dataclasses
 from collections.abc import Sequence
 
 import sympy as sp
+from sympy.core.function import AppliedUndef
+from sympy.printing.latex import LatexPrinter
 
 from trackslip_gen import __version__
 from trackslip_gen.claims import TEXT_FORMS, Result
-from trackslip_gen.derive.symbols import LATEX_NAMES
+from trackslip_gen.derive.symbols import LATEX_NAMES, t
 from trackslip_gen.templating import render
 
 SECTIONS = {
@@ -24,14 +26,33 @@ SECTIONS = {
 }
 
 
+class _TimeLatexPrinter(LatexPrinter):
+    """SymPy's LaTeX with a function of time written as its name and its time derivatives as
+    dots, as ``sympy.physics.vector.vlatex`` prints them, without importing sympy.physics
+    (0.15 s in every claim worker)."""
+
+    def _print_Function(self, expr: sp.Expr, exp: str | None = None) -> str:
+        if not (isinstance(expr, AppliedUndef) and expr.args == (t,)):
+            return super()._print_Function(expr, exp)
+        name = self._print(sp.Symbol(expr.func.__name__))
+        return name if exp is None else f"{self.parenthesize_super(name)}^{{{exp}}}"
+
+    def _print_Derivative(self, expr: sp.Derivative) -> str:
+        order = len(expr.variables)
+        if not (isinstance(expr.expr, AppliedUndef) and set(expr.variables) == {t}
+                and 1 <= order <= len(_DOTS)):
+            return super()._print_Derivative(expr)
+        base, *subscript = self._print_Function(expr.expr).split("_", 1)
+        return f"\\{_DOTS[order - 1]}{{{base}}}" + "".join(f"_{s}" for s in subscript)
+
+
+_DOTS = ("dot", "ddot", "dddot", "ddddot")
+
+
 def latex(expr: sp.Basic) -> str:
     """LaTeX for a report block: time derivatives as dots, the report's symbol names."""
-    # imported here: sympy.physics costs 0.15 s, which the claim workers pay, not the
-    # derivation that makes the claims (`claim_workers`)
-    from sympy.physics.vector.printing import vlatex
-
     names = {s: n for s, n in LATEX_NAMES.items() if s in expr.free_symbols}
-    return vlatex(expr, symbol_names=names) if names else vlatex(expr)
+    return _TimeLatexPrinter({"symbol_names": names} if names else {}).doprint(expr)
 
 
 def with_texts(result: Result) -> Result:
