@@ -8,6 +8,7 @@ import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from trackslip_gen import templating
 from trackslip_gen.layout import MCU_BUILD, MCU_TEMPLATES, mcu_template
 from trackslip_gen.templating import render
 
@@ -39,8 +40,11 @@ def run_tool(cmd: list[str | Path], what: str) -> str:
 
 
 def render_linker_script(target: Target, stack_size: int, path: Path) -> Path:
-    """Write templates/mcu/link.ld.j2 rendered for target to path."""
-    path.write_text(render("mcu/link.ld.j2", target=target, stack_size=stack_size))
+    """Write the linker script for target to path: its memory and stack
+    (templates/mcu/memory.ld.j2), then the sections, the same on every target
+    (templates/mcu/link.ld, as it is)."""
+    path.write_text(render("mcu/memory.ld.j2", target=target, stack_size=stack_size)
+                    + templating.source("mcu/link.ld"))
     return path
 
 
