@@ -82,20 +82,25 @@ endif()
 install(FILES "${TRACKSLIP_GENERATED}/c_f32/trackslip_model.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_controller_config.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_late.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_estimator.h" "${TRACKSLIP_GENERATED}/c_f32/trackslip_est_config.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/trackslip/c_f32")
 
+# the libraries, the flags against contraction and the toolchain file, for what follows
+set(TRACKSLIP_TARGETS trackslip_model trackslip_controller trackslip_estimator trackslip_model_f32 trackslip_controller_f32 trackslip_estimator_f32)
+set(TRACKSLIP_FP_FLAGS -ffp-contract=off)
+set(TRACKSLIP_TOOLCHAIN_FILE "arm-none-eabi.cmake")
+
 # As a Zephyr module (generated/zephyr/module.yml): each library compiled with the kernel's
 # flags (CPU, ABI, includes of zephyr_interface, without linking it: the export set stays
 # Zephyr-free), without contraction into fused multiply-adds (what `make prove` proves), and
 # built only when the application links it.
 if(TARGET zephyr_interface)
-  foreach(t trackslip_model trackslip_controller trackslip_estimator trackslip_model_f32 trackslip_controller_f32 trackslip_estimator_f32)
-    target_compile_options(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_COMPILE_OPTIONS> -ffp-contract=off)
+  foreach(t ${TRACKSLIP_TARGETS})
+    target_compile_options(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_COMPILE_OPTIONS> ${TRACKSLIP_FP_FLAGS})
     target_compile_definitions(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_COMPILE_DEFINITIONS>)
     target_include_directories(${t} PRIVATE $<TARGET_PROPERTY:zephyr_interface,INTERFACE_INCLUDE_DIRECTORIES>)
     set_target_properties(${t} PROPERTIES EXCLUDE_FROM_ALL ON)
   endforeach()
 endif()
 
-install(TARGETS trackslip_model trackslip_controller trackslip_estimator trackslip_model_f32 trackslip_controller_f32 trackslip_estimator_f32
+install(TARGETS ${TRACKSLIP_TARGETS}
         EXPORT trackslipTargets ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(EXPORT trackslipTargets NAMESPACE trackslip::
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/trackslip")
@@ -106,5 +111,5 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/trackslipConfigVer
     COMPATIBILITY SameMinorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/trackslipConfig.cmake"
         "${CMAKE_CURRENT_BINARY_DIR}/trackslipConfigVersion.cmake"
-        "${CMAKE_CURRENT_LIST_DIR}/arm-none-eabi.cmake"
+        "${CMAKE_CURRENT_LIST_DIR}/${TRACKSLIP_TOOLCHAIN_FILE}"
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/trackslip")
