@@ -61,27 +61,18 @@ typedef char trackslip_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)
 #error "trackslip_reference_ode takes fewer arguments or results than the API passes"
 #endif
 
-/* Whether law names a law compiled into this build. */
-static bool trackslip_law_known(int32_t law)
-{
-  bool known = false;
+/* The laws compiled into this build (trackslip_law_known). */
+static const int32_t trackslip_laws[] = {
 #if TRACKSLIP_HAS_LAW_DERIVED
-  if (law == TRACKSLIP_LAW_DERIVED) {
-    known = true;
-  }
+  TRACKSLIP_LAW_DERIVED,
 #endif
 #if TRACKSLIP_HAS_LAW_CORRECTED
-  if (law == TRACKSLIP_LAW_CORRECTED) {
-    known = true;
-  }
+  TRACKSLIP_LAW_CORRECTED,
 #endif
 #if TRACKSLIP_HAS_LAW_SKID
-  if (law == TRACKSLIP_LAW_SKID) {
-    known = true;
-  }
+  TRACKSLIP_LAW_SKID,
 #endif
-  return known;
-}
+};
 
 /* The first parameter or gain of law that is invalid (not finite, or not > 0, or < 0 where
  * 0 is allowed), else TRACKSLIP_OK; law is known.  A field another law reads is not tested. */
@@ -424,7 +415,9 @@ static trackslip_real trackslip_rk_increment(trackslip_real k[TRACKSLIP_RK_STAGE
   return (dt / 6.0) * (k[0][j] + (2.0 * k[1][j]) + (2.0 * k[2][j]) + k[3][j]);
 }
 
-/* A short English description of a return value ("unknown error code" for others). */
+/* A short English description of a return value ("unknown error code" for others); a
+ * law's codes only when the law is compiled in.  (A switch, not a table: a table of
+ * pointers would be writable data on the host, test_api_code.) */
 static const char* trackslip_error_text(int code)
 {
   const char* text;

@@ -190,39 +190,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_plant_ode_default_in(casadi_int i) {
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_name_in(casadi_int i) {
-  static const char* const names[4] = {"x", "tau", "i", "p"};
-  const char* name = NULL;
+  static const char* const entries[4] = {"x", "tau", "i", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_name_out(casadi_int i) {
-  static const char* const names[1] = {"xdot"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"xdot"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[4] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[4] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -375,39 +375,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_plant_ode_slip_rate_default_in(casadi
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_slip_rate_name_in(casadi_int i) {
-  static const char* const names[5] = {"x", "tau", "i", "di", "p"};
-  const char* name = NULL;
+  static const char* const entries[5] = {"x", "tau", "i", "di", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 5)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_slip_rate_name_out(casadi_int i) {
-  static const char* const names[1] = {"xdot"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"xdot"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_slip_rate_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[5] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[5] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 5)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_slip_rate_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_slip_rate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -603,39 +603,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_plant_ode_skid_default_in(casadi_int 
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_skid_name_in(casadi_int i) {
-  static const char* const names[5] = {"x", "tau", "slips", "skid", "p"};
-  const char* name = NULL;
+  static const char* const entries[5] = {"x", "tau", "slips", "skid", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 5)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_plant_ode_skid_name_out(casadi_int i) {
-  static const char* const names[1] = {"xdot"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"xdot"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_skid_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[5] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[5] = {trackslip_model_s0, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 5)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_plant_ode_skid_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_plant_ode_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -860,39 +860,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_default_in(casadi_int i) {
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_name_in(casadi_int i) {
-  static const char* const names[9] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "gains", "p"};
-  const char* name = NULL;
+  static const char* const entries[9] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "gains", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 9)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_name_out(casadi_int i) {
-  static const char* const names[3] = {"tau", "a_hat_dot", "e"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"tau", "a_hat_dot", "e"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[9] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s0, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[9] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s0, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 9)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_controller_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1116,39 +1116,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_paper_default_in(casadi_in
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_paper_name_in(casadi_int i) {
-  static const char* const names[9] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "gains", "p"};
-  const char* name = NULL;
+  static const char* const entries[9] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "gains", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 9)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_paper_name_out(casadi_int i) {
-  static const char* const names[3] = {"tau", "a_hat_dot", "e"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"tau", "a_hat_dot", "e"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_paper_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[9] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s0, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[9] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s0, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 9)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_paper_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_controller_paper_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1429,39 +1429,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_corrected_default_in(casad
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_corrected_name_in(casadi_int i) {
-  static const char* const names[10] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "theta_hat", "gains", "p"};
-  const char* name = NULL;
+  static const char* const entries[10] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat", "theta_hat", "gains", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 10)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_corrected_name_out(casadi_int i) {
-  static const char* const names[4] = {"tau", "a_hat_dot", "theta_hat_dot", "e"};
-  const char* name = NULL;
+  static const char* const entries[4] = {"tau", "a_hat_dot", "theta_hat_dot", "e"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_corrected_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s5, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s5, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 10)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_corrected_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[4] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[4] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s2, trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1804,39 +1804,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_controller_skid_default_in(casadi_int
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_in(casadi_int i) {
-  static const char* const names[10] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat_lr", "p_hat", "gains", "p"};
-  const char* name = NULL;
+  static const char* const entries[10] = {"q", "xi", "eta", "qr", "eta_r", "deta_r", "a_hat_lr", "p_hat", "gains", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 10)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_out(casadi_int i) {
-  static const char* const names[4] = {"tau", "a_hat_lr_dot", "p_hat_dot", "e"};
-  const char* name = NULL;
+  static const char* const entries[4] = {"tau", "a_hat_lr_dot", "p_hat_dot", "e"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_skid_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s5, trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s5, trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 10)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_skid_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[4] = {trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s0};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[4] = {trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s0};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_controller_skid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1921,39 +1921,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_reference_ode_default_in(casadi_int i
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_reference_ode_name_in(casadi_int i) {
-  static const char* const names[2] = {"qr", "eta_r"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"qr", "eta_r"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_reference_ode_name_out(casadi_int i) {
-  static const char* const names[1] = {"qr_dot"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"qr_dot"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_reference_ode_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_model_s4, trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_model_s4, trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_reference_ode_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_reference_ode_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2049,39 +2049,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_tracking_error_default_in(casadi_int 
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_tracking_error_name_in(casadi_int i) {
-  static const char* const names[2] = {"q", "qr"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"q", "qr"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_tracking_error_name_out(casadi_int i) {
-  static const char* const names[1] = {"e"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"e"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_tracking_error_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_model_s4, trackslip_model_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_model_s4, trackslip_model_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_tracking_error_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2179,39 +2179,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_body_velocity_default_in(casadi_int i
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_body_velocity_name_in(casadi_int i) {
-  static const char* const names[3] = {"xi", "i", "p"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"xi", "i", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_body_velocity_name_out(casadi_int i) {
-  static const char* const names[1] = {"eta"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"eta"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_body_velocity_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_body_velocity_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_body_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2303,39 +2303,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_wheel_odometry_default_in(casadi_int 
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_wheel_odometry_name_in(casadi_int i) {
-  static const char* const names[3] = {"xi", "a_hat", "p"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"xi", "a_hat", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_wheel_odometry_name_out(casadi_int i) {
-  static const char* const names[1] = {"eta"};
-  const char* name = NULL;
+  static const char* const entries[1] = {"eta"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_wheel_odometry_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s1, trackslip_model_s2, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_wheel_odometry_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[1] = {trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[1] = {trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 1)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_wheel_odometry_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2663,39 +2663,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_closed_loop_default_in(casadi_int i) 
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_name_in(casadi_int i) {
-  static const char* const names[11] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max"};
-  const char* name = NULL;
+  static const char* const entries[11] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 11)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_name_out(casadi_int i) {
-  static const char* const names[3] = {"zdot", "e", "tau"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"zdot", "e", "tau"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 11)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -3022,39 +3022,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_closed_loop_paper_default_in(casadi_i
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_paper_name_in(casadi_int i) {
-  static const char* const names[11] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max"};
-  const char* name = NULL;
+  static const char* const entries[11] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 11)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_paper_name_out(casadi_int i) {
-  static const char* const names[3] = {"zdot", "e", "tau"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"zdot", "e", "tau"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_paper_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 11)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_paper_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop_paper_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -3456,39 +3456,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_closed_loop_corrected_default_in(casa
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_corrected_name_in(casadi_int i) {
-  static const char* const names[12] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max", "bounds"};
-  const char* name = NULL;
+  static const char* const entries[12] = {"z", "i", "di", "noise", "odometry", "eta_r", "deta_r", "gains", "p", "p_plant", "tau_max", "bounds"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 12)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_corrected_name_out(casadi_int i) {
-  static const char* const names[3] = {"zdot", "e", "tau"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"zdot", "e", "tau"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_corrected_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[12] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s5, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2, trackslip_model_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[12] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s5, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2, trackslip_model_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 12)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_corrected_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_closed_loop_corrected_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {

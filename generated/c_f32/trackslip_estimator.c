@@ -282,39 +282,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_estimator_predict_default_in(casadi_i
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_predict_name_in(casadi_int i) {
-  static const char* const names[6] = {"s", "P", "xi", "dt", "q", "p"};
-  const char* name = NULL;
+  static const char* const entries[6] = {"s", "P", "xi", "dt", "q", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_predict_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_predict_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[6] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s0, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[6] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s0, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_predict_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_estimator_predict_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -598,39 +598,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_estimator_update_gyro_default_in(casa
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_update_gyro_name_in(casadi_int i) {
-  static const char* const names[6] = {"s", "P", "xi", "z_gyro", "sigma_gyro", "p"};
-  const char* name = NULL;
+  static const char* const entries[6] = {"s", "P", "xi", "z_gyro", "sigma_gyro", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_update_gyro_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_update_gyro_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[6] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[6] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_update_gyro_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_estimator_update_gyro_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1041,39 +1041,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_estimator_update_pose_default_in(casa
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_update_pose_name_in(casadi_int i) {
-  static const char* const names[4] = {"s", "P", "z_pose", "sigma_pose"};
-  const char* name = NULL;
+  static const char* const entries[4] = {"s", "P", "z_pose", "sigma_pose"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_update_pose_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_update_pose_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[4] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s5, trackslip_estimator_s5};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[4] = {trackslip_estimator_s0, trackslip_estimator_s1, trackslip_estimator_s5, trackslip_estimator_s5};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_update_pose_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s0, trackslip_estimator_s1};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_estimator_update_pose_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1178,39 +1178,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_estimator_output_default_in(casadi_in
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_output_name_in(casadi_int i) {
-  static const char* const names[3] = {"s", "xi", "p"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"s", "xi", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_estimator_output_name_out(casadi_int i) {
-  static const char* const names[3] = {"q", "eta", "a_hat"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"q", "eta", "a_hat"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_output_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_estimator_s0, trackslip_estimator_s2, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_estimator_s0, trackslip_estimator_s2, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_estimator_output_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_estimator_s5, trackslip_estimator_s2, trackslip_estimator_s3};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_estimator_s5, trackslip_estimator_s2, trackslip_estimator_s3};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_estimator_output_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -1663,39 +1663,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_skid_estimator_predict_default_in(cas
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_predict_name_in(casadi_int i) {
-  static const char* const names[6] = {"s", "P", "xi", "dt", "q", "p"};
-  const char* name = NULL;
+  static const char* const entries[6] = {"s", "P", "xi", "dt", "q", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_predict_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_predict_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[6] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s6, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[6] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s6, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 6)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_predict_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_skid_estimator_predict_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2241,39 +2241,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_skid_estimator_update_gyro_default_in
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_update_gyro_name_in(casadi_int i) {
-  static const char* const names[7] = {"s", "P", "xi", "z_gyro", "sigma_gyro", "sigma_xi", "p"};
-  const char* name = NULL;
+  static const char* const entries[7] = {"s", "P", "xi", "z_gyro", "sigma_gyro", "sigma_xi", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 7)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_update_gyro_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_update_gyro_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[7] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[7] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s2, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s3, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 7)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_update_gyro_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_skid_estimator_update_gyro_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -2906,39 +2906,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_skid_estimator_update_pose_default_in
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_update_pose_name_in(casadi_int i) {
-  static const char* const names[4] = {"s", "P", "z_pose", "sigma_pose"};
-  const char* name = NULL;
+  static const char* const entries[4] = {"s", "P", "z_pose", "sigma_pose"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_update_pose_name_out(casadi_int i) {
-  static const char* const names[2] = {"s_next", "P_next"};
-  const char* name = NULL;
+  static const char* const entries[2] = {"s_next", "P_next"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_update_pose_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[4] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s5, trackslip_estimator_s5};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[4] = {trackslip_estimator_s6, trackslip_estimator_s7, trackslip_estimator_s5, trackslip_estimator_s5};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 4)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_update_pose_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[2] = {trackslip_estimator_s6, trackslip_estimator_s7};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 2)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_skid_estimator_update_pose_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
@@ -3049,39 +3049,39 @@ CASADI_SYMBOL_EXPORT casadi_real trackslip_skid_estimator_output_default_in(casa
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_output_name_in(casadi_int i) {
-  static const char* const names[3] = {"s", "xi", "p"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"s", "xi", "p"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const char* trackslip_skid_estimator_output_name_out(casadi_int i) {
-  static const char* const names[3] = {"q", "eta", "a_hat_lr"};
-  const char* name = NULL;
+  static const char* const entries[3] = {"q", "eta", "a_hat_lr"};
+  const char* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    name = names[i];
+    entry = entries[i];
   }
-  return name;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_output_sparsity_in(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_estimator_s6, trackslip_estimator_s2, trackslip_estimator_s4};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_estimator_s6, trackslip_estimator_s2, trackslip_estimator_s4};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_skid_estimator_output_sparsity_out(casadi_int i) {
-  static const casadi_int* const patterns[3] = {trackslip_estimator_s5, trackslip_estimator_s2, trackslip_estimator_s2};
-  const casadi_int* pattern = NULL;
+  static const casadi_int* const entries[3] = {trackslip_estimator_s5, trackslip_estimator_s2, trackslip_estimator_s2};
+  const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
-    pattern = patterns[i];
+    entry = entries[i];
   }
-  return pattern;
+  return entry;
 }
 
 CASADI_SYMBOL_EXPORT int trackslip_skid_estimator_output_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {

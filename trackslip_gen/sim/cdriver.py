@@ -82,7 +82,7 @@ def driver_source(backend: str) -> str:
                   n_constants=max(law["n_constants"] for law in laws),
                   work=wiring.work_sizes(kernels, "SIM"),
                   entry_points=entry_points.declarations(), engine=engine_context(),
-                  row=row_context(), estimates=ESTIMATES, batch=records.context(),
+                  row=row_defines(), estimates=ESTIMATES, batch=records.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
@@ -116,13 +116,14 @@ def _driven_size(kernel: str, name: str) -> int:
     return dict(ports(kernel)[0])[name]
 
 
-def row_context() -> dict:
-    """The recorded row's layout (`loop.ROW`) as the driver's sim_row writes it."""
+def row_defines() -> list[tuple[str, object]]:
+    """The recorded row's layout (`loop.ROW`) as the driver's #defines for sim_row: its size
+    (its fields named), the numbers of errors and torques, and where they, a_hat and i are."""
     e = [n for n in ROW if n.startswith("e")]
     tau = [n for n in ROW if n.startswith("tau_")]
-    return {"size": len(ROW), "names": ROW, "i": ROW.index("i"), "a_hat": ROW.index("a_hat"),
-            "e": ROW.index(e[0]),
-            "n_e": len(e), "tau": ROW.index(tau[0]), "n_tau": len(tau)}
+    return [("SIM_ROW", f"{len(ROW)} /* {', '.join(ROW)} */"), ("SIM_NE", len(e)),
+            ("SIM_NTAU", len(tau)), ("SIM_ROW_TAU", ROW.index(tau[0])), ("SIM_ROW_E", ROW.index(e[0])),
+            ("SIM_ROW_A_HAT", ROW.index("a_hat")), ("SIM_ROW_I", ROW.index("i"))]
 
 
 def fixed_context(tableau: Tableau) -> dict:

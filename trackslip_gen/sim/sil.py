@@ -135,13 +135,17 @@ def loop_context(fixed: dict) -> dict:
               wiring.call(ODOMETRY, {"xi": "xi", "a_hat": "&a_hat", "p": "pl->p"}, {"eta": "eta"})),
              ("SIL_CALL_TRACKING_ERROR", TRACKING_ERROR,
               wiring.call(TRACKING_ERROR, {"q": "pose", "qr": "ref->qr"}, {"e": "e"}))]
-    slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP,
-            "c": [profile.c_formula(part) for part in profile.SLIP], "c2": profile.c_formula("c2")}
-    slip_rate = {"c": [profile.c_formula(part) for part in profile.SLIP_RATE]}
+    slip = {"coefficients": profile.COEFFICIENTS, "text": profile.SLIP}
+    (linear, sine), (rate_linear, rate_sine) = ([profile.c_formula(part) for part in parts]
+                                                for parts in (profile.SLIP, profile.SLIP_RATE))
+    slip_terms = [("SIM_SLIP_HAS_SINE", f"({profile.c_formula('c2')} != 0.0)"),
+                  ("SIM_SLIP_LINEAR", linear), ("SIM_SLIP_SINE", sine),
+                  ("SIM_SLIP_RATE_LINEAR", rate_linear), ("SIM_SLIP_RATE_SINE", rate_sine)]
     return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES, "runtime": runtime_c.sources(),
-            "est_index": {name: api.EST_STATE.index(name) for name in ("theta", "b_g")},
+            "est_index": [(f"SIL_EST_{name.upper()}", api.EST_STATE.index(name))
+                          for name in ("theta", "b_g")],
             "sil_work": wiring.work_sizes([kernel for _, kernel, _ in calls], "SIL"),
-            "slip": slip, "slip_rate": slip_rate, "diagonal": api.EST_DIAGONAL,
+            "slip": slip, "slip_terms": slip_terms, "diagonal": api.EST_DIAGONAL,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "calls": calls}
 

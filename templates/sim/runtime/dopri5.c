@@ -5,13 +5,18 @@
  * Runtime C, not a template: the driver (templates/sim/driver.c.j2) pastes it after its
  * definitions, which it uses: SIM_NZ, SIM_ROW, SIM_NE, SIM_NTAU and the row's offsets
  * SIM_ROW_TAU, SIM_ROW_E, SIM_ROW_A_HAT, SIM_ROW_I; SIM_RK_STAGES and the step control's
- * SIM_RK_SAFETY, SIM_RK_MIN_FACTOR, SIM_RK_MAX_FACTOR, SIM_RK_EXPONENT; the failure codes
+ * exponent SIM_RK_EXPONENT; the failure codes
  * SIM_E_*; the batch records' SIM_RUN*, SIM_SEGMENT*, SIM_RESULT*, SIM_SEGMENT_RESULT*
  * (trackslip_gen.sim.records); sim_loop with sim_loop_init, sim_rhs, sim_row, sim_clamp
  * and sim_diverged; the tableau as tables (sim_rk_c, sim_rk_a, sim_rk_e, sim_rk_p with
  * SIM_RK_DENSE_ORDER, and the rows of p not all zero, sim_rk_dense_rows with SIM_RK_DENSE_N),
  * and sim_dot and SIM_UNROLL_STAGES (runtime/sil_period.c).
  */
+
+/* step size control as scipy's RK45: h_new = h * clamp(0.9 err^SIM_RK_EXPONENT, 0.2, 10) */
+#define SIM_RK_SAFETY 0.9
+#define SIM_RK_MIN_FACTOR 0.2
+#define SIM_RK_MAX_FACTOR 10.0
 
 /* One step from (t, z) to t1 = t + h: z1 the result, k[s] the stages, k[0] = f(t, z),
  * tau1 the torque at (t1, z1) (the last stage's, FSAL). */

@@ -4,8 +4,11 @@
  * estimator, sensors, delay and hold. Runtime C after the driver's glue, which defines the
  * setup's offsets and lengths (SIM_SETUP_*, SIM_SETUP_N_*: trackslip_gen.sim.sil.setup_layout),
  * the recorded state's (SIM_STATE_*: sil.state_layout), the controller's parameter, gain and
- * limit fields (SIL_PARAMS, SIL_GAINS, SIL_LIMITS: X(field, index) lists), SIL_SETUP_SEED,
- * and an engine sample's size and slip (SIL_NENGINE, SIL_ENGINE_I). */
+ * limit fields (SIL_PARAMS, SIL_GAINS, SIL_LIMITS: X(field, index) lists) and an engine
+ * sample's size and slip (SIL_NENGINE, SIL_ENGINE_I). */
+
+/* measurement.seed from its two exact 32-bit halves in a setup array (trackslip_gen.sim.sil) */
+#define SIL_SETUP_SEED(setup) (((uint64_t) (setup)[SIM_SETUP_SEED] << 32) | (uint64_t) (setup)[SIM_SETUP_SEED + 1])
 
 /* The estimated loop's late-fix buffer on the host (trackslip_est_late: a fix arrives
  * measurement.pose_delay periods after its epoch; theta held standing still, below
