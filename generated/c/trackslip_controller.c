@@ -35,19 +35,6 @@ static bool trackslip_all_finite(const trackslip_real* x, int n)
   return sum == TRACKSLIP_ZERO;
 }
 
-/* Whether law names a law compiled into this build (trackslip_laws). */
-static bool trackslip_law_known(int32_t law)
-{
-  bool known = false;
-  size_t j;
-  for (j = 0u; j < (sizeof trackslip_laws / sizeof trackslip_laws[0]); ++j) {
-    if (trackslip_laws[j] == law) {
-      known = true;
-    }
-  }
-  return known;
-}
-
 /* The first invalid argument of trackslip_ctl_init (ctl and the pointers not NULL). */
 static int trackslip_init_error(int32_t law, const trackslip_params* p,
                                 const trackslip_gains* gains, const trackslip_limits* limits,

@@ -61,18 +61,27 @@ typedef char trackslip_check_real[(sizeof(casadi_real) == sizeof(trackslip_real)
 #error "trackslip_reference_ode takes fewer arguments or results than the API passes"
 #endif
 
-/* The laws compiled into this build (trackslip_law_known). */
-static const int32_t trackslip_laws[] = {
+/* Whether law names a law compiled into this build. */
+static bool trackslip_law_known(int32_t law)
+{
+  bool known = false;
 #if TRACKSLIP_HAS_LAW_DERIVED
-  TRACKSLIP_LAW_DERIVED,
+  if (law == TRACKSLIP_LAW_DERIVED) {
+    known = true;
+  }
 #endif
 #if TRACKSLIP_HAS_LAW_CORRECTED
-  TRACKSLIP_LAW_CORRECTED,
+  if (law == TRACKSLIP_LAW_CORRECTED) {
+    known = true;
+  }
 #endif
 #if TRACKSLIP_HAS_LAW_SKID
-  TRACKSLIP_LAW_SKID,
+  if (law == TRACKSLIP_LAW_SKID) {
+    known = true;
+  }
 #endif
-};
+  return known;
+}
 
 /* The first parameter or gain of law that is invalid (not finite, or not > 0, or < 0 where
  * 0 is allowed), else TRACKSLIP_OK; law is known.  A field another law reads is not tested. */

@@ -308,5 +308,7 @@ def _function(kernel: Kernel, config: CConfig, dialect: _Dialect, basename: str,
         "zeros": max((kernel.inputs[i].size for i in used), default=0) if config.null_inputs else 0,
         "inputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.inputs],
         "outputs": [(p.name, sparsity(p.rows, p.cols)) for p in kernel.outputs],
+        "work": [(f"{kernel.name}_SZ_{what}", n) for what, n in
+                 (("ARG", len(kernel.inputs)), ("RES", len(kernel.outputs)), ("IW", 0), ("W", 0))],
         "sincos": bool(pairs),
     }

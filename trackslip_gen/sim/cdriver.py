@@ -77,12 +77,14 @@ def driver_source(backend: str) -> str:
                   estimator=[(folder / f"{name}.{ext}").read_text(encoding="utf-8") for name, ext
                              in ((layout.ESTIMATOR_BASENAME, "c"), (layout.EST_API_BASENAME, "c"),
                                  (layout.EST_LATE_BASENAME, "c"))],
-                  laws=laws, nz=NZ, state=STATE,
-                  n_noise=_driven_size(kernels[0], "noise"),
-                  n_constants=max(law["n_constants"] for law in laws),
+                  laws=laws, state=STATE, driver_sizes=[
+                      ("SIM_NZ", NZ), *row_defines(),
+                      ("SIM_NNOISE", f"{_driven_size(kernels[0], 'noise')} /* noise values a step */"),
+                      ("SIM_NC", f"{max(law['n_constants'] for law in laws)} /* the most constant "
+                                 "inputs of a closed loop */")],
                   work=wiring.work_sizes(kernels, "SIM"),
                   entry_points=entry_points.declarations(), engine=engine_context(),
-                  row=row_defines(), estimates=ESTIMATES, batch=records.context(),
+                  estimates=ESTIMATES, batch=records.context(),
                   failures=[(name, code) for code, (name, _) in ADAPTIVE_FAILURES.items()],
                   kernels=target.files(model),
                   header=(folder / f"{model}.h").read_text(encoding="utf-8"),
