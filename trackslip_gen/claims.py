@@ -120,7 +120,7 @@ class Result:
 
     def forms(self) -> dict[str, Expr]:
         """The three forms a record shows, by their names in `TEXT_FORMS`."""
-        return {"printed": self.claim.printed, "derived": self.derived, "residual": self.residual}
+        return dict(zip(TEXT_FORMS, (self.claim.printed, self.derived, self.residual), strict=True))
 
     def as_record(self) -> dict[str, object]:
         """The claim as one entry of ``audit.json`` (its forms in SymPy's text: `texts`)."""
