@@ -5,7 +5,7 @@ STAMP   := $(VENV)/.installed-stamp
 BENCH   := build/bench
 PYTHON  ?= python3
 
-.PHONY: all derive generate sim report test ci check lint bench bench-sim bench-sweep sampling estimation plant-study skid-identification sweep-example misra prove mcu docs clean
+.PHONY: all derive generate sim report test ci check lint bench bench-sim bench-sweep sampling estimation plant-study skid-identification estimator-cost sweep-example misra prove mcu docs clean
 
 # derive, generate, simulate both paper scenarios, report
 all: derive generate sim report
@@ -83,6 +83,11 @@ estimation: $(STAMP)
 # the skid EKF replayed on MuJoCo runs against the engine's slips: build/bench/skid_identification.json
 skid-identification: $(STAMP)
 	$(BIN)/python -m trackslip_gen.bench.skid_identification
+
+# each estimator kernel (slip and skid EKF) counted alone on the QEMU Cortex-M4F:
+# build/bench/estimator_cost.json
+estimator-cost: $(STAMP)
+	$(BIN)/python -m trackslip_gen.bench.estimator_cost
 
 # the shipped controller on the MuJoCo plant: build/bench/plant_study.json, then docs/plant-study/
 # rendered from it

@@ -62,6 +62,7 @@ nav:
       - Sampled loop: benchmarks/sampling.md
       - Slip estimator loop: benchmarks/estimation.md
       - Skid EKF on MuJoCo: benchmarks/skid-identification.md
+      - Estimator kernels on the M4F: benchmarks/estimator-cost.md
       - Microcontroller cost: benchmarks/mcu.md
       - Campaigns against diffrax: benchmarks/sweep.md
       - MuJoCo plant study: plant-study/README.md

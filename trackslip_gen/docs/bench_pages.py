@@ -59,6 +59,8 @@ BENCHMARKS = (
               "trackslip_gen.bench.estimation", "table"),
     Benchmark("skid_identification.json", "The skid EKF on the MuJoCo plant's record",
               "make skid-identification", "trackslip_gen.bench.skid_identification", "table"),
+    Benchmark("estimator_cost.json", "The estimator kernels on the Cortex-M4F",
+              "make estimator-cost", "trackslip_gen.bench.estimator_cost", "table"),
     Benchmark("sweep.json", "Campaigns against JAX + diffrax", "make bench-sweep",
               "trackslip_gen.bench.sweep", "table", fixed_width=True),
     Benchmark("mcu.json", "Microcontroller cost (QEMU)", "make mcu", "trackslip_gen.mcu.report", "table",
