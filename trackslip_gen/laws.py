@@ -1,7 +1,8 @@
 """The control laws, one table (`LAWS`): the name a scenario selects (``controller.law``),
 each law's generated controller and closed loop (derive/model.py, trackslip_gen.functions),
 and for the laws the MCU controller API offers (`API_LAWS`) the value of its
-``TRACKSLIP_LAW_`` macro and its step budget on a Cortex-M4F (``make mcu``).
+``TRACKSLIP_LAW_`` macro and its budgets on a Cortex-M4F (``make mcu``): of one step and
+of one call of its kernel.
 
 Plain data (no CasADi): the simulation (its closed loops, by their place in `CONTINUOUS`,
 which is the C driver's law code), the scenario schema, the API's renderers and the firmware rigs
@@ -16,7 +17,8 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Law:
     """A control law: its ``controller.law`` name, its two generated functions and, when
-    the MCU API offers it, its TRACKSLIP_LAW_ value and the M4F budget of one step."""
+    the MCU API offers it, its TRACKSLIP_LAW_ value and the M4F budgets of one step and of
+    one kernel call."""
 
     name: str
     kernel: str  # the controller: torque, the estimates' rates, the tracking error
@@ -25,6 +27,8 @@ class Law:
     summary: str
     value: int | None = None  # TRACKSLIP_LAW_<NAME>; None: not in the MCU API
     step_budget: int | None = None  # instructions per trackslip_ctl_step (max), Cortex-M4F
+    kernel_budget: tuple[str, int] | None = None  # instructions per kernel call: (the
+    # statistic over the calls, "max" or "median"; its limit), Cortex-M4F
 
     @property
     def macro(self) -> str:
@@ -34,16 +38,16 @@ class Law:
 LAWS = (
     Law("derived", "trackslip_controller", "trackslip_closed_loop",
         "the paper's design (9) with the update law solved for in its section 3.2",
-        value=0, step_budget=400),
+        value=0, step_budget=400, kernel_budget=("max", 290)),
     Law("paper", "trackslip_controller_paper", "trackslip_closed_loop_paper",
         "the paper's design with its update law (23) as printed"),
     Law("corrected", "trackslip_controller_corrected", "trackslip_closed_loop_corrected",
         "the corrected design of derive/correction.py, proved (recommended)",
-        value=1, step_budget=480),
+        value=1, step_budget=480, kernel_budget=("median", 350)),
     Law("skid", "trackslip_controller_skid", None,
         "trackslip-gen's skid-steering design of derive/skid_control.py (not in the paper): a "
         "slip estimate per track and 12 lumped dynamic parameters, tracking the point at the "
-        "offset d", value=2, step_budget=650),
+        "offset d", value=2, step_budget=650, kernel_budget=("max", 500)),
 )
 NAMES = tuple(law.name for law in LAWS)
 CONTINUOUS = tuple(law.name for law in LAWS if law.closed_loop)  # with a generated closed loop

@@ -59,10 +59,12 @@ SLIP_SOURCES = ("estimator", "adaptive")  # instructions.estimator_* are the fir
 # closed_loop.SAMPLE_TIMES against the host's c_f32 run of the same loop; measured ≤ 1.2e-5
 ESTIMATED_TOLERANCE = 1e-4
 STEP_GOAL = 2000  # instructions per 1 ms control period, estimator and controller (issue 12)
-# The kernel budget of each law but the derived one: (the statistic over the calls, its limit).
-OTHER_KERNEL_BUDGETS = {"corrected": ("median", 350), "skid": ("max", 500)}
+# The kernel budget of each law but the derived one (laws.Law.kernel_budget): (the statistic
+# over the calls, its limit); the derived law's is the max, under the plain name.
+OTHER_KERNEL_BUDGETS = {law.name: law.kernel_budget for law in LAWS if law.name != "derived"
+                        and law.kernel_budget is not None}
 BUDGETS = {  # on BUDGET_TARGET
-    "kernel instructions per call": 290,  # max, derived law
+    "kernel instructions per call": BY_NAME["derived"].kernel_budget[1],  # max, derived law
     "API step instructions per call": BY_NAME["derived"].step_budget,  # max; also in the header
     **{f"{law} kernel instructions per call ({stat})": limit
        for law, (stat, limit) in OTHER_KERNEL_BUDGETS.items()},
