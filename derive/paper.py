@@ -1,12 +1,15 @@
 """The whole derivation, section by section, and every claim it checks."""
 
+import multiprocessing
+import pickle
+import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
 
-from trackslip_gen.claims import Claim
+from trackslip_gen.claims import Claim, loads
 from trackslip_gen.factoring import flint_factoring
 
 from . import (
@@ -23,6 +26,7 @@ from . import (
     skid_control,
     skid_estimator,
 )
+from .algebra import DerivationError
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,12 @@ SECTIONS: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("skid_control", lambda p: skid_control.derive(p["skid"])),
     ("skid_estimator", lambda p: skid_estimator.derive(p["skid"])),
 )
+
+
+# Sections that `claims_as_derived` derives in a forked child (with their claims) as soon as
+# the sections they need are (by name; the child has only those): while the parent derives
+# §2.2, when the claim workers have little to check yet. Nothing else may need them.
+BRANCHES = {"observability": ("kinematics",)}
 
 
 def _repaired(p: dict, section: str) -> list[Claim]:
@@ -122,12 +132,34 @@ def all_claims(p: Derivation) -> list[Claim]:
 def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
     """(index in `CLAIMS`, its claims) for every group, each as soon as the sections it
     needs are derived, so that a caller can check them while the next sections are
-    derived. The groups in index order are `all_claims`' list."""
+    derived; the `BRANCHES` in forked children where forking is safe (not with JAX loaded:
+    its threads). The groups in index order are `all_claims`' list."""
     _seeded()
     p: dict = {}
     done: set[int] = set()
+    branched: set[str] = set()  # derived in a child, which makes their claim groups
+    pending: dict[str, tuple] = {}  # the children whose groups have not arrived yet
+    fork = "jax" not in sys.modules and "fork" in multiprocessing.get_all_start_methods()
+    sections = dict(SECTIONS)
 
-    def ready() -> Iterator[tuple[int, list[Claim]]]:
+    def ready(wait: bool = False) -> Iterator[tuple[int, list[Claim]]]:
+        for name, needs in BRANCHES.items():
+            if fork and name in sections and name not in branched and all(n in p for n in needs):
+                branched.add(name)
+                pending[name] = _branch(name, {n: p[n] for n in needs})
+        for name, (process, receive) in list(pending.items()):
+            if receive.poll(None if wait else 0):
+                del pending[name]
+                try:
+                    groups = loads(receive.recv_bytes())
+                except EOFError:
+                    process.join()
+                    raise DerivationError(f"section {name}, derived in a child process, failed "
+                                          f"(exit status {process.exitcode}; its error above)") from None
+                process.join()
+                for n, group in groups:
+                    done.add(n)
+                    yield n, group
         for n, (needs, group) in enumerate(CLAIMS):
             if n not in done and all(name in p for name in needs):
                 done.add(n)
@@ -136,5 +168,29 @@ def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
     with flint_factoring():
         yield from ready()
         for name, derive in SECTIONS:
-            p[name] = derive(p)
+            if name not in branched:
+                p[name] = derive(p)
             yield from ready()
+        yield from ready(wait=True)
+    if len(done) != len(CLAIMS):  # a group that needs a branch and a section it lacks
+        raise DerivationError(f"claim groups {sorted(set(range(len(CLAIMS))) - done)} were not made")
+
+
+def _branch(name: str, p: dict) -> tuple:
+    """A child process that derives section ``name`` from ``p`` and sends back its claim
+    groups, pickled (`CLAIMS` that need it and nothing else than ``p`` has); (the process,
+    the end of the pipe they arrive on)."""
+    receive, send = multiprocessing.get_context("fork").Pipe(duplex=False)
+    process = multiprocessing.get_context("fork").Process(target=_derive_branch,
+                                                           args=(name, p, send), daemon=True)
+    process.start()
+    send.close()
+    return process, receive
+
+
+def _derive_branch(name: str, p: dict, send) -> None:
+    with flint_factoring():
+        p[name] = dict(SECTIONS)[name](p)
+        groups = [(n, group(p)) for n, (needs, group) in enumerate(CLAIMS)
+                  if name in needs and all(k in p for k in needs)]
+    send.send_bytes(pickle.dumps(groups))

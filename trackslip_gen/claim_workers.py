@@ -5,7 +5,7 @@ The workers are forked when `Workers` is made (before the derivation: a small pr
 copy), or started from a fresh server process when JAX is loaded (its threads make a fork
 unsafe; e.g. in a test process that ran the diffrax benchmark's tests), and take claims in
 the order they are submitted, each as soon as one is free. A claim
-crosses pickled and is rebuilt unevaluated (`_loads`), so the worker checks the very
+crosses pickled and is rebuilt unevaluated (`claims.loads`), so the worker checks the very
 expression trees the parent made; it is checked from an empty SymPy cache (`check_fresh`)
 and its `Result` comes back the same way, without the claim but with its forms printed
 (`report.derivation.with_texts`: writing the outputs then prints nothing). Without that
@@ -24,7 +24,7 @@ from multiprocessing.pool import AsyncResult
 
 import sympy as sp
 
-from trackslip_gen.claims import Claim, Result, check
+from trackslip_gen.claims import Claim, Result, check, loads
 from trackslip_gen.factoring import flint_factoring
 from trackslip_gen.report.derivation import with_texts
 
@@ -48,15 +48,8 @@ def _checked(claim: Claim) -> Result:
     return with_texts(check_fresh(claim))
 
 
-def _loads(data: bytes) -> object:
-    """Unpickling rebuilds each expression from its arguments: unevaluated, or a form such as
-    −2·(a − b) would come back as −2a + 2b."""
-    with sp.evaluate(False):
-        return pickle.loads(data)
-
-
 def _check_pickled(data: bytes) -> bytes:
-    return pickle.dumps(dataclasses.replace(_checked(_loads(data)), claim=None))
+    return pickle.dumps(dataclasses.replace(_checked(loads(data)), claim=None))
 
 
 class Workers:
@@ -93,5 +86,5 @@ class Workers:
     def results(self) -> dict[str, Result]:
         """Every submitted claim's result, by claim id, once all are checked."""
         return {claim.id: (pending if isinstance(pending, Result)
-                           else dataclasses.replace(_loads(pending.get()), claim=claim))
+                           else dataclasses.replace(loads(pending.get()), claim=claim))
                 for claim, pending in self.submitted}

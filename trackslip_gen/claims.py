@@ -36,6 +36,7 @@ must together cover the hypotheses, which the claim's author states in the case 
 
 from __future__ import annotations
 
+import pickle
 import random
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -138,6 +139,14 @@ class Result:
             "relation": c.relation,
             "cases": [case.text for case in c.cases],
         }
+
+
+def loads(data: bytes) -> object:
+    """Unpickle expressions (claims, results) rebuilt from their arguments unevaluated, so
+    that they are the very trees that were pickled: evaluated, a form such as −2·(a − b)
+    would come back as −2a + 2b."""
+    with sp.evaluate(False):
+        return pickle.loads(data)
 
 
 def freeze(expr: Expr) -> Expr:

@@ -257,3 +257,33 @@ def test_tidy_prefers_fewest_operations_then_the_shorter_then_the_lesser_text():
     assert claims._tidiest((y - x, x - y)) == x - y  # one operation each: "x - y" is shorter
     assert claims._tidiest((x + 2 * y, 2 * x + y)) == 2 * x + y  # same length: the lesser text
     assert claims._tidiest((2 * x + y, x + 2 * y)) == 2 * x + y  # whichever comes first
+
+
+def _toy_derivation(monkeypatch, sections, claims, branches):
+    from trackslip_gen.derive import paper
+
+    monkeypatch.setattr(paper, "SECTIONS", sections)
+    monkeypatch.setattr(paper, "CLAIMS", claims)
+    monkeypatch.setattr(paper, "BRANCHES", branches)
+    return dict(paper.claims_as_derived())
+
+
+def test_a_section_derived_in_a_forked_branch_gives_the_groups_of_one_process(monkeypatch):
+    """`paper.BRANCHES`: the child derives the section from what it needs and makes its
+    groups; they arrive as the parent would have made them, the other groups unchanged."""
+    sections = (("a", lambda p: 2), ("b", lambda p: p["a"] * 10), ("c", lambda p: p["a"] + 1))
+    claims = ((("a",), lambda p: [p["a"]]), (("b",), lambda p: [p["b"], "b"]),
+              (("a", "b"), lambda p: [p["a"] + p["b"]]), (("c",), lambda p: [p["c"]]))
+    one_process = _toy_derivation(monkeypatch, sections, claims, {})
+    assert one_process == {0: [2], 1: [20, "b"], 2: [22], 3: [3]}
+    assert _toy_derivation(monkeypatch, sections, claims, {"b": ("a",)}) == one_process
+
+
+def test_a_branch_that_fails_or_leaves_a_group_unmade_fails_the_derivation(monkeypatch):
+    from trackslip_gen.derive.algebra import DerivationError
+
+    sections = (("a", lambda p: 2), ("b", lambda p: p["a"] * 10), ("c", lambda p: p["a"] + 1))
+    with pytest.raises(DerivationError, match="section b, derived in a child process, failed"):
+        _toy_derivation(monkeypatch, sections, ((("b",), lambda p: [p["b"]]),), {"b": ()})
+    with pytest.raises(DerivationError, match=r"claim groups \[0\] were not made"):
+        _toy_derivation(monkeypatch, sections, ((("b", "c"), lambda p: [p["b"]]),), {"b": ("a",)})
