@@ -2,14 +2,13 @@
 
 import multiprocessing
 import pickle
-import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
 
-from trackslip_gen.claims import Claim, loads
+from trackslip_gen.claims import Claim, fork_safe, loads
 from trackslip_gen.factoring import flint_factoring
 
 from . import (
@@ -139,7 +138,7 @@ def claims_as_derived() -> Iterator[tuple[int, list[Claim]]]:
     done: set[int] = set()
     branched: set[str] = set()  # derived in a child, which makes their claim groups
     pending: dict[str, tuple] = {}  # the children whose groups have not arrived yet
-    fork = "jax" not in sys.modules and "fork" in multiprocessing.get_all_start_methods()
+    fork = fork_safe()
     sections = dict(SECTIONS)
 
     def ready(wait: bool = False) -> Iterator[tuple[int, list[Claim]]]:

@@ -18,13 +18,12 @@ import dataclasses
 import multiprocessing
 import os
 import pickle
-import sys
 import zlib
 from multiprocessing.pool import AsyncResult
 
 import sympy as sp
 
-from trackslip_gen.claims import Claim, Result, check, loads
+from trackslip_gen.claims import Claim, Result, check, fork_safe, loads
 from trackslip_gen.factoring import flint_factoring
 from trackslip_gen.report.derivation import with_texts
 
@@ -57,7 +56,7 @@ class Workers:
     that ends the workers on leaving."""
 
     def __init__(self, processes: int) -> None:
-        start = "forkserver" if "jax" in sys.modules else "fork"
+        start = "fork" if fork_safe() else "forkserver"
         self.pool = None
         if processes > 1 and start in multiprocessing.get_all_start_methods():
             # niced: the parent's derivation, which makes the claims, keeps its core

@@ -36,8 +36,10 @@ must together cover the hypotheses, which the claim's author states in the case 
 
 from __future__ import annotations
 
+import multiprocessing
 import pickle
 import random
+import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -139,6 +141,13 @@ class Result:
             "relation": c.relation,
             "cases": [case.text for case in c.cases],
         }
+
+
+def fork_safe() -> bool:
+    """Whether this process may fork the claims' helper processes (`claim_workers`, the
+    derivation's branches): fork is available and JAX is not loaded (its threads make a
+    fork unsafe; e.g. in a test process that ran the diffrax benchmark's tests)."""
+    return "jax" not in sys.modules and "fork" in multiprocessing.get_all_start_methods()
 
 
 def loads(data: bytes) -> object:

@@ -28,6 +28,7 @@ from trackslip_gen.layout import mcu_template
 from trackslip_gen.mcu.count import count_instructions
 from trackslip_gen.mcu.firmware import build_firmware
 from trackslip_gen.mcu.report import STEP_GOAL
+from trackslip_gen.sim.records import Layout
 
 TARGET = "cortex-m4f"
 REPEATS = 5
@@ -36,12 +37,9 @@ STAGES = ("predict", "update_gyro", "update_pose")  # a period with a pose fix r
 
 
 def _offsets(ports: tuple[tuple[str, int], ...]) -> tuple[list[int], int]:
-    """Each port's offset in one buffer holding them all, and the buffer's size."""
-    at, offsets = 0, []
-    for _, size in ports:
-        offsets.append(at)
-        at += size
-    return offsets, at
+    """Each port's offset in one buffer holding them all (a `records.Layout`), and its size."""
+    buffer = Layout("COST", tuple(ports))
+    return [buffer.at(name).start for name, _ in ports], buffer.size
 
 
 def kernel_instructions(name: str, inputs: tuple, outputs: tuple, build_root: Path) -> list[int]:
