@@ -16,7 +16,7 @@ import sympy as sp
 
 from . import closed_loop, estimator, printed, skid, skid_control, skid_estimator
 from .adaptation import SLIP_OF_A, eta_c
-from .algebra import simplified
+from .algebra import DerivationError, simplified
 from .backstepping import e_c, e_d, eta, eta_r, q, q_r, tracking_error, u, xi, xi_d_dot
 from .correction import gamma2, theta_hat, theta_hat_dot
 from .paper import Derivation, derive_all
@@ -346,6 +346,33 @@ def _controller_corrected(p: Derivation) -> SymbolicFunction:
         "gains = (k1, k2, k3, k4, γ, γ2), p = (b, r, m, I).")
 
 
+def _in_steps(sc: skid_control.SkidControl) -> list[sp.Expr]:
+    """The â̇_k in the steps s_k, ε_k (computed once): the laws with their track speeds and
+    prediction errors replaced, checked to keep no other trace of η."""
+    laws = []
+    for law, s, e, s_k, e_k in zip(sc.a_hat_laws, sc.track_speed, sc.prediction_error,
+                                   skid_control.speed, skid_control.epsilon, strict=True):
+        law = law.xreplace({e: e_k}).xreplace({s: s_k})
+        if law.has(*eta):
+            raise DerivationError(f"skid controller: {law} keeps η outside s_k and ε_k")
+        laws.append(law)
+    return laws
+
+
+def _parameter_rates(sc: skid_control.SkidControl) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """p̂̇_kj = g_pk·Y_kj: the solved laws, each row's common factor g_pk computed once
+    (checked to be one factor for the whole row)."""
+    steps = []
+    for gain, laws, regressor, rates in zip(skid_control.rate_gain, sc.p_hat_laws, sc.regressor,
+                                             sc.p_hat_dot, strict=True):
+        factors = {sp.factor(law / y) for law, y in zip(laws, regressor, strict=True)}
+        if len(factors) != 1:
+            raise DerivationError(f"skid controller: the p̂ laws of a row have the factors {factors}")
+        steps.append((gain, factors.pop()))
+        steps += [(rate, gain * y) for rate, y in zip(rates, regressor, strict=True)]
+    return steps
+
+
 def _controller_skid(p: Derivation) -> SymbolicFunction:
     """The skid controller of derive/skid_control.py, with ξ̇_d by the chain rule as in
     `_desired_velocity_steps`, ė_c being that of the tracked point at x_0 = d."""
@@ -357,30 +384,35 @@ def _controller_skid(p: Derivation) -> SymbolicFunction:
     steps = [
         *zip(e_c, tracking_error(sc.point, q_r), strict=True),
         *zip(eta_c, eta_c_law, strict=True),
-        *zip(a_hat2_dot, sc.a_hat_laws, strict=True),
+        *zip(skid_control.speed, sc.track_speed, strict=True),
+        *zip(skid_control.epsilon, sc.prediction_error.xreplace(
+            dict(zip(sc.track_speed, skid_control.speed, strict=True))), strict=True),
+        *zip(a_hat2_dot, _in_steps(sc), strict=True),
         *zip(xi_d, sc.xi_d, strict=True),
         *zip(e_d, xi - xi_d, strict=True),
         *zip(e_dot[:3], sc.e_c_dot.xreplace({skid_control.delta: 0}), strict=True),
         *zip(eta_c_dot, eta_c_rate, strict=True),
         *zip(xi_d_dot, xi_d_rate, strict=True),
-        *zip(p_hat_dot, itertools.chain(*sc.p_hat_laws), strict=True),
+        *_parameter_rates(sc),
     ]
     measured = [(name, x) for name, x in MEASUREMENTS if name != "a_hat"]  # â: one per track
     inputs = (*measured, ("a_hat_lr", a_hat2), ("p_hat", p_hat),
-              ("gains", sp.Matrix([*GAINS, skid_control.gamma_p])),
+              ("gains", sp.Matrix([*GAINS, skid_control.gamma_p, skid_control.kappa])),
               ("p", sp.Matrix([*PARAMETERS, skid_control.d])))
     outputs = (("tau", sc.torque), ("a_hat_lr_dot", a_hat2_dot), ("p_hat_dot", p_hat_dot),
                ("e", sp.Matrix([*e_c, *e_d])))
     return SymbolicFunction(
         "trackslip_controller_skid", inputs, tuple(steps), outputs,
         "trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose "
-        "error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R, the wheel "
+        "error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R (composite: "
+        "the tracking errors and each track's prediction error ε_k = â_ks_k − rω_k at the "
+        "measured η weighted by κ), the wheel "
         "command ξ_d = T(î)⁻¹η_c at a slip estimate per track, e_d (17), ξ̇_d by the chain rule "
         "with ė_c of P at the measured body velocity η (exact when d is the ICR's offset x_0), "
         "and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4 T(0)ᵀc + Y p̂ with the "
         "regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped parameters' estimates p̂, "
         "p̂̇ = −γ_p e_d Y/k4 row by row; it returns τ, (â̇_L, â̇_R), p̂̇ and e = (e_c, e_d). "
-        "a_hat_lr = (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I, d).")
+        "a_hat_lr = (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p, κ), p = (b, r, m, I, d).")
 
 
 def _closed_loop(name: str, controller: SymbolicFunction, plant: SymbolicFunction,

@@ -46,10 +46,10 @@ from . import printed
 from .adaptation import COMMAND_15, eta_c
 from .algebra import DerivationError, solve_unique
 from .backstepping import e_c, e_d, eta, q, xi_d_dot
-from .kinematics import rotation
+from .kinematics import TRACK_OFFSET, rotation
 from .projection import project
 from .skid import EXTENSION, SECTION, Skid, c_t, eta_dot, i_L, i_R, v_x, w_z, x_0, xi
-from .symbols import DOMAIN, e2, e4, e5, gamma, k4, psi, psi_r, tau_L, tau_R
+from .symbols import DOMAIN, e2, e4, e5, gamma, k4, psi, psi_r, r, tau_L, tau_R
 
 theta = sp.Matrix(sp.symbols("theta_L theta_R", positive=True))  # 1 − i of each track
 a_hat = sp.Matrix(sp.symbols("a_hat_L a_hat_R", positive=True))  # estimates of 1/θ
@@ -57,6 +57,10 @@ a_hat_dot = sp.Matrix(sp.symbols("a_hat_dot_L a_hat_dot_R", real=True))
 a_tilde = sp.Matrix(sp.symbols("a_tilde_L a_tilde_R", real=True))
 d, delta = sp.symbols("d delta_x", real=True)  # tracked point's offset; x_0 − d
 gamma_p = sp.Symbol("gamma_p", positive=True)
+kappa = sp.Symbol("kappa", nonnegative=True)  # weight of the slips' prediction errors
+epsilon = sp.Matrix(sp.symbols("epsilon_L epsilon_R", real=True))  # those errors, symbolic
+speed = sp.Matrix(sp.symbols("s_L s_R", real=True))  # each track's ground speed, symbolic
+rate_gain = sp.Matrix(sp.symbols("g_pL g_pR", real=True))  # p̂̇_kj = g_pk·Y_kj, symbolic
 UNKNOWNS = (theta[0], theta[1], x_0, c_t)
 SIGNALS = (*xi, *xi_d_dot)  # what the regressor is made of: known at every step
 SLIP_OF_THETA = {i_L: 1 - theta[0], i_R: 1 - theta[1]}
@@ -87,14 +91,19 @@ class SkidControl:
     torque: sp.Matrix  # B̄(0)⁻¹w
     V: sp.Expr
     V_dot: sp.Expr  # dV/dt, nothing dropped, laws symbolic
-    a_hat_laws: tuple[sp.Expr, ...]
+    track_speed: sp.Matrix  # s_k = v − ω·y_k of the measured η
+    prediction_error: sp.Matrix  # ε_k = â_k·s_k − rω_k, measured
+    at_truth: dict  # the measured η, ξ at the robot's η = T(θ)ξ, ξ = ξ_d + e_d (the proof's)
+    a_hat_laws: tuple[sp.Expr, ...]  # in measured signals (η, ξ, the errors, the estimates)
     p_hat_laws: tuple[tuple[sp.Expr, ...], ...]
     V_dot_closed: sp.Expr  # V̇ under the laws and (15)
     omega_robot: sp.Expr  # the true yaw rate under (15)
     equilibrium_gains: sp.Matrix  # θ_kâ_k at which e1 = e3 = e_d = 0 is at rest, for any e2
     equilibrium_rates: sp.Matrix  # ė_c there (zero: `_equilibria`)
+    unit_gain_lateral: sp.Matrix  # the e2 at which each g_k(e2) is 1 (the true slip)
 
 
+SIDE_OFFSETS = (TRACK_OFFSET["left"], TRACK_OFFSET["right"])
 POINT = sp.Matrix([q[0] + d * sp.cos(psi), q[1] + d * sp.sin(psi), psi])  # P of the pose q
 
 
@@ -185,22 +194,29 @@ def derive(sk: Skid) -> SkidControl:
                           + sum(V.diff(ah) * rate for ah, rate in zip(a_hat, a_hat_dot, strict=True)))
     dynamic = sp.expand((e_d.T * M_e_d_dot)[0] / k4 + sum(V.diff(ph) * rate for _, _, ph, rate in estimates))
     V_dot = kinematic + dynamic  # â enters only the first part, p̂ only the second
-    a_laws, p_laws = _update_laws(kinematic, dynamic, p_hat, p_hat_dot)
-    closed = close_loop(V_dot, a_laws, p_laws, p_hat_dot)
+    speeds = sp.Matrix([eta[0] - eta[1] * y for y in SIDE_OFFSETS])  # of the measured η
+    errors = sp.Matrix([ah * s - r * w for ah, s, w in zip(a_hat, speeds, xi, strict=True)])
+    a_laws, p_laws = _update_laws(kinematic, dynamic, p_hat, p_hat_dot, speeds)
+    a_laws = tuple(law.xreplace(dict(zip(epsilon, errors, strict=True))) for law in a_laws)
+    at_truth = {**dict(zip(eta, eta_robot, strict=True)),
+                **dict(zip(xi, xi_d + e_d, strict=True))}
+    closed = close_loop(V_dot, a_laws, p_laws, p_hat_dot, at_truth)
     omega_robot = sp.expand(eta_robot[1].xreplace(COMMAND_15.subs))
     return SkidControl(POINT, e_c_dot, c, xi_d, eta_robot, sp.diag(*theta), F, regressor, parameters,
-                       p_hat, p_hat_dot, w, B0.inv() * w, V, V_dot, a_laws, p_laws, closed,
-                       omega_robot, *_equilibria(e_c_dot, eta_robot))
+                       p_hat, p_hat_dot, w, B0.inv() * w, V, V_dot, speeds, errors, at_truth,
+                       a_laws, p_laws, closed, omega_robot, *_equilibria(e_c_dot, eta_robot))
 
 
 GAIN = sp.Matrix(sp.symbols("g_L g_R", positive=True))  # θ_kâ_k: each track's gain error
 
 
-def _equilibria(e_c_dot: sp.Matrix, eta_robot: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
-    """The gains θ_kâ_k at which the loop rests with e1 = e3 = e_d = 0 and any e2, and ė_c
-    there. At e_d = 0 the robot moves at η = T(0)·diag(θ_kâ_k)·T(0)⁻¹η_c; ė1 = ė3 = 0 are two
-    equations linear in the two gains, so each e2 has its own (the estimates' laws, ∝ e1 and
-    sin e3, and the p̂ laws, ∝ e_d, are at rest there too)."""
+def _equilibria(e_c_dot: sp.Matrix, eta_robot: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """The gains θ_kâ_k at which the loop rests with e1 = e3 = e_d = 0 and any e2, ė_c
+    there, and the e2 at which each gain is 1 (where the prediction errors vanish). At
+    e_d = 0 the robot moves at η = T(0)·diag(θ_kâ_k)·T(0)⁻¹η_c; ė1 = ė3 = 0 are two
+    equations linear in the two gains, so each e2 has its own (the estimates' tracking
+    terms, ∝ e1 and sin e3, and the p̂ laws, ∝ e_d, are at rest there too; with κ = 0 so
+    are the estimates)."""
     moving = eta_robot.xreplace({e_d[0]: 0, e_d[1]: 0}).xreplace(
         {a_hat[k]: GAIN[k] / theta[k] for k in range(2)})
     on_line = {e_c[0]: 0, e_c[2]: 0}
@@ -208,32 +224,51 @@ def _equilibria(e_c_dot: sp.Matrix, eta_robot: sp.Matrix) -> tuple[sp.Matrix, sp
              .xreplace(COMMAND_15.subs).xreplace(on_line))
     gains = sp.Matrix(solve_unique([rates[0], rates[2]], list(GAIN),
                                    "skid control: the gains at rest with e1 = e3 = e_d = 0"))
-    return gains.applyfunc(sp.factor), rates.xreplace(dict(zip(GAIN, gains, strict=True)))
+    unit = sp.Matrix([solve_unique([sp.numer(sp.together(g - 1))], [e2],
+                                   "skid control: the e2 at which a track gain is 1")[0]
+                      for g in gains])
+    return (gains.applyfunc(sp.factor), rates.xreplace(dict(zip(GAIN, gains, strict=True))), unit)
 
 
-def close_loop(V_dot: sp.Expr, a_laws, p_laws, p_hat_dot) -> sp.Expr:
-    """V̇ under the update laws and the velocity law (15)."""
-    laws = dict(zip(a_hat_dot, a_laws, strict=True)) | dict(zip(itertools.chain(*p_hat_dot),
-                                                                itertools.chain(*p_laws), strict=True))
+def close_loop(V_dot: sp.Expr, a_laws, p_laws, p_hat_dot, at_truth: dict) -> sp.Expr:
+    """V̇ under the update laws, their measured signals at the robot's (``at_truth``: η =
+    T(θ)ξ, ξ = ξ_d + e_d), and the velocity law (15)."""
+    a_rates = [law.xreplace(at_truth) for law in a_laws]
+    laws = dict(zip(a_hat_dot, a_rates, strict=True)) | dict(zip(itertools.chain(*p_hat_dot),
+                                                                 itertools.chain(*p_laws), strict=True))
     return sp.expand(V_dot.xreplace(laws).xreplace(COMMAND_15.subs))
 
 
-def _update_laws(kinematic: sp.Expr, dynamic: sp.Expr, p_hat, p_hat_dot):
-    """The rates that remove every ã_k term of V̇'s kinematic part (at d = x_0: the skid
-    term is not matched) and every p̃ term of its dynamic part (V̇ is affine in each p̂,
-    so ∂V̇/∂p̂ is the coefficient of p̃ = p̂ − p)."""
+def _update_laws(kinematic: sp.Expr, dynamic: sp.Expr, p_hat, p_hat_dot, speeds: sp.Matrix):
+    """The rates that turn the ã_k terms of V̇'s kinematic part (at d = x_0: the skid term
+    is not matched) into −κθ_kε_k² (V̇ is affine in each ã_k: its coefficient must be
+    −κθ_ks_kε_k, ε_k = s_kã_k by claim skid-prediction-error), in ε_k, and that remove every
+    p̃ term of its dynamic part (∂V̇/∂p̂ is the coefficient of p̃ = p̂ − p)."""
     matched = kinematic.xreplace({d: x_0})
     shifted = sp.expand(matched.xreplace({ah: at + 1 / th
                                           for ah, at, th in zip(a_hat, a_tilde, theta, strict=True)}))
-    a_laws = solve_unique([sp.expand(shifted.diff(at)) for at in a_tilde], list(a_hat_dot),
-                          "skid control: the â̇ that cancel the ã terms", simplify=False)
+    a_laws = solve_unique([sp.expand(shifted.diff(at)) + kappa * th * s * eps
+                           for at, th, s, eps in zip(a_tilde, theta, speeds, epsilon, strict=True)],
+                          list(a_hat_dot), "skid control: the â̇ that leave −κθ_kε_k² of the ã terms",
+                          simplify=False)
     estimates, rates = list(itertools.chain(*p_hat)), list(itertools.chain(*p_hat_dot))
     solved = iter(solve_unique([dynamic.diff(ph)], [rate],
                                f"skid control: the {rate} that cancels the error terms of {ph}",
                                simplify=False)[0]
                   for ph, rate in zip(estimates, rates, strict=True))
     p_laws = tuple(tuple(next(solved) for _ in row) for row in p_hat)
-    return tuple(sp.factor(x) for x in a_laws), p_laws
+    laws = (_tracking_and_prediction(x, eps, s) for x, eps, s in zip(a_laws, epsilon, speeds, strict=True))
+    return tuple(laws), p_laws
+
+
+def _tracking_and_prediction(rate: sp.Expr, eps: sp.Symbol, speed: sp.Expr) -> sp.Expr:
+    """An â̇_k as its tracking part, factored, plus −γκ·s_k·ε_k, checked to be its part in
+    ε_k: the kernel then computes s_k and ε_k once."""
+    rate = sp.expand(rate)
+    prediction = -gamma * kappa * speed * eps
+    if sp.expand(rate.diff(eps) * eps - prediction) != 0:
+        raise DerivationError(f"skid control: the part of {rate} in {eps} is not {prediction}")
+    return sp.factor(sp.expand(rate - prediction)) + prediction
 
 
 # The projection of one estimate x̂ of x ∈ [lo, hi] whose rate enters V̇ as w·(x̂ − x)·x̂̇.
@@ -274,10 +309,16 @@ def _rates_and_errors(sc: SkidControl) -> list[tuple[sp.Symbol, sp.Expr]]:
 def claims(sc: SkidControl) -> list[Claim]:
     """The skid controller's Lyapunov derivative, what stays unmatched, and its projection."""
     decay = printed.V0_DOT_FINAL - theta[0] * e4**2 - theta[1] * e5**2
+    # each track's ground speed θ_krω_k (the slip ratio of §2.1) at ξ = ξ_d + e_d, and the
+    # prediction error it gives: ε_k = ã_ks_k
+    wheel = sc.xi_d + e_d
+    truth = sp.Matrix([(ah - 1 / th) * th * r * w for ah, th, w in zip(a_hat, theta, wheel, strict=True)])
+    composite = -kappa * sum(th * x**2 for th, x in zip(theta, truth.xreplace(COMMAND_15.subs), strict=True))
     domain = {**DOMAIN, x_hat: (-3.0, 3.0)}
     stated = "The 'printed' form here is the statement trackslip-gen makes, not the paper's."
     laws = (f"Torque τ = B̄(0)⁻¹w, w = {sp.sstr(list(sc.w))}; update laws (solved) "
-            f"â̇_L = {sp.sstr(sc.a_hat_laws[0])}, â̇_R = {sp.sstr(sc.a_hat_laws[1])}, "
+            f"â̇_L = {sp.sstr(sc.a_hat_laws[0])}, â̇_R = {sp.sstr(sc.a_hat_laws[1])} (in the "
+            "measured η = (v, ω) and ξ), "
             f"p̂̇_kj = −γ_p·e_dk·Y_kj/k4 for the regressor Y_L = {sp.sstr(sc.regressor[0])}, "
             f"Y_R = {sp.sstr(sc.regressor[1])} of the signals (ξ, ξ̇_d) and their coefficients "
             f"in D_θ⁻¹(N + M̄ξ̇_d), the lumped parameters p_L = {sp.sstr(sc.parameters[0])}, "
@@ -287,15 +328,26 @@ def claims(sc: SkidControl) -> list[Claim]:
     return [
         Claim("skid-V-dot-at-ICR", "", SECTION,
               f"{EXTENSION} skid controller tracking the ICR's point (d = x_0): "
-              "V̇ = −k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² ≤ 0, nothing dropped",
-              decay, sc.V_dot_closed, (CONSTANT_PARAMETERS, ICR_TRACKED), domain=domain,
+              "V̇ = −k1e1² − (k3/k2)sin²e3 − θ_Le4² − θ_Re5² − κΣθ_kε_k² ≤ 0, nothing dropped",
+              decay + composite, sc.V_dot_closed, (CONSTANT_PARAMETERS, ICR_TRACKED), domain=domain,
               note=laws + " V = V0 + Σθ_kã_k²/(2γ) + e_dᵀM̄e_d/(2k4) + Σθ_k|p̃_k|²/(2γ_p) with "
                    "M̄ = SᵀMS; θ_k = 1 − i_k > 0 weighs each row (its unknown input gain). ξ̇_d is "
-                   "kept symbolic as in the corrected design. " + stated),
+                   "kept symbolic as in the corrected design. ε_k = ã_kθ_krω_k is each track's "
+                   "prediction error at the true η (skid-prediction-error). " + stated),
+        Claim("skid-prediction-error", "", SECTION,
+              f"{EXTENSION} each track's prediction error ε_k = â_ks_k − rω_k, s_k = v − ωy_k "
+              "of the measured η, is ã_k·θ_krω_k at the robot's η = T(θ)ξ",
+              truth, sc.prediction_error.xreplace(sc.at_truth), domain=domain,
+              note="θ_krω_k = (1 − i_k)rω_k is the track's ground speed by the slip's definition "
+                   "(§2.1) and a_k = 1/θ_k, so a_k·s_k = rω_k: the error is measurable (η and ξ "
+                   "measured, or η from the estimator) and proportional to ã_k. The â̇_k carry "
+                   "−γκs_kε_k, the gradient of ε_k²/2: composite adaptation (Slotine & Li 1989). "
+                   + stated),
         Claim("skid-unmatched", "", SECTION,
               f"{EXTENSION} with the tracked point at d ≠ x_0, all that V̇ keeps besides that "
-              "decay is the skid term (x_0 − d)·e2·ω", (x_0 - d) * e2 * sc.omega_robot,
-              sp.expand(sc.V_dot_closed - decay), (CONSTANT_PARAMETERS,), domain=domain,
+              "decay and the prediction errors' −κΣθ_kε_k² is the skid term (x_0 − d)·e2·ω",
+              (x_0 - d) * e2 * sc.omega_robot,
+              sp.expand(sc.V_dot_closed - decay - composite), (CONSTANT_PARAMETERS,), domain=domain,
               note="ω = the true yaw rate "
                    f"{sp.sstr(sp.factor(sc.omega_robot))} (under (15)). The point P at d has the "
                    "lateral velocity (d − x_0)ω, so ė2 gains (x_0 − d)ω and V̇0 gains "
@@ -314,10 +366,21 @@ def claims(sc: SkidControl) -> list[Claim]:
               domain=domain,
               note=f"g_L(e2) = {sp.sstr(sc.equilibrium_gains[0])}, g_R(e2) = "
                    f"{sp.sstr(sc.equilibrium_gains[1])}, both 1 (the true slips) at e2 = 0 only. "
-                   "V̇ ≤ 0 (skid-V-dot-at-ICR) gives e1, e3, e_d → 0, not e2 → 0: the single-slip "
-                   "design has one gain for the two equations, this one two. "
+                   "V̇ ≤ 0 (skid-V-dot-at-ICR) gives e1, e3, e_d → 0; with κ = 0 not e2 → 0: the "
+                   "single-slip design has one gain for the two equations, this one two. "
                    "tests/test_skid_closed_loop.py runs the generated loop into such a rest. "
+                   "With κ > 0 the prediction errors rule these rests out: skid-composite-rest. "
                    + stated),
+        Claim("skid-composite-rest", "", SECTION,
+              f"{EXTENSION} with κ > 0 the loop rests only at e2 = 0: the prediction errors "
+              "vanish at rest only at the true slips, θ_kâ_k = 1, and g_k(e2) = 1 only at e2 = 0",
+              sp.zeros(2, 1), sc.unit_gain_lateral, (CONSTANT_PARAMETERS, ICR_TRACKED),
+              domain=domain,
+              note="At a rest of skid-e2-equilibria the â̇_k are −γκs_kε_k (their tracking "
+                   "terms ∝ e1, sin e3 vanish), so they are at rest only where ε_k = ã_ks_k = 0: "
+                   "â_k = 1/θ_k wherever the track moves (s_k ≠ 0). The e2 solved from "
+                   "g_k(e2) = 1 (skid-e2-equilibria's gains) is 0 for both tracks, a single root "
+                   "while 2ω_r ± bk2v_r ≠ 0. " + stated),
         Claim("skid-projection-weights", "", SECTION,
               f"{EXTENSION} V̇ is affine in every estimate's rate, with ∂V̇/∂â̇_k = θ_kã_k/γ "
               "and ∂V̇/∂p̂̇_kj = θ_kp̃_kj/γ_p", sp.Matrix([e for _, e in rates]),

@@ -266,10 +266,10 @@ def test_corrected_controller_backends_equal_the_symbolic_model(args, theta_hat,
 
 @SETTINGS
 @given(args=controller_args(), a_hat=_floats(1, 3, 2), p_hat=_floats(-2, 2, 12),
-       gamma_p=_floats(0.5, 20), d=_floats(-0.5, 0.5))
-def test_skid_controller_backends_equal_the_symbolic_model(args, a_hat, p_hat, gamma_p, d):
+       gamma_p=_floats(0.5, 20), kappa=_floats(0, 20), d=_floats(-0.5, 0.5))
+def test_skid_controller_backends_equal_the_symbolic_model(args, a_hat, p_hat, gamma_p, kappa, d):
     name = "trackslip_controller_skid"
-    args = (*args[:6], a_hat, p_hat, [*args[7], gamma_p], [*args[8], d])
+    args = (*args[:6], a_hat, p_hat, [*args[7], gamma_p, kappa], [*args[8], d])
     _assert_backends_match(name, args)
 
 

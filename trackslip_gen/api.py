@@ -244,6 +244,8 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "resolution_40": f"{_resolution(40.0, precision):.1e}",
         "kernels": [*laws, reference],
         "laws": laws,
+        "a_min_floors": [(context, lit(law.a_min_floor)) for context, law in zip(laws, LAWS, strict=True)
+                         if law.a_min_floor != 1],
         "arrays": _arrays(laws),
         "n_rates": max(law["n_rates"] for law in laws),
         "ref_step": reference,

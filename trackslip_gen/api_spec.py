@@ -56,6 +56,9 @@ GAINS = (
           "s", "TRACKSLIP_E_GAMMA2", "corrected", zero="no adaptation"),
     Field("gamma_p", "adaptation gain", "adaptation gain of the lumped parameters p_hat (skid law "
           "only)", "1", "TRACKSLIP_E_GAMMA_P", "skid", zero="no adaptation"),
+    Field("kappa", "prediction-error weight", "weight of each track's slip prediction error "
+          "a_hat_k s_k - r omega_k in the update of a_hat_lr (skid law only)", "s",
+          "TRACKSLIP_E_KAPPA", "skid", zero="tracking errors alone"),
 )
 
 
@@ -89,7 +92,8 @@ def _errors() -> tuple[Error, ...]:
            + (f">= 0 (0: {f.zero})" if f.zero else "> 0")
            + (f" (law {f.law})" if f.law else ""))
           for struct, fields in (("p", PARAMS), ("gains", GAINS)) for f in fields),
-        ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"),
+        ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"
+         + "".join(f" (>= {law.a_min_floor:g} for law {law.name})" for law in LAWS if law.a_min_floor != 1)),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
         ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
         ("TRACKSLIP_E_A_HAT", "a_hat (initial or set) must be finite and in [a_min, a_max]"),

@@ -352,6 +352,11 @@ def bound_test(expr: sp.Expr, cases: Sequence[Assumption] = (),
                            f"{NUMERIC_DIGITS} digits, never > 0 (not a proof)", sp.S.Zero)
 
 
+# Operations beyond which `tidy` does not factor: factoring skid-V-dot-at-ICR's V̇ (1,300
+# operations) took 5 s, the whole claim check's time, for a form no more readable.
+FACTOR_LIMIT = 600
+
+
 def tidy(expr: Expr) -> Expr:
     """A deterministic, readable normal form used for the derived forms we report."""
     if isinstance(expr, sp.MatrixBase):  # equal entries (a covariance is symmetric) once
@@ -366,7 +371,8 @@ def _tidy(expr: sp.Expr, forms: dict[sp.Expr, sp.Expr]) -> sp.Expr:
         return expr
     base = sp.cancel(sp.expand(expr))
     if base not in forms:
-        forms[base] = _tidiest((sp.factor(base), sp.expand(base), base))
+        factored = (sp.factor(base),) if sp.count_ops(base) <= FACTOR_LIMIT else ()
+        forms[base] = _tidiest((*factored, sp.expand(base), base))
     return forms[base]
 
 

@@ -47,7 +47,7 @@ class Source:
 
 def _gains(s: Scenario) -> tuple[float, ...]:
     c = s.controller
-    return (*c.k, c.gamma, c.gamma2, c.gamma_p)
+    return (*c.k, c.gamma, c.gamma2, c.gamma_p, c.kappa)
 
 
 def _bounds(s: Scenario) -> tuple[float, ...]:
@@ -66,7 +66,7 @@ TABLE = (
            scenario=lambda s: (0.0, 0.0)),
     Source("a_hat", "estimate of a = 1/(1 - i)", api="&ctl->a_hat"),
     Source("theta_hat", "estimate of 1 - i (corrected design)", api="&ctl->theta_hat"),
-    Source("gains", "(k1, k2, k3, k4, gamma, gamma2, gamma_p): a closed loop takes the first n; "
+    Source("gains", "(k1, k2, k3, k4, gamma, gamma2, gamma_p, kappa): a closed loop takes the first n; "
            "the API keeps the law's own (api_spec.used)", api="ctl->gains", scenario=_gains),
     Source("p", "robot parameters (b, r, m, I) and the skid law's tracked point d: as gains",
            api="ctl->p",

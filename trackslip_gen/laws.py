@@ -29,6 +29,9 @@ class Law:
     step_budget: int | None = None  # instructions per trackslip_ctl_step (max), Cortex-M4F
     kernel_budget: tuple[str, int] | None = None  # instructions per kernel call: (the
     # statistic over the calls, "max" or "median"; its limit), Cortex-M4F
+    a_min_floor: float = 1.0  # the least controller.a_min (limits->a_min) the law accepts
+    defaults: tuple[tuple[str, float], ...] = ()  # controller.<key> values of this law that
+    # replace the schema's defaults where a scenario sets none
 
     @property
     def macro(self) -> str:
@@ -47,7 +50,14 @@ LAWS = (
     Law("skid", "trackslip_controller_skid", None,
         "trackslip-gen's skid-steering design of derive/skid_control.py (not in the paper): a "
         "slip estimate per track and 12 lumped dynamic parameters, tracking the point at the "
-        "offset d", value=2, step_budget=650, kernel_budget=("max", 500)),
+        "offset d", value=2, step_budget=650, kernel_budget=("max", 500),
+        # A skid-steered turn drags the inner track forward faster than its belt runs (i < 0,
+        # a < 1; the engine's inner track reads a ≈ 0.7 on the plant study's circle): a ≥ 0.5
+        # is i ≥ −1, a ground speed at most twice the belt's. a ≤ 2 (i ≤ 0.5): beyond it a
+        # track spins, and an estimate that follows it commands faster wheels, spinning it
+        # more (the plant study's runs from the paper's pose tipped the robot over with a_max =
+        # 10). γ_p = 0.1: the lumped parameters drift under the estimator's η at 1 (the study).
+        a_min_floor=0.5, defaults=(("a_min", 0.5), ("a_max", 2.0), ("gamma_p", 0.1))),
 )
 NAMES = tuple(law.name for law in LAWS)
 CONTINUOUS = tuple(law.name for law in LAWS if law.closed_loop)  # with a generated closed loop

@@ -41,9 +41,10 @@ extern "C" {
  * then rejects them with TRACKSLIP_E_LAW.  With all compiled in, -Wl,--gc-sections cannot
  * drop any kernel. */
 
-/* Limits: 1 <= a_min < a_max, both finite; tau_max finite and >= 0.  The estimates are
- * kept in a_hat and a_hat_lr in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie
- * in [a_min, a_max] for the corrected law's proof to hold (derive/correction.py). */
+/* Limits: 1 <= a_min < a_max, both finite (the skid law takes a_min < 1, its inner track
+ * braking in a turn: TRACKSLIP_E_A_MIN's text says how far); tau_max finite and >= 0.  The estimates are kept in a_hat and a_hat_lr
+ * in [a_min, a_max] and theta_hat in [1/a_max, 1/a_min]; the true a must lie in
+ * [a_min, a_max] for the corrected law's proof to hold (derive/correction.py). */
 typedef struct {
   trackslip_real a_min;   /* lower bound of a (default TRACKSLIP_A_MIN_DEFAULT) */
   trackslip_real a_max;   /* upper bound of a (default TRACKSLIP_A_MAX_DEFAULT) */

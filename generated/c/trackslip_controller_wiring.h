@@ -83,6 +83,17 @@ static bool trackslip_law_known(int32_t law)
   return known;
 }
 
+/* The least limits->a_min law accepts (trackslip_gen.laws.Law.a_min_floor): 1, a slip
+ * i >= 0, unless the law's tracks may brake (i < 0, a < 1). */
+static trackslip_real trackslip_a_min_floor(int32_t law)
+{
+  trackslip_real least = TRACKSLIP_ONE;
+  if (law == TRACKSLIP_LAW_SKID) {
+    least = 0.5;
+  }
+  return least;
+}
+
 /* The first parameter or gain of law that is invalid (not finite, or not > 0, or < 0 where
  * 0 is allowed), else TRACKSLIP_OK; law is known.  A field another law reads is not tested. */
 static int trackslip_config_error(int32_t law, const trackslip_params* p, const trackslip_gains* gains)
@@ -142,6 +153,12 @@ static int trackslip_config_error(int32_t law, const trackslip_params* p, const 
     rc = TRACKSLIP_E_GAMMA_P;
   }
 #endif
+#if TRACKSLIP_HAS_LAW_SKID
+  if ((rc == TRACKSLIP_OK) && (law == TRACKSLIP_LAW_SKID) &&
+      !((gains->kappa >= TRACKSLIP_ZERO) && ((gains->kappa * TRACKSLIP_ZERO) == TRACKSLIP_ZERO))) {
+    rc = TRACKSLIP_E_KAPPA;
+  }
+#endif
   return rc;
 }
 
@@ -196,6 +213,7 @@ static void trackslip_config_store(trackslip_ctl* ctl, int32_t law, const tracks
     ctl->gains[3] = gains->k4;
     ctl->gains[4] = gains->gamma;
     ctl->gains[5] = gains->gamma_p;
+    ctl->gains[6] = gains->kappa;
   }
 #endif
 }
@@ -485,8 +503,13 @@ static const char* trackslip_error_text(int code)
       text = "gains->gamma_p (adaptation gain) must be finite and >= 0 (0: no adaptation) (law skid)";
       break;
 #endif
+#if TRACKSLIP_HAS_LAW_SKID
+    case TRACKSLIP_E_KAPPA:
+      text = "gains->kappa (prediction-error weight) must be finite and >= 0 (0: tracking errors alone) (law skid)";
+      break;
+#endif
     case TRACKSLIP_E_A_MIN:
-      text = "limits->a_min must be finite and >= 1";
+      text = "limits->a_min must be finite and >= 1 (>= 0.5 for law skid)";
       break;
     case TRACKSLIP_E_A_MAX:
       text = "limits->a_max must be finite and > a_min";

@@ -48,23 +48,24 @@ typedef float trackslip_real;
 #define TRACKSLIP_E_GAMMA (-13) /* gains->gamma (adaptation gain) must be finite and >= 0 (0: no adaptation) */
 #define TRACKSLIP_E_GAMMA2 (-14) /* gains->gamma2 (adaptation gain) must be finite and >= 0 (0: no adaptation) (law corrected) */
 #define TRACKSLIP_E_GAMMA_P (-15) /* gains->gamma_p (adaptation gain) must be finite and >= 0 (0: no adaptation) (law skid) */
-#define TRACKSLIP_E_A_MIN (-16) /* limits->a_min must be finite and >= 1 */
-#define TRACKSLIP_E_A_MAX (-17) /* limits->a_max must be finite and > a_min */
-#define TRACKSLIP_E_TAU_MAX (-18) /* limits->tau_max must be finite and >= 0 */
-#define TRACKSLIP_E_A_HAT (-19) /* a_hat (initial or set) must be finite and in [a_min, a_max] */
-#define TRACKSLIP_E_DT (-20) /* dt must be finite and > 0 */
-#define TRACKSLIP_E_Q (-21) /* the pose q has a NaN or an infinity */
-#define TRACKSLIP_E_XI (-22) /* the wheel speeds xi have a NaN or an infinity */
-#define TRACKSLIP_E_ETA (-23) /* the body velocity eta has a NaN or an infinity */
-#define TRACKSLIP_E_REF (-24) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
-#define TRACKSLIP_E_OUTPUT (-25) /* the result is not finite (or a variance negative): inputs too large for the precision */
-#define TRACKSLIP_E_EST_Q (-26) /* noise->q (process noise) must be finite and >= 0 */
-#define TRACKSLIP_E_SIGMA (-27) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
-#define TRACKSLIP_E_EST_STATE (-28) /* the estimator's initial state s0 must be finite, with theta > 0 */
-#define TRACKSLIP_E_EST_P (-29) /* the initial covariance P0 must be finite and positive definite */
-#define TRACKSLIP_E_GYRO (-30) /* the gyro reading has a NaN or an infinity */
-#define TRACKSLIP_E_FIX (-31) /* the pose fix has a NaN or an infinity */
-#define TRACKSLIP_E_FIX_STAMP (-32) /* the pose fix is not newer than the last one accepted */
+#define TRACKSLIP_E_KAPPA (-16) /* gains->kappa (prediction-error weight) must be finite and >= 0 (0: tracking errors alone) (law skid) */
+#define TRACKSLIP_E_A_MIN (-17) /* limits->a_min must be finite and >= 1 (>= 0.5 for law skid) */
+#define TRACKSLIP_E_A_MAX (-18) /* limits->a_max must be finite and > a_min */
+#define TRACKSLIP_E_TAU_MAX (-19) /* limits->tau_max must be finite and >= 0 */
+#define TRACKSLIP_E_A_HAT (-20) /* a_hat (initial or set) must be finite and in [a_min, a_max] */
+#define TRACKSLIP_E_DT (-21) /* dt must be finite and > 0 */
+#define TRACKSLIP_E_Q (-22) /* the pose q has a NaN or an infinity */
+#define TRACKSLIP_E_XI (-23) /* the wheel speeds xi have a NaN or an infinity */
+#define TRACKSLIP_E_ETA (-24) /* the body velocity eta has a NaN or an infinity */
+#define TRACKSLIP_E_REF (-25) /* the reference (qr, eta_r, deta_r, qr_carry) has a NaN or an infinity */
+#define TRACKSLIP_E_OUTPUT (-26) /* the result is not finite (or a variance negative): inputs too large for the precision */
+#define TRACKSLIP_E_EST_Q (-27) /* noise->q (process noise) must be finite and >= 0 */
+#define TRACKSLIP_E_SIGMA (-28) /* noise->sigma_gyro and noise->sigma_pose must be finite and > 0 */
+#define TRACKSLIP_E_EST_STATE (-29) /* the estimator's initial state s0 must be finite, with theta > 0 */
+#define TRACKSLIP_E_EST_P (-30) /* the initial covariance P0 must be finite and positive definite */
+#define TRACKSLIP_E_GYRO (-31) /* the gyro reading has a NaN or an infinity */
+#define TRACKSLIP_E_FIX (-32) /* the pose fix has a NaN or an infinity */
+#define TRACKSLIP_E_FIX_STAMP (-33) /* the pose fix is not newer than the last one accepted */
 
 /* The control laws, the law argument of trackslip_ctl_init. */
 #define TRACKSLIP_LAW_DERIVED 0 /* the paper's design (9) with the update law solved for in its section 3.2 */
@@ -89,7 +90,7 @@ typedef struct {
 
 /* Controller gains: every value finite and > 0, gamma, gamma2 and gamma_p >= 0 (0: no
  * adaptation; gamma2: read by the corrected law only, gamma_p by the skid law only). */
-#define TRACKSLIP_N_GAINS 7
+#define TRACKSLIP_N_GAINS 8
 typedef struct {
   trackslip_real k1; /* gain of the along-track error e1, 1/s */
   trackslip_real k2; /* gain of the lateral error e2, 1/m^2 */
@@ -98,6 +99,7 @@ typedef struct {
   trackslip_real gamma; /* adaptation gain of a_hat, 1/m^2 */
   trackslip_real gamma2; /* adaptation gain of theta_hat (corrected law only), s */
   trackslip_real gamma_p; /* adaptation gain of the lumped parameters p_hat (skid law only), 1 */
+  trackslip_real kappa; /* weight of each track's slip prediction error a_hat_k s_k - r omega_k in the update of a_hat_lr (skid law only), s */
 } trackslip_gains;
 
 /* The sizes of the estimates kept as arrays (the laws' kernels' ports). */

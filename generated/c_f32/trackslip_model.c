@@ -15,8 +15,8 @@
  *     add 19, cos 2, div 9, mul 52, sin 2, sub 17
  *   trackslip_controller_corrected: 152 operations
  *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
- *   trackslip_controller_skid: 189 operations
- *     add 30, cos 2, div 25, mul 96, neg 13, sin 2, sub 21
+ *   trackslip_controller_skid: 187 operations
+ *     add 32, cos 2, div 15, mul 98, neg 13, sin 2, sub 25
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
  *   trackslip_tracking_error: 11 operations
@@ -81,7 +81,7 @@ static const casadi_int trackslip_model_s3[3] = {4, 1, 1};
 static const casadi_int trackslip_model_s4[3] = {3, 1, 1};
 static const casadi_int trackslip_model_s5[3] = {6, 1, 1};
 static const casadi_int trackslip_model_s6[3] = {12, 1, 1};
-static const casadi_int trackslip_model_s7[3] = {10, 1, 1};
+static const casadi_int trackslip_model_s8[3] = {10, 1, 1};
 
 /* Stands in for a NULL input pointer (CasADi semantics: a missing input is zero) */
 static const casadi_real trackslip_model_zeros[12] = {0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F};
@@ -1506,17 +1506,19 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_corrected_work_bytes(casadi_int *s
   return 0;
 }
 
-/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations
+/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[7], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 187 operations
  *
  * trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
- * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L,
- * a_hat_dot_R, the wheel command xi_d = T(i_hat)^-1 eta_c at a slip estimate per track,
- * e_d (17), xi_dot_d by the chain rule with e_dot_c of P at the measured body velocity eta
- * (exact when d is the ICR's offset x_0), and the torque at zero slip tau = B_bar(0)^-1w,
- * w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the regressor Y of the signals (xi, xi_dot_d)
- * and the 12 lumped parameters' estimates p_hat, p_hat_dot = -gamma_p e_d Y/k4 row by row;
- * it returns tau, (a_hat_dot_L, a_hat_dot_R), p_hat_dot and e = (e_c, e_d). a_hat_lr =
- * (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4, gamma, gamma_p), p = (b, r, m, I, d).
+ * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L, a_hat_dot_R
+ * (composite: the tracking errors and each track's prediction error epsilon_k = a_hat_ks_k
+ * - r omega_k at the measured eta weighted by kappa), the wheel command xi_d = T(i_hat)^-1
+ * eta_c at a slip estimate per track, e_d (17), xi_dot_d by the chain rule with e_dot_c of
+ * P at the measured body velocity eta (exact when d is the ICR's offset x_0), and the
+ * torque at zero slip tau = B_bar(0)^-1w, w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the
+ * regressor Y of the signals (xi, xi_dot_d) and the 12 lumped parameters' estimates p_hat,
+ * p_hat_dot = -gamma_p e_d Y/k4 row by row; it returns tau, (a_hat_dot_L, a_hat_dot_R),
+ * p_hat_dot and e = (e_c, e_d). a_hat_lr = (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4,
+ * gamma, gamma_p, kappa), p = (b, r, m, I, d).
  */
 CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real* a1 = (arg[1] != NULL) ? arg[1] : trackslip_model_zeros;
@@ -1584,207 +1586,206 @@ CASADI_SYMBOL_EXPORT int trackslip_controller_skid(const casadi_real** arg, casa
   const casadi_real t31 = t30 * x6_0;
   const casadi_real x9_1 = a9[1];
   const casadi_real t32 = t31 / x9_1;
-  const casadi_real x8_4 = a8[4];
-  const casadi_real t33 = 0.25F * x8_4;
-  const casadi_real x8_2 = a8[2];
-  const casadi_real t34 = x8_2 * t28;
-  const casadi_real t35 = x4_1 + t34;
-  const casadi_real t36 = t19 * x4_0;
-  const casadi_real x8_1 = a8[1];
-  const casadi_real t37 = t36 * x8_1;
-  const casadi_real t38 = t35 + t37;
+  const casadi_real t33 = 0.5F * x2_1;
   const casadi_real x9_0 = a9[0];
-  const casadi_real t39 = t38 * x9_0;
-  const casadi_real t40 = t17 * t13;
-  const casadi_real t41 = t12 * t10;
-  const casadi_real t42 = t40 + t41;
-  const casadi_real t43 = t42 * x8_0;
-  const casadi_real t44 = t43 + t21;
-  const casadi_real t45 = t44 + t44;
-  const casadi_real t46 = t39 - t45;
-  const casadi_real t47 = t33 * t46;
-  const casadi_real t48 = t42 * x9_0;
-  const casadi_real t49 = t48 * x8_1;
-  const casadi_real t50 = t28 + t28;
-  const casadi_real t51 = t49 - t50;
-  const casadi_real t52 = t47 * t51;
-  const casadi_real t53 = x9_0 * x8_1;
-  const casadi_real t54 = t52 / t53;
-  const casadi_real t55 = t44 / x9_1;
-  const casadi_real t56 = 0.5F * t38;
-  const casadi_real t57 = t56 * x9_0;
-  const casadi_real t58 = t57 / x9_1;
-  const casadi_real t59 = t55 - t58;
-  const casadi_real t60 = t54 * t59;
-  const casadi_real t61 = t32 - t60;
-  const casadi_real t62 = x5_0 * t19;
-  const casadi_real t63 = t62 * x8_1;
+  const casadi_real t34 = t33 * x9_0;
+  const casadi_real t35 = x2_0 - t34;
+  const casadi_real t36 = t35 * x6_0;
+  const casadi_real t37 = x1_0 * x9_1;
+  const casadi_real t38 = t36 - t37;
+  const casadi_real t39 = t38 * t35;
+  const casadi_real x8_6 = a8[6];
+  const casadi_real t40 = t39 * x8_6;
+  const casadi_real x8_4 = a8[4];
+  const casadi_real t41 = t40 * x8_4;
+  const casadi_real t42 = 0.25F * x8_4;
+  const casadi_real x8_2 = a8[2];
+  const casadi_real t43 = x8_2 * t28;
+  const casadi_real t44 = x4_1 + t43;
+  const casadi_real t45 = t19 * x4_0;
+  const casadi_real x8_1 = a8[1];
+  const casadi_real t46 = t45 * x8_1;
+  const casadi_real t47 = t44 + t46;
+  const casadi_real t48 = t47 * x9_0;
+  const casadi_real t49 = t17 * t13;
+  const casadi_real t50 = t12 * t10;
+  const casadi_real t51 = t49 + t50;
+  const casadi_real t52 = t51 * x8_0;
+  const casadi_real t53 = t52 + t21;
+  const casadi_real t54 = t53 + t53;
+  const casadi_real t55 = t48 - t54;
+  const casadi_real t56 = t42 * t55;
+  const casadi_real t57 = t51 * x9_0;
+  const casadi_real t58 = t57 * x8_1;
+  const casadi_real t59 = t28 + t28;
+  const casadi_real t60 = t58 - t59;
+  const casadi_real t61 = t56 * t60;
+  const casadi_real t62 = x9_0 * x8_1;
+  const casadi_real t63 = t61 / t62;
+  const casadi_real t64 = t41 + t63;
+  const casadi_real t65 = t53 / x9_1;
+  const casadi_real t66 = 0.5F * t47;
+  const casadi_real t67 = t66 * x9_0;
+  const casadi_real t68 = t67 / x9_1;
+  const casadi_real t69 = t65 - t68;
+  const casadi_real t70 = t64 * t69;
+  const casadi_real t71 = t32 - t70;
+  const casadi_real t72 = x5_0 * t19;
+  const casadi_real t73 = t72 * x8_1;
   const casadi_real x5_1 = a5[1];
-  const casadi_real t64 = x5_1 + t63;
-  const casadi_real t65 = x4_0 * t28;
-  const casadi_real t66 = t42 * x2_1;
-  const casadi_real t67 = t65 - t66;
-  const casadi_real t68 = t67 * x4_0;
-  const casadi_real t69 = t68 * x8_1;
-  const casadi_real t70 = t64 + t69;
-  const casadi_real t71 = t26 * x8_2;
-  const casadi_real t72 = t71 * t7;
-  const casadi_real t73 = t70 + t72;
-  const casadi_real t74 = 0.5F * t73;
-  const casadi_real t75 = t74 * x6_0;
-  const casadi_real t76 = t75 * x9_0;
-  const casadi_real t77 = t76 / x9_1;
-  const casadi_real t78 = t61 - t77;
+  const casadi_real t74 = x5_1 + t73;
+  const casadi_real t75 = x4_0 * t28;
+  const casadi_real t76 = t51 * x2_1;
+  const casadi_real t77 = t75 - t76;
+  const casadi_real t78 = t77 * x4_0;
+  const casadi_real t79 = t78 * x8_1;
+  const casadi_real t80 = t74 + t79;
+  const casadi_real t81 = t26 * x8_2;
+  const casadi_real t82 = t81 * t7;
+  const casadi_real t83 = t80 + t82;
+  const casadi_real t84 = 0.5F * t83;
+  const casadi_real t85 = t84 * x6_0;
+  const casadi_real t86 = t85 * x9_0;
+  const casadi_real t87 = t86 / x9_1;
+  const casadi_real t88 = t71 - t87;
   const casadi_real x7_4 = a7[4];
-  const casadi_real t79 = x7_4 * t78;
-  const casadi_real t80 = t5 + t79;
-  const casadi_real t81 = t45 + t39;
-  const casadi_real t82 = t33 * t81;
-  const casadi_real t83 = t50 + t49;
-  const casadi_real t84 = t82 * t83;
-  const casadi_real t85 = t84 / t53;
-  const casadi_real t86 = t55 + t58;
-  const casadi_real t87 = t85 * t86;
+  const casadi_real t89 = x7_4 * t88;
+  const casadi_real t90 = t5 + t89;
+  const casadi_real t91 = t54 + t48;
+  const casadi_real t92 = t42 * t91;
+  const casadi_real t93 = t59 + t58;
+  const casadi_real t94 = t92 * t93;
+  const casadi_real t95 = t94 / t62;
+  const casadi_real t96 = x2_0 + t34;
   const casadi_real x6_1 = a6[1];
-  const casadi_real t88 = t30 * x6_1;
-  const casadi_real t89 = t88 / x9_1;
-  const casadi_real t90 = t87 + t89;
-  const casadi_real t91 = t74 * x6_1;
-  const casadi_real t92 = t91 * x9_0;
-  const casadi_real t93 = t92 / x9_1;
-  const casadi_real t94 = t90 + t93;
+  const casadi_real t97 = t96 * x6_1;
+  const casadi_real t98 = x1_1 * x9_1;
+  const casadi_real t99 = t97 - t98;
+  const casadi_real t100 = t99 * t96;
+  const casadi_real t101 = t100 * x8_6;
+  const casadi_real t102 = t101 * x8_4;
+  const casadi_real t103 = t95 - t102;
+  const casadi_real t104 = t65 + t68;
+  const casadi_real t105 = t103 * t104;
+  const casadi_real t106 = t30 * x6_1;
+  const casadi_real t107 = t106 / x9_1;
+  const casadi_real t108 = t105 + t107;
+  const casadi_real t109 = t84 * x6_1;
+  const casadi_real t110 = t109 * x9_0;
+  const casadi_real t111 = t110 / x9_1;
+  const casadi_real t112 = t108 + t111;
   const casadi_real x7_5 = a7[5];
-  const casadi_real t95 = x7_5 * t94;
-  const casadi_real t96 = t80 + t95;
-  const casadi_real t97 = x1_0 * x1_1;
+  const casadi_real t113 = x7_5 * t112;
+  const casadi_real t114 = t90 + t113;
+  const casadi_real t115 = x1_0 * x1_1;
   const casadi_real x7_0 = a7[0];
-  const casadi_real t98 = t97 * x7_0;
-  const casadi_real t99 = t96 + t98;
-  const casadi_real t100 = 0.5F * t42;
+  const casadi_real t116 = t115 * x7_0;
+  const casadi_real t117 = t114 + t116;
+  const casadi_real t118 = 0.5F * t51;
   const casadi_real x8_3 = a8[3];
-  const casadi_real t101 = t100 * x8_3;
-  const casadi_real t102 = t101 * x9_1;
-  const casadi_real t103 = t99 + t102;
-  const casadi_real t104 = t44 * x6_0;
-  const casadi_real t105 = t104 / x9_1;
-  const casadi_real t106 = t56 * x6_0;
-  const casadi_real t107 = t106 * x9_0;
-  const casadi_real t108 = t107 / x9_1;
-  const casadi_real t109 = t105 - t108;
-  const casadi_real t110 = x1_0 - t109;
-  const casadi_real t111 = t110 * x8_3;
-  const casadi_real t112 = t103 - t111;
-  const casadi_real t113 = x8_3 * x9_1;
-  const casadi_real t114 = t113 * t28;
-  const casadi_real t115 = t114 / t53;
-  const casadi_real t116 = t112 - t115;
+  const casadi_real t119 = t118 * x8_3;
+  const casadi_real t120 = t119 * x9_1;
+  const casadi_real t121 = t117 + t120;
+  const casadi_real t122 = t53 * x6_0;
+  const casadi_real t123 = t122 / x9_1;
+  const casadi_real t124 = t66 * x6_0;
+  const casadi_real t125 = t124 * x9_0;
+  const casadi_real t126 = t125 / x9_1;
+  const casadi_real t127 = t123 - t126;
+  const casadi_real t128 = x1_0 - t127;
+  const casadi_real t129 = t128 * x8_3;
+  const casadi_real t130 = t121 - t129;
+  const casadi_real t131 = x8_3 * x9_1;
+  const casadi_real t132 = t131 * t28;
+  const casadi_real t133 = t132 / t62;
+  const casadi_real t134 = t130 - t133;
   const casadi_real x7_8 = a7[8];
-  const casadi_real t117 = x1_0 * x7_8;
+  const casadi_real t135 = x1_0 * x7_8;
   const casadi_real x7_9 = a7[9];
-  const casadi_real t118 = x1_1 * x7_9;
-  const casadi_real t119 = t117 + t118;
-  const casadi_real t120 = x1_0 * x1_0;
+  const casadi_real t136 = x1_1 * x7_9;
+  const casadi_real t137 = t135 + t136;
+  const casadi_real t138 = x1_0 * x1_0;
   const casadi_real x7_6 = a7[6];
-  const casadi_real t121 = x7_6 * t120;
-  const casadi_real t122 = t119 + t121;
+  const casadi_real t139 = x7_6 * t138;
+  const casadi_real t140 = t137 + t139;
   const casadi_real x7_10 = a7[10];
-  const casadi_real t123 = x7_10 * t78;
-  const casadi_real t124 = t122 + t123;
+  const casadi_real t141 = x7_10 * t88;
+  const casadi_real t142 = t140 + t141;
   const casadi_real x7_11 = a7[11];
-  const casadi_real t125 = x7_11 * t94;
-  const casadi_real t126 = t124 + t125;
+  const casadi_real t143 = x7_11 * t112;
+  const casadi_real t144 = t142 + t143;
   const casadi_real x7_7 = a7[7];
-  const casadi_real t127 = t97 * x7_7;
-  const casadi_real t128 = t126 + t127;
-  const casadi_real t129 = t128 + t102;
-  const casadi_real t130 = t129 + t115;
-  const casadi_real t131 = t44 * x6_1;
-  const casadi_real t132 = t131 / x9_1;
-  const casadi_real t133 = t56 * x6_1;
-  const casadi_real t134 = t133 * x9_0;
-  const casadi_real t135 = t134 / x9_1;
-  const casadi_real t136 = t132 + t135;
-  const casadi_real t137 = x1_1 - t136;
-  const casadi_real t138 = t137 * x8_3;
-  const casadi_real t139 = t130 - t138;
-  const casadi_real t140 = -t54;
-  const casadi_real t141 = t110 * x1_0;
-  const casadi_real t142 = t141 * x1_1;
+  const casadi_real t145 = t115 * x7_7;
+  const casadi_real t146 = t144 + t145;
+  const casadi_real t147 = t146 + t120;
+  const casadi_real t148 = t147 + t133;
+  const casadi_real t149 = t53 * x6_1;
+  const casadi_real t150 = t149 / x9_1;
+  const casadi_real t151 = t66 * x6_1;
+  const casadi_real t152 = t151 * x9_0;
+  const casadi_real t153 = t152 / x9_1;
+  const casadi_real t154 = t150 + t153;
+  const casadi_real t155 = x1_1 - t154;
+  const casadi_real t156 = t155 * x8_3;
+  const casadi_real t157 = t148 - t156;
+  const casadi_real t158 = -t64;
   const casadi_real x8_5 = a8[5];
-  const casadi_real t143 = t142 * x8_5;
-  const casadi_real t144 = t143 / x8_3;
-  const casadi_real t145 = -t144;
-  const casadi_real t146 = t141 * x8_5;
-  const casadi_real t147 = t146 / x8_3;
-  const casadi_real t148 = -t147;
-  const casadi_real t149 = t110 * x8_5;
-  const casadi_real t150 = t149 * t3;
-  const casadi_real t151 = t150 / x8_3;
-  const casadi_real t152 = -t151;
-  const casadi_real t153 = t110 * x1_1;
-  const casadi_real t154 = t153 * x8_5;
-  const casadi_real t155 = t154 / x8_3;
-  const casadi_real t156 = -t155;
-  const casadi_real t157 = t110 * t78;
-  const casadi_real t158 = t157 * x8_5;
-  const casadi_real t159 = t158 / x8_3;
-  const casadi_real t160 = -t159;
-  const casadi_real t161 = t110 * t94;
-  const casadi_real t162 = t161 * x8_5;
-  const casadi_real t163 = t162 / x8_3;
-  const casadi_real t164 = -t163;
-  const casadi_real t165 = t137 * x8_5;
-  const casadi_real t166 = t165 * t120;
-  const casadi_real t167 = t166 / x8_3;
+  const casadi_real t159 = t128 * x8_5;
+  const casadi_real t160 = t159 / x8_3;
+  const casadi_real t161 = t160 * x1_0;
+  const casadi_real t162 = t161 * x1_1;
+  const casadi_real t163 = -t162;
+  const casadi_real t164 = -t161;
+  const casadi_real t165 = t160 * t3;
+  const casadi_real t166 = -t165;
+  const casadi_real t167 = t160 * x1_1;
   const casadi_real t168 = -t167;
-  const casadi_real t169 = t137 * x1_0;
-  const casadi_real t170 = t169 * x1_1;
-  const casadi_real t171 = t170 * x8_5;
-  const casadi_real t172 = t171 / x8_3;
-  const casadi_real t173 = -t172;
-  const casadi_real t174 = t169 * x8_5;
-  const casadi_real t175 = t174 / x8_3;
+  const casadi_real t169 = t160 * t88;
+  const casadi_real t170 = -t169;
+  const casadi_real t171 = t160 * t112;
+  const casadi_real t172 = -t171;
+  const casadi_real t173 = t155 * x8_5;
+  const casadi_real t174 = t173 / x8_3;
+  const casadi_real t175 = t174 * t138;
   const casadi_real t176 = -t175;
-  const casadi_real t177 = t137 * x1_1;
-  const casadi_real t178 = t177 * x8_5;
-  const casadi_real t179 = t178 / x8_3;
-  const casadi_real t180 = -t179;
-  const casadi_real t181 = t137 * t78;
-  const casadi_real t182 = t181 * x8_5;
-  const casadi_real t183 = t182 / x8_3;
+  const casadi_real t177 = t174 * x1_0;
+  const casadi_real t178 = t177 * x1_1;
+  const casadi_real t179 = -t178;
+  const casadi_real t180 = -t177;
+  const casadi_real t181 = t174 * x1_1;
+  const casadi_real t182 = -t181;
+  const casadi_real t183 = t174 * t88;
   const casadi_real t184 = -t183;
-  const casadi_real t185 = t137 * t94;
-  const casadi_real t186 = t185 * x8_5;
-  const casadi_real t187 = t186 / x8_3;
-  const casadi_real t188 = -t187;
+  const casadi_real t185 = t174 * t112;
+  const casadi_real t186 = -t185;
   if (res[0] != NULL) {
-    res[0][0] = t116;
-    res[0][1] = t139;
+    res[0][0] = t134;
+    res[0][1] = t157;
   }
   if (res[1] != NULL) {
-    res[1][0] = t140;
-    res[1][1] = t85;
+    res[1][0] = t158;
+    res[1][1] = t103;
   }
   if (res[2] != NULL) {
-    res[2][0] = t145;
-    res[2][1] = t148;
-    res[2][2] = t152;
-    res[2][3] = t156;
-    res[2][4] = t160;
-    res[2][5] = t164;
-    res[2][6] = t168;
-    res[2][7] = t173;
-    res[2][8] = t176;
-    res[2][9] = t180;
+    res[2][0] = t163;
+    res[2][1] = t164;
+    res[2][2] = t166;
+    res[2][3] = t168;
+    res[2][4] = t170;
+    res[2][5] = t172;
+    res[2][6] = t176;
+    res[2][7] = t179;
+    res[2][8] = t180;
+    res[2][9] = t182;
     res[2][10] = t184;
-    res[2][11] = t188;
+    res[2][11] = t186;
   }
   if (res[3] != NULL) {
-    res[3][0] = t42;
+    res[3][0] = t51;
     res[3][1] = t19;
     res[3][2] = t6;
-    res[3][3] = t110;
-    res[3][4] = t137;
+    res[3][3] = t128;
+    res[3][4] = t155;
   }
   (void)iw;
   (void)w;
@@ -1834,7 +1835,8 @@ CASADI_SYMBOL_EXPORT const char* trackslip_controller_skid_name_out(casadi_int i
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_controller_skid_sparsity_in(casadi_int i) {
-  static const casadi_int* const entries[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s5, trackslip_model_s0};
+  static const casadi_int trackslip_model_s7[3] = {7, 1, 1};
+  static const casadi_int* const entries[10] = {trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s4, trackslip_model_s1, trackslip_model_s1, trackslip_model_s1, trackslip_model_s6, trackslip_model_s7, trackslip_model_s0};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 10)) {
     entry = entries[i];
@@ -2698,7 +2700,7 @@ CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_name_out(casadi_int i) {
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_sparsity_in(casadi_int i) {
-  static const casadi_int* const entries[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
+  static const casadi_int* const entries[11] = {trackslip_model_s8, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 11)) {
     entry = entries[i];
@@ -2707,7 +2709,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_sparsity_in(casadi_
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_sparsity_out(casadi_int i) {
-  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  static const casadi_int* const entries[3] = {trackslip_model_s8, trackslip_model_s0, trackslip_model_s1};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
     entry = entries[i];
@@ -3060,7 +3062,7 @@ CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_paper_name_out(casadi_int
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_paper_sparsity_in(casadi_int i) {
-  static const casadi_int* const entries[11] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
+  static const casadi_int* const entries[11] = {trackslip_model_s8, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s0, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 11)) {
     entry = entries[i];
@@ -3069,7 +3071,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_paper_sparsity_in(c
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_paper_sparsity_out(casadi_int i) {
-  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  static const casadi_int* const entries[3] = {trackslip_model_s8, trackslip_model_s0, trackslip_model_s1};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
     entry = entries[i];
@@ -3497,7 +3499,7 @@ CASADI_SYMBOL_EXPORT const char* trackslip_closed_loop_corrected_name_out(casadi
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_corrected_sparsity_in(casadi_int i) {
-  static const casadi_int* const entries[12] = {trackslip_model_s7, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s5, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2, trackslip_model_s3};
+  static const casadi_int* const entries[12] = {trackslip_model_s8, trackslip_model_s2, trackslip_model_s2, trackslip_model_s1, trackslip_model_s2, trackslip_model_s1, trackslip_model_s1, trackslip_model_s5, trackslip_model_s3, trackslip_model_s3, trackslip_model_s2, trackslip_model_s3};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 12)) {
     entry = entries[i];
@@ -3506,7 +3508,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_corrected_sparsity_
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* trackslip_closed_loop_corrected_sparsity_out(casadi_int i) {
-  static const casadi_int* const entries[3] = {trackslip_model_s7, trackslip_model_s0, trackslip_model_s1};
+  static const casadi_int* const entries[3] = {trackslip_model_s8, trackslip_model_s0, trackslip_model_s1};
   const casadi_int* entry = NULL;
   if ((i >= 0) && (i < 3)) {
     entry = entries[i];

@@ -15,8 +15,8 @@
  *     add 19, cos 2, div 9, mul 52, sin 2, sub 17
  *   trackslip_controller_corrected: 152 operations
  *     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
- *   trackslip_controller_skid: 189 operations
- *     add 30, cos 2, div 25, mul 96, neg 13, sin 2, sub 21
+ *   trackslip_controller_skid: 187 operations
+ *     add 32, cos 2, div 15, mul 98, neg 13, sin 2, sub 25
  *   trackslip_reference_ode: 4 operations
  *     cos 1, mul 2, sin 1
  *   trackslip_tracking_error: 11 operations
@@ -218,17 +218,19 @@ int trackslip_controller_corrected_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define trackslip_controller_corrected_SZ_IW 0
 #define trackslip_controller_corrected_SZ_W 0
 
-/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations
+/* trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[7], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 187 operations
  *
  * trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
- * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L,
- * a_hat_dot_R, the wheel command xi_d = T(i_hat)^-1 eta_c at a slip estimate per track,
- * e_d (17), xi_dot_d by the chain rule with e_dot_c of P at the measured body velocity eta
- * (exact when d is the ICR's offset x_0), and the torque at zero slip tau = B_bar(0)^-1w,
- * w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the regressor Y of the signals (xi, xi_dot_d)
- * and the 12 lumped parameters' estimates p_hat, p_hat_dot = -gamma_p e_d Y/k4 row by row;
- * it returns tau, (a_hat_dot_L, a_hat_dot_R), p_hat_dot and e = (e_c, e_d). a_hat_lr =
- * (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4, gamma, gamma_p), p = (b, r, m, I, d).
+ * error e_c (13) of the body point P at the offset d, eta_c (15), a_hat_dot_L, a_hat_dot_R
+ * (composite: the tracking errors and each track's prediction error epsilon_k = a_hat_ks_k
+ * - r omega_k at the measured eta weighted by kappa), the wheel command xi_d = T(i_hat)^-1
+ * eta_c at a slip estimate per track, e_d (17), xi_dot_d by the chain rule with e_dot_c of
+ * P at the measured body velocity eta (exact when d is the ICR's offset x_0), and the
+ * torque at zero slip tau = B_bar(0)^-1w, w = -k4 e_d + k4 T(0)^Tc + Y p_hat with the
+ * regressor Y of the signals (xi, xi_dot_d) and the 12 lumped parameters' estimates p_hat,
+ * p_hat_dot = -gamma_p e_d Y/k4 row by row; it returns tau, (a_hat_dot_L, a_hat_dot_R),
+ * p_hat_dot and e = (e_c, e_d). a_hat_lr = (a_hat_L, a_hat_R), gains = (k1, k2, k3, k4,
+ * gamma, gamma_p, kappa), p = (b, r, m, I, d).
  */
 int trackslip_controller_skid(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int trackslip_controller_skid_checkout(void);

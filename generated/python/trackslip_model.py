@@ -14,8 +14,8 @@
 #     add 19, cos 2, div 9, mul 52, sin 2, sub 17
 #   controller_corrected (trackslip_controller_corrected): 152 operations
 #     add 29, cos 2, div 13, mul 85, neg 1, sin 2, sub 20
-#   controller_skid (trackslip_controller_skid): 189 operations
-#     add 30, cos 2, div 25, mul 96, neg 13, sin 2, sub 21
+#   controller_skid (trackslip_controller_skid): 187 operations
+#     add 32, cos 2, div 15, mul 98, neg 13, sin 2, sub 25
 #   reference_ode (trackslip_reference_ode): 4 operations
 #     cos 1, mul 2, sin 1
 #   tracking_error (trackslip_tracking_error): 11 operations
@@ -57,7 +57,7 @@ KERNELS = {
     "trackslip_controller": ("controller", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('gains', 5), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('e', 5))),
     "trackslip_controller_paper": ("controller_paper", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('gains', 5), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('e', 5))),
     "trackslip_controller_corrected": ("controller_corrected", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat', 1), ('theta_hat', 1), ('gains', 6), ('p', 4)), (('tau', 2), ('a_hat_dot', 1), ('theta_hat_dot', 1), ('e', 5))),
-    "trackslip_controller_skid": ("controller_skid", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat_lr', 2), ('p_hat', 12), ('gains', 6), ('p', 5)), (('tau', 2), ('a_hat_lr_dot', 2), ('p_hat_dot', 12), ('e', 5))),
+    "trackslip_controller_skid": ("controller_skid", (('q', 3), ('xi', 2), ('eta', 2), ('qr', 3), ('eta_r', 2), ('deta_r', 2), ('a_hat_lr', 2), ('p_hat', 12), ('gains', 7), ('p', 5)), (('tau', 2), ('a_hat_lr_dot', 2), ('p_hat_dot', 12), ('e', 5))),
     "trackslip_reference_ode": ("reference_ode", (('qr', 3), ('eta_r', 2)), (('qr_dot', 3),)),
     "trackslip_tracking_error": ("tracking_error", (('q', 3), ('qr', 3)), (('e', 3),)),
     "trackslip_body_velocity": ("body_velocity", (('xi', 2), ('i', 1), ('p', 4)), (('eta', 2),)),
@@ -771,16 +771,18 @@ def controller_corrected(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayL
 
 
 def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, eta_r: ArrayLike, deta_r: ArrayLike, a_hat_lr: ArrayLike, p_hat: ArrayLike, gains: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[6], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 189 operations.
+    """trackslip_controller_skid: (q[3], xi[2], eta[2], qr[3], eta_r[2], deta_r[2], a_hat_lr[2], p_hat[12], gains[7], p[5]) -> (tau[2], a_hat_lr_dot[2], p_hat_dot[12], e[5]); 187 operations.
 
     trackslip-gen's skid controller (derive/skid_control.py, not in the paper): the pose
-    error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R, the wheel
-    command ξ_d = T(î)⁻¹η_c at a slip estimate per track, e_d (17), ξ̇_d by the chain rule
-    with ė_c of P at the measured body velocity η (exact when d is the ICR's offset x_0),
-    and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4 T(0)ᵀc + Y p̂ with the
-    regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped parameters' estimates p̂, p̂̇ =
-    −γ_p e_d Y/k4 row by row; it returns τ, (â̇_L, â̇_R), p̂̇ and e = (e_c, e_d). a_hat_lr =
-    (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p), p = (b, r, m, I, d).
+    error e_c (13) of the body point P at the offset d, η_c (15), â̇_L, â̇_R (composite: the
+    tracking errors and each track's prediction error ε_k = â_ks_k − rω_k at the measured η
+    weighted by κ), the wheel command ξ_d = T(î)⁻¹η_c at a slip estimate per track, e_d
+    (17), ξ̇_d by the chain rule with ė_c of P at the measured body velocity η (exact when d
+    is the ICR's offset x_0), and the torque at zero slip τ = B̄(0)⁻¹w, w = −k4 e_d + k4
+    T(0)ᵀc + Y p̂ with the regressor Y of the signals (ξ, ξ̇_d) and the 12 lumped
+    parameters' estimates p̂, p̂̇ = −γ_p e_d Y/k4 row by row; it returns τ, (â̇_L, â̇_R),
+    p̂̇ and e = (e_c, e_d). a_hat_lr = (â_L, â_R), gains = (k1, k2, k3, k4, γ, γ_p, κ), p =
+    (b, r, m, I, d).
     """
     _x0_0, _x0_1, _x0_2 = _array(q, "controller_skid", "q", (3,))
     _x1_0, _x1_1 = _array(xi, "controller_skid", "xi", (2,))
@@ -790,7 +792,7 @@ def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, 
     _x5_0, _x5_1 = _array(deta_r, "controller_skid", "deta_r", (2,))
     _x6_0, _x6_1 = _array(a_hat_lr, "controller_skid", "a_hat_lr", (2,))
     _x7_0, _x7_1, _x7_2, _x7_3, _x7_4, _x7_5, _x7_6, _x7_7, _x7_8, _x7_9, _x7_10, _x7_11 = _array(p_hat, "controller_skid", "p_hat", (12,))
-    _x8_0, _x8_1, _x8_2, _x8_3, _x8_4, _x8_5 = _array(gains, "controller_skid", "gains", (6,))
+    _x8_0, _x8_1, _x8_2, _x8_3, _x8_4, _x8_5, _x8_6 = _array(gains, "controller_skid", "gains", (7,))
     _x9_0, _x9_1, _, _, _x9_4 = _array(p, "controller_skid", "p", (5,))
     _t0 = _x1_0 * _x7_1
     _t1 = _x1_1 * _x7_3
@@ -825,163 +827,161 @@ def controller_skid(q: ArrayLike, xi: ArrayLike, eta: ArrayLike, qr: ArrayLike, 
     _t30 = _t25 - _t29
     _t31 = _t30 * _x6_0
     _t32 = _t31 / _x9_1
-    _t33 = 0.25 * _x8_4
-    _t34 = _x8_2 * _t28
-    _t35 = _x4_1 + _t34
-    _t36 = _t19 * _x4_0
-    _t37 = _t36 * _x8_1
-    _t38 = _t35 + _t37
-    _t39 = _t38 * _x9_0
-    _t40 = _t17 * _t13
-    _t41 = _t12 * _t10
-    _t42 = _t40 + _t41
-    _t43 = _t42 * _x8_0
-    _t44 = _t43 + _t21
-    _t45 = _t44 + _t44
-    _t46 = _t39 - _t45
-    _t47 = _t33 * _t46
-    _t48 = _t42 * _x9_0
-    _t49 = _t48 * _x8_1
-    _t50 = _t28 + _t28
-    _t51 = _t49 - _t50
-    _t52 = _t47 * _t51
-    _t53 = _x9_0 * _x8_1
-    _t54 = _t52 / _t53
-    _t55 = _t44 / _x9_1
-    _t56 = 0.5 * _t38
-    _t57 = _t56 * _x9_0
-    _t58 = _t57 / _x9_1
-    _t59 = _t55 - _t58
-    _t60 = _t54 * _t59
-    _t61 = _t32 - _t60
-    _t62 = _x5_0 * _t19
-    _t63 = _t62 * _x8_1
-    _t64 = _x5_1 + _t63
-    _t65 = _x4_0 * _t28
-    _t66 = _t42 * _x2_1
-    _t67 = _t65 - _t66
-    _t68 = _t67 * _x4_0
-    _t69 = _t68 * _x8_1
-    _t70 = _t64 + _t69
-    _t71 = _t26 * _x8_2
-    _t72 = _t71 * _t7
-    _t73 = _t70 + _t72
-    _t74 = 0.5 * _t73
-    _t75 = _t74 * _x6_0
-    _t76 = _t75 * _x9_0
-    _t77 = _t76 / _x9_1
-    _t78 = _t61 - _t77
-    _t79 = _x7_4 * _t78
-    _t80 = _t5 + _t79
-    _t81 = _t45 + _t39
-    _t82 = _t33 * _t81
-    _t83 = _t50 + _t49
-    _t84 = _t82 * _t83
-    _t85 = _t84 / _t53
-    _t86 = _t55 + _t58
-    _t87 = _t85 * _t86
-    _t88 = _t30 * _x6_1
-    _t89 = _t88 / _x9_1
-    _t90 = _t87 + _t89
-    _t91 = _t74 * _x6_1
-    _t92 = _t91 * _x9_0
-    _t93 = _t92 / _x9_1
-    _t94 = _t90 + _t93
-    _t95 = _x7_5 * _t94
-    _t96 = _t80 + _t95
-    _t97 = _x1_0 * _x1_1
-    _t98 = _t97 * _x7_0
-    _t99 = _t96 + _t98
-    _t100 = 0.5 * _t42
-    _t101 = _t100 * _x8_3
-    _t102 = _t101 * _x9_1
-    _t103 = _t99 + _t102
-    _t104 = _t44 * _x6_0
-    _t105 = _t104 / _x9_1
-    _t106 = _t56 * _x6_0
-    _t107 = _t106 * _x9_0
-    _t108 = _t107 / _x9_1
-    _t109 = _t105 - _t108
-    _t110 = _x1_0 - _t109
-    _t111 = _t110 * _x8_3
-    _t112 = _t103 - _t111
-    _t113 = _x8_3 * _x9_1
-    _t114 = _t113 * _t28
-    _t115 = _t114 / _t53
-    _t116 = _t112 - _t115
-    _t117 = _x1_0 * _x7_8
-    _t118 = _x1_1 * _x7_9
-    _t119 = _t117 + _t118
-    _t120 = _x1_0 * _x1_0
-    _t121 = _x7_6 * _t120
-    _t122 = _t119 + _t121
-    _t123 = _x7_10 * _t78
-    _t124 = _t122 + _t123
-    _t125 = _x7_11 * _t94
-    _t126 = _t124 + _t125
-    _t127 = _t97 * _x7_7
-    _t128 = _t126 + _t127
-    _t129 = _t128 + _t102
-    _t130 = _t129 + _t115
-    _t131 = _t44 * _x6_1
-    _t132 = _t131 / _x9_1
-    _t133 = _t56 * _x6_1
-    _t134 = _t133 * _x9_0
-    _t135 = _t134 / _x9_1
-    _t136 = _t132 + _t135
-    _t137 = _x1_1 - _t136
-    _t138 = _t137 * _x8_3
-    _t139 = _t130 - _t138
-    _t140 = -_t54
-    _t141 = _t110 * _x1_0
-    _t142 = _t141 * _x1_1
-    _t143 = _t142 * _x8_5
-    _t144 = _t143 / _x8_3
-    _t145 = -_t144
-    _t146 = _t141 * _x8_5
-    _t147 = _t146 / _x8_3
-    _t148 = -_t147
-    _t149 = _t110 * _x8_5
-    _t150 = _t149 * _t3
-    _t151 = _t150 / _x8_3
-    _t152 = -_t151
-    _t153 = _t110 * _x1_1
-    _t154 = _t153 * _x8_5
-    _t155 = _t154 / _x8_3
-    _t156 = -_t155
-    _t157 = _t110 * _t78
-    _t158 = _t157 * _x8_5
-    _t159 = _t158 / _x8_3
-    _t160 = -_t159
-    _t161 = _t110 * _t94
-    _t162 = _t161 * _x8_5
-    _t163 = _t162 / _x8_3
-    _t164 = -_t163
-    _t165 = _t137 * _x8_5
-    _t166 = _t165 * _t120
-    _t167 = _t166 / _x8_3
+    _t33 = 0.5 * _x2_1
+    _t34 = _t33 * _x9_0
+    _t35 = _x2_0 - _t34
+    _t36 = _t35 * _x6_0
+    _t37 = _x1_0 * _x9_1
+    _t38 = _t36 - _t37
+    _t39 = _t38 * _t35
+    _t40 = _t39 * _x8_6
+    _t41 = _t40 * _x8_4
+    _t42 = 0.25 * _x8_4
+    _t43 = _x8_2 * _t28
+    _t44 = _x4_1 + _t43
+    _t45 = _t19 * _x4_0
+    _t46 = _t45 * _x8_1
+    _t47 = _t44 + _t46
+    _t48 = _t47 * _x9_0
+    _t49 = _t17 * _t13
+    _t50 = _t12 * _t10
+    _t51 = _t49 + _t50
+    _t52 = _t51 * _x8_0
+    _t53 = _t52 + _t21
+    _t54 = _t53 + _t53
+    _t55 = _t48 - _t54
+    _t56 = _t42 * _t55
+    _t57 = _t51 * _x9_0
+    _t58 = _t57 * _x8_1
+    _t59 = _t28 + _t28
+    _t60 = _t58 - _t59
+    _t61 = _t56 * _t60
+    _t62 = _x9_0 * _x8_1
+    _t63 = _t61 / _t62
+    _t64 = _t41 + _t63
+    _t65 = _t53 / _x9_1
+    _t66 = 0.5 * _t47
+    _t67 = _t66 * _x9_0
+    _t68 = _t67 / _x9_1
+    _t69 = _t65 - _t68
+    _t70 = _t64 * _t69
+    _t71 = _t32 - _t70
+    _t72 = _x5_0 * _t19
+    _t73 = _t72 * _x8_1
+    _t74 = _x5_1 + _t73
+    _t75 = _x4_0 * _t28
+    _t76 = _t51 * _x2_1
+    _t77 = _t75 - _t76
+    _t78 = _t77 * _x4_0
+    _t79 = _t78 * _x8_1
+    _t80 = _t74 + _t79
+    _t81 = _t26 * _x8_2
+    _t82 = _t81 * _t7
+    _t83 = _t80 + _t82
+    _t84 = 0.5 * _t83
+    _t85 = _t84 * _x6_0
+    _t86 = _t85 * _x9_0
+    _t87 = _t86 / _x9_1
+    _t88 = _t71 - _t87
+    _t89 = _x7_4 * _t88
+    _t90 = _t5 + _t89
+    _t91 = _t54 + _t48
+    _t92 = _t42 * _t91
+    _t93 = _t59 + _t58
+    _t94 = _t92 * _t93
+    _t95 = _t94 / _t62
+    _t96 = _x2_0 + _t34
+    _t97 = _t96 * _x6_1
+    _t98 = _x1_1 * _x9_1
+    _t99 = _t97 - _t98
+    _t100 = _t99 * _t96
+    _t101 = _t100 * _x8_6
+    _t102 = _t101 * _x8_4
+    _t103 = _t95 - _t102
+    _t104 = _t65 + _t68
+    _t105 = _t103 * _t104
+    _t106 = _t30 * _x6_1
+    _t107 = _t106 / _x9_1
+    _t108 = _t105 + _t107
+    _t109 = _t84 * _x6_1
+    _t110 = _t109 * _x9_0
+    _t111 = _t110 / _x9_1
+    _t112 = _t108 + _t111
+    _t113 = _x7_5 * _t112
+    _t114 = _t90 + _t113
+    _t115 = _x1_0 * _x1_1
+    _t116 = _t115 * _x7_0
+    _t117 = _t114 + _t116
+    _t118 = 0.5 * _t51
+    _t119 = _t118 * _x8_3
+    _t120 = _t119 * _x9_1
+    _t121 = _t117 + _t120
+    _t122 = _t53 * _x6_0
+    _t123 = _t122 / _x9_1
+    _t124 = _t66 * _x6_0
+    _t125 = _t124 * _x9_0
+    _t126 = _t125 / _x9_1
+    _t127 = _t123 - _t126
+    _t128 = _x1_0 - _t127
+    _t129 = _t128 * _x8_3
+    _t130 = _t121 - _t129
+    _t131 = _x8_3 * _x9_1
+    _t132 = _t131 * _t28
+    _t133 = _t132 / _t62
+    _t134 = _t130 - _t133
+    _t135 = _x1_0 * _x7_8
+    _t136 = _x1_1 * _x7_9
+    _t137 = _t135 + _t136
+    _t138 = _x1_0 * _x1_0
+    _t139 = _x7_6 * _t138
+    _t140 = _t137 + _t139
+    _t141 = _x7_10 * _t88
+    _t142 = _t140 + _t141
+    _t143 = _x7_11 * _t112
+    _t144 = _t142 + _t143
+    _t145 = _t115 * _x7_7
+    _t146 = _t144 + _t145
+    _t147 = _t146 + _t120
+    _t148 = _t147 + _t133
+    _t149 = _t53 * _x6_1
+    _t150 = _t149 / _x9_1
+    _t151 = _t66 * _x6_1
+    _t152 = _t151 * _x9_0
+    _t153 = _t152 / _x9_1
+    _t154 = _t150 + _t153
+    _t155 = _x1_1 - _t154
+    _t156 = _t155 * _x8_3
+    _t157 = _t148 - _t156
+    _t158 = -_t64
+    _t159 = _t128 * _x8_5
+    _t160 = _t159 / _x8_3
+    _t161 = _t160 * _x1_0
+    _t162 = _t161 * _x1_1
+    _t163 = -_t162
+    _t164 = -_t161
+    _t165 = _t160 * _t3
+    _t166 = -_t165
+    _t167 = _t160 * _x1_1
     _t168 = -_t167
-    _t169 = _t137 * _x1_0
-    _t170 = _t169 * _x1_1
-    _t171 = _t170 * _x8_5
-    _t172 = _t171 / _x8_3
-    _t173 = -_t172
-    _t174 = _t169 * _x8_5
-    _t175 = _t174 / _x8_3
+    _t169 = _t160 * _t88
+    _t170 = -_t169
+    _t171 = _t160 * _t112
+    _t172 = -_t171
+    _t173 = _t155 * _x8_5
+    _t174 = _t173 / _x8_3
+    _t175 = _t174 * _t138
     _t176 = -_t175
-    _t177 = _t137 * _x1_1
-    _t178 = _t177 * _x8_5
-    _t179 = _t178 / _x8_3
-    _t180 = -_t179
-    _t181 = _t137 * _t78
-    _t182 = _t181 * _x8_5
-    _t183 = _t182 / _x8_3
+    _t177 = _t174 * _x1_0
+    _t178 = _t177 * _x1_1
+    _t179 = -_t178
+    _t180 = -_t177
+    _t181 = _t174 * _x1_1
+    _t182 = -_t181
+    _t183 = _t174 * _t88
     _t184 = -_t183
-    _t185 = _t137 * _t94
-    _t186 = _t185 * _x8_5
-    _t187 = _t186 / _x8_3
-    _t188 = -_t187
-    return np.array([_t116, _t139]), np.array([_t140, _t85]), np.array([_t145, _t148, _t152, _t156, _t160, _t164, _t168, _t173, _t176, _t180, _t184, _t188]), np.array([_t42, _t19, _t6, _t110, _t137])
+    _t185 = _t174 * _t112
+    _t186 = -_t185
+    return np.array([_t134, _t157]), np.array([_t158, _t103]), np.array([_t163, _t164, _t166, _t168, _t170, _t172, _t176, _t179, _t180, _t182, _t184, _t186]), np.array([_t51, _t19, _t6, _t128, _t155])
 
 
 def reference_ode(qr: ArrayLike, eta_r: ArrayLike) -> np.ndarray:

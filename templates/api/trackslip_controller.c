@@ -42,7 +42,7 @@ static int trackslip_init_error(int32_t law, const trackslip_params* p,
   }
   if (rc != TRACKSLIP_OK) {
     /* the law, a parameter or a gain */
-  } else if (!(trackslip_finite(limits->a_min) && (limits->a_min >= TRACKSLIP_ONE))) {
+  } else if (!(trackslip_finite(limits->a_min) && (limits->a_min >= trackslip_a_min_floor(law)))) {
     rc = TRACKSLIP_E_A_MIN;
   } else if (!(trackslip_finite(limits->a_max) && (limits->a_max > limits->a_min))) {
     rc = TRACKSLIP_E_A_MAX;

@@ -19,7 +19,7 @@ UNIT_FILES = (f"{layout.API_CONFIG_BASENAME}.h", f"{layout.EST_CONFIG_BASENAME}.
 LATE_N = 128  # TRACKSLIP_EST_LATE_N's default
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_D", "E_K1", "E_K2",
-     "E_K3", "E_K4", "E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_A_MIN", "E_A_MAX", "E_TAU_MAX",
+     "E_K3", "E_K4", "E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_KAPPA", "E_A_MIN", "E_A_MAX", "E_TAU_MAX",
      "E_A_HAT", "E_DT", "E_Q", "E_XI", "E_ETA", "E_REF", "E_OUTPUT", "E_EST_Q", "E_SIGMA",
      "E_EST_STATE", "E_EST_P", "E_GYRO", "E_FIX", "E_FIX_STAMP"])}
 # the codes trackslip_ctl_init and _step return (the estimator's follow E_OUTPUT)
@@ -49,11 +49,11 @@ class Api:
 
         self.Params = struct("Params", [(n, real) for n in ("b", "r", "m", "I", "d")])
         self.Gains = struct("Gains", [(n, real) for n in ("k1", "k2", "k3", "k4", "gamma", "gamma2",
-                                                          "gamma_p")])
+                                                          "gamma_p", "kappa")])
         self.Limits = struct("Limits", [(n, real) for n in ("a_min", "a_max", "tau_max")])
         self.Reference = struct("Reference", [("qr", real * 3), ("eta_r", real * 2),
                                               ("deta_r", real * 2), ("qr_carry", real * 3)])
-        self.Ctl = struct("Ctl", [("p", real * 5), ("gains", real * 7), ("a_min", real),
+        self.Ctl = struct("Ctl", [("p", real * 5), ("gains", real * 8), ("a_min", real),
                                   ("a_max", real), ("tau_max", real), ("theta_min", real),
                                   ("theta_max", real), ("a_hat", real), ("a_hat_dot", real),
                                   ("theta_hat", real), ("theta_hat_dot", real),

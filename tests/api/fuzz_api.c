@@ -113,6 +113,7 @@ static trackslip_gains random_gains(unsigned percent_special)
     g.gamma = maybe(0.5, 20, percent_special);
     g.gamma2 = maybe(0.01, 20, percent_special);
     g.gamma_p = maybe(0.01, 20, percent_special);
+    g.kappa = chance(10) ? 0 : maybe(0.01, 20, percent_special);
     return g;
 }
 
@@ -138,7 +139,9 @@ static int expected_init(int32_t law, const trackslip_params* p, const trackslip
     if (!(isfinite(g->gamma) && g->gamma >= 0)) return TRACKSLIP_E_GAMMA; /* 0: no adaptation */
     if (law == TRACKSLIP_LAW_CORRECTED && !(isfinite(g->gamma2) && g->gamma2 >= 0)) return TRACKSLIP_E_GAMMA2;
     if (law == TRACKSLIP_LAW_SKID && !(isfinite(g->gamma_p) && g->gamma_p >= 0)) return TRACKSLIP_E_GAMMA_P;
-    if (!(isfinite(l->a_min) && l->a_min >= 1)) return TRACKSLIP_E_A_MIN;
+    if (law == TRACKSLIP_LAW_SKID && !(isfinite(g->kappa) && g->kappa >= 0)) return TRACKSLIP_E_KAPPA;
+    /* the skid law's inner track brakes in a turn: a >= 0.5, the others' a >= 1 */
+    if (!(isfinite(l->a_min) && l->a_min >= (law == TRACKSLIP_LAW_SKID ? 0.5 : 1))) return TRACKSLIP_E_A_MIN;
     if (!(isfinite(l->a_max) && l->a_max > l->a_min)) return TRACKSLIP_E_A_MAX;
     if (!(isfinite(l->tau_max) && l->tau_max >= 0)) return TRACKSLIP_E_TAU_MAX;
     if (!(isfinite(a0) && a0 >= l->a_min && a0 <= l->a_max)) return TRACKSLIP_E_A_HAT;
@@ -170,7 +173,7 @@ static int init_copied(const trackslip_ctl* c, int32_t law, const trackslip_para
     const int skid = law == TRACKSLIP_LAW_SKID;
     const trackslip_real sixth = law == TRACKSLIP_LAW_CORRECTED ? g->gamma2 : skid ? g->gamma_p : 0;
     const trackslip_real want_p[] = {p->b, p->r, p->m, p->I, skid ? p->d : 0};
-    const trackslip_real want_gains[] = {g->k1, g->k2, g->k3, g->k4, g->gamma, sixth, 0};
+    const trackslip_real want_gains[] = {g->k1, g->k2, g->k3, g->k4, g->gamma, sixth, skid ? g->kappa : 0, 0};
     const trackslip_real one = 1;
     return sizeof want_p == sizeof c->p && sizeof want_gains == sizeof c->gains &&
            memcmp(want_p, c->p, sizeof c->p) == 0 && memcmp(want_gains, c->gains, sizeof c->gains) == 0 &&
@@ -196,7 +199,7 @@ static void fuzz_init(long it)
     int rc, expected;
     switch (rnd() % 4u) {
     case 0: l.a_min = special(); break;
-    case 1: l.a_min = uniform(0.5, 1.0); break;
+    case 1: l.a_min = uniform(0.3, 1.0); break; /* the skid law takes a_min >= 0.5 */
     default: l.a_min = uniform(1.0, 3.0);
     }
     switch (rnd() % 4u) {

@@ -14,7 +14,8 @@ from trackslip_gen.sim.run import simulate
 P = (0.65, 0.35, 0.8, 0.0608)
 GAINS = (6.0, 8.0, 6.0, 10.0, 10.0)
 GAMMA2 = 10.0
-D, GAMMA_P = 0.1, 4.0  # the skid law's tracked point and lumped-parameter gain
+D, GAMMA_P, KAPPA = 0.1, 4.0, 3.0  # the skid law's tracked point, lumped-parameter gain and
+# prediction-error weight
 LIMITS = (1.0, 10.0, 0.0)
 Q, XI, ETA = (0.1, -0.9, 0.4), (1.2, 1.3), (0.45, 0.1)
 QR, ETA_R = (0.0, 0.05, 0.1), (0.5, 0.3)
@@ -27,7 +28,7 @@ def kernel(api, ctl, q=Q, xi=XI, eta=ETA, qr=QR, eta_r=ETA_R, deta_r=(0.0, 0.0))
     inputs = [np.array(v) for v in (q, xi, eta, qr, eta_r, deta_r)]
     if ctl.law == LAWS["skid"]:
         return api.kernels["skid"](*inputs, np.array(ctl.a_hat_lr[:]), np.array(ctl.p_hat[:]),
-                                   np.array(ctl.gains[:6]), np.array(ctl.p[:5]))
+                                   np.array(ctl.gains[:7]), np.array(ctl.p[:5]))
     if ctl.law == LAWS["corrected"]:
         return api.kernels["corrected"](*inputs, ctl.a_hat, ctl.theta_hat, np.array(ctl.gains[:6]),
                                         np.array(ctl.p[:4]))
@@ -35,14 +36,15 @@ def kernel(api, ctl, q=Q, xi=XI, eta=ETA, qr=QR, eta_r=ETA_R, deta_r=(0.0, 0.0))
 
 
 def ready(api, limits=LIMITS, a_hat0=1.0, law="derived", gamma2=GAMMA2):
-    rc, ctl = api.init((*P, D), (*GAINS, gamma2, GAMMA_P), limits, a_hat0, law)
+    rc, ctl = api.init((*P, D), (*GAINS, gamma2, GAMMA_P, KAPPA), limits, a_hat0, law)
     assert rc == CODES["OK"] == ctl.status and ctl.a_hat == a_hat0 and ctl.law == LAWS[law]
     return ctl
 
 
 # what init keeps of p and gains: the fields the law reads, in their order, then zeros
-KEPT = {"derived": ((*P, 0.0), (*GAINS, 0.0, 0.0)), "corrected": ((*P, 0.0), (*GAINS, GAMMA2, 0.0)),
-        "skid": ((*P, D), (*GAINS, GAMMA_P, 0.0))}
+KEPT = {"derived": ((*P, 0.0), (*GAINS, 0.0, 0.0, 0.0)),
+        "corrected": ((*P, 0.0), (*GAINS, GAMMA2, 0.0, 0.0)),
+        "skid": ((*P, D), (*GAINS, GAMMA_P, KAPPA, 0.0))}
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -58,16 +60,17 @@ def test_init_copies_every_value(api, law):
 
 
 FIELDS = [("p", k, f"E_{n}") for k, n in enumerate("BRMID")] + [
-    ("gains", k, f"E_{n}") for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA", "GAMMA2", "GAMMA_P"])]
-READ_BY = {"E_GAMMA2": "corrected", "E_D": "skid", "E_GAMMA_P": "skid"}  # else by every law
-ZERO_ALLOWED = {"E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_D"}  # no adaptation; the body origin
+    ("gains", k, f"E_{n}")
+    for k, n in enumerate(["K1", "K2", "K3", "K4", "GAMMA", "GAMMA2", "GAMMA_P", "KAPPA"])]
+READ_BY = {"E_GAMMA2": "corrected", "E_D": "skid", "E_GAMMA_P": "skid", "E_KAPPA": "skid"}  # else all
+ZERO_ALLOWED = {"E_GAMMA", "E_GAMMA2", "E_GAMMA_P", "E_KAPPA", "E_D"}  # no adaptation; the origin
 
 
 @pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("where, index, code", FIELDS)
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
 def test_init_rejects_each_non_positive_or_non_finite_value(api, where, index, code, bad, law):
-    values = {"p": [*P, D], "gains": [*GAINS, GAMMA2, GAMMA_P]}
+    values = {"p": [*P, D], "gains": [*GAINS, GAMMA2, GAMMA_P, KAPPA]}
     values[where][index] = bad
     rc, ctl = api.init(values["p"], values["gains"], LIMITS, 1.0, law)
     if READ_BY.get(code, law) != law:  # a field this law does not read: not checked, not kept
@@ -106,6 +109,17 @@ def test_init_checks_the_limits_and_the_initial_estimate(api, limits, a_hat0, co
     rc, ctl = api.init(P, GAINS, limits, a_hat0)
     assert rc == ctl.status == CODES[code]
     assert (ctl.magic != 0) == (code == "OK")
+
+
+@pytest.mark.parametrize("a_min, law, code", [
+    (0.5, "skid", "OK"), (0.499, "skid", "E_A_MIN"), (0.75, "derived", "E_A_MIN"),
+    (0.75, "corrected", "E_A_MIN"), (math.nan, "skid", "E_A_MIN")])
+def test_only_the_skid_law_takes_a_braking_track(api, a_min, law, code):
+    """a < 1 (i < 0: the inner track of a skid-steered turn) down to the skid law's 0.5."""
+    rc, ctl = api.init((*P, D), (*GAINS, GAMMA2, GAMMA_P, KAPPA), (a_min, 2.0, 0.0), 1.0, law)
+    assert rc == ctl.status == CODES[code]
+    if code == "OK":
+        assert ctl.a_min == a_min and ctl.theta_max == pytest.approx(1 / a_min)
 
 
 def test_every_code_has_a_message(api):
@@ -153,12 +167,13 @@ def test_skid_step_is_its_kernel_then_euler_with_a_projection_per_track(api):
     for j in range(12):
         ctl.p_hat[j] = 0.1 * j - 0.4
     ref = api.reference(QR, ETA_R)
-    tau, a_rate, p_rate, e = kernel(api, ctl)
+    slow = (0.1, 0.1)  # tracks slower than their belts at these estimates: both pulled up
+    tau, a_rate, p_rate, e = kernel(api, ctl, eta=slow)
     a_rate, p_rate = np.ravel(a_rate), np.ravel(p_rate)
     assert 1.0 < 1.0 + DT * a_rate[0] < 2.0005 < 2.0 + DT * a_rate[1]  # L inside, R projected
     before = snapshot(ctl)
     a_hat_lr, p_hat = np.array(ctl.a_hat_lr[:]), np.array(ctl.p_hat[:])
-    rc, got_tau, got_e = api.step(ctl, Q, XI, ETA, ref, DT)
+    rc, got_tau, got_e = api.step(ctl, Q, XI, slow, ref, DT)
     assert rc == CODES["OK"] == ctl.status and snapshot(ctl) != before
     np.testing.assert_array_equal(got_tau, np.ravel(tau))
     np.testing.assert_array_equal(got_e, np.ravel(e))

@@ -14,6 +14,7 @@ import pytest
 
 from trackslip_gen import bench
 from trackslip_gen.bench import estimation, sampling
+from trackslip_gen.laws import BY_NAME
 from trackslip_gen.sim import config
 
 SHORT = ["sim.t_end=1.2", "slip.t_on=0.4", "slip.t_off=0.8"]  # three slip segments, as in 80 s
@@ -82,13 +83,14 @@ def test_the_plant_study_row_of_the_skid_law_carries_its_two_slip_estimates(monk
     assert not row["diverged"]
     (segment,) = row["segments"]
     assert segment["a_hat_end"] is None and len(segment["a_hat_lr_end"]) == 2
-    assert all(a >= 1.0 for a in segment["a_hat_lr_end"])  # projected onto [a_min, a_max]
+    bounds = dict(BY_NAME["skid"].defaults)  # the law's own [a_min, a_max]
+    assert all(bounds["a_min"] <= a <= bounds["a_max"] for a in segment["a_hat_lr_end"])
     # on a left turn the inner (left) track is driven over the ground: a_L < 1 < a_R
     a_L, a_R = segment["a_lr_measured_end"]
     assert a_L < 1.0 < a_R
     assert row["worst_estimate_error"] == max(
         abs(e / m - 1) for e, m in zip(segment["a_hat_lr_end"], segment["a_lr_measured_end"], strict=True))
-    # however small the errors, the criteria judge the estimates too: â_L ≥ 1 is not within
-    # 2 % of that a_L
-    assert not plant_study.criteria(row["segments"], math.inf, plant_study.PRACTICAL_A,
-                                    "max_e12_last_second")
+    # the criteria judge the estimates too: the worst error passes, half of it does not
+    worst = row["worst_estimate_error"]
+    assert plant_study.criteria(row["segments"], math.inf, worst, "max_e12_last_second")
+    assert not plant_study.criteria(row["segments"], math.inf, worst / 2, "max_e12_last_second")

@@ -90,7 +90,7 @@ def test_the_skid_controllers_xi_d_dot_is_the_time_derivative_of_its_xi_d():
     c = derived_model().controller_skid
     q, qr, eta_r, a_hat, d = [0.2, -0.5, 0.3], [0.4, 0.1, 0.1], [0.5, 0.3], [1.2, 1.5], 0.15
     (v, w), deta_r = (0.45, 0.08), (0.1, -0.05)
-    gains, p_hat = [*GAINS, 4.0], [0.1 * k - 0.5 for k in range(12)]
+    gains, p_hat = [*GAINS, 4.0, 3.0], [0.1 * k - 0.5 for k in range(12)]  # γ_p, κ
 
     def steps(s, a):
         v_y = -d * w

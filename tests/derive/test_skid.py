@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 from trackslip_gen.derive import printed, skid, skid_control
 from trackslip_gen.derive.skid_control import close_loop
-from trackslip_gen.derive.symbols import b, e2, e4, e5, k2, k4, omega_r, r, v_r
+from trackslip_gen.derive.symbols import b, e2, e4, e5, gamma, k2, k4, omega_r, r, v_r
 
 from trackslip_gen.claims import check
 
@@ -54,7 +54,8 @@ def test_a_slip_ratio_of_the_ground_speed_breaks_the_reduction(derivation, monke
 
 
 def test_lyapunov_derivative_at_the_icr_holds_exactly(derivation):
-    for claim_id in ("skid-V-dot-at-ICR", "skid-unmatched", "skid-projection-weights"):
+    for claim_id in ("skid-V-dot-at-ICR", "skid-unmatched", "skid-projection-weights",
+                     "skid-composite-rest"):
         result = check(control_claim(derivation.skid_control, claim_id))
         assert result.verdict == "holds" and result.evidence == "symbolic", claim_id
 
@@ -62,7 +63,7 @@ def test_lyapunov_derivative_at_the_icr_holds_exactly(derivation):
 def _mutated(control, a_laws=None, p_laws=None):
     a_laws = a_laws or control.a_hat_laws
     p_laws = p_laws or control.p_hat_laws
-    closed = close_loop(control.V_dot, a_laws, p_laws, control.p_hat_dot)
+    closed = close_loop(control.V_dot, a_laws, p_laws, control.p_hat_dot, control.at_truth)
     return dataclasses.replace(control, a_hat_laws=a_laws, p_hat_laws=p_laws, V_dot_closed=closed)
 
 
@@ -71,6 +72,26 @@ def test_a_flipped_slip_update_law_makes_the_lyapunov_claim_fail(derivation):
     flipped = _mutated(sc, a_laws=(-sc.a_hat_laws[0], sc.a_hat_laws[1]))
     result = check(control_claim(flipped, "skid-V-dot-at-ICR"))
     assert result.verdict == "erratum" and result.residual != 0
+
+
+def test_a_flipped_prediction_error_term_makes_the_lyapunov_claim_fail(derivation):
+    # A plausible bug: the composite term's sign (−γκs_kε_k written +γκs_kε_k) on one track.
+    sc = derivation.skid_control
+    term = -gamma * skid_control.kappa * sc.track_speed[0] * sc.prediction_error[0]
+    flipped = _mutated(sc, a_laws=(sc.a_hat_laws[0] - 2 * term, sc.a_hat_laws[1]))
+    result = check(control_claim(flipped, "skid-V-dot-at-ICR"))
+    assert result.verdict == "erratum" and result.residual != 0
+
+
+def test_the_prediction_error_is_zero_at_the_true_slips_only(derivation):
+    sc = derivation.skid_control
+    assert check(control_claim(sc, "skid-prediction-error")).verdict == "holds"
+    truth = {ah: 1 / th for ah, th in zip(skid_control.a_hat, skid_control.theta, strict=True)}
+    assert sc.prediction_error.xreplace(sc.at_truth).xreplace(truth).applyfunc(sp.simplify) == sp.zeros(2, 1)
+    # the track speeds swapped (left at −b/2): the error no longer vanishes at the truth
+    swapped = dataclasses.replace(sc, prediction_error=sc.prediction_error.xreplace(
+        {sc.track_speed[0]: sc.track_speed[1], sc.track_speed[1]: sc.track_speed[0]}))
+    assert check(control_claim(swapped, "skid-prediction-error")).verdict == "erratum"
 
 
 def test_a_dropped_term_of_a_parameter_law_makes_the_lyapunov_claim_fail(derivation):
@@ -113,7 +134,7 @@ def test_lyapunov_derivative_at_the_icr_is_never_positive(derivation):
     V_dot = sc.V_dot_closed.xreplace({skid_control.d: skid.x_0})
     rng = random.Random(5)
     for _ in range(100):
-        point = {s: rng.uniform(0.1, 3) if s.is_positive else rng.uniform(-3, 3)
+        point = {s: rng.uniform(0.1, 3) if s.is_nonnegative else rng.uniform(-3, 3)
                  for s in V_dot.free_symbols}
         assert float(V_dot.xreplace(point)) <= 1e-9
 

@@ -264,3 +264,16 @@ def test_literals_round_trip_in_their_precision(value):
     else:
         assert single.endswith("F") and re.search(r"[.e]", single)
         assert np.float32(single[:-1]) == rounded
+
+
+def test_a_pattern_one_sparsity_function_returns_is_defined_in_it():
+    """MISRA C:2012 rule 8.9: toy_all_ops alone takes a 3-vector (q), so its pattern is
+    defined in toy_all_ops_sparsity_in; the 1x1 one, every function's, at file scope."""
+    files = emit.CConfig("double").render(emit.kernels(functions()), BASENAME, SOURCE, DOCS)
+    source = files[f"{BASENAME}.c"]
+    file_scope = re.findall(r"^static const casadi_int (\w+)\[3\] = \{(\d+), (\d+), 1\};", source, re.M)
+    block = re.search(r"toy_all_ops_sparsity_in\(casadi_int i\) \{\n"
+                      r"  static const casadi_int (\w+)\[3\] = \{3, 1, 1\};", source)
+    assert block and ("1", "1") in {(rows, cols) for _, rows, cols in file_scope}
+    assert block.group(1) not in {name for name, _, _ in file_scope}
+    assert source.count(f"{block.group(1)}[3] =") == 1

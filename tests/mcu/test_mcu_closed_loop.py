@@ -184,7 +184,8 @@ def test_an_initial_a_hat_outside_its_bounds_fails_before_anything_is_built(law,
     generates its C, the firmware is cross-compiled or QEMU runs: no toolchain needed."""
     s = report.scenario(law)
     s = dataclasses.replace(s, initial=dataclasses.replace(s.initial, a_hat=12.0))  # not `load`ed
-    message = r"initial.a_hat must lie in \[controller.a_min, controller.a_max\] = \[1.0, 10.0\]"
+    c = s.controller
+    message = rf"initial.a_hat must lie in \[controller.a_min, controller.a_max\] = \[{c.a_min}, {c.a_max}\]"
     with pytest.raises(ConfigError, match=message):
         closed_loop.config_context(s, 9, 0)
     with pytest.raises(ConfigError, match=message):

@@ -210,3 +210,18 @@ def test_the_controller_api_starts_theta_hat_at_one_over_a_hat():
     assert config.validate(s).initial.theta_hat == 0.5
     assert config.validate(load("paper-circular", ["controller.law=corrected", "initial.a_hat=2",
                                                    "initial.theta_hat=0.5"]), api=True)
+
+
+def test_the_skid_law_brings_its_own_defaults_and_takes_a_braking_track():
+    """laws.Law.defaults fill what the scenario leaves unset; a set key stays; a_min below 1
+    is the skid law's alone (its inner track brakes in a turn)."""
+    name = "tracked-robot-mujoco-circular"
+    skid = load(name, ["controller.law=skid"]).controller
+    assert (skid.a_min, skid.a_max, skid.gamma_p) == (0.5, 2.0, 0.1)
+    assert load(name, ["controller.law=skid", "controller.a_max=3"]).controller.a_max == 3.0
+    corrected = load(name, ["controller.law=corrected"]).controller
+    assert (corrected.a_min, corrected.a_max, corrected.gamma_p) == (1.0, 10.0, 1.0)
+    with pytest.raises(ConfigError, match=r"a_min must be at least 1 for controller.law = corrected"):
+        load(name, ["controller.law=corrected", "controller.a_min=0.75"])
+    with pytest.raises(ConfigError, match=r"at least 0.5 for controller.law = skid \(i >= -1"):
+        load(name, ["controller.law=skid", "controller.a_min=0.4"])

@@ -9,7 +9,9 @@ robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprock
 0, gamma_p = 0; true velocity); all at controller.period = 1 ms on the c backend, 80 s. The
 skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR stays within
 a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
-per track, â_L and â_R (its â is "—"). Per row, over the terrain segments (a segment ends
+per track, â_L and â_R (its â is "—"), each following its tracking errors and its track's
+prediction error (controller.kappa), on the law's defaults (trackslip_gen.laws: â_k on
+[0.5, 2], γ_p = 0.1); its γ = 0 row adapts neither. Per row, over the terrain segments (a segment ends
 where the friction under the robot's centre changes): max |e1|, |e2| over the last second
 before each terrain change and at the end, â against the engine's measured a (median of
 its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),

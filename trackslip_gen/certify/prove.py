@@ -36,7 +36,8 @@ MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (
 # trackslip_params and trackslip_gains by field name (rendered in the structs' order,
 # api_spec): the README's robot, the skid law's tracked point d, the paper's gains
 PARAMS = {"b": 0.65, "r": 0.35, "m": 0.80, "I": 0.0608, "d": 0.0}
-GAINS = {"k1": 6.0, "k2": 8.0, "k3": 6.0, "k4": 10.0, "gamma": 10.0, "gamma2": 0.1, "gamma_p": 1.0}
+GAINS = {"k1": 6.0, "k2": 8.0, "k3": 6.0, "k4": 10.0, "gamma": 10.0, "gamma2": 0.1, "gamma_p": 1.0,
+         "kappa": 5.0}
 LIMITS = {"a_min": 1.0, "a_max": 10.0, "tau_max": 5.0}
 NOISE = {"q": (1e-6, 1e-6, 1e-6, 1e-4, 1e-8), "sigma_gyro": 0.005, "sigma_pose": (0.01,) * 3,
          "s0": (0.0, 0.0, 0.0, 1.0, 0.0),

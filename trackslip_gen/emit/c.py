@@ -146,6 +146,7 @@ class CConfig:
                           ["*/", "/*"])  # the end of the comment; -Wcomment
         functions = [{**_function(k, self, dialect, basename, sparsities), "doc": doc}
                      for k, doc in zip(kernels, lines, strict=True)]
+        shared = _place_sparsities(functions, sparsities)
         zeros = max((f["zeros"] for f in functions), default=0)
         what = "C kernels, precision " + ("float (IEEE 754 single)" if self.precision == "float"
                                           else "double (IEEE 754 binary64)")
@@ -155,7 +156,7 @@ class CConfig:
             "real": self.precision,
             "zero": dialect.literal(0.0),
             "functions": functions,
-            "sparsities": [(name, shape) for shape, name in sparsities.items()],
+            "sparsities": shared,
             "zeros": zeros,
             "sincos": SINCOS_HEADER if any(f["sincos"] for f in functions) else None,
         }
@@ -240,6 +241,28 @@ def _sincos_pairs(kernel: Kernel) -> dict[int, int]:
             trig.setdefault(node.args[0], {})[node.op] = k
     pairs = [ops for ops in trig.values() if len(ops) == 2]
     return {k: n for n, ops in enumerate(pairs) for k in ops.values()}
+
+
+def _place_sparsities(functions: list[dict], sparsities: dict[tuple[int, int], str]
+                      ) -> list[tuple[str, tuple[int, int]]]:
+    """The patterns several sparsity functions return, at file scope; each function's
+    ``local_sparsities`` (by side) those it alone returns, at its block scope (MISRA C:2012
+    rule 8.9: an object one function uses is defined in it)."""
+    users: dict[str, set[tuple[int, str]]] = {}
+    for n, f in enumerate(functions):
+        for side in ("in", "out"):
+            for _, name in f[f"{side}puts"]:
+                users.setdefault(name, set()).add((n, side))
+    shared = []
+    for f in functions:
+        f["local_sparsities"] = {"in": [], "out": []}
+    for shape, name in sparsities.items():
+        if len(users[name]) == 1:
+            ((n, side),) = users[name]
+            functions[n]["local_sparsities"][side].append((name, shape))
+        else:
+            shared.append((name, shape))
+    return shared
 
 
 def _function(kernel: Kernel, config: CConfig, dialect: _Dialect, basename: str,

@@ -86,7 +86,13 @@ class Controller:
     estimate per track (both from ``initial.a_hat``, each projected onto [``a_min``,
     ``a_max``]) and 12 lumped dynamic parameters (from 0) adapting with ``gamma_p``, tracking
     the point ``d`` m ahead of the body origin (the ICR's longitudinal offset x_0 when
-    known); it runs only through the MCU API (``period`` > 0).
+    known); each slip estimate also follows its track's prediction error â_k s_k − r ω_k
+    (s_k the track's ground speed from the measured or estimated η), weighted by ``kappa``
+    (s; 0: the tracking errors alone); it runs only through the MCU API (``period`` > 0).
+    A law's own defaults (trackslip_gen.laws ``Law.defaults``; skid: ``a_min`` = 0.5,
+    ``a_max`` = 2, ``gamma_p`` = 0.1) replace the schema's where the scenario sets none, and
+    ``a_min`` must be at least the law's floor (1, a slip i ≥ 0; skid: 0.5, the inner track
+    of a skid-steered turn brakes, i < 0).
 
     ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
     positive period runs the generated MCU API step itself once per period, its torque
@@ -105,6 +111,7 @@ class Controller:
     law: Literal[laws.NAMES] = "derived"  # trackslip_gen.laws
     gamma2: float = 0.1
     gamma_p: float = 1.0
+    kappa: float = 5.0
     d: float = 0.0
     a_min: float = 1.0
     a_max: float = 10.0
@@ -269,6 +276,7 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = (),
     once per batch of runs); ``table`` is not modified. ``memo``: shared by the calls on one
     ``table``, its untouched tables are built once (`binder.build`)."""
     table = binder.apply_overrides(Scenario, table, [binder.parse_override(s) for s in overrides])
+    table = _law_defaults(table)
     table.setdefault("name", Path(scenario).stem if scenario.endswith(".toml") else scenario)
     robot, plant = table.get("robot"), table.get("plant", {})
     if isinstance(plant, dict):
@@ -285,6 +293,17 @@ def from_table(table: dict, scenario: str, overrides: typing.Iterable[str] = (),
     if sampled and not s.controller.period:
         s = dataclasses.replace(s, controller=dataclasses.replace(s.controller, period=s.sim.dt))
     return validate(s)
+
+
+def _law_defaults(table: dict) -> dict:
+    """``table`` with the controller's law's own defaults (`laws.Law.defaults`) for the keys
+    its controller table does not set; an unknown law is left to the schema's error."""
+    controller = table.get("controller")
+    if not isinstance(controller, dict):
+        return table
+    law = laws.BY_NAME.get(controller.get("law", Controller.law))
+    missing = {key: value for key, value in (law.defaults if law else ()) if key not in controller}
+    return {**table, "controller": {**controller, **missing}} if missing else table
 
 
 # -- validation ---------------------------------------------------------------------------
@@ -311,6 +330,7 @@ def validate(s: Scenario, api: bool = False) -> Scenario:
         ("controller.gamma", s.controller.gamma, ">= 0"),  # 0: no adaptation
         ("controller.gamma2", s.controller.gamma2, ">= 0"),
         ("controller.gamma_p", s.controller.gamma_p, ">= 0"),
+        ("controller.kappa", s.controller.kappa, ">= 0"),
         ("controller.d", s.controller.d, ">= 0"),
         ("initial.a_hat", s.initial.a_hat, "> 0"),
         ("initial.theta_hat", s.initial.theta_hat, "> 0"),
@@ -483,13 +503,16 @@ def check_name(name: str) -> str:
 
 
 def _check_bounds(s: Scenario, api: bool) -> None:
-    """1 ≤ a_min < a_max; the initial estimates lie in the bounds they are projected onto:
-    â and θ̂ under the corrected law, and (``api``) â under every law; (``api``) θ̂(0) is
-    1/â(0), where ``trackslip_ctl_init`` starts it."""
+    """The law's floor ≤ a_min < a_max; the initial estimates lie in the bounds they are
+    projected onto: â and θ̂ under the corrected law, and (``api``) â under every law;
+    (``api``) θ̂(0) is 1/â(0), where ``trackslip_ctl_init`` starts it."""
     c, i = s.controller, s.initial
-    if not c.a_min >= 1:
-        raise ConfigError(f"controller.a_min must be at least 1 (a = 1/(1 - i) >= 1 for a slip "
-                          f"i >= 0), got {c.a_min!r}")
+    floor = laws.BY_NAME[c.law].a_min_floor
+    if not c.a_min >= floor:
+        why = ("a = 1/(1 - i) >= 1 for a slip i >= 0" if floor == 1 else
+               f"i >= {1 - 1 / floor:g}: the inner track of a skid-steered turn brakes")
+        raise ConfigError(f"controller.a_min must be at least {floor:g} for controller.law = "
+                          f"{c.law} ({why}), got {c.a_min!r}")
     if not c.a_max > c.a_min:
         raise ConfigError(f"controller.a_max must exceed controller.a_min = {c.a_min!r}, "
                           f"got {c.a_max!r}")
