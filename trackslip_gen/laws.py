@@ -55,8 +55,9 @@ LAWS = (
         # a < 1; the engine's inner track reads a ≈ 0.7 on the plant study's circle): a ≥ 0.5
         # is i ≥ −1, a ground speed at most twice the belt's. a ≤ 2 (i ≤ 0.5): beyond it a
         # track spins, and an estimate that follows it commands faster wheels, spinning it
-        # more (the plant study's runs from the paper's pose tipped the robot over with a_max =
-        # 10). γ_p = 0.1: the lumped parameters drift under the estimator's η at 1 (the study).
+        # more (with a_max = 10, the generated kernels looped in Python on the MuJoCo robot
+        # tipped it over from the plant study's paper pose). γ_p = 0.1: at 1 the lumped
+        # parameters drifted in that loop under the skid EKF's η.
         a_min_floor=0.5, defaults=(("a_min", 0.5), ("a_max", 2.0), ("gamma_p", 0.1))),
 )
 NAMES = tuple(law.name for law in LAWS)

@@ -89,10 +89,10 @@ class Controller:
     known); each slip estimate also follows its track's prediction error â_k s_k − r ω_k
     (s_k the track's ground speed from the measured or estimated η), weighted by ``kappa``
     (s; 0: the tracking errors alone); it runs only through the MCU API (``period`` > 0).
-    A law's own defaults (trackslip_gen.laws ``Law.defaults``; skid: ``a_min`` = 0.5,
-    ``a_max`` = 2, ``gamma_p`` = 0.1) replace the schema's where the scenario sets none, and
-    ``a_min`` must be at least the law's floor (1, a slip i ≥ 0; skid: 0.5, the inner track
-    of a skid-steered turn brakes, i < 0).
+    A law's own defaults (trackslip_gen.laws ``Law.defaults``: the skid law's ``a_min``,
+    ``a_max`` and ``gamma_p``) replace the schema's where the scenario sets none, and
+    ``a_min`` must be at least the law's floor (``Law.a_min_floor``: 1, a slip i ≥ 0, unless
+    the law's tracks may brake, i < 0, as the inner track of a skid-steered turn does).
 
     ``period`` (s): 0 evaluates the controller continuously inside the right-hand side; a
     positive period runs the generated MCU API step itself once per period, its torque
