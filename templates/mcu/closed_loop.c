@@ -12,9 +12,10 @@
  *
  * Output lines (parsed by trackslip_gen.mcu.closed_loop), float values as the hex of
  * their IEEE bits:
- *   @sample <k> <a_hat> <theta_hat> <e1> ... <e5> <tau_L> <tau_R> <X> <Y> <psi>   at each
- *             CL_SAMPLES step k, before the step updates the estimates and the plant moves
- *             (e1..e3 of the true pose under SIL_ESTIMATED, as the host records them)
+ *   @sample <k> <a_hat> <theta_hat> <e1> ... <e5> <tau_L> <tau_R> <X> <Y> <psi> <a_hat_L>
+ *           <a_hat_R>   at each CL_SAMPLES step k, before the step updates the estimates and
+ *             the plant moves (e1..e3 of the true pose under SIL_ESTIMATED, as the host
+ *             records them; a_hat_L, a_hat_R: ctl.a_hat_lr, the skid law's)
  *   @final <k> <X> <Y> <psi> <omega_L> <omega_R> <a_hat> <theta_hat>
  *   @trackslip stack_step <bytes>                        painted stack of one API step
  * Instruction-count regions (one marker pair each): every API step; every
@@ -120,7 +121,7 @@ int main(void)
     for (k = 0; k < CL_STEPS; ++k) {
         const int sampled = sample < CL_N_SAMPLES && k == cl_samples[sample];
         const float* m = sil_measure(&plant, &state, &ctl, 0);
-        float input[SIL_NMEAS], a_hat, theta_hat;
+        float input[SIL_NMEAS], a_hat, theta_hat, a_hat_lr[2];
         uintptr_t top = 0;
         if (plant.velocity == SIL_ESTIMATED) {
             rc = sil_estimate(&plant, &state, &ctl, m, input);
@@ -129,6 +130,8 @@ int main(void)
         }
         a_hat = ctl.a_hat; /* after certainty equivalence's set_slip, as the host records it */
         theta_hat = ctl.theta_hat;
+        a_hat_lr[0] = ctl.a_hat_lr[0];
+        a_hat_lr[1] = ctl.a_hat_lr[1];
         if (k % CL_COUNT_EVERY == 0) count_kernels(&ctl, m, m + SIL_SAMPLE_ETA, &ref);
         if (k == 0) top = trackslip_stack_paint();
         trackslip_bench_begin();
@@ -139,9 +142,9 @@ int main(void)
         if (sampled && plant.velocity == SIL_ESTIMATED) sil_true_error(&state, &ref, e);
         if (sampled) {
             printf("@sample %ld %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx %08lx "
-                   "%08lx\n", k, bits(a_hat), bits(theta_hat), bits(e[0]), bits(e[1]), bits(e[2]),
-                   bits(e[3]), bits(e[4]), bits(tau[0]), bits(tau[1]), bits((float)state.x[0]),
-                   bits((float)state.x[1]), bits((float)state.x[2]));
+                   "%08lx %08lx %08lx\n", k, bits(a_hat), bits(theta_hat), bits(e[0]), bits(e[1]),
+                   bits(e[2]), bits(e[3]), bits(e[4]), bits(tau[0]), bits(tau[1]), bits((float)state.x[0]),
+                   bits((float)state.x[1]), bits((float)state.x[2]), bits(a_hat_lr[0]), bits(a_hat_lr[1]));
             ++sample;
         }
         rc = sil_advance(&plant, &state, &ref, tau);

@@ -30,7 +30,8 @@ def _at_the_limits() -> dict:
         "stack": {"static": {"trackslip_ctl_step": {"bytes": b["worst-case stack bytes"]}}},
         "size": {law: {"linked_text": b["controller text bytes"], "heap_bytes": 0} for law in laws},
         "estimated": {s: copy.deepcopy(source) for s in report.SLIP_SOURCES},
-        **{"deviation" + suffix: {"max_d_a_hat": 0.0, "max_d_theta_hat": 0.0, "max_d_posture": 0.0}
+        **{"deviation" + suffix: {"max_d_a_hat": 0.0, "max_d_theta_hat": 0.0, "max_d_posture": 0.0,
+                                  "max_d_a_hat_lr": 0.0}
            for suffix in report.SUFFIX.values()}}}
 
 
@@ -39,6 +40,14 @@ def test_every_budget_is_checked_and_met_at_its_limit():
     names = {v["check"].split(": ", 1)[-1] for v in verdicts}
     assert set(report.BUDGETS) <= names
     assert all(v["ok"] for v in verdicts), [v for v in verdicts if not v["ok"]]
+
+
+def test_each_law_is_compared_on_the_estimates_it_adapts():
+    """The skid law's a_hat and theta_hat never move: its host agreement is on a_hat_lr."""
+    checked = {v["check"].split(": ")[1].split(" - ")[0] for v in report.checks(_at_the_limits())
+               if v["check"].split(": ")[0].endswith("skid")}
+    assert "max |a_hat_lr" in checked and "max |a_hat" not in checked
+    assert report.adapted("corrected") == ("a_hat", "theta_hat")
 
 
 @pytest.mark.parametrize("path", [
@@ -51,6 +60,7 @@ def test_every_budget_is_checked_and_met_at_its_limit():
     ("size", "corrected", "heap_bytes"),
     ("estimated", report.SLIP_SOURCES[0], "stack", report.EST_ENTRIES[-1]),
     ("deviation_corrected", "max_d_theta_hat"),
+    ("deviation_skid", "max_d_a_hat_lr"),
 ])
 def test_one_value_over_its_limit_fails_that_check_alone(path):
     results = _at_the_limits()

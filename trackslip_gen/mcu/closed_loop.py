@@ -80,6 +80,7 @@ class Sample:
     e: tuple[float, ...]
     tau: tuple[float, float]
     q: tuple[float, float, float]  # the plant's pose (X, Y, ψ)
+    a_hat_lr: tuple[float, float]  # the skid law's â_L, â_R before the step
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,7 @@ def parse(stdout: str, dt: float) -> Outcome:
         if fields[:1] == ["@sample"]:
             k, values = int(fields[1]), [_float(w) for w in fields[2:]]
             samples.append(Sample(k, k * dt, values[0], values[1], tuple(values[2:7]),
-                                  (values[7], values[8]), tuple(values[9:12])))
+                                  (values[7], values[8]), tuple(values[9:12]), tuple(values[12:14])))
         elif fields[:1] == ["@final"]:
             final = [_float(w) for w in fields[2:]]
     stack = parse_metrics(stdout).get("stack_step")

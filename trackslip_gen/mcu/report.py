@@ -39,6 +39,7 @@ from trackslip_gen.layout import (
     mcu_template,
 )
 from trackslip_gen.sim.config import Scenario, load
+from trackslip_gen.wiring import ports
 
 from . import closed_loop
 from .count import summarize
@@ -88,15 +89,24 @@ EST_ENTRIES = tuple(f"trackslip_est_{call}" for call in closed_loop.ESTIMATOR_CA
 REPORT = MCU_BUILD / "report.json"
 
 
+def adapted(law: str) -> tuple[str, ...]:
+    """The estimates ``law`` adapts that the deviation compares with the host's: its kernel's
+    rates among â, θ̂ and â_L, â_R."""
+    rates = dict(ports(BY_NAME[law].kernel)[1])
+    return tuple(e for e in ("a_hat", "theta_hat", "a_hat_lr") if f"{e}_dot" in rates)
+
+
 @dataclass(frozen=True)
 class HostSample:
-    """The host run at time t: â, θ̂, the tracking error e and the plant's pose q."""
+    """The host run at time t: â, θ̂, the tracking error e, the plant's pose q and, under
+    the skid law, its â_L, â_R."""
 
     t: float
     a_hat: float
     theta_hat: float
     e: tuple[float, ...]
     q: tuple[float, ...]
+    a_hat_lr: tuple[float, float] | None = None
 
 
 def scenario(law: str) -> Scenario:
@@ -121,18 +131,21 @@ def host_reference(s: Scenario, times: Sequence[float], backend: str = "c") -> l
     t, a_hat, theta_hat = result.column("t"), result.column("a_hat"), result.column("theta_hat")
     e = np.column_stack([result.column(f"e{n}") for n in range(1, 6)])
     q = np.column_stack([result.column(n) for n in ("X", "Y", "psi")])
+    per_track = result.estimate("a_hat_lr") if "a_hat_lr" in result.adapted_estimates() else None
     samples = []
     for when in times:
         row = int(np.argmin(np.abs(t - when)))
         if abs(t[row] - when) > 1e-9:
             raise ValueError(f"the host run recorded no sample at t = {when} s")
         samples.append(HostSample(when, float(a_hat[row]), float(theta_hat[row]),
-                                  tuple(float(v) for v in e[row]), tuple(float(v) for v in q[row])))
+                                  tuple(float(v) for v in e[row]), tuple(float(v) for v in q[row]),
+                                  None if per_track is None else tuple(float(v) for v in per_track[row])))
     return samples
 
 
 def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]) -> dict:
-    """|firmware − host| of â, θ̂, the posture error (e1, e2, e3) and the wheel-speed error."""
+    """|firmware − host| of â, θ̂, the posture error (e1, e2, e3) and the wheel-speed error,
+    and of â_L, â_R when the host run has them (the skid law)."""
     rows = []
     for fw, ref in zip(firmware, host, strict=True):
         de = np.abs(np.array(fw.e) - np.array(ref.e))
@@ -142,10 +155,13 @@ def deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]
                      "d_posture": float(de[:3].max()),
                      "d_wheel_speed": float(de[3:].max()), "e": list(fw.e), "e_host": list(ref.e),
                      "tau": list(fw.tau)})
-    return {"samples": rows,
-            "max_d_a_hat": max(r["d_a_hat"] for r in rows),
-            "max_d_theta_hat": max(r["d_theta_hat"] for r in rows),
-            "max_d_posture": max(r["d_posture"] for r in rows)}
+        if ref.a_hat_lr is not None:
+            rows[-1] |= {"a_hat_lr": list(fw.a_hat_lr), "a_hat_lr_host": list(ref.a_hat_lr),
+                         "d_a_hat_lr": float(np.abs(np.subtract(fw.a_hat_lr, ref.a_hat_lr)).max())}
+    out = {"samples": rows, **{f"max_{key}": max(r[key] for r in rows)
+                               for key in ("d_a_hat", "d_theta_hat", "d_posture", "d_a_hat_lr")
+                               if key in rows[0]}}
+    return out
 
 
 def estimated_deviation(firmware: Sequence[closed_loop.Sample], host: Sequence[HostSample]
@@ -256,11 +272,9 @@ def checks(results: dict[str, dict]) -> list[dict]:
             d = r.get("deviation" + suffix)
             if d is None:
                 continue
-            lines.append((target, f"{law}: max |a_hat - host| at t = 29, 59, 79 s", d["max_d_a_hat"],
-                          TOLERANCE))
-            if law != "derived":
-                lines.append((target, f"{law}: max |theta_hat - host| at t = 29, 59, 79 s",
-                              d["max_d_theta_hat"], TOLERANCE))
+            for estimate in adapted(law):
+                lines.append((target, f"{law}: max |{estimate} - host| at t = 29, 59, 79 s",
+                              d[f"max_d_{estimate}"], TOLERANCE))
             lines.append((target, f"{law}: max |e1..e3 - host| at t = 29, 59, 79 s",
                           d["max_d_posture"], TOLERANCE))
         for source, est in r.get("estimated", {}).items():
