@@ -59,6 +59,11 @@ def plant_args(draw):
     return (x, draw(_floats(-10, 10, 2)), draw(_floats(0, 0.9)), draw(PARAMS))
 
 
+def _files(folder):
+    """The files under ``folder``, its subfolders' (a filter's estimator API: skid_est/) too."""
+    return sorted(path for path in folder.rglob("*") if path.is_file())
+
+
 @pytest.fixture(scope="module")
 def fresh(tmp_path_factory):
     root = tmp_path_factory.mktemp("generated")
@@ -70,8 +75,8 @@ def test_committed_generated_code_is_fresh(fresh):
     """A changed derivation or emitter without `make generate` fails here, with the diff."""
     stale = []
     for folder in GENERATED_DIRS:
-        for new in sorted((fresh / folder).iterdir()):
-            old = layout.GENERATED / folder / new.name
+        for new in _files(fresh / folder):
+            old = layout.GENERATED / new.relative_to(fresh)
             old_text = old.read_text() if old.exists() else ""
             if old_text != new.read_text():
                 diff = difflib.unified_diff(old_text.splitlines(), new.read_text().splitlines(),
@@ -83,8 +88,8 @@ def test_committed_generated_code_is_fresh(fresh):
 def test_generation_is_deterministic(fresh, tmp_path):
     generate(tmp_path)
     for folder in GENERATED_DIRS:
-        for path in (fresh / folder).iterdir():
-            assert (tmp_path / folder / path.name).read_bytes() == path.read_bytes()
+        for path in _files(fresh / folder):
+            assert (tmp_path / path.relative_to(fresh)).read_bytes() == path.read_bytes()
 
 
 def test_float_code_has_no_double_anywhere():

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from trackslip_gen import __version__, api_spec, contract
-from trackslip_gen.api_spec import ERRORS, GAINS, LAWS, PARAMS, Field
+from trackslip_gen.api_spec import ERRORS, FILTERS, GAINS, LAWS, PARAMS, Field
 from trackslip_gen.emit import Kernel, kernels
 from trackslip_gen.emit.c import SINCOS_RANGE, literal
 from trackslip_gen.est_api import render_est_api
@@ -262,11 +262,14 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
 
 
 def render_api_tree(functions: Mapping[str, ca.Function], model: str) -> dict[str, dict[str, str]]:
-    """The controller and estimator APIs for ``c_f32/`` (float) and ``c/`` (double), each
-    with the test rigs' kernel calls (KERNEL_CALLS, so that a rig builds against the tree it
-    tests): folder → file → text."""
+    """The controller and estimator APIs for ``c_f32/`` (float) and ``c/`` (double): each
+    filter's estimator API in its folder (`api_spec.FILTERS`: the slip filter's in the C
+    folder, the skid filter's in its ``skid_est/``) and the test rigs' kernel calls
+    (KERNEL_CALLS, so that a rig builds against the tree it tests): folder → file → text."""
     calls = render_kernel_calls(functions, model)
     return {t.folder: {**render_api(functions, t.precision, model),
-                       **render_est_api(functions, t.precision),
-                       **render_est_late_api(t.precision), KERNEL_CALLS: calls}
+                       **{f"{f.folder}/{name}" if f.folder else name: text for f in FILTERS
+                          for name, text in {**render_est_api(functions, t.precision, f),
+                                             **render_est_late_api(t.precision, f)}.items()},
+                       KERNEL_CALLS: calls}
             for t in (C_FLOAT, C_DOUBLE)}

@@ -125,10 +125,57 @@ def error_meaning(code: int) -> str:
     return next((e.meaning for e in ERRORS if e.value == code), "unknown error code")
 
 
-# The estimator's state s and the storage of its covariance P (derive/estimator.py's STATE
+@dataclass(frozen=True)
+class Filter:
+    """An EKF that the estimator API (trackslip_gen.est_api) is rendered around. A build holds
+    one (the API's names trackslip_est_* are shared): the slip filter's in each C folder, the
+    others in their own `folder` inside it, over the same kernels file."""
+
+    name: str
+    kernels: str  # the prefix of its generated kernels: <kernels>_predict, _update_gyro, ...
+    state: tuple[str, ...]  # its state s (derive/estimator.py's or derive/skid_estimator.py's STATE)
+    noise_units: tuple[str, ...]  # of each process noise density q
+    positive: tuple[str, ...]  # entries of s that must be > 0 (the slip factors theta = 1/a)
+    held: tuple[str, ...]  # entries held standing still, where pose fixes cannot tell them
+    slips: str  # the output kernel's port of the slips a = 1/theta
+    speed_noise: bool  # its gyro update takes the encoder speeds' deviation sigma_xi
+    folder: str  # "" (the C folder itself) or its subfolder
+    laws: tuple[str, ...]  # the laws whose estimated loop runs it ("" : every other)
+
+    @property
+    def upper(self) -> tuple[tuple[int, int], ...]:
+        """P's stored entries: its upper triangle, row by row."""
+        n = len(self.state)
+        return tuple((r, c) for r in range(n) for c in range(r, n))
+
+    @property
+    def diagonal(self) -> tuple[int, ...]:
+        """Where P's diagonal entries are among `upper`."""
+        return tuple(k for k, (r, c) in enumerate(self.upper) if r == c)
+
+    def index(self, names: tuple[str, ...]) -> tuple[int, ...]:
+        return tuple(self.state.index(name) for name in names)
+
+
+FILTERS = (
+    Filter("slip", "trackslip_estimator", ("X", "Y", "psi", "theta", "b_g"),
+           ("m^2/s", "m^2/s", "rad^2/s", "1/s", "rad^2/s^3"), ("theta",), ("theta",), "a_hat",
+           False, "", ()),
+    Filter("skid", "trackslip_skid_estimator", ("X", "Y", "psi", "theta_L", "theta_R", "x_0", "b_g"),
+           ("m^2/s", "m^2/s", "rad^2/s", "1/s", "1/s", "m^2/s", "rad^2/s^3"), ("theta_L", "theta_R"),
+           ("theta_L", "theta_R", "x_0"), "a_hat_lr", True, "skid_est", ("skid",)),
+)
+FILTER_BY_NAME = {f.name: f for f in FILTERS}
+
+
+def filter_of(law: str) -> Filter:
+    """The filter that the estimated loop (measurement.velocity = estimated) runs under ``law``."""
+    return next((f for f in FILTERS if law in f.laws), FILTERS[0])
+
+
+# The slip filter's state s and the storage of its covariance P (derive/estimator.py's STATE
 # and UPPER, as plain data for the renderers; tests/derive/test_estimator.py checks them):
 # P travels as its upper triangle, row by row.
-EST_STATE = ("X", "Y", "psi", "theta", "b_g")
-EST_UPPER = tuple((r, c) for r in range(len(EST_STATE)) for c in range(r, len(EST_STATE)))
-EST_DIAGONAL = tuple(k for k, (r, c) in enumerate(EST_UPPER) if r == c)  # P's diagonal entries
-EST_THETA = EST_STATE.index("theta")
+EST_STATE = FILTERS[0].state
+EST_UPPER = FILTERS[0].upper
+EST_DIAGONAL = FILTERS[0].diagonal  # P's diagonal entries

@@ -255,6 +255,7 @@ def write_tree(root: Path, tree: dict[str, dict[str, str]]) -> list[Path]:
     for folder, files in tree.items():
         with staged_directory(root / folder) as staging:
             for name, text in files.items():
+                (staging / name).parent.mkdir(exist_ok=True)  # a file in a subfolder: "skid_est/x.c"
                 (staging / name).write_text(text, encoding="utf-8", newline="\n")
         written += [root / folder / name for name in files]
     return written

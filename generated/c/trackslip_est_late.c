@@ -27,35 +27,49 @@ static bool trackslip_est_late_still(const trackslip_est_late* late, const track
          (trackslip_est_late_abs(xi[1]) < late->xi_still);
 }
 
-/* theta and its variance as in `before`, its covariances with the rest zero: theta a
- * constant of the filter over this step (P stays positive definite). */
+/* The held entries of s (TRACKSLIP_EST_HELD: the slip factors, and the skid filter's x_0)
+ * and their variances and covariances among themselves as in `before`, their covariances
+ * with the rest zero: constants of the filter over this step (P stays positive definite). */
 static void trackslip_est_late_hold(trackslip_est_state* next, const trackslip_est_state* before)
 {
-  static const int theta_cross[TRACKSLIP_EST_N_THETA_CROSS] = TRACKSLIP_EST_THETA_CROSS;
+  static const int held[TRACKSLIP_EST_N_HELD] = TRACKSLIP_EST_HELD;
+  static const int held_p[TRACKSLIP_EST_N_HELD_P] = TRACKSLIP_EST_HELD_P;
+  static const int held_cross[TRACKSLIP_EST_N_HELD_CROSS] = TRACKSLIP_EST_HELD_CROSS;
   int j;
-  next->s[TRACKSLIP_EST_THETA] = before->s[TRACKSLIP_EST_THETA];
-  for (j = 0; j < TRACKSLIP_EST_N_THETA_CROSS; ++j) {
-    next->P[theta_cross[j]] = TRACKSLIP_EST_ZERO;
+  for (j = 0; j < TRACKSLIP_EST_N_HELD; ++j) {
+    next->s[held[j]] = before->s[held[j]];
   }
-  next->P[TRACKSLIP_EST_THETA_P] = before->P[TRACKSLIP_EST_THETA_P];
+  for (j = 0; j < TRACKSLIP_EST_N_HELD_CROSS; ++j) {
+    next->P[held_cross[j]] = TRACKSLIP_EST_ZERO;
+  }
+  for (j = 0; j < TRACKSLIP_EST_N_HELD_P; ++j) {
+    next->P[held_p[j]] = before->P[held_p[j]];
+  }
 }
 
-/* One period on est: prediction (dt != 0; no process noise on theta standing still), gyro
- * update, theta held standing still. */
+/* One period on est: prediction (dt != 0; no process noise on the held entries standing
+ * still), gyro update, the held entries held standing still. */
 static int trackslip_est_late_run(trackslip_est* est, const trackslip_est_late* late,
                                   const trackslip_real xi_predict[2], trackslip_real dt,
                                   const trackslip_real xi[2], trackslip_real z_gyro)
 {
+  static const int held[TRACKSLIP_EST_N_HELD] = TRACKSLIP_EST_HELD;
   const bool still = trackslip_est_late_still(late, xi);
-  const trackslip_real q_theta = est->q[TRACKSLIP_EST_THETA];
+  trackslip_real q_held[TRACKSLIP_EST_N_HELD];
   trackslip_est_state before;
   int rc = TRACKSLIP_OK;
+  int j;
   if (dt != TRACKSLIP_EST_ZERO) {
-    if (still) {
-      est->q[TRACKSLIP_EST_THETA] = TRACKSLIP_EST_ZERO;
+    for (j = 0; j < TRACKSLIP_EST_N_HELD; ++j) {
+      q_held[j] = est->q[held[j]];
+      if (still) {
+        est->q[held[j]] = TRACKSLIP_EST_ZERO;
+      }
     }
     rc = trackslip_est_predict(est, xi_predict, dt);
-    est->q[TRACKSLIP_EST_THETA] = q_theta;
+    for (j = 0; j < TRACKSLIP_EST_N_HELD; ++j) {
+      est->q[held[j]] = q_held[j];
+    }
   }
   before = est->state;
   if (rc == TRACKSLIP_OK) {

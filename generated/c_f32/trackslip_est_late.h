@@ -15,9 +15,11 @@
  *
  * Standing still (both wheel speeds below xi_still) the slip is unobservable
  * (derive/observability.py: encoders and pose fixes tell theta only while the robot moves,
- * the gyro only while it turns): over such a period theta is held, a constant of the
- * filter: its prediction adds no process noise to theta, and after every update theta and
- * its variance are those before the update, its covariances with the rest zero.
+ * the gyro only while it turns): over such a period the held entries of s
+ * (TRACKSLIP_EST_HELD: the slip factors, and the skid filter's x_0) are constants of the
+ * filter: its prediction adds no process noise to them, and after every update they and
+ * their covariances among themselves are those before the update, their covariances with
+ * the rest zero.
  *
  * Each control period, instead of trackslip_est_predict and trackslip_est_update_gyro:
  * trackslip_est_late_period (with dt = 0 for the first period: nothing to predict from),
@@ -61,8 +63,8 @@ typedef struct {
 int trackslip_est_late_init(trackslip_est_late* late, trackslip_real xi_still);
 
 /* One control period stamped `stamp` (newer than the last): the prediction over dt with
- * xi_predict (skipped when dt is 0), the gyro update with xi and z_gyro, theta held when
- * the robot stands still, and the period recorded.  The codes of trackslip_est_predict
+ * xi_predict (skipped when dt is 0), the gyro update with xi and z_gyro, the held entries
+ * held when the robot stands still, and the period recorded.  The codes of trackslip_est_predict
  * and _update_gyro; TRACKSLIP_E_FIX_STAMP when the stamp is not newer.  On error est and
  * late are untouched. */
 int trackslip_est_late_period(trackslip_est* est, trackslip_est_late* late,

@@ -76,6 +76,7 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
                                     const trackslip_real s0[TRACKSLIP_EST_NS],
                                     const trackslip_real P0[TRACKSLIP_EST_NP])
 {
+  static const int positive[TRACKSLIP_EST_N_POSITIVE] = TRACKSLIP_EST_POSITIVE;
   int rc = trackslip_est_params_error(p);
   int j;
   for (j = 0; (j < TRACKSLIP_EST_NS) && (rc == TRACKSLIP_OK); ++j) {
@@ -86,14 +87,23 @@ static int trackslip_est_init_error(const trackslip_params* p, const trackslip_e
   if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(noise->sigma_gyro)) {
     rc = TRACKSLIP_E_SIGMA;
   }
+#if TRACKSLIP_EST_SPEED_NOISE
+  if ((rc == TRACKSLIP_OK) && !trackslip_est_positive(noise->sigma_xi)) {
+    rc = TRACKSLIP_E_SIGMA;
+  }
+#endif
   for (j = 0; (j < 3) && (rc == TRACKSLIP_OK); ++j) {
     if (!trackslip_est_positive(noise->sigma_pose[j])) {
       rc = TRACKSLIP_E_SIGMA;
     }
   }
-  if ((rc == TRACKSLIP_OK) &&
-      !(trackslip_est_all_finite(s0, TRACKSLIP_EST_NS) && (s0[TRACKSLIP_EST_THETA] > TRACKSLIP_EST_ZERO))) {
+  if ((rc == TRACKSLIP_OK) && !trackslip_est_all_finite(s0, TRACKSLIP_EST_NS)) {
     rc = TRACKSLIP_E_EST_STATE;
+  }
+  for (j = 0; (j < TRACKSLIP_EST_N_POSITIVE) && (rc == TRACKSLIP_OK); ++j) {
+    if (!(s0[positive[j]] > TRACKSLIP_EST_ZERO)) {
+      rc = TRACKSLIP_E_EST_STATE;
+    }
   }
   if ((rc == TRACKSLIP_OK) &&
       !(trackslip_est_all_finite(P0, TRACKSLIP_EST_NP) && trackslip_est_positive_definite(P0))) {
@@ -123,6 +133,9 @@ int trackslip_est_init(trackslip_est* est, const trackslip_params* p,
       }
       trackslip_est_params_store(est, p);
       est->sigma_gyro = noise->sigma_gyro;
+#if TRACKSLIP_EST_SPEED_NOISE
+      est->sigma_xi = noise->sigma_xi;
+#endif
       for (j = 0; j < 3; ++j) {
         est->sigma_pose[j] = noise->sigma_pose[j];
       }
@@ -215,11 +228,11 @@ int trackslip_est_update_pose(trackslip_est* est, const trackslip_real z[3], uin
 }
 
 int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], trackslip_real q[3],
-                         trackslip_real eta[2], trackslip_real* a_hat)
+                         trackslip_real eta[2], trackslip_real a_hat[TRACKSLIP_EST_NA])
 {
   trackslip_real q_out[3];
   trackslip_real eta_out[2];
-  trackslip_real a_out;
+  trackslip_real a_out[TRACKSLIP_EST_NA];
   int j;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
@@ -227,10 +240,11 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
       rc = TRACKSLIP_E_NULL;
     } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
-    } else if ((trackslip_est_kernel_output(est, xi, q_out, eta_out, &a_out) != 0) ||
+    } else if ((trackslip_est_kernel_output(est, xi, q_out, eta_out, a_out) != 0) ||
                !(((q_out[0] * TRACKSLIP_EST_ZERO) + (q_out[1] * TRACKSLIP_EST_ZERO) +
                   (q_out[2] * TRACKSLIP_EST_ZERO) + (eta_out[0] * TRACKSLIP_EST_ZERO) +
-                  (eta_out[1] * TRACKSLIP_EST_ZERO) + (a_out * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
+                  (eta_out[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO) ||
+               !trackslip_est_all_finite(a_out, TRACKSLIP_EST_NA)) {
       rc = TRACKSLIP_E_OUTPUT;
     } else {
       for (j = 0; j < 3; ++j) {
@@ -240,7 +254,9 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
         eta[j] = eta_out[j];
       }
       if (a_hat != NULL) {
-        *a_hat = a_out;
+        for (j = 0; j < TRACKSLIP_EST_NA; ++j) {
+          a_hat[j] = a_out[j];
+        }
       }
     }
   }

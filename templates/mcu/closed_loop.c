@@ -115,7 +115,7 @@ int main(void)
     int rc = trackslip_ctl_init(&ctl, CL_LAW, &params, &gains, &limits, CL_A_HAT0);
     if (rc != TRACKSLIP_OK) return failed("trackslip_ctl_init", 0, rc);
     if (plant.velocity == SIL_ESTIMATED) {
-        rc = sil_filter_init(&plant, &state, &params, est_q, est_sigma0, CL_EST_A_HAT0, CL_SEED);
+        rc = sil_filter_init(&plant, &state, &params, est_q, est_sigma0, CL_EST_SIGMA_XI, CL_EST_A_HAT0, CL_SEED);
         if (rc != TRACKSLIP_OK) return failed("trackslip_est_init", 0, rc);
     }
     for (k = 0; k < CL_STEPS; ++k) {

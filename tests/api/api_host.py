@@ -11,11 +11,18 @@ import numpy as np
 
 from trackslip_gen import api_spec, layout, native
 
-UNIT_FILES = (f"{layout.API_CONFIG_BASENAME}.h", f"{layout.EST_CONFIG_BASENAME}.h",
+# The translation unit's files: the C folder's, and the estimator API's of its filter's folder
+UNIT_FILES = (f"{layout.API_CONFIG_BASENAME}.h",
               *(f"{name}.{ext}" for ext in ("h", "c")
-                for name in (layout.MODEL_BASENAME, layout.API_BASENAME,
-                             layout.ESTIMATOR_BASENAME, layout.EST_API_BASENAME,
-                             layout.EST_LATE_BASENAME)))
+                for name in (layout.MODEL_BASENAME, layout.API_BASENAME, layout.ESTIMATOR_BASENAME)))
+EST_FILES = (f"{layout.EST_CONFIG_BASENAME}.h",
+             *(f"{name}.{ext}" for ext in ("h", "c")
+               for name in (layout.EST_API_BASENAME, layout.EST_LATE_BASENAME)))
+# Each filter's estimator API as typed here, independently of api_spec.FILTERS (a witness of
+# its struct layout): its folder in the C folder, state size, whether its noise has
+# sigma_xi, the slips its output gives, its kernels' prefix
+ESTIMATORS = {"slip": ("", 5, False, 1, "trackslip_estimator"),
+              "skid": ("skid_est", 7, True, 2, "trackslip_skid_estimator")}
 LATE_N = 128  # TRACKSLIP_EST_LATE_N's default
 CODES = {name: -n for n, name in enumerate(
     ["OK", "E_NULL", "E_NOT_INIT", "E_LAW", "E_B", "E_R", "E_M", "E_I", "E_D", "E_K1", "E_K2",
@@ -28,19 +35,26 @@ LAWS = {law.name: law.value for law in api_spec.LAWS}  # TRACKSLIP_LAW_*
 KERNELS = {law.name: law.kernel for law in api_spec.LAWS}  # each law's generated controller
 
 
-def unit_source(folder: Path) -> str:
-    """The API and its kernels as one translation unit (the cache key covers them all)."""
-    return "\n".join((folder / name).read_text() for name in UNIT_FILES)
+def unit_source(folder: Path, estimator: str = "slip") -> str:
+    """The API and its kernels as one translation unit (the cache key covers them all), with
+    the estimator API of filter ``estimator``."""
+    est = folder / ESTIMATORS[estimator][0]
+    return "\n".join([*((folder / name).read_text() for name in UNIT_FILES),
+                      *((est / name).read_text() for name in EST_FILES)])
 
 
 class Api:
-    """trackslip_ctl_init / _step, trackslip_ref_step, the laws' kernels, in one precision."""
+    """trackslip_ctl_init / _step, trackslip_ref_step, the laws' kernels and the estimator
+    API of one filter (`ESTIMATORS`), in one precision."""
 
-    def __init__(self, precision: str, build_dir: Path, folder: Path | None = None) -> None:
+    def __init__(self, precision: str, build_dir: Path, folder: Path | None = None,
+                 estimator: str = "slip") -> None:
         folder = folder or layout.C_TARGETS[precision].directory()
-        unit = build_dir / f"api_{precision}.c"
-        unit.write_text(unit_source(folder))
-        self.library = native.build(unit, (f"-I{folder}",), precision, build_dir)
+        est_folder, ns, speed_noise, self.n_slips, prefix = ESTIMATORS[estimator]
+        unit = build_dir / f"api_{precision}_{estimator}.c"
+        unit.write_text(unit_source(folder, estimator))
+        self.library = native.build(unit, (f"-I{folder / est_folder}", f"-I{folder}"), precision,
+                                    build_dir)
         real = ctypes.c_float if precision == "float" else ctypes.c_double
         self.real, self.dtype = real, np.float32 if precision == "float" else np.float64
 
@@ -69,12 +83,13 @@ class Api:
                                            ptr(self.Reference), real, ptr(real), ptr(real)]
         dll.trackslip_ref_step.argtypes = [ptr(self.Reference), real]
         dll.trackslip_ctl_set_slip.argtypes = [ptr(self.Ctl), real]
-        self.EstNoise = struct("EstNoise", [("q", real * 5), ("sigma_gyro", real),
-                                            ("sigma_pose", real * 3)])
-        self.EstState = struct("EstState", [("s", real * 5), ("P", real * 15)])
+        speed = [("sigma_xi", real)] if speed_noise else []
+        self.EstNoise = struct("EstNoise", [("q", real * ns), ("sigma_gyro", real),
+                                            ("sigma_pose", real * 3), *speed])
+        self.EstState = struct("EstState", [("s", real * ns), ("P", real * (ns * (ns + 1) // 2))])
         self.Est = struct("Est", [("state", self.EstState), ("p", real * 4),
-                                  ("q", real * 5), ("sigma_gyro", real), ("sigma_pose", real * 3),
-                                  ("stamp", ctypes.c_uint32), ("has_fix", ctypes.c_int32),
+                                  ("q", real * ns), ("sigma_gyro", real), ("sigma_pose", real * 3),
+                                  *speed, ("stamp", ctypes.c_uint32), ("has_fix", ctypes.c_int32),
                                   ("status", ctypes.c_int32), ("magic", ctypes.c_uint32)])
         dll.trackslip_est_init.argtypes = [ptr(self.Est), ptr(self.Params), ptr(self.EstNoise),
                                            ptr(real), ptr(real)]
@@ -98,7 +113,7 @@ class Api:
         self.dll = dll
         self.kernels = {law: self.library.function(name) for law, name in KERNELS.items()}
         self.kernel = self.kernels["derived"]
-        self.estimator = {name: self.library.function(f"{layout.ESTIMATOR_BASENAME}_{name}")
+        self.estimator = {name: self.library.function(f"{prefix}_{name}")
                           for name in ("predict", "update_gyro", "update_pose", "output")}
 
     def array(self, values: Sequence[float]) -> ctypes.Array:
@@ -129,20 +144,23 @@ class Api:
         return self.dll.trackslip_ref_step(ref, dt)
 
     def est_init(self, p: Sequence[float], q: Sequence[float], sigma_gyro: float,
-                 sigma_pose: Sequence[float], s0: Sequence[float], P0: Sequence[float]
-                 ) -> tuple[int, ctypes.Structure]:
-        """trackslip_est_init."""
+                 sigma_pose: Sequence[float], s0: Sequence[float], P0: Sequence[float],
+                 sigma_xi: float | None = None) -> tuple[int, ctypes.Structure]:
+        """trackslip_est_init (``sigma_xi``: the skid filter's encoder speed deviation)."""
         est = self.Est()
-        noise = self.EstNoise(self.array(q), sigma_gyro, self.array(sigma_pose))
+        speed = () if sigma_xi is None else (sigma_xi,)
+        noise = self.EstNoise(self.array(q), sigma_gyro, self.array(sigma_pose), *speed)
         rc = self.dll.trackslip_est_init(est, self.Params(*p), noise, self.array(s0),
                                          self.array(P0))
         return rc, est
 
     def est_output(self, est: ctypes.Structure, xi: Sequence[float]
-                   ) -> tuple[int, np.ndarray, np.ndarray, float]:
-        q, eta, a = self.array([np.nan] * 3), self.array([np.nan] * 2), self.real(np.nan)
-        rc = self.dll.trackslip_est_output(est, self.array(xi), q, eta, ctypes.byref(a))
-        return rc, np.array(q[:]), np.array(eta[:]), a.value
+                   ) -> tuple[int, np.ndarray, np.ndarray, float | np.ndarray]:
+        """trackslip_est_output: (code, q, eta, a): a the one slip, or the skid filter's two."""
+        q, eta = self.array([np.nan] * 3), self.array([np.nan] * 2)
+        a = self.array([np.nan] * self.n_slips)
+        rc = self.dll.trackslip_est_output(est, self.array(xi), q, eta, a)
+        return rc, np.array(q[:]), np.array(eta[:]), a[0] if self.n_slips == 1 else np.array(a[:])
 
     def strerror(self, code: int) -> str:
         return self.dll.trackslip_strerror(code).decode()

@@ -39,3 +39,10 @@ def api_double() -> api_host.Api:
     UNITS.mkdir(parents=True, exist_ok=True)
     return api_host.Api("double", UNITS)
 
+
+
+@pytest.fixture(scope="session", params=["float", "double"])
+def skid_api(request: pytest.FixtureRequest) -> api_host.Api:
+    """The API with the skid filter's estimator API (skid_est/ of the C folder)."""
+    UNITS.mkdir(parents=True, exist_ok=True)
+    return api_host.Api(request.param, UNITS, estimator="skid")

@@ -11,7 +11,7 @@ import casadi as ca
 import pytest
 from api_host import CODES, CONTROLLER_CODES
 
-from trackslip_gen import api, emit, layout, native
+from trackslip_gen import api, api_spec, emit, layout, native
 from trackslip_gen.functions import model_functions
 
 STRICT = (*native.WARNINGS["float"], "-Wvla", "-Wshadow", "-Wcast-qual", "-Wstrict-prototypes",
@@ -240,16 +240,18 @@ def test_the_docs_estimator_example_compiles(tmp_path):
 @pytest.mark.slow
 @pytest.mark.skipif(not all(os.path.isabs(p) for p in _sanitizer_runtimes()),
                     reason="gcc has no sanitizer runtimes")
-def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, tmp_path):
-    """tests/api/fuzz_est.c: random and adversarial inputs to every trackslip_est call; a
-    failed call leaves the estimator as it was, a success a finite covariance with no
-    negative variance, init refuses exactly the invalid inputs (P0 not positive definite
-    among them); every error code of the estimator is reached."""
+@pytest.mark.parametrize("filter_", api_spec.FILTERS, ids=lambda f: f.name)
+def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, filter_, tmp_path):
+    """tests/api/fuzz_est.c: random and adversarial inputs to every trackslip_est call of
+    each filter's estimator API; a failed call leaves the estimator as it was, a success a
+    finite covariance with no negative variance, init refuses exactly the invalid inputs
+    (P0 not positive definite among them); every error code of the estimator is reached."""
     program = tmp_path / "fuzz_est"
+    est = folder / filter_.folder
     subprocess.run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all", "-Wall", "-Wextra", "-Werror", f"-I{folder}",
+                    "-fno-sanitize-recover=all", "-Wall", "-Wextra", "-Werror", f"-I{est}", f"-I{folder}",
                     str(Path(__file__).with_name("fuzz_est.c")),
-                    str(folder / f"{layout.EST_API_BASENAME}.c"),
+                    str(est / f"{layout.EST_API_BASENAME}.c"),
                     str(folder / f"{layout.ESTIMATOR_BASENAME}.c"), "-lm", "-o", str(program)],
                    check=True)
     done = subprocess.run([str(program), "20000", "1"], capture_output=True, text=True,
@@ -264,16 +266,20 @@ def test_fuzzed_estimator_api_under_address_and_undefined_sanitizers(folder, tmp
     assert {CODES[name] for name in estimator_codes} <= reached, fields
 
 
-def test_the_estimator_api_refuses_a_kernel_whose_state_size_differs():
-    """The estimator API's arrays are sized by api_spec's layout (TRACKSLIP_EST_NS, _NP); a
-    kernel with another covariance size fails at rendering, naming the port."""
+@pytest.mark.parametrize("filter_", api_spec.FILTERS, ids=lambda f: f.name)
+def test_the_estimator_api_refuses_a_kernel_whose_state_size_differs(filter_):
+    """Each filter's estimator API has its arrays sized by its state (api_spec.FILTERS:
+    TRACKSLIP_EST_NS, _NP); a kernel with another covariance size fails at rendering,
+    naming the port."""
     from trackslip_gen import est_api
 
     functions = dict(model_functions())
-    name = f"{layout.ESTIMATOR_BASENAME}_predict"
+    name = f"{filter_.kernels}_predict"
     f = functions[name]
     inputs = [ca.SX.sym(f.name_in(k), f.numel_in(k) + (f.name_in(k) == "P")) for k in range(f.n_in())]
     functions[name] = ca.Function(name, inputs, [ca.SX.zeros(f.numel_out(k)) for k in range(f.n_out())],
                                   f.name_in(), f.name_out())
-    with pytest.raises(ValueError, match=r"_predict P\[16\]: the estimator API's est->state.P holds 15"):
-        est_api.render_est_api(functions, "float")
+    n_p = len(filter_.upper)
+    message = rf"_predict P\[{n_p + 1}\]: the estimator API's est->state.P holds {n_p}"
+    with pytest.raises(ValueError, match=message):
+        est_api.render_est_api(functions, "float", filter_)

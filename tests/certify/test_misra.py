@@ -43,10 +43,14 @@ def test_every_deviation_is_still_needed(report):
 
 
 def test_every_generated_c_file_is_checked():
-    for folder in misra.FOLDERS:
-        checked = {p.name for p in misra.sources(layout.GENERATED / folder)}
-        units = {p.name for p in (layout.GENERATED / folder).glob("*.c")}
-        assert units <= checked and "trackslip_kernel_calls.h" in checked
+    """Every .c of each C folder, its filters' subfolders' (skid_est/) too, is among the
+    sources of some check."""
+    checked = {p for folder in misra.FOLDERS for p in misra.sources(layout.GENERATED / folder)}
+    for target in (layout.C_DOUBLE, layout.C_FLOAT):
+        folder = layout.GENERATED / target.folder
+        units = set(folder.rglob("*.c"))
+        assert any(p.parent != folder for p in units)  # a filter's subfolder
+        assert units <= checked and folder / "trackslip_kernel_calls.h" in checked
 
 
 @pytest.mark.slow

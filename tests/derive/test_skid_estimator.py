@@ -11,7 +11,7 @@ import sympy as sp
 from trackslip_gen.derive import skid_estimator as se
 from trackslip_gen.derive.estimator import upper_entries
 
-from trackslip_gen import committed, layout
+from trackslip_gen import api_spec, committed, layout
 from trackslip_gen.claims import check
 
 M = committed.python_module(layout.ESTIMATOR_BASENAME)
@@ -137,3 +137,13 @@ def test_the_joseph_form_keeps_the_seven_state_covariance_positive_definite():
         _, P1 = M.skid_estimator_update_pose(s, P, rng.normal(size=3), rng.uniform(1e-3, 0.1, 3))
         _, P2 = M.skid_estimator_update_gyro(s, P1, rng.normal(size=2), 0.3, 0.005, 0.5, P_ROBOT)
         assert np.linalg.eigvalsh(full(P2)).min() > 0
+
+
+def test_the_api_tables_are_the_derived_state():
+    """api_spec's skid filter (what its C API, the sampled loop and the config are rendered
+    from) is derive/skid_estimator.py's state in its order, P stored as its upper triangle,
+    and its slip factors are the state's theta_L, theta_R."""
+    skid = api_spec.FILTER_BY_NAME["skid"]
+    assert skid.state == tuple(str(x) for x in se.STATE) and skid.upper == tuple(UPPER)
+    assert skid.positive == tuple(str(x) for x in (se.theta_L, se.theta_R))
+    assert set(skid.held) == {str(x) for x in se.UNKNOWNS}  # what only pose fixes on a turn tell

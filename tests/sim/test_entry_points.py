@@ -77,7 +77,7 @@ def test_a_setup_length_changed_on_one_side_only_breaks_the_build(monkeypatch):
     layout_ = sil.setup_layout()
     longer = records.Layout(layout_.prefix, tuple((name, n + 1 if name == "qr" else n)
                                                   for name, n in layout_.fields))
-    monkeypatch.setattr(sil, "setup_layout", lambda: longer)
+    monkeypatch.setattr(sil, "setup_layout", lambda f=None: longer)
     done = _compiles(cdriver.driver_source("c"))
     assert done.returncode != 0
     assert "sil_setup_qr_fits_qr" in done.stderr, done.stderr[-2000:]
@@ -90,6 +90,8 @@ def test_the_loops_sizes_are_the_generated_layouts():
     # x = (X, Y, psi, omega_L, omega_R), eta = (v, omega)
     assert (n["NX"], n["NQ"], n["NXI"], n["NETA"]) == (5, 3, 2, 2)
     assert n["NEST"] == len(api_spec.EST_STATE) and n["NEST_P"] == n["NEST"] * (n["NEST"] + 1) // 2
+    skid = sil.sizes(api_spec.FILTER_BY_NAME["skid"])  # (X, Y, psi, theta_L, theta_R, x_0, b_g)
+    assert (skid["NEST"], skid["NEST_P"]) == (7, 28) and {**skid, "NEST": 5, "NEST_P": 15} == n
 
 
 def test_the_runtime_c_is_pasted_as_it_is():

@@ -11,7 +11,10 @@ skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR s
 a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
 per track, â_L and â_R (its â is "—"), each following its tracking errors and its track's
 prediction error (controller.kappa), on the law's defaults (trackslip_gen.laws: â_k on
-[0.5, 2], γ_p = 0.1); its γ = 0 row adapts neither. Per row, over the terrain segments (a segment ends
+[0.5, 2], γ_p = 0.1); its γ = 0 row adapts neither. With measurement.velocity = estimated
+each law's sampled loop runs its filter's C API (api_spec.filter_of): the skid law the skid
+EKF of two track slips and the ICR offset (skid_estimator's tuning), the others the slip EKF.
+Per row, over the terrain segments (a segment ends
 where the friction under the robot's centre changes): max |e1|, |e2| over the last second
 before each terrain change and at the end, â against the engine's measured a (median of
 its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),

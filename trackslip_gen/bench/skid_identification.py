@@ -9,14 +9,16 @@ measurement.pose_rate, drawn from measurement.seed; and again with the gyro's up
 period too (ω + measurement.gyro_bias + noise of measurement.gyro_sigma). That update
 compares the body's smooth yaw rate with r(θ_Rω_R − θ_Lω_L)/b at the belt speeds of that
 instant, which chatter under the 1 kHz torque: its variance carries the belt speeds'
-deviation σ_ξ (claim skid-ekf-gyro-variance), `SENSORS`' 1 rad/s, about twice the speeds'
-standard deviation on the circle (the chatter is not white). The slips are told by the pose
-fixes (claim skid-ekf-observable-turning). Per terrain segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians
-over its last second, against the engine's a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) and
-x_0 = −v_y/ω over the same second (`physics.measures`; none on a straight line, where
-ω ≈ 0 and x_0 is unobservable: claim skid-ekf-unobservable-straight), and the worst
-relative error of the slips. Run with ``python -m trackslip_gen.bench.skid_identification``; prints a Markdown
-table and writes ``build/bench/skid_identification.json``.
+deviation σ_ξ (claim skid-ekf-gyro-variance), the scenario's skid_estimator.sigma_xi (1 rad/s
+by default), about twice the speeds' standard deviation on the circle (the chatter is not
+white). The filter's tuning is the scenario's skid_estimator table, as in the estimated
+loop. The slips are told by the pose fixes (claim skid-ekf-observable-turning). Per terrain
+segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians over its last second, against the
+engine's a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) and x_0 = −v_y/ω over the same second
+(`physics.measures`; none on a straight line, where ω ≈ 0 and x_0 is unobservable: claim
+skid-ekf-unobservable-straight), and the worst relative error of the slips. Run with
+``python -m trackslip_gen.bench.skid_identification``; prints a Markdown table and writes
+``build/bench/skid_identification.json``.
 """
 
 from __future__ import annotations
@@ -28,31 +30,28 @@ from trackslip_gen.bench import plant_study
 from trackslip_gen.derive import skid_estimator
 from trackslip_gen.derive.estimator import upper_entries
 from trackslip_gen.sim import physics
+from trackslip_gen.sim.config import SkidEstimator
 from trackslip_gen.sim.engine import SAMPLE
 from trackslip_gen.sim.profile import slip_factor
 from trackslip_gen.sim.run import Result, simulate
 from trackslip_gen.sweep.metrics import LAST_SECOND
 
 A_TOLERANCE = 0.10  # relative, the issue's
-# The filter's tuning: random-walk densities q and initial deviations of
-# (X, Y, ψ, θ_L, θ_R, x_0, b_g), the units of the paper filter's `config.Estimator`.
-Q = (1e-6, 1e-6, 1e-6, 1e-3, 1e-3, 1e-4, 1e-8)
-SIGMA0 = (0.01, 0.01, 0.01, 0.5, 0.5, 0.3, 0.01)
 TRAJECTORIES = ("line", "circle")
 UNIT = (skid_estimator.theta_L, skid_estimator.theta_R)  # no slip: where the filter starts
 X_0 = list(skid_estimator.STATE).index(skid_estimator.x_0)
 # The sensor sets replayed: pose fixes alone, and with the gyro every period (its variance
 # with the belt speeds' deviation σ_ξ, claim skid-ekf-gyro-variance; rad/s)
-SENSORS = {"pose fixes": None, "pose fixes + gyro": 1.0}
+SENSORS = {"pose fixes": None, "pose fixes + gyro": SkidEstimator().sigma_xi}
 
 
-def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
-           speed_sigma: float | None = None) -> np.ndarray:
+def replay(result: Result, pose_fixes: bool = True, speed_sigma: float | None = None) -> np.ndarray:
     """The skid filter over the engine's record of ``result``: per control period k the
     estimates (â_L, â_R, x_0), the slips as the filter's output kernel gives them, after
     sample k's gyro reading (when ``speed_sigma``, σ_ξ in
     rad/s, is given) and its pose fix (if one is due), before the prediction from ξ_k over
-    the period; starting at the initial pose with θ_L = θ_R = 1, x_0 = 0."""
+    the period; starting at the initial pose with θ_L = θ_R = 1, x_0 = 0, tuned by the
+    scenario's skid_estimator (q, sigma0)."""
     kernels = committed.python_module(layout.ESTIMATOR_BASENAME)
     s, samples = result.scenario, result.engine.samples
     x = {name: samples[:, n] for n, name in enumerate(SAMPLE)}
@@ -61,7 +60,7 @@ def replay(result: Result, q=Q, sigma0=SIGMA0, pose_fixes: bool = True,
     rng = np.random.default_rng(m.seed)
     start = dict(zip(skid_estimator.STATE[:3], s.initial.q, strict=True))  # θ = 1, x_0 = b_g = 0
     state = [start.get(name, 1.0 if name in UNIT else 0.0) for name in skid_estimator.STATE]
-    P0 = np.diag(np.square(sigma0))
+    q, P0 = s.skid_estimator.q, np.diag(np.square(s.skid_estimator.sigma0))
     P = [P0[r, c] for r, c in upper_entries(len(state))]
     out = np.empty((len(samples), 3))
     for k in range(len(samples)):
@@ -114,7 +113,8 @@ def rows(trajectory: str, terrain: str) -> list[dict]:
 
 
 def study() -> dict:
-    return {"tolerance": A_TOLERANCE, "q": list(Q), "sigma0": list(SIGMA0),
+    tuning = SkidEstimator()  # the scenarios' (plant_study.scenario sets none)
+    return {"tolerance": A_TOLERANCE, "q": list(tuning.q), "sigma0": list(tuning.sigma0),
             "rows": [r for trajectory in TRAJECTORIES for terrain in plant_study.TERRAINS
                      for r in rows(trajectory, terrain)]}
 

@@ -2,7 +2,9 @@
 
 Each C folder of the generated tree is checked as one project: its ``.c`` files and the
 headers no ``.c`` of the folder includes, directly or through a header (the test rigs'
-kernel calls), with ``--std=c99``.  A finding is a problem when its rule is Mandatory or Required
+kernel calls), with ``--std=c99``; a filter's estimator API in its subfolder
+(`api_spec.FILTERS`: skid_est/) is a project of its own over its C folder's headers, its
+findings those in its subfolder.  A finding is a problem when its rule is Mandatory or Required
 (`misra_rules`) or when it is Advisory and not deviated in ``deviations.toml`` (one
 reason per rule).  The findings, the problems and, per rule, compliant / deviation /
 not checked by the tool (the rules the addon does not implement) are written as JSON
@@ -26,11 +28,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from trackslip_gen import layout, outputs
+from trackslip_gen.api_spec import FILTERS
 from trackslip_gen.certify.misra_rules import ADVISORY, CATEGORIES, category, rule_key
 from trackslip_gen.templating import render
 
 DEVIATIONS = Path(__file__).with_name("deviations.toml")
-FOLDERS = (layout.C_DOUBLE.folder, layout.C_FLOAT.folder)
+FOLDERS = tuple(f"{target.folder}/{f.folder}" if f.folder else target.folder
+                for target in (layout.C_DOUBLE, layout.C_FLOAT) for f in FILTERS)
 _TEMPLATE = "{file}\t{line}\t{id}\t{message}"
 _MISRA_ID = "misra-c2012-"
 _INCLUDE = re.compile(r'^#include "([^"]+)"', re.MULTILINE)
@@ -90,16 +94,21 @@ def sources(folder: Path) -> list[Path]:
     return units + [h for h in sorted(folder.glob("*.h")) if h.name not in included]
 
 
-def check_folder(folder: Path, files: Sequence[Path] | None = None) -> list[Finding]:
+def check_folder(folder: Path, files: Sequence[Path] | None = None, within: Path | None = None
+                 ) -> list[Finding]:
     """cppcheck with the MISRA addon over ``files`` (default `sources`) of ``folder``,
     run on a copy (the addon leaves its dump files beside the sources); the findings name
-    the files as ``<folder name>/<file>``."""
+    the files as ``<folder name>/<file>``. A filter's subfolder is checked ``within`` its C
+    folder (whose headers it includes, found after its own), its findings its own."""
     names = [p.name for p in (sources(folder) if files is None else files)]
+    top = within or folder
     with tempfile.TemporaryDirectory(prefix="trackslip-misra-") as scratch:
-        copy = Path(scratch) / folder.name
-        shutil.copytree(folder, copy, ignore=shutil.ignore_patterns("__pycache__"))
+        copy = Path(scratch) / top.name
+        shutil.copytree(top, copy, ignore=shutil.ignore_patterns("__pycache__"))
+        here = (copy / folder.relative_to(top)).relative_to(scratch).as_posix()
         command = [cppcheck(), "--addon=misra", "--std=c99", "--language=c", "-q",
-                   f"-I{copy.name}", f"--template={_TEMPLATE}", *(f"{copy.name}/{n}" for n in names)]
+                   *dict.fromkeys((f"-I{here}", f"-I{copy.name}")), f"--template={_TEMPLATE}",
+                   *(f"{here}/{n}" for n in names)]
         done = subprocess.run(command, capture_output=True, text=True, check=False, cwd=scratch)
     if done.returncode != 0:
         raise CheckerError(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
@@ -109,6 +118,8 @@ def check_folder(folder: Path, files: Sequence[Path] | None = None) -> list[Find
         if len(parts) != 4 or not parts[1].isdigit():
             continue  # cppcheck's code excerpt under a finding
         file, number, ident, message = parts
+        if Path(file).parent.as_posix() != here:
+            continue  # in the C folder's headers: that folder's own check reports it
         rule = ident.removeprefix(_MISRA_ID) if ident.startswith(_MISRA_ID) else ident
         findings.add(Finding(Path(file).as_posix(), int(number), rule,
                              "" if rule in CATEGORIES else message))
@@ -168,7 +179,8 @@ def check_tree(root: Path = layout.GENERATED) -> dict:
     """`summary` of every C folder of the generated tree ``root`` (the folders checked at
     once, one cppcheck each, as the CPUs allow; the findings in FOLDERS' order)."""
     with concurrent.futures.ThreadPoolExecutor(min(len(FOLDERS), os.cpu_count() or 1)) as pool:
-        checked = list(pool.map(check_folder, (root / folder for folder in FOLDERS)))
+        checked = list(pool.map(
+            lambda folder: check_folder(root / folder, within=root / Path(folder).parts[0]), FOLDERS))
     findings = [f for folder_findings in checked for f in folder_findings]
     return summary(findings, load_deviations(), checked_rules(), checker_version())
 

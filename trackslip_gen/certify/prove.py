@@ -29,7 +29,7 @@ from pathlib import Path
 
 from trackslip_gen import api_spec, layout, outputs
 from trackslip_gen.emit.c import literal
-from trackslip_gen.est_api import COMMITTED
+from trackslip_gen.est_api import committed
 from trackslip_gen.templating import render, written_out
 
 MACHDEP = "x86_32"  # ILP32 with IEEE float and double, as the Cortex-M's EABI (no ARM machdep)
@@ -140,7 +140,8 @@ def harness(entry: Entry, precision: str) -> str:
                   noise={k: ([lit(x) for x in v] if isinstance(v, tuple) else lit(v))
                          for k, v in NOISE.items()},
                   envelope={**envelope, **{key: [lit(x) for x in ENVELOPE[key]] for key in BOXES}},
-                  state_finite=" && ".join(f"\\is_finite(est.state.{path})" for path, _ in COMMITTED))
+                  state_finite=" && ".join(f"\\is_finite(est.state.{path})"
+                                           for path, _ in committed(api_spec.FILTERS[0])))
 
 
 def analyse(entry: Entry, folder: Path, precision: str) -> dict:

@@ -27,6 +27,7 @@ from functools import cache
 import numpy as np
 
 from trackslip_gen import contract, layout, native, wiring
+from trackslip_gen.api_spec import FILTERS, Filter
 from trackslip_gen.sim import engine, entry_points, profile, records, sil
 from trackslip_gen.sim.config import Scenario, Sim
 from trackslip_gen.sim.entry_points import doubles
@@ -63,20 +64,23 @@ DRIVEN_ARGUMENTS = {"z": "zc", "i": "&slip", "di": "&slip_rate", "noise": "noise
 RESULTS = {"zdot": "dzc", "e": "e", "tau": "tau"}
 
 
-def driver_source(backend: str) -> str:
-    """The rendered driver for ``backend`` (one of `layout.C_BACKENDS`)."""
+def driver_source(backend: str, f: Filter = FILTERS[0]) -> str:
+    """The rendered driver for ``backend`` (one of `layout.C_BACKENDS`), its sampled loop's
+    estimator API that of filter ``f`` (in its folder of the backend's, `api_spec.FILTERS`)."""
     target = layout.C_BACKENDS[backend]
     folder, model = target.directory(), layout.MODEL_BASENAME
+    est_folder = folder / f.folder
     laws = [law_context(n, law) for n, law in enumerate(LAWS)]
     kernels = [law["kernel"] for law in laws]
     fixed = fixed_context(RK4)
     return render("sim/driver.c.j2", precision=target.precision, rk=rk_context(DOPRI5),
-                  **sil.loop_context(fixed), sil=sil.host_context(),
+                  **sil.loop_context(fixed, f), sil=sil.host_context(f),
                   api_header=(folder / f"{layout.API_BASENAME}.h").read_text(encoding="utf-8"),
                   api_source=(folder / f"{layout.API_BASENAME}.c").read_text(encoding="utf-8"),
-                  estimator=[(folder / f"{name}.{ext}").read_text(encoding="utf-8") for name, ext
-                             in ((layout.ESTIMATOR_BASENAME, "c"), (layout.EST_API_BASENAME, "c"),
-                                 (layout.EST_LATE_BASENAME, "c"))],
+                  estimator=[path.read_text(encoding="utf-8") for path in
+                             (folder / f"{layout.ESTIMATOR_BASENAME}.c",
+                              est_folder / f"{layout.EST_API_BASENAME}.c",
+                              est_folder / f"{layout.EST_LATE_BASENAME}.c")],
                   laws=laws, state=STATE, driver_sizes=[
                       ("SIM_NZ", NZ), *row_defines(),
                       ("SIM_NNOISE", f"{_driven_size(kernels[0], 'noise')} /* noise values a step */"),
@@ -165,21 +169,24 @@ def _literal(value: Fraction) -> str:
 
 
 @cache
-def library(backend: str) -> ctypes.CDLL:
-    """The compiled driver (built on first use, then taken from the cache directory)."""
-    source = driver_source(backend)
+def library(backend: str, f: Filter = FILTERS[0]) -> ctypes.CDLL:
+    """The compiled driver (built on first use, then taken from the cache directory), its
+    sampled loop's estimator that of filter ``f``."""
+    source = driver_source(backend, f)
     # named by its content: processes simulating different generated trees
     # ($TRACKSLIP_GENERATED) never overwrite each other's source before it compiles
     digest = hashlib.sha256(source.encode()).hexdigest()[:16]
-    path = layout.cache_dir() / "sim" / f"trackslip_sim_{backend}-{digest}.c"
+    path = layout.cache_dir() / "sim" / f"trackslip_sim_{backend}_{f.name}-{digest}.c"
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists():
         partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         partial.write_text(source, encoding="utf-8")
         os.replace(partial, path)
     target = layout.C_BACKENDS[backend]
-    # the pasted API source includes its headers: they are found beside it (-I)
-    built = native.build(path, (f"-I{target.directory()}",), precision=target.precision)
+    # the pasted API source includes its headers: they are found beside it (-I), the
+    # filter's estimator API's first
+    built = native.build(path, (f"-I{target.directory() / f.folder}", f"-I{target.directory()}"),
+                         precision=target.precision)
     return entry_points.bind(ctypes.CDLL(str(built.path)))
 
 

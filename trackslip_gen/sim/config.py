@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Literal
 
 from trackslip_gen import laws
-from trackslip_gen.api_spec import LAW_BY_NAME
+from trackslip_gen.api_spec import LAW_BY_NAME, filter_of
 from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import binder, profile, terrain
 from trackslip_gen.sim.errors import ConfigError
@@ -187,6 +187,23 @@ class Estimator:
 
 
 @dataclass(frozen=True)
+class SkidEstimator:
+    """The skid filter's tuning (derive/skid_estimator.py), which the estimated loop runs under
+    ``controller.law = skid`` (api_spec.FILTERS): the process noise densities ``q`` of
+    (X, Y, ψ, θ_L, θ_R, x_0, b_g) (m²/s, m²/s, rad²/s, 1/s, 1/s, m²/s, rad²/s³), the initial
+    standard deviations ``sigma0`` of the same, and the encoder speeds' deviation ``sigma_xi``
+    (rad/s) in the gyro update's variance (claim skid-ekf-gyro-variance; on the MuJoCo robot
+    the wheel speeds chatter by about half of it, and not white). The filter starts at the
+    initial pose, θ_L = θ_R = 1/â(0), x_0 = 0 and no bias; standing still (``estimator.xi_still``)
+    θ_L, θ_R and x_0 are held.
+    """
+
+    q: tuple[float, float, float, float, float, float, float] = (1e-6, 1e-6, 1e-6, 1e-3, 1e-3, 1e-4, 1e-8)
+    sigma0: tuple[float, float, float, float, float, float, float] = (0.01, 0.01, 0.01, 0.5, 0.5, 0.3, 0.01)
+    sigma_xi: float = 1.0
+
+
+@dataclass(frozen=True)
 class Sim:
     """Horizon, RK4 step, sampling of the outputs, and the integrator.
 
@@ -230,6 +247,7 @@ class Scenario:
     slip: Slip = field(default_factory=Slip)
     measurement: Measurement = field(default_factory=Measurement)
     estimator: Estimator = field(default_factory=Estimator)
+    skid_estimator: SkidEstimator = field(default_factory=SkidEstimator)
     terrain: Terrain = field(default_factory=Terrain)
     description: str = ""
 
@@ -454,15 +472,20 @@ def _check_estimated(s: Scenario) -> None:
             raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
                               "estimator: set measurement.velocity = estimated")
         return
+    tuning, table = filter_tuning(s)
+    speed = (("skid_estimator.sigma_xi", s.skid_estimator.sigma_xi),) if table == "skid_estimator" else ()
     positive = [("measurement.pose_rate", m.pose_rate), ("measurement.gyro_sigma", m.gyro_sigma),
                 *((f"measurement.pose_sigma[{n}]", v) for n, v in enumerate(m.pose_sigma)),
-                *((f"estimator.sigma0[{n}]", v) for n, v in enumerate(s.estimator.sigma0))]
+                *((f"{table}.sigma0[{n}]", v) for n, v in enumerate(tuning.sigma0)), *speed]
     for key, value in positive:
         if not value > 0:
             raise ConfigError(f"{key} must be positive, got {value!r}")
-    for n, value in enumerate(s.estimator.q):
+    for n, value in enumerate(tuning.q):
         if not value >= 0:
-            raise ConfigError(f"estimator.q[{n}] must be non-negative, got {value!r}")
+            raise ConfigError(f"{table}.q[{n}] must be non-negative, got {value!r}")
+    if table == "skid_estimator" and c.slip_source != "adaptive":
+        raise ConfigError(f"controller.slip_source = {c.slip_source} hands the controller one slip "
+                          "(trackslip_ctl_set_slip); the skid law adapts one per track: use adaptive")
     if not c.period:
         raise ConfigError("measurement.velocity = estimated runs a sampled loop: set "
                           "controller.period > 0 (config.load sets it to sim.dt)")
@@ -473,6 +496,14 @@ def _check_estimated(s: Scenario) -> None:
         raise ConfigError(f"measurement.pose_rate = {m.pose_rate!r} Hz must give a whole number "
                           f"of controller periods of {c.period!r} s between fixes")
     _check_pose_delay(s)
+
+
+def filter_tuning(s: Scenario) -> tuple[Estimator | SkidEstimator, str]:
+    """The tuning of the filter that the estimated loop runs under the scenario's law
+    (`api_spec.filter_of`), and its table's name."""
+    if filter_of(s.controller.law).name == "skid":
+        return s.skid_estimator, "skid_estimator"
+    return s.estimator, "estimator"
 
 
 def _check_pose_delay(s: Scenario) -> None:

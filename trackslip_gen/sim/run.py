@@ -130,9 +130,9 @@ def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progr
         from trackslip_gen.sim import engine_loop
 
         rows, estimates, segments, segment_rows, periods, wall, record = engine_loop.simulate(
-            s, cdriver.library(backend), progress)
+            s, cdriver.library(backend, sil.filter_of(s)), progress)
         return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, record, estimates)
-    rows, estimates, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend),
+    rows, estimates, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend, sil.filter_of(s)),
                                                                 segments, progress)
     return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, estimates=estimates)
 

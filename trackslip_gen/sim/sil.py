@@ -48,29 +48,36 @@ SEED_HALF = 2**32
 
 
 @functools.cache
-def sizes() -> dict[str, int]:
+def sizes(f: api.Filter = api.FILTERS[0]) -> dict[str, int]:
     """The sampled loop's array sizes (sil.c.j2's ``SIL_<NAME>``), read from the generated
-    layout (the kernels' ports), the estimator API's state and the slip segment's record."""
+    layout (the kernels' ports), the state of the estimator API of filter ``f`` and the slip
+    segment's record."""
     def port(kernel: str, side: int, name: str) -> int:
         return dict(wiring.ports(kernel)[side])[name]
 
     return {"NX": port(PLANT, 0, "x"), "NP": port(PLANT, 0, "p"), "NQ": port(TRACKING_ERROR, 0, "q"),
             "NXI": port(VELOCITY, 0, "xi"), "NETA": port(VELOCITY, 1, "eta"),
             "NE": port(TRACKING_ERROR, 1, "e"), "NTAU": port(PLANT, 0, "tau"),
-            "NEST": len(api.EST_STATE), "NEST_P": len(api.EST_UPPER),
-            "NSEGMENT": len(profile.COEFFICIENTS)}
+            "NEST": len(f.state), "NEST_P": len(f.upper), "NSEGMENT": len(profile.COEFFICIENTS)}
+
+
+def filter_of(s: Scenario) -> api.Filter:
+    """The filter of the scenario's sampled loop: its law's (`api_spec.filter_of`) when the
+    loop runs one (measurement.velocity = estimated), else the slip filter (built, not run)."""
+    return api.filter_of(s.controller.law) if s.measurement.velocity == "estimated" else api.FILTERS[0]
 
 
 @functools.cache
-def setup_layout() -> Layout:
-    """The host run's setup array (trackslip_sil_run's first argument), field by field."""
-    n = sizes()
+def setup_layout(f: api.Filter = api.FILTERS[0]) -> Layout:
+    """The host run's setup array (trackslip_sil_run's first argument) under the estimator
+    API of filter ``f``, field by field."""
+    n = sizes(f)
     return Layout("SETUP", (
         ("plant_p", n["NP"]), ("params", len(api.PARAMS)), ("gains", len(api.GAINS)),
         ("limits", len(LIMITS)), ("qr", n["NQ"]), ("eta_r", n["NETA"]), ("deta_r", n["NETA"]),
         ("a_hat0", 1), ("law", 1), ("period", 1), ("substeps", 1), ("delay", 1), ("velocity", 1),
         ("pose_every", 1), ("pose_sigma", n["NQ"]), ("gyro_sigma", 1), ("gyro_bias", 1),
-        ("certainty", 1), ("est_q", n["NEST"]), ("est_sigma0", n["NEST"]), ("seed", 2),
+        ("certainty", 1), ("est_q", n["NEST"]), ("est_sigma0", n["NEST"]), ("est_sigma_xi", 1), ("seed", 2),
         ("pose_delay", 1), ("xi_still", 1)))
 
 
@@ -123,10 +130,10 @@ def velocity_macro(velocity: str) -> str:
     return "SIL_" + velocity.removeprefix("wheel-").upper()
 
 
-def loop_context(fixed: dict) -> dict:
-    """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver); the
-    kernels' calls (``calls``: macro, kernel, lines) on the locals of
-    templates/sim/runtime/sil_kernels.c."""
+def loop_context(fixed: dict, f: api.Filter = api.FILTERS[0]) -> dict:
+    """The context of templates/sim/sil.c.j2 (``fixed``: the RK4 context of the driver) over
+    the estimator API of filter ``f``; the kernels' calls (``calls``: macro, kernel, lines)
+    on the locals of templates/sim/runtime/sil_kernels.c."""
     plant_args = {"x": "xc", "tau": "tau", "i": "&slip", "di": "&slip_rate", "p": "pl->p"}
     calls = [("SIL_CALL_PLANT", PLANT, wiring.call(PLANT, plant_args, {"xdot": "dxc"})),
              ("SIL_CALL_VELOCITY", VELOCITY,
@@ -141,25 +148,25 @@ def loop_context(fixed: dict) -> dict:
     slip_terms = [("SIM_SLIP_HAS_SINE", f"({profile.c_formula('c2')} != 0.0)"),
                   ("SIM_SLIP_LINEAR", linear), ("SIM_SLIP_SINE", sine),
                   ("SIM_SLIP_RATE_LINEAR", rate_linear), ("SIM_SLIP_RATE_SINE", rate_sine)]
-    return {"sizes": sizes(), "fixed": fixed, "pending_fixes": PENDING_FIXES, "runtime": runtime_c.sources(),
-            "est_index": [(f"SIL_EST_{name.upper()}", api.EST_STATE.index(name))
-                          for name in ("theta", "b_g")],
+    return {"sizes": sizes(f), "fixed": fixed, "pending_fixes": PENDING_FIXES, "runtime": runtime_c.sources(),
             "sil_work": wiring.work_sizes([kernel for _, kernel, _ in calls], "SIL"),
-            "slip": slip, "slip_terms": slip_terms, "diagonal": api.EST_DIAGONAL,
+            "slip": slip, "slip_terms": slip_terms, "diagonal": f.diagonal,
             "velocity_modes": [(velocity_macro(name), value) for name, value in VELOCITY_MODES.items()],
             "calls": calls}
 
 
 def render_loop(fixed: dict) -> str:
-    """templates/sim/sil.c.j2 alone (the firmware includes it as a header)."""
+    """templates/sim/sil.c.j2 alone (the firmware includes it as a header; it runs the slip
+    filter's estimator API)."""
     return render("sim/sil.c.j2", **loop_context(fixed))
 
 
-def host_context() -> dict:
-    """The context of the driver's host loops (templates/sim/runtime/sil_host.c): the setup's
-    and the recorded state's offsets and lengths as #defines, the setup's array fields with
-    the C arrays they fill, and the fields of the controller's parameters, gains, limits."""
-    setup = setup_layout()
+def host_context(f: api.Filter = api.FILTERS[0]) -> dict:
+    """The context of the driver's host loops (templates/sim/runtime/sil_host.c) over the
+    estimator API of filter ``f``: the setup's and the recorded state's offsets and lengths
+    as #defines, the setup's array fields with the C arrays they fill, and the fields of the
+    controller's parameters, gains, limits."""
+    setup = setup_layout(f)
     z = state_layout()
     recorded = estimates_layout()
     return {"defines": [*setup.defines(), *setup.lengths(), *z.defines(), *z.lengths(),
@@ -176,6 +183,8 @@ def setup_array(s: Scenario) -> np.ndarray:
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
     c, i, m = s.controller, s.initial, s.measurement
+    f = filter_of(s)
+    tuning = s.skid_estimator if f.name == "skid" else s.estimator
     # the robots, the gains and the reference's velocity as the closed loops take them
     shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
               (("plant_p", "p_plant"), ("params", "p"), ("gains", "gains"), ("eta_r", "eta_r"),
@@ -188,11 +197,12 @@ def setup_array(s: Scenario) -> np.ndarray:
               "pose_every": (_count(1 / m.pose_rate, c.period, "1/measurement.pose_rate")
                              if m.velocity == "estimated" else 1,),
               "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
-              "certainty": (float(c.slip_source == "estimator"),), "est_q": s.estimator.q,
-              "est_sigma0": s.estimator.sigma0, "seed": divmod(m.seed, SEED_HALF),
+              "certainty": (float(c.slip_source == "estimator"),), "est_q": tuning.q,
+              "est_sigma0": tuning.sigma0, "est_sigma_xi": (s.skid_estimator.sigma_xi,),
+              "seed": divmod(m.seed, SEED_HALF),
               "pose_delay": (_count(m.pose_delay, c.period, "measurement.pose_delay"),),
               "xi_still": (s.estimator.xi_still,)}
-    return np.array([v for name, size in setup_layout().fields
+    return np.array([v for name, size in setup_layout(f).fields
                      for v in _sized(values[name], size, name)])
 
 
@@ -247,7 +257,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     wall = time.perf_counter() - start
     if count == -3:
         raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
-                          f"of {int(setup[setup_layout().at('delay')][0]) + 1} samples")
+                          f"of {int(setup[setup_layout(filter_of(s)).at('delay')][0]) + 1} samples")
     if count == -1:
         raise diverged(float(t_fail[0]), s.sim.state_bound,
                        "a shorter controller.period or measurement.delay, or milder gains")

@@ -84,7 +84,7 @@ static long sil_host_start(const sil_plant* pl, sil_state* st, const trackslip_p
   st->filter.late = 0;
   if (pl->velocity == SIL_ESTIMATED) {
     *code = sil_filter_init(pl, st, params, setup + SIM_SETUP_EST_Q, setup + SIM_SETUP_EST_SIGMA0,
-                            setup[SIM_SETUP_A_HAT0], SIL_SETUP_SEED(setup));
+                            setup[SIM_SETUP_EST_SIGMA_XI], setup[SIM_SETUP_A_HAT0], SIL_SETUP_SEED(setup));
     if (*code != TRACKSLIP_OK) return -2;
     *code = sil_host_late(st, setup);
     if (*code != TRACKSLIP_OK) {

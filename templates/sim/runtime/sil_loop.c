@@ -174,14 +174,15 @@ static int sil_estimate_on_time(const sil_plant* pl, sil_state* st, const tracks
 
 /* The controller's input (q, xi, eta) of period n from the true sample (SIL_ESTIMATED):
  * the filter's period (sil_estimate_on_time, or with late fixes sil_estimate_late), then
- * its output; with `certainty` the controller's a_hat is set to the filter's (clamped
- * onto [a_min, a_max]). Returns the first API error, or TRACKSLIP_OK. */
+ * its output; with `certainty` the controller's a_hat is set to the filter's slip (its
+ * first: config refuses certainty with the skid filter's two), clamped onto [a_min, a_max].
+ * Returns the first API error, or TRACKSLIP_OK. */
 static int sil_estimate(const sil_plant* pl, sil_state* st, trackslip_ctl* ctl,
                         const trackslip_real* sample, trackslip_real* input)
 {
   const sil_sensors* sn = &pl->sensors;
   sil_filter* f = &st->filter;
-  trackslip_real a;
+  trackslip_real a[TRACKSLIP_EST_NA];
   int j;
 #ifdef TRACKSLIP_EST_LATE_H
   int rc = f->late != 0 ? sil_estimate_late(pl, st, sample) : sil_estimate_on_time(pl, st, sample);
@@ -190,9 +191,9 @@ static int sil_estimate(const sil_plant* pl, sil_state* st, trackslip_ctl* ctl,
 #endif
   for (j = 0; j < SIL_NXI; ++j) f->xi[j] = input[SIL_SAMPLE_XI + j] = sample[SIL_SAMPLE_XI + j];
   SIL_ESTIMATOR_BEGIN(output);
-  if (rc == TRACKSLIP_OK) rc = trackslip_est_output(&f->est, sample + SIL_SAMPLE_XI, input, input + SIL_SAMPLE_ETA, &a);
+  if (rc == TRACKSLIP_OK) rc = trackslip_est_output(&f->est, sample + SIL_SAMPLE_XI, input, input + SIL_SAMPLE_ETA, a);
   if (rc == TRACKSLIP_OK && sn->certainty) {
-    rc = trackslip_ctl_set_slip(ctl, a < ctl->a_min ? ctl->a_min : (a > ctl->a_max ? ctl->a_max : a));
+    rc = trackslip_ctl_set_slip(ctl, a[0] < ctl->a_min ? ctl->a_min : (a[0] > ctl->a_max ? ctl->a_max : a[0]));
   }
   SIL_ESTIMATOR_END(output);
   return rc;

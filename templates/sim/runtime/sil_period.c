@@ -98,23 +98,31 @@ static int sil_advance(const sil_plant* pl, sil_state* st, trackslip_reference* 
 }
 
 /* Start the filter of the estimated loop (SIL_ESTIMATED) as every caller does: at the
- * plant's initial pose st->x, theta = 1/a_hat0, no bias, P0 diagonal of sigma0^2, the
- * process noise q and the sensors' deviations of pl->sensors; the noise generator seeded.
- * Returns trackslip_est_init's code. */
+ * plant's initial pose st->x, each slip factor (TRACKSLIP_EST_POSITIVE) 1/a_hat0, the rest
+ * (the gyro's bias, the skid filter's x_0) 0, P0 diagonal of sigma0^2, the process noise q,
+ * the encoder speeds' deviation sigma_xi (when the filter takes it: TRACKSLIP_EST_SPEED_NOISE)
+ * and the sensors' deviations of pl->sensors; the noise generator seeded. Returns
+ * trackslip_est_init's code. */
 static int sil_filter_init(const sil_plant* pl, sil_state* st, const trackslip_params* params,
-                           const double* q, const double* sigma0, double a_hat0, uint64_t seed)
+                           const double* q, const double* sigma0, double sigma_xi, double a_hat0,
+                           uint64_t seed)
 {
+  static const int positive[TRACKSLIP_EST_N_POSITIVE] = TRACKSLIP_EST_POSITIVE;
   trackslip_est_noise noise;
   trackslip_real s0[SIL_NEST], P0[SIL_NEST_P] = {0};
   int j;
-  for (j = 0; j < SIL_NEST; ++j) noise.q[j] = (trackslip_real) q[j];
-  noise.sigma_gyro = (trackslip_real) pl->sensors.gyro_sigma;
-  for (j = 0; j < SIL_NQ; ++j) {
-    noise.sigma_pose[j] = (trackslip_real) pl->sensors.pose_sigma[j];
-    s0[j] = (trackslip_real) st->x[j];
+  for (j = 0; j < SIL_NEST; ++j) {
+    noise.q[j] = (trackslip_real) q[j];
+    s0[j] = j < SIL_NQ ? (trackslip_real) st->x[j] : (trackslip_real) 0;
   }
-  s0[SIL_EST_THETA] = (trackslip_real) (1.0 / a_hat0);
-  s0[SIL_EST_B_G] = (trackslip_real) 0;
+  noise.sigma_gyro = (trackslip_real) pl->sensors.gyro_sigma;
+  for (j = 0; j < SIL_NQ; ++j) noise.sigma_pose[j] = (trackslip_real) pl->sensors.pose_sigma[j];
+#if TRACKSLIP_EST_SPEED_NOISE
+  noise.sigma_xi = (trackslip_real) sigma_xi;
+#else
+  (void) sigma_xi;
+#endif
+  for (j = 0; j < TRACKSLIP_EST_N_POSITIVE; ++j) s0[positive[j]] = (trackslip_real) (1.0 / a_hat0);
   for (j = 0; j < SIL_NEST; ++j) P0[sil_est_diagonal[j]] = (trackslip_real) (sigma0[j] * sigma0[j]);
   st->filter.rng = seed;
   st->filter.has_spare = 0;
