@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from trackslip_gen.laws import API_LAWS
+from trackslip_gen.layout import SKID_EST_FOLDER
 
 # The laws the API offers, in the order of their TRACKSLIP_LAW_ values (trackslip_gen.laws).
 LAWS = API_LAWS
@@ -163,7 +164,7 @@ FILTERS = (
            False, "", ()),
     Filter("skid", "trackslip_skid_estimator", ("X", "Y", "psi", "theta_L", "theta_R", "x_0", "b_g"),
            ("m^2/s", "m^2/s", "rad^2/s", "1/s", "1/s", "m^2/s", "rad^2/s^3"), ("theta_L", "theta_R"),
-           ("theta_L", "theta_R", "x_0"), "a_hat_lr", True, "skid_est", ("skid",)),
+           ("theta_L", "theta_R", "x_0"), "a_hat_lr", True, SKID_EST_FOLDER, ("skid",)),
 )
 FILTER_BY_NAME = {f.name: f for f in FILTERS}
 

@@ -1,15 +1,17 @@
 """The generated C as a CMake package (templates/cmake/ → generated/cmake/).
 
 For each C folder of the generated tree, static libraries of the kernels, the controller
-API and the estimator API (trackslip::model, ::controller, ::estimator, with ``_f32`` for
-float32), exported for ``find_package`` after ``cmake --install`` and the same targets for
-``add_subdirectory``; a package config and an arm-none-eabi toolchain file with the CPU
-flags of the Cortex-M4F that ``make mcu`` counts on; and generated/zephyr/module.yml, which
-makes generated/ a Zephyr module whose build is this package. The file lists come from
-`layout`.
+API and each filter's estimator API (trackslip::model, ::controller, ::estimator,
+::skid_estimator, with ``_f32`` for float32), exported for ``find_package`` after
+``cmake --install`` and the same targets for ``add_subdirectory``; a package config and an
+arm-none-eabi toolchain file with the CPU flags of the Cortex-M4F that ``make mcu`` counts
+on; and generated/zephyr/module.yml, which makes generated/ a Zephyr module whose build is
+this package. The file lists come from `layout`.
 """
 
 from __future__ import annotations
+
+from pathlib import PurePosixPath
 
 from trackslip_gen import __version__, laws, layout, templating
 from trackslip_gen.mcu.targets import FP_CFLAGS, get_target
@@ -21,15 +23,20 @@ SUFFIX = {layout.C_DOUBLE.folder: "", layout.C_FLOAT.folder: "_f32"}
 
 
 def variant(folder: str, precision: str) -> dict:
-    """The package's targets of one C folder: name, export name, sources, links."""
+    """The package's targets of one C folder: name, export name, sources, links, the
+    subfolder of their own headers; and the headers by the subfolder they install to."""
     s = SUFFIX[folder]
     targets = [{"name": f"trackslip_{name}{s}", "export": f"{name}{s}",
-                "sources": [f"{base}.c" for base in bases],
+                "sources": [f"{base}.c" for base in bases], "subfolder": subfolder,
                 "links": [f"trackslip_{link}{s}"] if link else []}
-               for name, bases, link, _ in layout.C_LIBRARIES]
-    return {"folder": folder, "what": precision, "targets": targets,
-            "headers": [f"{base}.h" for _, bases, _, headers in layout.C_LIBRARIES
-                        for base in (*bases, *headers)]}
+               for name, bases, link, _, subfolder in layout.C_LIBRARIES]
+    headers: dict[str, list[str]] = {}
+    for _, bases, _, facts, _ in layout.C_LIBRARIES:
+        for base in (*bases, *facts):
+            where = headers.setdefault(PurePosixPath(base).parent.as_posix().removeprefix("."), [])
+            if f"{base}.h" not in where:
+                where.append(f"{base}.h")
+    return {"folder": folder, "what": precision, "targets": targets, "headers": headers}
 
 
 def render_context() -> dict:

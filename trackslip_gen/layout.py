@@ -34,14 +34,19 @@ EST_LATE_BASENAME = "trackslip_est_late"  # its late pose fixes and standstill f
 API_CONFIG_BASENAME = f"{API_BASENAME}_config"  # the controller API's generated facts (a header)
 EST_CONFIG_BASENAME = f"{EST_API_BASENAME}_config"  # and the estimator API's
 GENERATED_PACKAGE = "trackslip_gen.generated"  # the committed tree, as shipped
-# The C libraries of a C folder (the CMake package's targets): name, the basenames of its
-# sources (each .c beside its .h), the library it links against and the basenames of its
-# public headers without a source (the generated facts that its headers include)
+SKID_EST_FOLDER = "skid_est"  # in each C folder: the skid filter's estimator API (api_spec.FILTERS)
+# The C libraries of a C folder (the CMake package's targets): name, the paths of its
+# sources' basenames in the folder (each .c beside its .h), the library it links against,
+# those of its public headers without a source (the generated facts that its headers
+# include) and the subfolder of its own headers, found before the folder's ("": none)
 C_LIBRARIES = (
-    ("model", (MODEL_BASENAME,), None, ()),
-    ("controller", (API_BASENAME,), "model", (API_CONFIG_BASENAME,)),
+    ("model", (MODEL_BASENAME,), None, (), ""),
+    ("controller", (API_BASENAME,), "model", (API_CONFIG_BASENAME,), ""),
     ("estimator", (EST_API_BASENAME, EST_LATE_BASENAME, ESTIMATOR_BASENAME), "controller",
-     (EST_CONFIG_BASENAME,)),
+     (EST_CONFIG_BASENAME,), ""),
+    ("skid_estimator", (f"{SKID_EST_FOLDER}/{EST_API_BASENAME}", f"{SKID_EST_FOLDER}/{EST_LATE_BASENAME}",
+                        ESTIMATOR_BASENAME), "controller", (f"{SKID_EST_FOLDER}/{EST_CONFIG_BASENAME}",),
+     SKID_EST_FOLDER),
 )
 
 

@@ -16,6 +16,7 @@ from trackslip_gen.emit import c
 
 MAIN = Path(__file__).with_name("main.c")
 EST_MAIN = Path(__file__).with_name("est_main.c")  # the estimator library's late-fix layer
+SKID_EST_MAIN = Path(__file__).with_name("skid_est_main.c")  # the skid filter's library
 PACKAGE = layout.GENERATED / layout.CMAKE
 
 
@@ -78,6 +79,10 @@ def test_find_package_after_install(tmp_path):
     late = _build_and_run(_consumer(tmp_path / "late", "find_package", "trackslip::estimator_f32",
                                     EST_MAIN), tmp_path / "build_late", f"-DCMAKE_PREFIX_PATH={prefix}")
     assert late.startswith("0 ")
+    assert (headers / layout.SKID_EST_FOLDER / f"{layout.EST_API_BASENAME}.h").is_file()
+    skid = _build_and_run(_consumer(tmp_path / "skid", "find_package", "trackslip::skid_estimator_f32",
+                                    SKID_EST_MAIN), tmp_path / "build_skid", f"-DCMAKE_PREFIX_PATH={prefix}")
+    assert skid.startswith("0 ") and skid.split()[-1] == "skid"
 
 
 PRIVATE_HEADERS = (api.KERNEL_CALLS, api.WIRING, est_api.EST_WIRING, c.SINCOS_HEADER, c.SINCOS_CONSTANTS)
@@ -85,15 +90,22 @@ PRIVATE_HEADERS = (api.KERNEL_CALLS, api.WIRING, est_api.EST_WIRING, c.SINCOS_HE
 
 @pytest.mark.parametrize("target", [layout.C_DOUBLE, layout.C_FLOAT], ids=lambda t: t.folder)
 def test_the_package_builds_and_installs_every_api_file_of_a_folder(target):
-    """Every generated .c of the folder is in one library, every header installed (but the
-    test rigs' kernel calls, the APIs' wiring and the float kernels' sincos, which are not
-    part of the API: only the .c files include them)."""
+    """Every generated .c of the folder and of its filters' subfolders (skid_est/) is in a
+    library, every header installed to its subfolder (but the test rigs' kernel calls, the
+    APIs' wiring and the float kernels' sincos, which are not part of the API: only the .c
+    files include them)."""
     (v,) = [v for v in cmake_package.render_context()["variants"] if v["folder"] == target.folder]
     folder = target.directory()
-    sources = [src for t in v["targets"] for src in t["sources"]]
-    assert sorted(sources) == sorted(p.name for p in folder.glob("*.c"))
-    assert sorted(v["headers"]) == sorted(p.name for p in folder.glob("*.h")
-                                          if p.name not in PRIVATE_HEADERS)
+
+    def named(pattern: str) -> set[str]:
+        return {p.relative_to(folder).as_posix() for p in folder.rglob(pattern)
+                if p.name not in PRIVATE_HEADERS}
+
+    assert {src for t in v["targets"] for src in t["sources"]} == named("*.c")
+    installed = [h for files in v["headers"].values() for h in files]
+    assert sorted(installed) == sorted(named("*.h"))
+    assert all(Path(h).parent.as_posix().removeprefix(".") == sub for sub, files in v["headers"].items()
+               for h in files)
 
 
 def test_cross_build_for_the_cortex_m4f(tmp_path):
@@ -113,7 +125,7 @@ def test_cross_build_for_the_cortex_m4f(tmp_path):
     # no fused multiply-add in the package's code: it computes the C that make prove proves
     objdump = _tool("arm-none-eabi-objdump")
     libraries = sorted(build.rglob("libtrackslip_*_f32.a"))
-    assert len(libraries) == 3
+    assert len(libraries) == len(layout.C_LIBRARIES)  # add_subdirectory builds every one
     code = "".join(_run(objdump, "-d", lib) for lib in libraries)
     assert "vmul.f32" in code and "vfma" not in code and "vfms" not in code
 

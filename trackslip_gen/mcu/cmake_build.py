@@ -32,12 +32,13 @@ def available() -> bool:
 
 def package_targets(sources: Sequence[Path]) -> tuple[list[Path], list[str]]:
     """The sources that are not the package's, and the package targets (trackslip::...)
-    that hold the others; every generated source must belong to one target."""
+    that hold the others; every generated source must belong to one target (the first that
+    holds it: the estimators' kernels file is in both estimators, the slip filter's first)."""
     owners: dict[Path, str] = {}
     for t in (layout.C_DOUBLE, layout.C_FLOAT):
         for target in cmake_package.variant(t.folder, t.precision)["targets"]:
             for s in target["sources"]:
-                owners[(t.directory() / s).resolve()] = f"trackslip::{target['export']}"
+                owners.setdefault((t.directory() / s).resolve(), f"trackslip::{target['export']}")
     own, libraries = [], []
     for source in sources:
         owner = owners.get(Path(source).resolve())
