@@ -141,7 +141,8 @@ class Filter:
     slips: str  # the output kernel's port of the slips a = 1/theta
     speed_noise: bool  # its gyro update takes the encoder speeds' deviation sigma_xi
     folder: str  # "" (the C folder itself) or its subfolder
-    laws: tuple[str, ...]  # the laws whose estimated loop runs it ("" : every other)
+    laws: tuple[str, ...]  # the laws whose estimated loop runs it (none: every other law)
+    tuning: str  # the scenario's table of its q, sigma0 (trackslip_gen.sim.config)
 
     @property
     def upper(self) -> tuple[tuple[int, int], ...]:
@@ -161,10 +162,11 @@ class Filter:
 FILTERS = (
     Filter("slip", "trackslip_estimator", ("X", "Y", "psi", "theta", "b_g"),
            ("m^2/s", "m^2/s", "rad^2/s", "1/s", "rad^2/s^3"), ("theta",), ("theta",), "a_hat",
-           False, "", ()),
+           False, "", (), "estimator"),
     Filter("skid", "trackslip_skid_estimator", ("X", "Y", "psi", "theta_L", "theta_R", "x_0", "b_g"),
            ("m^2/s", "m^2/s", "rad^2/s", "1/s", "1/s", "m^2/s", "rad^2/s^3"), ("theta_L", "theta_R"),
-           ("theta_L", "theta_R", "x_0"), "a_hat_lr", True, SKID_EST_FOLDER, ("skid",)),
+           ("theta_L", "theta_R", "x_0"), "a_hat_lr", True, SKID_EST_FOLDER, ("skid",),
+           "skid_estimator"),
 )
 FILTER_BY_NAME = {f.name: f for f in FILTERS}
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from trackslip_gen import api_spec
 from trackslip_gen.mcu import closed_loop
 from trackslip_gen.mcu.errors import McuError
 from trackslip_gen.sim import cdriver, config, sil
@@ -45,3 +46,10 @@ def test_the_firmware_refuses_the_skid_filter():
     s = config.load("paper-circular", SKID)
     with pytest.raises(McuError, match="runs the slip filter's estimator API"):
         closed_loop.config_context(s, 1, 1)
+
+
+def test_each_filters_tuning_table_is_as_long_as_its_state():
+    s = config.load("paper-circular")
+    for f in api_spec.FILTERS:
+        tuning, table = config.filter_tuning(s, f)
+        assert len(tuning.q) == len(tuning.sigma0) == len(f.state), table

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Literal
 
 from trackslip_gen import laws
-from trackslip_gen.api_spec import LAW_BY_NAME, filter_of
+from trackslip_gen.api_spec import LAW_BY_NAME, Filter, filter_of
 from trackslip_gen.layout import SCENARIOS
 from trackslip_gen.sim import binder, profile, terrain
 from trackslip_gen.sim.errors import ConfigError
@@ -472,7 +472,7 @@ def _check_estimated(s: Scenario) -> None:
             raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
                               "estimator: set measurement.velocity = estimated")
         return
-    tuning, table = filter_tuning(s)
+    tuning, table = filter_tuning(s, filter_of(c.law))  # the law's (api_spec.filter_of)
     speed = (("skid_estimator.sigma_xi", s.skid_estimator.sigma_xi),) if table == "skid_estimator" else ()
     positive = [("measurement.pose_rate", m.pose_rate), ("measurement.gyro_sigma", m.gyro_sigma),
                 *((f"measurement.pose_sigma[{n}]", v) for n, v in enumerate(m.pose_sigma)),
@@ -498,12 +498,9 @@ def _check_estimated(s: Scenario) -> None:
     _check_pose_delay(s)
 
 
-def filter_tuning(s: Scenario) -> tuple[Estimator | SkidEstimator, str]:
-    """The tuning of the filter that the estimated loop runs under the scenario's law
-    (`api_spec.filter_of`), and its table's name."""
-    if filter_of(s.controller.law).name == "skid":
-        return s.skid_estimator, "skid_estimator"
-    return s.estimator, "estimator"
+def filter_tuning(s: Scenario, f: Filter) -> tuple[Estimator | SkidEstimator, str]:
+    """The scenario's tuning of the filter ``f`` (its table `Filter.tuning`) and the table's name."""
+    return getattr(s, f.tuning), f.tuning
 
 
 def _check_pose_delay(s: Scenario) -> None:

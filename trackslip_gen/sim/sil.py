@@ -26,7 +26,7 @@ import numpy as np
 from trackslip_gen import api_spec as api
 from trackslip_gen import contract, wiring
 from trackslip_gen.sim import profile, runtime_c
-from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, multiple, validate
+from trackslip_gen.sim.config import LATE_PERIODS, PENDING_FIXES, Scenario, filter_tuning, multiple, validate
 from trackslip_gen.sim.entry_points import doubles
 from trackslip_gen.sim.errors import ConfigError, DivergenceError
 from trackslip_gen.sim.loop import ROW, STATE
@@ -184,7 +184,7 @@ def setup_array(s: Scenario) -> np.ndarray:
     validate(s, api=True)
     c, i, m = s.controller, s.initial, s.measurement
     f = filter_of(s)
-    tuning = s.skid_estimator if f.name == "skid" else s.estimator
+    tuning, _ = filter_tuning(s, f)
     # the robots, the gains and the reference's velocity as the closed loops take them
     shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
               (("plant_p", "p_plant"), ("params", "p"), ("gains", "gains"), ("eta_r", "eta_r"),
