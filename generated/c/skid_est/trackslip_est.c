@@ -239,6 +239,7 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
   trackslip_real q_out[3];
   trackslip_real eta_out[2];
   trackslip_real a_out[TRACKSLIP_EST_NA];
+  trackslip_real sum;
   int j;
   int rc = trackslip_est_ready(est);
   if (rc == TRACKSLIP_OK) {
@@ -246,13 +247,20 @@ int trackslip_est_output(const trackslip_est* est, const trackslip_real xi[2], t
       rc = TRACKSLIP_E_NULL;
     } else if (!(((xi[0] * TRACKSLIP_EST_ZERO) + (xi[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO)) {
       rc = TRACKSLIP_E_XI;
-    } else if ((trackslip_est_kernel_output(est, xi, q_out, eta_out, a_out) != 0) ||
-               !(((q_out[0] * TRACKSLIP_EST_ZERO) + (q_out[1] * TRACKSLIP_EST_ZERO) +
-                  (q_out[2] * TRACKSLIP_EST_ZERO) + (eta_out[0] * TRACKSLIP_EST_ZERO) +
-                  (eta_out[1] * TRACKSLIP_EST_ZERO)) == TRACKSLIP_EST_ZERO) ||
-               !trackslip_est_all_finite(a_out, TRACKSLIP_EST_NA)) {
+    } else if (trackslip_est_kernel_output(est, xi, q_out, eta_out, a_out) != 0) {
       rc = TRACKSLIP_E_OUTPUT;
     } else {
+      /* finite results: the sum of each times zero is zero (one term a slip) */
+      sum = (q_out[0] * TRACKSLIP_EST_ZERO) + (q_out[1] * TRACKSLIP_EST_ZERO) + (q_out[2] * TRACKSLIP_EST_ZERO) +
+            (eta_out[0] * TRACKSLIP_EST_ZERO) + (eta_out[1] * TRACKSLIP_EST_ZERO);
+      for (j = 0; j < TRACKSLIP_EST_NA; ++j) {
+        sum += a_out[j] * TRACKSLIP_EST_ZERO;
+      }
+      if (!(sum == TRACKSLIP_EST_ZERO)) {
+        rc = TRACKSLIP_E_OUTPUT;
+      }
+    }
+    if (rc == TRACKSLIP_OK) {
       for (j = 0; j < 3; ++j) {
         q[j] = q_out[j];
       }
