@@ -3,10 +3,14 @@ checked, and one over its limit fails that check alone. (The MCU tests measure t
 itself and assert the same budgets; make test does not run make mcu.)"""
 
 import copy
+import json
+from pathlib import Path
 
 import pytest
 
 from trackslip_gen.mcu import report
+
+MEASURED = Path(__file__).parents[2] / "docs" / "data" / "bench" / "mcu.json"  # a make mcu run's
 
 
 def _at_the_limits() -> dict:
@@ -70,3 +74,16 @@ def test_one_value_over_its_limit_fails_that_check_alone(path):
     leaf[path[-1]] += 1
     failed = [v for v in report.checks(results) if not v["ok"]]
     assert len(failed) == 1, failed
+
+
+def test_the_summary_shows_each_law_the_estimates_it_adapts():
+    """The summary's |da| is the skid law's â_L, â_R (its â never moves) and |dth| is
+    shown only for the law that adapts θ̂."""
+    results = json.loads(MEASURED.read_text())["targets"]
+    target = next(iter(results))
+    results[target]["deviation_skid"] |= {"max_d_a_hat_lr": 0.25, "max_d_a_hat": 0.75}
+    rows = {line.split()[1]: line.split() for line in report.table(results).splitlines()
+            if line.startswith(target) and "estimated" not in line}
+    da, dth = -3, -2  # the columns |da|, |dth|
+    assert rows["skid"][da] == "2.5e-01" and rows["skid"][dth] == "-" and rows["derived"][dth] == "-"
+    assert rows["corrected"][dth] != "-"

@@ -318,8 +318,18 @@ def checks(results: dict[str, dict]) -> list[dict]:
              "ok": value is not None and value <= limit} for t, name, value, limit in lines]
 
 
+def _adapted_deviation(law: str, d: dict) -> tuple[str, str]:
+    """The table's |da| (â, or â_L, â_R under the skid law) and |dth| (θ̂) of ``law``'s
+    deviation ``d``, "-" for an estimate the law does not adapt (`adapted`)."""
+    estimates = adapted(law)
+    slips = next((f"{d[f'max_d_{e}']:>8.1e}" for e in ("a_hat_lr", "a_hat") if e in estimates), f"{'-':>8}")
+    theta = f"{d['max_d_theta_hat']:>8.1e}" if "theta_hat" in estimates else f"{'-':>8}"
+    return slips, theta
+
+
 def table(results: dict[str, dict]) -> str:
-    """The human-readable summary: one line per target and law."""
+    """The human-readable summary: one line per target and law; |da| and |dth| of the
+    estimates the law adapts (â, or â_L and â_R; θ̂)."""
     head = (f"{'target':<11} {'law':<9} {'step min/med/max':>17} {'kernel':>7}"
             f" {'CasADi float min/med/max':>25} {'text':>6} {'ram':>4} {'stack':>6} {'|da|':>8}"
             f" {'|dth|':>8} {'|de|':>8}")
@@ -337,7 +347,7 @@ def table(results: dict[str, dict]) -> str:
                 f"{target:<11} {law:<9} {step['min']:>5}/{step['median']:>5g}/{step['max']:>5}"
                 f" {kern['median']:>7g}  {casadi} {size['linked_text']:>6} {size['linked_ram']:>4}"
                 f" {r['stack']['static']['trackslip_ctl_step']['bytes']:>6}"
-                f" {d['max_d_a_hat']:>8.1e} {d['max_d_theta_hat']:>8.1e} {d['max_d_posture']:>8.1e}")
+                f" {' '.join(_adapted_deviation(law, d))} {d['max_d_posture']:>8.1e}")
     for target, r in results.items():
         for source, est in r.get("estimated", {}).items():
             n, d = est["instructions"], est["deviation"]
