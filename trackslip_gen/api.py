@@ -245,7 +245,7 @@ def render_api(functions: Mapping[str, ca.Function], precision: str, model: str)
         "kernels": [*laws, reference],
         "laws": laws,
         "a_min_floors": [(context, lit(law.a_min_floor)) for context, law in zip(laws, LAWS, strict=True)
-                         if law.a_min_floor != 1],
+                         if law.brakes],
         "arrays": _arrays(laws),
         "n_rates": max(law["n_rates"] for law in laws),
         "ref_step": reference,

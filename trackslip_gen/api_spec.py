@@ -94,7 +94,7 @@ def _errors() -> tuple[Error, ...]:
            + (f" (law {f.law})" if f.law else ""))
           for struct, fields in (("p", PARAMS), ("gains", GAINS)) for f in fields),
         ("TRACKSLIP_E_A_MIN", "limits->a_min must be finite and >= 1"
-         + "".join(f" (>= {law.a_min_floor:g} for law {law.name})" for law in LAWS if law.a_min_floor != 1)),
+         + "".join(f" (>= {law.a_min_floor:g} for law {law.name})" for law in LAWS if law.brakes)),
         ("TRACKSLIP_E_A_MAX", "limits->a_max must be finite and > a_min"),
         ("TRACKSLIP_E_TAU_MAX", "limits->tau_max must be finite and >= 0"),
         ("TRACKSLIP_E_A_HAT", "a_hat (initial or set) must be finite and in [a_min, a_max]"),

@@ -37,6 +37,12 @@ class Law:
     def macro(self) -> str:
         return f"TRACKSLIP_LAW_{self.name.upper()}"
 
+    @property
+    def brakes(self) -> bool:
+        """Whether it accepts a_min below 1 (a track that brakes, i < 0): its floor is then
+        checked and documented apart from the others' 1."""
+        return self.a_min_floor != 1
+
 
 LAWS = (
     Law("derived", "trackslip_controller", "trackslip_closed_loop",
