@@ -472,8 +472,9 @@ def _check_estimated(s: Scenario) -> None:
             raise ConfigError(f"controller.slip_source = {c.slip_source} needs the slip "
                               "estimator: set measurement.velocity = estimated")
         return
-    tuning, table = filter_tuning(s, filter_of(c.law))  # the law's (api_spec.filter_of)
-    speed = (("skid_estimator.sigma_xi", s.skid_estimator.sigma_xi),) if table == "skid_estimator" else ()
+    f = filter_of(c.law)  # the law's (api_spec.filter_of)
+    tuning, table = filter_tuning(s, f)
+    speed = ((f"{table}.sigma_xi", tuning.sigma_xi),) if f.speed_noise else ()
     positive = [("measurement.pose_rate", m.pose_rate), ("measurement.gyro_sigma", m.gyro_sigma),
                 *((f"measurement.pose_sigma[{n}]", v) for n, v in enumerate(m.pose_sigma)),
                 *((f"{table}.sigma0[{n}]", v) for n, v in enumerate(tuning.sigma0)), *speed]
@@ -483,7 +484,7 @@ def _check_estimated(s: Scenario) -> None:
     for n, value in enumerate(tuning.q):
         if not value >= 0:
             raise ConfigError(f"{table}.q[{n}] must be non-negative, got {value!r}")
-    if table == "skid_estimator" and c.slip_source != "adaptive":
+    if len(f.positive) > 1 and c.slip_source != "adaptive":  # a slip factor per track
         raise ConfigError(f"controller.slip_source = {c.slip_source} hands the controller one slip "
                           "(trackslip_ctl_set_slip); the skid law adapts one per track: use adaptive")
     if not c.period:

@@ -198,7 +198,7 @@ def setup_array(s: Scenario) -> np.ndarray:
                              if m.velocity == "estimated" else 1,),
               "gyro_sigma": (m.gyro_sigma,), "gyro_bias": (m.gyro_bias,),
               "certainty": (float(c.slip_source == "estimator"),), "est_q": tuning.q,
-              "est_sigma0": tuning.sigma0, "est_sigma_xi": (s.skid_estimator.sigma_xi,),
+              "est_sigma0": tuning.sigma0, "est_sigma_xi": (tuning.sigma_xi if f.speed_noise else 0.0,),
               "seed": divmod(m.seed, SEED_HALF),
               "pose_delay": (_count(m.pose_delay, c.period, "measurement.pose_delay"),),
               "xi_still": (s.estimator.xi_still,)}
