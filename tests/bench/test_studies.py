@@ -74,6 +74,28 @@ def test_a_slip_estimate_is_judged_relative_to_what_the_engine_measured():
     assert estimate_errors(per_track) == pytest.approx([0.25, 0.0])  # â_L = 1 against a_L = 0.8
 
 
+def test_a_terrain_change_in_the_first_second_is_not_counted():
+    from trackslip_gen.bench.plant_study import criteria
+    from trackslip_gen.report.plant_study import worst_tracking
+
+    start = {"counted": False, "max_e12_last_second": 0.9, "a_hat_end": 2.0, "a_measured_end": 1.0}
+    settled = {"counted": True, "max_e12_last_second": 0.04, "a_hat_end": 1.01, "a_measured_end": 1.0}
+    assert worst_tracking({"segments": [start, settled]}) == 0.04
+    assert criteria([start, settled], 0.05, 0.02, "max_e12_last_second")
+    # the same segment counted fails both the distance and the estimate
+    assert not criteria([start | {"counted": True}, settled], 1.0, 0.02, "max_e12_last_second")
+    assert not criteria([start | {"counted": True}, settled], 0.05, 1.5, "max_e12_last_second")
+
+
+def test_the_plant_study_marks_the_paper_gains_rows_and_the_seeds():
+    from trackslip_gen.bench import plant_study
+
+    own = plant_study.scenario("paper", "circle", "realistic", "patch", "skid", "true")
+    paper = plant_study.scenario("paper", "circle", "realistic", "patch", "skid", "true", "paper's k", 2)
+    assert paper.controller.k == config.load("paper-circular").controller.k != own.controller.k
+    assert (paper.measurement.seed, own.measurement.seed) == (2, 0)
+
+
 def test_the_plant_study_row_of_the_skid_law_carries_its_two_slip_estimates(monkeypatch):
     pytest.importorskip("mujoco")
     from trackslip_gen.bench import plant_study

@@ -3,10 +3,13 @@ robot (plant.engine = mujoco) on both trajectories, two robots and two terrains.
 
 Rows: start {the paper's offset pose, on the reference} × trajectory {line, circle} ×
 robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprockets and
-20 N·m motors (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a low-friction patch of
-μ = `PATCH_MU` across the path} × law {derived, corrected, skid} × measurement.velocity
-{true, estimated}, and the non-adaptive baseline of each law (controller.gamma = 0, gamma2 =
-0, gamma_p = 0; true velocity); all at controller.period = 1 ms on the c backend, 80 s. The
+20 N·m motors and its own gains (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a
+low-friction patch of μ = `PATCH_MU` across the path} × law {derived, corrected, skid} ×
+measurement.velocity {true, estimated}; the non-adaptive baseline of each law
+(controller.gamma = 0, gamma2 = 0, gamma_p = 0; true velocity); on the realistic robot each
+law at the paper's gains (`PAPER_GAINS`, both velocities; the variant "paper's k"); and the
+skid law's estimated-velocity rows of the realistic robot again at the measurement noise's
+seeds `SEEDS` ("seed_rows"); all at controller.period = 1 ms on the c backend, 80 s. The
 skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR stays within
 a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
 per track, â_L and â_R (its â is "—"), each following its tracking errors and its track's
@@ -15,12 +18,14 @@ prediction error (controller.kappa), on the law's defaults (trackslip_gen.laws: 
 each law's sampled loop runs its filter's C API (api_spec.filter_of): the skid law the skid
 EKF of two track slips and the ICR offset (skid_estimator's tuning), the others the slip EKF.
 Per row, over the terrain segments (a segment ends
-where the friction under the robot's centre changes): max |e1|, |e2| over the last second
+where the friction under the robot's centre changes; one ending in the run's first second is
+recorded but not counted, "counted": its last second measures the start's offset, not the law:
+the paper's pose on the circle begins on the patch's edge): max |e1|, |e2| over the last second
 before each terrain change and at the end, â against the engine's measured a (median of
 its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
 1/(1 − i_R) (the same medians), the worst |estimate / measured − 1| of them over the
-segments' ends, the peak |τ|, diverged or not; whether the Section 4
-criterion (max|e| < 1e-3 over the last second before every change and at the end, â (or
+counted segments' ends, the peak |τ|, diverged or not; whether the Section 4
+criterion (max|e| < 1e-3 over the last second before every counted change and at the end, â (or
 â_L and â_R) within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, the estimates
 within 2 % of the measured ones) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
 per-track slips, lateral skid, ICR, turning resistance against Wong's μ m g L / 4. The
@@ -34,12 +39,13 @@ or ``python -m trackslip_gen.bench.plant_study``; writes ``build/bench/plant_stu
 from __future__ import annotations
 
 import itertools
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from trackslip_gen import bench
 from trackslip_gen.laws import BY_NAME
-from trackslip_gen.report.plant_study import estimate_errors
+from trackslip_gen.report.plant_study import counted, estimate_errors
 from trackslip_gen.sim import config, physics
 from trackslip_gen.sim.errors import DivergenceError
 from trackslip_gen.sim.loop import ROW
@@ -62,6 +68,12 @@ TERRAINS = ("uniform", "patch")
 STARTS = ("paper", "on reference")
 LAWS = ("derived", "corrected", "skid")
 VELOCITIES = ("true", "estimated")
+PAPER_GAINS = config.load("paper-linear").controller.k
+# each law as its scenario has it, without adaptation, and at the paper's gains
+VARIANTS = {"adaptive": ("", []),
+            "none": (", γ = 0", ["controller.gamma=0", "controller.gamma2=0", "controller.gamma_p=0"]),
+            "paper's k": (", paper's k", [f"controller.k=[{', '.join(map(repr, PAPER_GAINS))}]"])}
+SEEDS = (1, 2, 3)  # the estimated-velocity skid rows again at these noise seeds (the rows': 0)
 COMMON = ["controller.period=0.001", "sim.t_end=80", "terrain.x=[-20, 60]", "terrain.y=[-20, 20]",
           "terrain.mu=0.8"]
 SECTION4_E, SECTION4_A = 1e-3, 0.005
@@ -70,14 +82,14 @@ TRACE_DT = 0.1  # s between the figure runs' kept samples
 
 
 def scenario(start: str, trajectory: str, robot: str, terrain: str, law: str, velocity: str,
-             adaptation: str = "adaptive") -> config.Scenario:
-    """The row's scenario: the robot's shipped scenario on the MuJoCo plant."""
+             variant: str = "adaptive", seed: int | None = None) -> config.Scenario:
+    """The row's scenario: the robot's shipped scenario on the MuJoCo plant, in the law's
+    `VARIANTS` ``variant``, at measurement.seed ``seed`` (None: the scenario's)."""
     name = TRAJECTORIES[trajectory][ROBOTS.index(robot)]
     table = config.read_table(name)
     table.setdefault("terrain", {})["patch"] = [PATCHES[trajectory]] if terrain == "patch" else []
-    sets = [*COMMON, "plant.engine=mujoco", f"controller.law={law}", f"measurement.velocity={velocity}"]
-    if adaptation == "none":
-        sets += ["controller.gamma=0", "controller.gamma2=0", "controller.gamma_p=0"]
+    sets = [*COMMON, "plant.engine=mujoco", f"controller.law={law}", f"measurement.velocity={velocity}",
+            *VARIANTS[variant][1], *([] if seed is None else [f"measurement.seed={seed}"])]
     if start == "on reference":
         q_r = config.from_table(table, name).initial.q_r
         sets.append(f"initial.q=[{', '.join(map(repr, q_r))}]")
@@ -91,10 +103,11 @@ def adapts_a_hat(law: str) -> bool:
 
 
 def segments(result: Result) -> list[dict]:
-    """Per terrain segment: its friction, max |e1|, |e2| and max|e| over its last second, â
-    at its end (None when the law has no common â) and the median measured a over its last
-    second; for a law with a slip estimate per track, â_L, â_R at the end and the median
-    measured a_L, a_R over the last second."""
+    """Per terrain segment: its friction, whether it is counted (it ends after the run's
+    first second), max |e1|, |e2| and max|e| over its last second, â at its end (None when
+    the law has no common â) and the median measured a over its last second; for a law
+    with a slip estimate per track, â_L, â_R at the end and the median measured a_L, a_R over
+    the last second."""
     recorded = adapts_a_hat(result.scenario.controller.law)
     t, e = result.column("t"), result.rows[:, ROW.index("e1"): ROW.index("e5") + 1]
     a_hat, a_true = result.column("a_hat"), result.column("a_true")
@@ -109,6 +122,7 @@ def segments(result: Result) -> list[dict]:
     for seg, rows in zip(result.segments, result.segment_rows, strict=True):
         window = t[rows] >= seg.t1 - LAST_SECOND
         out.append({"t_start": seg.t0, "t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
+                    "counted": seg.t1 > LAST_SECOND,
                     "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
                     "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
@@ -120,9 +134,10 @@ def segments(result: Result) -> list[dict]:
 
 
 def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:
-    """Every segment's ``key`` error below ``e_bound``, its slip estimates (when recorded)
-    within ``a_bound`` of the measured ones (relative)."""
-    return all(s[key] < e_bound and all(err <= a_bound for err in estimate_errors(s)) for s in segs)
+    """Every counted segment's ``key`` error below ``e_bound``, its slip estimates (when
+    recorded) within ``a_bound`` of the measured ones (relative)."""
+    return all(s[key] < e_bound and all(err <= a_bound for err in estimate_errors(s))
+               for s in counted(segs))
 
 
 def trace(result: Result) -> dict:
@@ -133,12 +148,13 @@ def trace(result: Result) -> dict:
 
 
 def row(start: str, trajectory: str, robot: str, terrain: str, law: str, velocity: str,
-        adaptation: str = "adaptive") -> dict:
-    """One row of the study."""
-    s = scenario(start, trajectory, robot, terrain, law, velocity, adaptation)
+        variant: str = "adaptive", seed: int | None = None) -> dict:
+    """One row of the study (`scenario`'s arguments)."""
+    s = scenario(start, trajectory, robot, terrain, law, velocity, variant, seed)
     out = {"start": start, "trajectory": trajectory, "robot": robot, "terrain": terrain,
-           "law": law if adaptation == "adaptive" else f"{law}, γ = 0",
-           "velocity": velocity, "scenario": TRAJECTORIES[trajectory][ROBOTS.index(robot)],
+           "law": law + VARIANTS[variant][0], "velocity": velocity,
+           "seed": s.measurement.seed, "gains": list(s.controller.k),
+           "scenario": TRAJECTORIES[trajectory][ROBOTS.index(robot)],
            "patch": PATCHES[trajectory] if terrain == "patch" else None}
     try:
         result = simulate(s, "c")
@@ -147,28 +163,35 @@ def row(start: str, trajectory: str, robot: str, terrain: str, law: str, velocit
                       "section4": False, "practical": False}
     segs = segments(result)
     data = physics.summary(result)
-    errors = [err for s in segs for err in estimate_errors(s)]
+    errors = [err for s in counted(segs) for err in estimate_errors(s)]
     out |= {"diverged": False, "segments": segs,
             "worst_estimate_error": max(errors, default=None),
             "peak_abs_tau": float(np.abs(result.rows[:, ROW.index("tau_L"):]).max()),
             "section4": criteria(segs, SECTION4_E, SECTION4_A, "max_e_last_second"),
             "practical": criteria(segs, PRACTICAL_E, PRACTICAL_A, "max_e12_last_second"),
             "physics": data["whole"], "mujoco": result.engine.numbers}
-    if law == "derived" and velocity == "true" and adaptation == "adaptive":
+    if law == "derived" and velocity == "true" and variant == "adaptive" and seed is None:
         out["trace"] = trace(result)
     return out
 
 
 def study() -> dict:
-    rows = [row(*key) for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS, LAWS,
-                                                   VELOCITIES)]
-    rows += [row(*key, "none") for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS,
-                                                            LAWS, ("true",))]
+    keys = [(*key, "adaptive") for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS,
+                                                            LAWS, VELOCITIES)]
+    keys += [(*key, "none") for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS, LAWS,
+                                                         ("true",))]
+    keys += [(*key, "paper's k") for key in itertools.product(STARTS, TRAJECTORIES, ("realistic",),
+                                                              TERRAINS, LAWS, VELOCITIES)]
+    seeded = [(*key, "adaptive", seed) for key in itertools.product(
+        STARTS, TRAJECTORIES, ("realistic",), TERRAINS, ("skid",), ("estimated",)) for seed in SEEDS]
+    with ProcessPoolExecutor() as pool:  # the rows are independent runs: one per core
+        rows = list(pool.map(row, *zip(*keys, strict=True)))
+        seed_rows = list(pool.map(row, *zip(*seeded, strict=True)))
     return {"benchmark": "the shipped controller on the MuJoCo plant", "backend": "c",
             "patch_mu": PATCH_MU, "patches": PATCHES, "common": COMMON,
             "section4": {"max_e": SECTION4_E, "a_relative": SECTION4_A},
             "practical": {"max_e12_m": PRACTICAL_E, "a_relative": PRACTICAL_A},
-            "rows": rows}
+            "paper_gains": list(PAPER_GAINS), "rows": rows, "seed_rows": seed_rows}
 
 
 def table(result: dict) -> str:

@@ -31,6 +31,16 @@ def _g(value: float | None, digits: int = 2) -> str:
     return f"{value:.{digits}g}"
 
 
+def _gains(k: list[float]) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in k) + ")"
+
+
+def _own_gains(rows: list[dict]) -> str:
+    """The realistic robot's own gains, as its rows recorded them."""
+    (k,) = {tuple(r["gains"]) for r in rows if r["robot"] == "realistic" and "paper's k" not in r["law"]}
+    return _gains(k)
+
+
 def _label(row: dict) -> str:
     return (f"{row['start']} | {row['trajectory']} | {row['robot']} | {row['terrain']} | "
             f"{row['law']} | {row['velocity']}")
@@ -48,7 +58,7 @@ def rows_table(study: dict) -> str:
             lines.append(f"| {_label(row)} | diverged at {row['t_diverged']:.3g} s | — | — | no | no "
                          "| — | — | — |")
             continue
-        segs, p = row["segments"], row["physics"]
+        segs, p = counted(row["segments"]), row["physics"]
         before = max((s["max_e12_last_second"] for s in segs[:-1]), default=None)
         end = segs[-1]
         lines.append(
@@ -58,6 +68,18 @@ def rows_table(study: dict) -> str:
             f"{_g(p['i_L_end'])}, {_g(p['i_R_end'])} | {_g(p['max_abs_v_lat'])} | "
             f"{_g(p['median_m_res_turning'])} / {_g(p['wong_m_res'])} |")
     return "\n".join(lines)
+
+
+def counted(segments: list[dict]) -> list[dict]:
+    """The segments the criteria and tables count: those ending after the run's first second
+    (trackslip_gen.bench.plant_study marks them)."""
+    return [s for s in segments if s["counted"]]
+
+
+def worst_tracking(row: dict) -> float:
+    """A row's worst max |e₁|, |e₂| over the last second before each counted terrain change
+    and at the end (a row that did not diverge)."""
+    return max(s["max_e12_last_second"] for s in counted(row["segments"]))
 
 
 def estimate_errors(seg: dict) -> list[float]:
@@ -80,7 +102,7 @@ def tracks_table(study: dict) -> str:
     """The skid law's rows that did not diverge: its two slip estimates against the engine's
     per-track slips, the worst relative error over the segments' ends."""
     lines = ["| start | trajectory | robot | terrain | law | η | â_L, â_R / a_L, a_R at the end "
-             "| worst \\|â/a − 1\\| over the segments' ends |", "|---|---|---|---|---|---|---|---|"]
+             "| worst \\|â/a − 1\\| over the counted segments' ends |", "|---|---|---|---|---|---|---|---|"]
     for row in study["rows"]:
         if row["diverged"] or "a_hat_lr_end" not in row["segments"][0]:
             continue
@@ -100,7 +122,7 @@ def findings(study: dict) -> str:
         practical = sum(r["practical"] for r in rows)
         section4 = sum(r["section4"] for r in rows)
         diverged = [r for r in rows if r["diverged"]]
-        worst = max((s["max_e12_last_second"] for r in done for s in r["segments"]), default=None)
+        worst = max((worst_tracking(r) for r in done), default=None)
         turning = [r for r in done if r["trajectory"] == "circle"]
         m_res = [r["physics"]["median_m_res_turning"] for r in turning
                  if r["physics"]["median_m_res_turning"] is not None]
@@ -132,9 +154,26 @@ def laws_table(study: dict) -> str:
     keys = dict.fromkeys((r["robot"], r["law"], r["velocity"]) for r in study["rows"])
     for robot, law, velocity in keys:
         rows = [r for r in study["rows"] if (r["robot"], r["law"], r["velocity"]) == (robot, law, velocity)]
-        done = [max(s["max_e12_last_second"] for s in r["segments"]) for r in rows if not r["diverged"]]
+        done = [worst_tracking(r) for r in rows if not r["diverged"]]
         lines.append(f"| {robot} | {law} | {velocity} | {_g(max(done, default=None))} | "
                      f"{sum(e <= 0.10 for e in done)} of {len(rows)} | {len(rows) - len(done)} |")
+    return "\n".join(lines)
+
+
+def seeds_table(study: dict) -> str:
+    """The skid law's estimated-velocity rows of the realistic robot at every noise seed:
+    per seed the worst tracking and the worst slip-estimate error (or when it diverged)."""
+    seeded = [r for r in study["rows"] + study["seed_rows"]
+              if (r["law"], r["robot"], r["velocity"]) == ("skid", "realistic", "estimated")]
+    seeds = sorted({r["seed"] for r in seeded})
+    lines = ["| start | trajectory | terrain | " + " | ".join(f"seed {s}" for s in seeds) + " |",
+             "|---|---|---|" + "---|" * len(seeds)]
+    by_key = {(r["start"], r["trajectory"], r["terrain"], r["seed"]): r for r in seeded}
+    for key in dict.fromkeys(k[:3] for k in by_key):
+        cells = [f"diverged at {r['t_diverged']:.3g} s" if r["diverged"]
+                 else f"{_g(worst_tracking(r))}, {_g(r['worst_estimate_error'])}"
+                 for r in (by_key[(*key, seed)] for seed in seeds)]
+        lines.append(f"| {' | '.join(key)} | {' | '.join(cells)} |")
     return "\n".join(lines)
 
 
@@ -190,10 +229,17 @@ def page(study: dict, figure_names: list[str]) -> str:
         "(trackslip_gen.bench.plant_study;",
         "the rows and criteria are in its docstring). Do not edit by hand.", "",
         bench_pages.provenance(study), "",
+        f"The realistic robot runs at its scenario's gains k = {_own_gains(study['rows'])}; its rows "
+        f"\"paper's k\" at the paper's, k = {_gains(study['paper_gains'])}. A terrain "
+        "change in a run's first second is not counted (its last second measures the start's "
+        "offset, not the law: the paper's pose on the circle begins on the patch's edge).", "",
         findings(study), "", laws_table(study), "",
         "The skid law keeps one slip estimate per track, â_L and â_R (projected onto [a_min, "
         "a_max]), against the engine's per-track a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) (median "
         "of each segment's last second):", "", tracks_table(study), "",
+        "The skid law with the estimated velocity on the realistic robot at each seed of the "
+        "measurement noise (the rows below: seed 0); each cell the worst max|e₁|, |e₂| (m) over "
+        "the last seconds and the worst |â/a − 1| over the segments' ends:", "", seeds_table(study), "",
         rows_table(study), "", images, ""])
 
 
