@@ -92,7 +92,9 @@ def test_the_plant_study_marks_the_paper_gains_rows_and_the_seeds():
 
     own = plant_study.scenario("paper", "circle", "realistic", "patch", "skid", "true")
     paper = plant_study.scenario("paper", "circle", "realistic", "patch", "skid", "true", "paper's k", 2)
-    assert paper.controller.k == config.load("paper-circular").controller.k != own.controller.k
+    single = plant_study.scenario("paper", "circle", "realistic", "patch", "corrected", "true")
+    assert own.controller.k == plant_study.LAW_GAINS["realistic", "skid"]
+    assert paper.controller.k == single.controller.k == config.load("paper-circular").controller.k
     assert (paper.measurement.seed, own.measurement.seed) == (2, 0)
 
 

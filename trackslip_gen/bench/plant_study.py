@@ -3,13 +3,14 @@ robot (plant.engine = mujoco) on both trajectories, two robots and two terrains.
 
 Rows: start {the paper's offset pose, on the reference} × trajectory {line, circle} ×
 robot {the paper's (0.8 kg, r = 0.35 m), a realistic 40 kg one with 0.1 m sprockets and
-20 N·m motors and its own gains (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a
-low-friction patch of μ = `PATCH_MU` across the path} × law {derived, corrected, skid} ×
-measurement.velocity {true, estimated}; the non-adaptive baseline of each law
-(controller.gamma = 0, gamma2 = 0, gamma_p = 0; true velocity); on the realistic robot each
-law at the paper's gains (`PAPER_GAINS`, both velocities; the variant "paper's k"); and the
-skid law's estimated-velocity rows of the realistic robot again at the measurement noise's
-seeds `SEEDS` ("seed_rows"); all at controller.period = 1 ms on the c backend, 80 s. The
+20 N·m motors (tracked-robot-mujoco)} × terrain {uniform μ = 0.8, a low-friction patch of
+μ = `PATCH_MU` across the path} × law {derived, corrected, skid} × measurement.velocity
+{true, estimated}; the non-adaptive baseline of each law (controller.gamma = 0, gamma2 = 0,
+gamma_p = 0; true velocity); the skid law on the realistic robot at its scenario's gains, the
+paper's (the variant "paper's k", both velocities), where its other rows run at the study's
+`LAW_GAINS`; and the skid law's estimated-velocity rows of the realistic robot again at the
+measurement noise's seeds `SEEDS` ("seed_rows"); all at controller.period = 1 ms on the c
+backend, 80 s. The
 skid law (issue 20) tracks the body origin (controller.d = 0: the engine's ICR stays within
 a centimetre of the axle line on these runs, physics' median_x_icr) with one slip estimate
 per track, â_L and â_R (its â is "—"), each following its tracking errors and its track's
@@ -68,11 +69,15 @@ TERRAINS = ("uniform", "patch")
 STARTS = ("paper", "on reference")
 LAWS = ("derived", "corrected", "skid")
 VELOCITIES = ("true", "estimated")
-PAPER_GAINS = config.load("paper-linear").controller.k
-# each law as its scenario has it, without adaptation, and at the paper's gains
-VARIANTS = {"adaptive": ("", []),
-            "none": (", γ = 0", ["controller.gamma=0", "controller.gamma2=0", "controller.gamma_p=0"]),
-            "paper's k": (", paper's k", [f"controller.k=[{', '.join(map(repr, PAPER_GAINS))}]"])}
+# A law's gains on a robot where its scenario's (the paper's) do not suit it: from the paper's
+# offset pose the realistic robot's skid law at (6, 8, 6, 10) spins its tracks and does not
+# recover on the circle with the patch nor with the estimated velocity (the rows "skid, paper's
+# k"); a higher k2 than 2 costs it the circle from that pose, while the single-slip laws need
+# the paper's k2 to turn against the resisting moment at all.
+LAW_GAINS = {("realistic", "skid"): (2.0, 2.0, 2.0, 5.0)}
+# each law: adaptive, its non-adaptive baseline, and at its scenario's gains (where
+# `LAW_GAINS` has others)
+VARIANTS = {"adaptive": "", "none": ", γ = 0", "paper's k": ", paper's k"}
 SEEDS = (1, 2, 3)  # the estimated-velocity skid rows again at these noise seeds (the rows': 0)
 COMMON = ["controller.period=0.001", "sim.t_end=80", "terrain.x=[-20, 60]", "terrain.y=[-20, 20]",
           "terrain.mu=0.8"]
@@ -89,7 +94,11 @@ def scenario(start: str, trajectory: str, robot: str, terrain: str, law: str, ve
     table = config.read_table(name)
     table.setdefault("terrain", {})["patch"] = [PATCHES[trajectory]] if terrain == "patch" else []
     sets = [*COMMON, "plant.engine=mujoco", f"controller.law={law}", f"measurement.velocity={velocity}",
-            *VARIANTS[variant][1], *([] if seed is None else [f"measurement.seed={seed}"])]
+            *([] if seed is None else [f"measurement.seed={seed}"])]
+    if variant == "none":
+        sets += ["controller.gamma=0", "controller.gamma2=0", "controller.gamma_p=0"]
+    if variant != "paper's k" and (robot, law) in LAW_GAINS:
+        sets.append(f"controller.k=[{', '.join(map(repr, LAW_GAINS[robot, law]))}]")
     if start == "on reference":
         q_r = config.from_table(table, name).initial.q_r
         sets.append(f"initial.q=[{', '.join(map(repr, q_r))}]")
@@ -152,7 +161,7 @@ def row(start: str, trajectory: str, robot: str, terrain: str, law: str, velocit
     """One row of the study (`scenario`'s arguments)."""
     s = scenario(start, trajectory, robot, terrain, law, velocity, variant, seed)
     out = {"start": start, "trajectory": trajectory, "robot": robot, "terrain": terrain,
-           "law": law + VARIANTS[variant][0], "velocity": velocity,
+           "law": law + VARIANTS[variant], "velocity": velocity,
            "seed": s.measurement.seed, "gains": list(s.controller.k),
            "scenario": TRAJECTORIES[trajectory][ROBOTS.index(robot)],
            "patch": PATCHES[trajectory] if terrain == "patch" else None}
@@ -181,7 +190,7 @@ def study() -> dict:
     keys += [(*key, "none") for key in itertools.product(STARTS, TRAJECTORIES, ROBOTS, TERRAINS, LAWS,
                                                          ("true",))]
     keys += [(*key, "paper's k") for key in itertools.product(STARTS, TRAJECTORIES, ("realistic",),
-                                                              TERRAINS, LAWS, VELOCITIES)]
+                                                              TERRAINS, ("skid",), VELOCITIES)]
     seeded = [(*key, "adaptive", seed) for key in itertools.product(
         STARTS, TRAJECTORIES, ("realistic",), TERRAINS, ("skid",), ("estimated",)) for seed in SEEDS]
     with ProcessPoolExecutor() as pool:  # the rows are independent runs: one per core
@@ -191,7 +200,7 @@ def study() -> dict:
             "patch_mu": PATCH_MU, "patches": PATCHES, "common": COMMON,
             "section4": {"max_e": SECTION4_E, "a_relative": SECTION4_A},
             "practical": {"max_e12_m": PRACTICAL_E, "a_relative": PRACTICAL_A},
-            "paper_gains": list(PAPER_GAINS), "rows": rows, "seed_rows": seed_rows}
+            "rows": rows, "seed_rows": seed_rows}
 
 
 def table(result: dict) -> str:

@@ -31,14 +31,13 @@ def _g(value: float | None, digits: int = 2) -> str:
     return f"{value:.{digits}g}"
 
 
-def _gains(k: list[float]) -> str:
+PAPER_K = "skid, paper's k"  # the label of the skid law's rows at the paper's gains
+
+
+def _gains(rows: list[dict], law: str) -> str:
+    """The gains the rows of the realistic robot's ``law`` (a label) recorded."""
+    (k,) = {tuple(r["gains"]) for r in rows if (r["robot"], r["law"]) == ("realistic", law)}
     return "(" + ", ".join(f"{x:g}" for x in k) + ")"
-
-
-def _own_gains(rows: list[dict]) -> str:
-    """The realistic robot's own gains, as its rows recorded them."""
-    (k,) = {tuple(r["gains"]) for r in rows if r["robot"] == "realistic" and "paper's k" not in r["law"]}
-    return _gains(k)
 
 
 def _label(row: dict) -> str:
@@ -229,8 +228,9 @@ def page(study: dict, figure_names: list[str]) -> str:
         "(trackslip_gen.bench.plant_study;",
         "the rows and criteria are in its docstring). Do not edit by hand.", "",
         bench_pages.provenance(study), "",
-        f"The realistic robot runs at its scenario's gains k = {_own_gains(study['rows'])}; its rows "
-        f"\"paper's k\" at the paper's, k = {_gains(study['paper_gains'])}. A terrain "
+        f"The skid law on the realistic robot runs at k = {_gains(study['rows'], 'skid')} "
+        f"(the study's; its rows \"paper's k\" at its scenario's, the paper's k = "
+        f"{_gains(study['rows'], PAPER_K)}, as every other row). A terrain "
         "change in a run's first second is not counted (its last second measures the start's "
         "offset, not the law: the paper's pose on the circle begins on the patch's edge).", "",
         findings(study), "", laws_table(study), "",
