@@ -22,9 +22,10 @@ Per row, over the terrain segments (a segment ends
 where the friction under the robot's centre changes; one ending in the run's first second is
 recorded but not counted, "counted": its last second measures the start's offset, not the law:
 the paper's pose on the circle begins on the patch's edge): max |e1|, |e2| over the last second
-before each terrain change and at the end, â against the engine's measured a (median of
-its last second), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
-1/(1 − i_R) (the same medians), the worst |estimate / measured − 1| of them over the
+before each terrain change and at the end, â against the engine's measured a (both medians
+of the last second: the engine's slips jitter with its contacts and the per-track estimates
+follow them), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
+1/(1 − i_R) (the same medians) and their swings, the worst |estimate / measured − 1| of them over the
 counted segments' ends, the peak |τ|, diverged or not; whether the Section 4
 criterion (max|e| < 1e-3 over the last second before every counted change and at the end, â (or
 â_L and â_R) within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, the estimates
@@ -113,10 +114,12 @@ def adapts_a_hat(law: str) -> bool:
 
 def segments(result: Result) -> list[dict]:
     """Per terrain segment: its friction, whether it is counted (it ends after the run's
-    first second), max |e1|, |e2| and max|e| over its last second, â at its end (None when
-    the law has no common â) and the median measured a over its last second; for a law
-    with a slip estimate per track, â_L, â_R at the end and the median measured a_L, a_R over
-    the last second."""
+    first second), max |e1|, |e2| and max|e| over its last second, â at its end and its
+    median over the last second (None when the law has no common â), the median measured a
+    over the last second; for a law with a slip estimate per track, â_L, â_R at the end, their
+    medians and swings (max − min) over the last second and the median measured a_L, a_R.
+    The estimates are judged by their medians, as the measured slips, which the engine's
+    contacts make jitter (the per-track estimates follow them: their swings)."""
     recorded = adapts_a_hat(result.scenario.controller.law)
     t, e = result.column("t"), result.rows[:, ROW.index("e1"): ROW.index("e5") + 1]
     a_hat, a_true = result.column("a_hat"), result.column("a_true")
@@ -135,9 +138,13 @@ def segments(result: Result) -> list[dict]:
                     "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
                     "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
+                    "a_hat_median": float(np.median(a_hat[rows][window])) if recorded else None,
                     "a_measured_end": float(np.median(a_true[rows][window]))})
         if per_track:
+            last = a_hat_lr[rows][window]
             out[-1] |= {"a_hat_lr_end": a_hat_lr[rows.stop - 1].tolist(),
+                        "a_hat_lr_median": np.median(last, axis=0).tolist(),
+                        "a_hat_lr_swing": np.ptp(last, axis=0).tolist(),
                         "a_lr_measured_end": np.median(a_lr[rows][window], axis=0).tolist()}
     return out
 

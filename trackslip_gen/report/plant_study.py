@@ -82,31 +82,35 @@ def worst_tracking(row: dict) -> float:
 
 
 def estimate_errors(seg: dict) -> list[float]:
-    """|estimate / measured − 1| of each slip estimate of a segment's end: â, or â_L and â_R."""
-    pairs = (zip(seg["a_hat_lr_end"], seg["a_lr_measured_end"], strict=True) if "a_hat_lr_end" in seg
-             else [] if seg["a_hat_end"] is None else [(seg["a_hat_end"], seg["a_measured_end"])])
+    """|estimate / measured − 1| of each slip estimate over a segment's last second (both
+    medians): â, or â_L and â_R."""
+    pairs = (zip(seg["a_hat_lr_median"], seg["a_lr_measured_end"], strict=True) if "a_hat_lr_median" in seg
+             else [] if seg["a_hat_median"] is None else [(seg["a_hat_median"], seg["a_measured_end"])])
     return [abs(estimate / measured - 1) for estimate, measured in pairs]
 
 
 def _estimates(seg: dict) -> str:
-    """The slip estimates of a segment's end against the measured ones: â / a, or the skid
-    law's â_L, â_R / a_L, a_R."""
-    if "a_hat_lr_end" in seg:
-        return (f"{', '.join(_g(x, 3) for x in seg['a_hat_lr_end'])} / "
+    """The slip estimates of a segment's last second against the measured ones (medians):
+    â / a, or the skid law's â_L, â_R / a_L, a_R."""
+    if "a_hat_lr_median" in seg:
+        return (f"{', '.join(_g(x, 3) for x in seg['a_hat_lr_median'])} / "
                 f"{', '.join(_g(x, 3) for x in seg['a_lr_measured_end'])}")
-    return f"{_g(seg['a_hat_end'], 4)} / {seg['a_measured_end']:.3f}"
+    return f"{_g(seg['a_hat_median'], 4)} / {seg['a_measured_end']:.3f}"
 
 
 def tracks_table(study: dict) -> str:
     """The skid law's rows that did not diverge: its two slip estimates against the engine's
-    per-track slips, the worst relative error over the segments' ends."""
+    per-track slips at the end, the worst relative error over the counted segments' ends
+    and the widest swing of an estimate over a counted segment's last second."""
     lines = ["| start | trajectory | robot | terrain | law | η | â_L, â_R / a_L, a_R at the end "
-             "| worst \\|â/a − 1\\| over the counted segments' ends |", "|---|---|---|---|---|---|---|---|"]
+             "| worst \\|â/a − 1\\| over the counted segments' ends | widest swing of â_L, â_R "
+             "over a last second |", "|---|---|---|---|---|---|---|---|---|"]
     for row in study["rows"]:
-        if row["diverged"] or "a_hat_lr_end" not in row["segments"][0]:
+        if row["diverged"] or "a_hat_lr_median" not in row["segments"][0]:
             continue
+        swing = max(x for s in counted(row["segments"]) for x in s["a_hat_lr_swing"])
         lines.append(f"| {_label(row)} | {_estimates(row['segments'][-1])} | "
-                     f"{_g(row['worst_estimate_error'])} |")
+                     f"{_g(row['worst_estimate_error'])} | {_g(swing)} |")
     return "\n".join(lines)
 
 
@@ -235,11 +239,13 @@ def page(study: dict, figure_names: list[str]) -> str:
         "offset, not the law: the paper's pose on the circle begins on the patch's edge).", "",
         findings(study), "", laws_table(study), "",
         "The skid law keeps one slip estimate per track, â_L and â_R (projected onto [a_min, "
-        "a_max]), against the engine's per-track a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) (median "
-        "of each segment's last second):", "", tracks_table(study), "",
+        "a_max]), against the engine's per-track a_L, a_R = 1/(1 − i_L), 1/(1 − i_R), both as "
+        "medians of each segment's last second (every estimate is judged so, â too):", "",
+        tracks_table(study), "",
         "The skid law with the estimated velocity on the realistic robot at each seed of the "
         "measurement noise (the rows below: seed 0); each cell the worst max|e₁|, |e₂| (m) over "
-        "the last seconds and the worst |â/a − 1| over the segments' ends:", "", seeds_table(study), "",
+        "the last seconds and the worst |â/a − 1| over the counted segments' ends:", "",
+        seeds_table(study), "",
         rows_table(study), "", images, ""])
 
 
