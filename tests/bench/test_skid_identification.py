@@ -15,7 +15,9 @@ from trackslip_gen.sim.run import simulate
 def circle():
     pytest.importorskip("mujoco")
     s = plant_study.scenario("on reference", "circle", "realistic", "uniform", "skid", "true")
-    return simulate(dataclasses.replace(s, sim=dataclasses.replace(s.sim, t_end=12.0)), backend="c")
+    # 20 s: at the study's gains for this law the turn's slips settle over the first 15 s or so
+    # (a_R from 1.41 at 12 s to 1.31 at 20 s), and the filter's last second is judged on them
+    return simulate(dataclasses.replace(s, sim=dataclasses.replace(s.sim, t_end=20.0)), backend="c")
 
 
 def test_pose_fixes_tell_the_slips_the_engine_measures_on_the_circle(circle):

@@ -87,6 +87,19 @@ def test_a_terrain_change_in_the_first_second_is_not_counted():
     assert not criteria([start | {"counted": True}, settled], 0.05, 1.5, "max_e12_last_second")
 
 
+def test_the_slips_are_compared_before_the_tracks_straddle_the_change():
+    import numpy as np
+
+    from trackslip_gen.bench.plant_study import slips_window
+
+    t = np.round(np.arange(0.0, 10.001, 0.1), 6)
+    chosen = t[slips_window(t, 0.0, 10.0, 0.6)]
+    assert (chosen[0], chosen[-1]) == (8.4, 9.4)  # the second ending 0.6 s before the change
+    assert (t[slips_window(t, 0.0, 10.0, 0.0)][[0, -1]] == (9.0, 10.0)).all()  # the run's end
+    short = t[:13]  # a segment of 1.2 s: the lead shrinks to what keeps a whole second in it
+    assert (short[slips_window(short, 0.0, 1.2, 0.6)][[0, -1]] == (0.0, 1.0)).all()
+
+
 def test_the_plant_study_marks_the_paper_gains_rows_and_the_seeds():
     from trackslip_gen.bench import plant_study
 

@@ -23,10 +23,12 @@ where the friction under the robot's centre changes; one ending in the run's fir
 recorded but not counted, "counted": its last second measures the start's offset, not the law:
 the paper's pose on the circle begins on the patch's edge): max |e1|, |e2| over the last second
 before each terrain change and at the end, â against the engine's measured a (both medians
-of the last second: the engine's slips jitter with its contacts and the per-track estimates
-follow them), for the skid law â_L, â_R against the engine's a_L, a_R = 1/(1 − i_L),
-1/(1 − i_R) (the same medians) and their swings, the worst |estimate / measured − 1| of them over the
-counted segments' ends, the peak |τ|, diverged or not; whether the Section 4
+over the slips' second, `slips_window`: the last second before the tracks' front half meets
+the next friction, or the run's last second; the engine's slips jitter with its contacts
+and the per-track estimates follow them), for the skid law â_L, â_R against the engine's
+a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) (the same medians) and their swings, the worst
+|estimate / measured − 1| of them over the counted segments, the peak |τ|, diverged or
+not; whether the Section 4
 criterion (max|e| < 1e-3 over the last second before every counted change and at the end, â (or
 â_L and â_R) within 0.5 % of a) and a practical one (|e1|, |e2| < 5 cm, the estimates
 within 2 % of the measured ones) hold; and the physics the model leaves out (trackslip_gen.sim.physics):
@@ -115,9 +117,9 @@ def adapts_a_hat(law: str) -> bool:
 def segments(result: Result) -> list[dict]:
     """Per terrain segment: its friction, whether it is counted (it ends after the run's
     first second), max |e1|, |e2| and max|e| over its last second, â at its end and its
-    median over the last second (None when the law has no common â), the median measured a
-    over the last second; for a law with a slip estimate per track, â_L, â_R at the end, their
-    medians and swings (max − min) over the last second and the median measured a_L, a_R.
+    median (None when the law has no common â) and the median measured a over the slips'
+    second (`slips_window`); for a law with a slip estimate per track, â_L, â_R at the end,
+    their medians and swings (max − min) and the median measured a_L, a_R over that second.
     The estimates are judged by their medians, as the measured slips, which the engine's
     contacts make jitter (the per-track estimates follow them: their swings)."""
     recorded = adapts_a_hat(result.scenario.controller.law)
@@ -131,22 +133,36 @@ def segments(result: Result) -> list[dict]:
             a_lr = np.column_stack([slip_factor(measured[name][result.engine.recorded])
                                     for name in ("i_L", "i_R")])
     out = []
-    for seg, rows in zip(result.segments, result.segment_rows, strict=True):
+    # a segment changes at the robot's centre, half a track earlier the tracks' front half
+    # meets the next friction: the engine's slips while the tracks straddle are neither
+    # terrain's (at the reference speed; the run's last segment ends at no change)
+    s = result.scenario
+    straddle = s.plant.track_length / 2 / abs(s.reference.v_r)
+    last = len(result.segments) - 1
+    for n, (seg, rows) in enumerate(zip(result.segments, result.segment_rows, strict=True)):
         window = t[rows] >= seg.t1 - LAST_SECOND
+        slips = slips_window(t[rows], seg.t0, seg.t1, straddle if n < last else 0.0)
         out.append({"t_start": seg.t0, "t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
                     "counted": seg.t1 > LAST_SECOND,
                     "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
                     "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
-                    "a_hat_median": float(np.median(a_hat[rows][window])) if recorded else None,
-                    "a_measured_end": float(np.median(a_true[rows][window]))})
+                    "a_hat_median": float(np.median(a_hat[rows][slips])) if recorded else None,
+                    "a_measured_end": float(np.median(a_true[rows][slips]))})
         if per_track:
-            last = a_hat_lr[rows][window]
+            judged = a_hat_lr[rows][slips]
             out[-1] |= {"a_hat_lr_end": a_hat_lr[rows.stop - 1].tolist(),
-                        "a_hat_lr_median": np.median(last, axis=0).tolist(),
-                        "a_hat_lr_swing": np.ptp(last, axis=0).tolist(),
-                        "a_lr_measured_end": np.median(a_lr[rows][window], axis=0).tolist()}
+                        "a_hat_lr_median": np.median(judged, axis=0).tolist(),
+                        "a_hat_lr_swing": np.ptp(judged, axis=0).tolist(),
+                        "a_lr_measured_end": np.median(a_lr[rows][slips], axis=0).tolist()}
     return out
+
+
+def slips_window(t: np.ndarray, t0: float, t1: float, lead: float) -> np.ndarray:
+    """Which of the segment [t0, t1]'s sample times ``t`` its slips are compared over: its
+    last second, ended ``lead`` earlier as far as the segment is longer than that second."""
+    end = t1 - min(lead, max(0.0, t1 - t0 - LAST_SECOND))
+    return (t >= end - LAST_SECOND) & (t <= end)
 
 
 def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:

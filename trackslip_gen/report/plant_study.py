@@ -240,7 +240,8 @@ def page(study: dict, figure_names: list[str]) -> str:
         findings(study), "", laws_table(study), "",
         "The skid law keeps one slip estimate per track, â_L and â_R (projected onto [a_min, "
         "a_max]), against the engine's per-track a_L, a_R = 1/(1 − i_L), 1/(1 − i_R), both as "
-        "medians of each segment's last second (every estimate is judged so, â too):", "",
+        "medians over each segment's last second before the tracks' front half meets the next "
+        "friction (or the run's last second; every estimate is judged so, â too):", "",
         tracks_table(study), "",
         "The skid law with the estimated velocity on the realistic robot at each seed of the "
         "measurement noise (the rows below: seed 0); each cell the worst max|e₁|, |e₂| (m) over "
