@@ -21,14 +21,14 @@ SKID = ["controller.law=skid", "measurement.velocity=estimated", "controller.per
 def test_the_skid_laws_estimated_loop_runs_the_skid_filter(monkeypatch):
     s = config.load("paper-circular", SKID)
     setup = sil.setup_array(s)
-    assert list(setup[sil.setup_layout(sil.filter_of(s)).at("est_q")]) == list(s.skid_estimator.q)
+    assert list(setup[sil.setup_layout(sil.loop_filter(s)).at("est_q")]) == list(s.skid_estimator.q)
     built = []
     library = cdriver.library
     monkeypatch.setattr(cdriver, "library", lambda backend, f: built.append(f.name) or library(backend, f))
     result = simulate(s, "c")
     assert built == ["skid"] and np.isfinite(result.rows).all()
     corrected = config.load("paper-circular", ["controller.law=corrected", *SKID[1:]])
-    assert sil.filter_of(corrected).name == "slip"
+    assert sil.loop_filter(corrected).name == "slip"
 
 
 @pytest.mark.parametrize("override, message", [

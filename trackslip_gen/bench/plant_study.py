@@ -133,15 +133,10 @@ def segments(result: Result) -> list[dict]:
             a_lr = np.column_stack([slip_factor(measured[name][result.engine.recorded])
                                     for name in ("i_L", "i_R")])
     out = []
-    # a segment changes at the robot's centre, half a track earlier the tracks' front half
-    # meets the next friction: the engine's slips while the tracks straddle are neither
-    # terrain's (at the reference speed; the run's last segment ends at no change)
-    s = result.scenario
-    straddle = s.plant.track_length / 2 / abs(s.reference.v_r)
-    last = len(result.segments) - 1
-    for n, (seg, rows) in enumerate(zip(result.segments, result.segment_rows, strict=True)):
+    for seg, rows, compared in zip(result.segments, result.segment_rows, slips_windows(result, t),
+                                   strict=True):
         window = t[rows] >= seg.t1 - LAST_SECOND
-        slips = slips_window(t[rows], seg.t0, seg.t1, straddle if n < last else 0.0)
+        slips = compared[rows]
         out.append({"t_start": seg.t0, "t_end": seg.t1, "mu": float(seg.source.split("= ")[1]),
                     "counted": seg.t1 > LAST_SECOND,
                     "max_e12_last_second": float(np.abs(e[rows][window][:, :2]).max()),
@@ -163,6 +158,18 @@ def slips_window(t: np.ndarray, t0: float, t1: float, lead: float) -> np.ndarray
     last second, ended ``lead`` earlier as far as the segment is longer than that second."""
     end = t1 - min(lead, max(0.0, t1 - t0 - LAST_SECOND))
     return (t >= end - LAST_SECOND) & (t <= end)
+
+
+def slips_windows(result: Result, t: np.ndarray) -> list[np.ndarray]:
+    """Per terrain segment of ``result``, which of the times ``t`` its slips are compared over
+    (`slips_window`): a segment changes at the robot's centre; half a track earlier (at the
+    reference speed) the tracks' front half meets the next friction, and the engine's slips
+    while the tracks straddle are neither terrain's. The run's last segment ends at no change."""
+    s = result.scenario
+    straddle = s.plant.track_length / 2 / abs(s.reference.v_r)
+    last = len(result.segments) - 1
+    return [slips_window(t, seg.t0, seg.t1, straddle if n < last else 0.0)
+            for n, seg in enumerate(result.segments)]
 
 
 def criteria(segs: list[dict], e_bound: float, a_bound: float, key: str) -> bool:

@@ -13,9 +13,10 @@ deviation σ_ξ (claim skid-ekf-gyro-variance), the scenario's skid_estimator.si
 by default), about twice the speeds' standard deviation on the circle (the chatter is not
 white). The filter's tuning is the scenario's skid_estimator table, as in the estimated
 loop. The slips are told by the pose fixes (claim skid-ekf-observable-turning). Per terrain
-segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians over its last second, against the
-engine's a_L, a_R = 1/(1 − i_L), 1/(1 − i_R) and x_0 = −v_y/ω over the same second
-(`physics.measures`; none on a straight line, where ω ≈ 0 and x_0 is unobservable: claim
+segment: â_L, â_R = 1/θ_L, 1/θ_R and x̂_0, medians over its last second before the tracks
+meet the next friction (the plant study's `slips_windows`), against the engine's a_L, a_R =
+1/(1 − i_L), 1/(1 − i_R) and x_0 = −v_y/ω over the same second (`physics.measures`; none
+on a straight line, where ω ≈ 0 and x_0 is unobservable: claim
 skid-ekf-unobservable-straight), and the worst relative error of the slips. Run with
 ``python -m trackslip_gen.bench.skid_identification``; prints a Markdown table and writes
 ``build/bench/skid_identification.json``.
@@ -34,7 +35,6 @@ from trackslip_gen.sim.config import SkidEstimator
 from trackslip_gen.sim.engine import SAMPLE
 from trackslip_gen.sim.profile import slip_factor
 from trackslip_gen.sim.run import Result, simulate
-from trackslip_gen.sweep.metrics import LAST_SECOND
 
 A_TOLERANCE = 0.10  # relative, the issue's
 TRAJECTORIES = ("line", "circle")
@@ -78,16 +78,17 @@ def replay(result: Result, pose_fixes: bool = True, speed_sigma: float | None = 
 
 
 def segments(result: Result, estimates: np.ndarray) -> list[dict]:
-    """Per terrain segment, over its last second: the medians of the estimates and of the
-    engine's measures, and the worst relative error of the slips."""
+    """Per terrain segment, over the plant study's second for its slips
+    (`plant_study.slips_windows`: its last second before the tracks meet the next friction):
+    the medians of the estimates and of the engine's measures, and the worst relative error of
+    the slips."""
     measured = physics.measures(result)
     t = measured["t"]
     with np.errstate(divide="ignore"):
         engine = np.column_stack([slip_factor(measured["i_L"]), slip_factor(measured["i_R"]),
                                   measured["x_icr"]])
     out = []
-    for seg in result.segments:
-        window = (t > seg.t1 - LAST_SECOND) & (t <= seg.t1)
+    for seg, window in zip(result.segments, plant_study.slips_windows(result, t), strict=True):
         told = np.median(estimates[window, :2], axis=0)
         truth = np.median(engine[window, :2], axis=0)
         x_0 = engine[window, 2][np.isfinite(engine[window, 2])]  # none where ω ≈ 0

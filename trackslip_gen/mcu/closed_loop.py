@@ -137,10 +137,10 @@ def config_context(s: Scenario, casadi_sz_arg: int, casadi_sz_w: int) -> dict:
     if s.sim.integrator != "rk4" or s.measurement.noise_v or s.measurement.noise_omega:
         raise McuError(f"scenario {s.name}: the closed-loop firmware runs RK4 without "
                        "measurement noise")
-    if sil.filter_of(s) != api_spec.FILTERS[0]:
+    if sil.loop_filter(s) != api_spec.FILTERS[0]:
         raise McuError(f"scenario {s.name}: the closed-loop firmware runs the slip filter's "
                        f"estimator API; law {s.controller.law}'s estimated loop runs the "
-                       f"{sil.filter_of(s).name} filter, on the host only")
+                       f"{sil.loop_filter(s).name} filter, on the host only")
     law = api_spec.LAW_BY_NAME[s.controller.law]
     t_end, period = s.sim.t_end, control_period(s)
     segments = sil.segments_array(s, profile.segments(s.slip, t_end))

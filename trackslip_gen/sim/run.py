@@ -126,14 +126,14 @@ def _sampled(s: Scenario, backend: str, segments: list[Segment], progress: Progr
                           f"(got {backend})")
     from trackslip_gen.sim import cdriver, sil
 
+    library = cdriver.library(backend, sil.loop_filter(s))
     if s.plant.engine == "mujoco":
         from trackslip_gen.sim import engine_loop
 
         rows, estimates, segments, segment_rows, periods, wall, record = engine_loop.simulate(
-            s, cdriver.library(backend, sil.filter_of(s)), progress)
+            s, library, progress)
         return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, record, estimates)
-    rows, estimates, segment_rows, periods, wall = sil.simulate(s, cdriver.library(backend, sil.filter_of(s)),
-                                                                segments, progress)
+    rows, estimates, segment_rows, periods, wall = sil.simulate(s, library, segments, progress)
     return Result(s, backend, rows, segments, segment_rows, periods, 0, wall, estimates=estimates)
 
 

@@ -61,7 +61,7 @@ def sizes(f: api.Filter = api.FILTERS[0]) -> dict[str, int]:
             "NEST": len(f.state), "NEST_P": len(f.upper), "NSEGMENT": len(profile.COEFFICIENTS)}
 
 
-def filter_of(s: Scenario) -> api.Filter:
+def loop_filter(s: Scenario) -> api.Filter:
     """The filter of the scenario's sampled loop: its law's (`api_spec.filter_of`) when the
     loop runs one (measurement.velocity = estimated), else the slip filter (built, not run)."""
     return api.filter_of(s.controller.law) if s.measurement.velocity == "estimated" else api.FILTERS[0]
@@ -183,7 +183,7 @@ def setup_array(s: Scenario) -> np.ndarray:
     first (`config.validate` with ``api=True``: e.g. â(0) in [a_min, a_max] under any law)."""
     validate(s, api=True)
     c, i, m = s.controller, s.initial, s.measurement
-    f = filter_of(s)
+    f = loop_filter(s)
     tuning, _ = filter_tuning(s, f)
     # the robots, the gains and the reference's velocity as the closed loops take them
     shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
@@ -257,7 +257,7 @@ def simulate(s: Scenario, dll: ctypes.CDLL, segments: list[Segment],
     wall = time.perf_counter() - start
     if count == -3:
         raise ConfigError(f"measurement.delay = {s.measurement.delay!r}: cannot allocate its buffer "
-                          f"of {int(setup[setup_layout(filter_of(s)).at('delay')][0]) + 1} samples")
+                          f"of {int(setup[setup_layout(loop_filter(s)).at('delay')][0]) + 1} samples")
     if count == -1:
         raise diverged(float(t_fail[0]), s.sim.state_bound,
                        "a shorter controller.period or measurement.delay, or milder gains")
