@@ -49,7 +49,8 @@ def rows_table(study: dict) -> str:
     """Every row: errors before the terrain changes and at the end, â against the measured
     a, peak torque, the criteria, the tracks' slips, skid and turning resistance."""
     lines = ["| start | trajectory | robot | terrain | law | η | max\\|e₁\\|,\\|e₂\\| last 1 s: worst before "
-             "a change / end (m) | â / measured a at the end | peak \\|τ\\| (N·m) | §4 | 5 cm, 2 % "
+             "a change / end (m) | â / measured a over the last second (medians) | peak \\|τ\\| (N·m) "
+             "| §4 | 5 cm, 2 % "
              "| i_L, i_R at the end | max \\|v_lat\\| (m/s) | M_res turning / Wong (N·m) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in study["rows"]:
@@ -100,10 +101,11 @@ def _estimates(seg: dict) -> str:
 
 def tracks_table(study: dict) -> str:
     """The skid law's rows that did not diverge: its two slip estimates against the engine's
-    per-track slips at the end, the worst relative error over the counted segments' ends
-    and the widest swing of an estimate over a counted segment's last second."""
-    lines = ["| start | trajectory | robot | terrain | law | η | â_L, â_R / a_L, a_R at the end "
-             "| worst \\|â/a − 1\\| over the counted segments' ends | widest swing of â_L, â_R "
+    per-track slips over the last second (medians), the worst relative error over the counted
+    segments and the widest swing of an estimate over a counted segment's last second."""
+    lines = ["| start | trajectory | robot | terrain | law | η | â_L, â_R / a_L, a_R over the last "
+             "second (medians) "
+             "| worst \\|â/a − 1\\| over the counted segments | widest swing of â_L, â_R "
              "over a last second |", "|---|---|---|---|---|---|---|---|---|"]
     for row in study["rows"]:
         if row["diverged"] or "a_hat_lr_median" not in row["segments"][0]:
@@ -245,7 +247,7 @@ def page(study: dict, figure_names: list[str]) -> str:
         tracks_table(study), "",
         "The skid law with the estimated velocity on the realistic robot at each seed of the "
         "measurement noise (the rows below: seed 0); each cell the worst max|e₁|, |e₂| (m) over "
-        "the last seconds and the worst |â/a − 1| over the counted segments' ends:", "",
+        "the last seconds and the worst |â/a − 1| over the counted segments:", "",
         seeds_table(study), "",
         rows_table(study), "", images, ""])
 
