@@ -67,10 +67,10 @@ def test_the_estimation_study_runs_on_a_tiny_set_of_variants(tiny, monkeypatch):
 def test_a_slip_estimate_is_judged_relative_to_what_the_engine_measured():
     from trackslip_gen.report.plant_study import estimate_errors
 
-    single = {"a_hat_median": 1.1, "a_hat_end": 1.5, "a_measured_end": 1.0}  # medians judged
+    single = {"a_hat_median": 1.1, "a_hat_end": 1.5, "a_measured": 1.0}  # medians judged
     assert estimate_errors(single) == pytest.approx([0.1])
-    assert estimate_errors({"a_hat_median": None, "a_measured_end": 1.0}) == []  # no common â
-    per_track = {**single, "a_hat_lr_median": [1.0, 2.0], "a_lr_measured_end": [0.8, 2.0]}
+    assert estimate_errors({"a_hat_median": None, "a_measured": 1.0}) == []  # no common â
+    per_track = {**single, "a_hat_lr_median": [1.0, 2.0], "a_lr_measured": [0.8, 2.0]}
     assert estimate_errors(per_track) == pytest.approx([0.25, 0.0])  # â_L = 1 against a_L = 0.8
 
 
@@ -78,8 +78,8 @@ def test_a_terrain_change_in_the_first_second_is_not_counted():
     from trackslip_gen.bench.plant_study import criteria
     from trackslip_gen.report.plant_study import worst_tracking
 
-    start = {"counted": False, "max_e12_last_second": 0.9, "a_hat_median": 2.0, "a_measured_end": 1.0}
-    settled = {"counted": True, "max_e12_last_second": 0.04, "a_hat_median": 1.01, "a_measured_end": 1.0}
+    start = {"counted": False, "max_e12_last_second": 0.9, "a_hat_median": 2.0, "a_measured": 1.0}
+    settled = {"counted": True, "max_e12_last_second": 0.04, "a_hat_median": 1.01, "a_measured": 1.0}
     assert worst_tracking({"segments": [start, settled]}) == 0.04
     assert criteria([start, settled], 0.05, 0.02, "max_e12_last_second")
     # the same segment counted fails both the distance and the estimate
@@ -125,10 +125,10 @@ def test_the_plant_study_row_of_the_skid_law_carries_its_two_slip_estimates(monk
     assert all(bounds["a_min"] <= a <= bounds["a_max"] for a in estimates)
     assert all(0 <= swing <= bounds["a_max"] - bounds["a_min"] for swing in segment["a_hat_lr_swing"])
     # on a left turn the inner (left) track is driven over the ground: a_L < 1 < a_R
-    a_L, a_R = segment["a_lr_measured_end"]
+    a_L, a_R = segment["a_lr_measured"]
     assert a_L < 1.0 < a_R
     assert row["worst_estimate_error"] == max(
-        abs(e / m - 1) for e, m in zip(segment["a_hat_lr_median"], segment["a_lr_measured_end"], strict=True))
+        abs(e / m - 1) for e, m in zip(segment["a_hat_lr_median"], segment["a_lr_measured"], strict=True))
     # the criteria judge the estimates too: the worst error passes, half of it does not
     worst = row["worst_estimate_error"]
     assert plant_study.criteria(row["segments"], math.inf, worst, "max_e12_last_second")

@@ -143,13 +143,13 @@ def segments(result: Result) -> list[dict]:
                     "max_e_last_second": float(np.abs(e[rows][window]).max()),
                     "a_hat_end": float(a_hat[rows.stop - 1]) if recorded else None,
                     "a_hat_median": float(np.median(a_hat[rows][slips])) if recorded else None,
-                    "a_measured_end": float(np.median(a_true[rows][slips]))})
+                    "a_measured": float(np.median(a_true[rows][slips]))})
         if per_track:
             judged = a_hat_lr[rows][slips]
             out[-1] |= {"a_hat_lr_end": a_hat_lr[rows.stop - 1].tolist(),
                         "a_hat_lr_median": np.median(judged, axis=0).tolist(),
                         "a_hat_lr_swing": np.ptp(judged, axis=0).tolist(),
-                        "a_lr_measured_end": np.median(a_lr[rows][slips], axis=0).tolist()}
+                        "a_lr_measured": np.median(a_lr[rows][slips], axis=0).tolist()}
     return out
 
 

@@ -85,8 +85,8 @@ def worst_tracking(row: dict) -> float:
 def estimate_errors(seg: dict) -> list[float]:
     """|estimate / measured − 1| of each slip estimate over a segment's last second (both
     medians): â, or â_L and â_R."""
-    pairs = (zip(seg["a_hat_lr_median"], seg["a_lr_measured_end"], strict=True) if "a_hat_lr_median" in seg
-             else [] if seg["a_hat_median"] is None else [(seg["a_hat_median"], seg["a_measured_end"])])
+    pairs = (zip(seg["a_hat_lr_median"], seg["a_lr_measured"], strict=True) if "a_hat_lr_median" in seg
+             else [] if seg["a_hat_median"] is None else [(seg["a_hat_median"], seg["a_measured"])])
     return [abs(estimate / measured - 1) for estimate, measured in pairs]
 
 
@@ -95,8 +95,8 @@ def _estimates(seg: dict) -> str:
     â / a, or the skid law's â_L, â_R / a_L, a_R."""
     if "a_hat_lr_median" in seg:
         return (f"{', '.join(_g(x, 3) for x in seg['a_hat_lr_median'])} / "
-                f"{', '.join(_g(x, 3) for x in seg['a_lr_measured_end'])}")
-    return f"{_g(seg['a_hat_median'], 4)} / {seg['a_measured_end']:.3f}"
+                f"{', '.join(_g(x, 3) for x in seg['a_lr_measured'])}")
+    return f"{_g(seg['a_hat_median'], 4)} / {seg['a_measured']:.3f}"
 
 
 def tracks_table(study: dict) -> str:
