@@ -76,8 +76,10 @@ VELOCITIES = ("true", "estimated")
 # offset pose the realistic robot's skid law at (6, 8, 6, 10) spins its tracks and does not
 # recover on the circle with the patch nor with the estimated velocity (the rows "skid, paper's
 # k"); a higher k2 than 2 costs it the circle from that pose, while the single-slip laws need
-# the paper's k2 to turn against the resisting moment at all.
-LAW_GAINS = {("realistic", "skid"): (2.0, 2.0, 2.0, 5.0)}
+# the paper's k2 to turn against the resisting moment at all. k4 = 8: at 5 that pose on the
+# circle with the patch, with the estimated velocity, ended its first segment 0.10 and 0.12 m
+# off at two of the four noise seeds (at 8: within 0.085 m at all four).
+LAW_GAINS = {("realistic", "skid"): (2.0, 2.0, 2.0, 8.0)}
 # each law: adaptive, its non-adaptive baseline, and at its scenario's gains (where
 # `LAW_GAINS` has others)
 VARIANTS = {"adaptive": "", "none": ", γ = 0", "paper's k": ", paper's k"}
