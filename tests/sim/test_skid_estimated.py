@@ -51,5 +51,5 @@ def test_the_firmware_refuses_the_skid_filter():
 def test_each_filters_tuning_table_is_as_long_as_its_state():
     s = config.load("paper-circular")
     for f in api_spec.FILTERS:
-        tuning, table = config.filter_tuning(s, f)
-        assert len(tuning.q) == len(tuning.sigma0) == len(f.state), table
+        tuning = config.filter_tuning(s, f)
+        assert len(tuning.q) == len(tuning.sigma0) == len(f.state), f.tuning

@@ -473,7 +473,7 @@ def _check_estimated(s: Scenario) -> None:
                               "estimator: set measurement.velocity = estimated")
         return
     f = filter_of(c.law)  # the law's (api_spec.filter_of)
-    tuning, table = filter_tuning(s, f)
+    tuning, table = filter_tuning(s, f), f.tuning
     speed = ((f"{table}.sigma_xi", tuning.sigma_xi),) if f.speed_noise else ()
     positive = [("measurement.pose_rate", m.pose_rate), ("measurement.gyro_sigma", m.gyro_sigma),
                 *((f"measurement.pose_sigma[{n}]", v) for n, v in enumerate(m.pose_sigma)),
@@ -499,9 +499,9 @@ def _check_estimated(s: Scenario) -> None:
     _check_pose_delay(s)
 
 
-def filter_tuning(s: Scenario, f: Filter) -> tuple[Estimator | SkidEstimator, str]:
-    """The scenario's tuning of the filter ``f`` (its table `Filter.tuning`) and the table's name."""
-    return getattr(s, f.tuning), f.tuning
+def filter_tuning(s: Scenario, f: Filter) -> Estimator | SkidEstimator:
+    """The scenario's tuning of the filter ``f``: its table `Filter.tuning`."""
+    return getattr(s, f.tuning)
 
 
 def _check_pose_delay(s: Scenario) -> None:

@@ -184,7 +184,7 @@ def setup_array(s: Scenario) -> np.ndarray:
     validate(s, api=True)
     c, i, m = s.controller, s.initial, s.measurement
     f = loop_filter(s)
-    tuning, _ = filter_tuning(s, f)
+    tuning = filter_tuning(s, f)
     # the robots, the gains and the reference's velocity as the closed loops take them
     shared = {field: tuple(contract.SOURCES[source].scenario(s)) for field, source in
               (("plant_p", "p_plant"), ("params", "p"), ("gains", "gains"), ("eta_r", "eta_r"),
